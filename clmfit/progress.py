@@ -9,6 +9,10 @@ from __future__ import annotations
 import sys
 import time
 
+#: Whether bars draw when a caller does not say (None: only on a terminal). The command line
+#: sets it from ``--no-progress``.
+DEFAULT_ENABLED: bool | None = None
+
 
 class Progress:
     """Report progress of ``total`` steps of work.
@@ -32,6 +36,8 @@ class Progress:
         self.label = label
         self.stream = stream if stream is not None else sys.stderr
         self.delay = delay
+        if enabled is None:
+            enabled = DEFAULT_ENABLED
         if enabled is None:
             enabled = getattr(self.stream, "isatty", lambda: False)()
         self.enabled = enabled

@@ -280,7 +280,8 @@ def test_rad_per_s_read_as_hz_warns(tmp_path, reference, capsys):
         load_spectra(rpt, nodes=nodes)
     s = load_spectra(rpt, nodes=nodes, freq_unit="rad/s", force_n=FORCE)
     np.testing.assert_allclose(s.freq_hz, FREQ, rtol=1e-5)  # 6 printed digits
-    code = main(["convert", str(rpt), "--nodes", str(nodes), "-o", str(tmp_path / "o.csv")])
+    code = main(["convert", str(rpt), "--nodes", str(nodes), "-o", str(tmp_path / "o.csv"),
+                 "--quiet"])
     err = capsys.readouterr().err
     assert code == 0 and err.count("\n") == 1 and "warning" in err and "rad/s" in err
     # a round grid in Hz is never suspected

@@ -1,18 +1,26 @@
 """The ``clmfit`` command line: one module per subcommand, each with ``add_args`` and ``run``.
 
 ``main(argv)`` returns the exit code instead of exiting, so tests call it directly. A user's
-mistake (:class:`clmfit.errors.ClmfitError`) becomes one line on stderr and exit code 2.
+mistake (:class:`clmfit.errors.ClmfitError`) becomes one line on stderr and exit code 2. Every
+subcommand's files are written as one batch (all or nothing, see
+:func:`clmfit.io.atomic.write_batch`) and each file written is named on stderr unless
+``--quiet``. Ctrl-C gives exit code 130 and SIGTERM 143, each with one line and no file left
+half-written.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
+import signal
 import sys
+import warnings
 
-from clmfit import __version__
-from clmfit.errors import ClmfitError
+from clmfit import __version__, progress
+from clmfit.errors import ClmfitError, ClmfitWarning
+from clmfit.io.atomic import write_batch
 
 #: Subcommand name → module under clmfit.cli; each module has HELP, add_args(parser), run(args).
 SUBCOMMANDS = {
@@ -55,8 +63,68 @@ def build_parser() -> argparse.ArgumentParser:
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
         module.add_args(p)
+        _add_common_args(p)
         p.set_defaults(_run=module.run)
     return parser
+
+
+def _add_common_args(p) -> None:
+    """``--quiet`` and ``--no-progress``, the same on every subcommand."""
+    g = p.add_argument_group("messages")
+    g.add_argument("-q", "--quiet", action="store_true",
+                   help="do not name the files written (errors and warnings still show)")
+    with contextlib.suppress(argparse.ArgumentError):  # a command may define its own
+        g.add_argument("--no-progress", action="store_true",
+                       help="no progress bar on long work")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is so that every clean-up of Ctrl-C runs."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def _sigterm_as_exception():
+    try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _print_warnings(command: str, caught) -> None:
+    """Each warning of the run as one line on stderr (repeats of the same line once)."""
+    seen = set()
+    for w in caught:
+        text = str(w.message).splitlines()[0] if str(w.message) else w.category.__name__
+        if not issubclass(w.category, ClmfitWarning):
+            text = f"{w.category.__name__}: {text}"
+        if text not in seen:
+            seen.add(text)
+            print(f"clmfit {command}: warning: {text}", file=sys.stderr)
+
+
+def _run(args) -> int:
+    """The subcommand inside a write batch, its warnings printed one line each."""
+    progress.DEFAULT_ENABLED = False if args.no_progress else None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            with write_batch() as written:
+                code = int(args._run(args) or 0)
+        finally:
+            _print_warnings(args.command, caught)
+    if not args.quiet:
+        for path in written:
+            print(f"clmfit {args.command}: wrote {path}", file=sys.stderr)
+    return code
 
 
 def main(argv=None) -> int:
@@ -73,10 +141,15 @@ def main(argv=None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        return int(args._run(args) or 0)
+        with _sigterm_as_exception():
+            return _run(args)
     except ClmfitError as exc:
-        print(f"clmfit {args.command}: error: {exc}", file=sys.stderr)
+        print(f"clmfit {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except Terminated:
+        print(f"clmfit {args.command}: terminated; nothing half-written was left",
+              file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print(f"clmfit {args.command}: interrupted", file=sys.stderr)
         return 130
@@ -84,6 +157,16 @@ def main(argv=None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except Exception as exc:  # a bug: still one line, the traceback on request
+        if os.environ.get("CLMFIT_DEBUG"):
+            raise
+        print(f"clmfit {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
+              "(this is a bug in clmfit; CLMFIT_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return 1
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 if __name__ == "__main__":  # pragma: no cover

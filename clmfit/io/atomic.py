@@ -1,13 +1,32 @@
-"""Atomic file writing: a temporary file beside the target, then a rename."""
+"""Writing output files: atomic writes, all-or-nothing batches and up-front path checks.
+
+Every file clmfit writes goes through :func:`atomic_write`: a temporary file beside the target,
+renamed onto it only when it is complete. Inside :func:`write_batch` the renames wait until the
+whole batch has succeeded, so a command that writes several files writes all of them or none.
+:func:`check_output_path` checks a path before any work is done, so a wrong ``-o`` costs nothing.
+The name ``-`` means standard output.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import contextvars
+import io
 import os
+import sys
 import tempfile
 from pathlib import Path
 
 from clmfit.errors import InputError
+
+#: The name that means "standard output" wherever one file is written.
+STDOUT = "-"
+
+#: Suffixes matplotlib writes, for figure outputs.
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+_BATCH: contextvars.ContextVar[_Batch | None] = contextvars.ContextVar("clmfit_batch",
+                                                                         default=None)
 
 
 def _umask() -> int:
@@ -16,28 +35,134 @@ def _umask() -> int:
     return mask
 
 
+class _Batch:
+    """Temporary files waiting for their rename, and standard output waiting to be written."""
+
+    def __init__(self):
+        self.pending: list[tuple[str, Path]] = []  # (temporary file, target)
+        self.stdout: list[str | bytes] = []
+        self.written: list[str] = []
+
+    def commit(self) -> None:
+        for tmp, path in self.pending:
+            os.replace(tmp, path)
+            self.written.append(str(path))
+        self.pending.clear()
+        for chunk in self.stdout:
+            if isinstance(chunk, bytes):
+                sys.stdout.flush()
+                sys.stdout.buffer.write(chunk)
+            else:
+                sys.stdout.write(chunk)
+        sys.stdout.flush()
+        self.stdout.clear()
+
+    def discard(self) -> None:
+        for tmp, _ in self.pending:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+        self.pending.clear()
+        self.stdout.clear()
+
+
 @contextlib.contextmanager
-def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8"):
+def write_batch():
+    """Make every :func:`atomic_write` inside the block all-or-nothing.
+
+    Files are written to temporary files as usual, but renamed onto their targets only when the
+    block ends without an exception; on an exception (including Ctrl-C) every temporary file is
+    removed and no target is touched.
+
+    Yields
+    ------
+    list of str
+        Filled, on success, with the paths written (in the order they were written).
+    """
+    batch = _Batch()
+    token = _BATCH.set(batch)
+    try:
+        yield batch.written
+    except BaseException:
+        batch.discard()
+        raise
+    else:
+        batch.commit()
+    finally:
+        _BATCH.reset(token)
+
+
+def check_output_path(path, option: str = "", suffixes=None) -> None:
+    """Raise :class:`InputError` now if ``path`` cannot be written as a file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file, or ``-`` for standard output.
+    option : str
+        The option that named it (``"--json"``), for the message.
+    suffixes : sequence of str, optional
+        Allowed suffixes (lower case, with the dot), e.g. :data:`FIGURE_SUFFIXES`.
+    """
+    name = str(path)
+    where = f"{option} {name}" if option else name
+    if name == STDOUT:
+        return
+    if not name.strip():
+        raise InputError(f"{option or 'output'}: empty file name")
+    p = Path(name)
+    if p.is_dir():
+        raise InputError(f"{where}: is a folder, expected a file name")
+    folder = p.parent if str(p.parent) else Path(".")
+    if not folder.is_dir():
+        what = "is a file" if folder.exists() else "does not exist"
+        raise InputError(f"{where}: folder {folder} {what}")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(f"{where}: folder {folder} is not writable")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise InputError(f"{where}: file exists and is not writable")
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise InputError(f"{where}: unknown file type {p.suffix or '(none)'!r}, expected one of "
+                         f"{', '.join(suffixes)}")
+
+
+@contextlib.contextmanager
+def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediate: bool = False):
     """Open a temporary file beside ``path``; rename it onto ``path`` only on success.
 
     Parameters
     ----------
     path : str or os.PathLike
-        Final file name.
+        Final file name; ``-`` writes to standard output instead.
     mode : str
         ``"w"`` for text, ``"wb"`` for bytes.
     encoding : str or None
         Text encoding (ignored in binary mode).
+    immediate : bool
+        Rename at once even inside :func:`write_batch` (for checkpoints of long jobs, which
+        must survive an interruption).
 
     Raises
     ------
     InputError
-        When the folder does not exist or cannot be written.
+        When the target is a folder, or its folder does not exist or cannot be written.
     """
+    outer = _BATCH.get()
+    batch = None if immediate else outer
+    if str(path) == STDOUT:
+        buf = io.BytesIO() if "b" in mode else io.StringIO(newline="")
+        yield buf
+        data = buf.getvalue()
+        if batch is not None:
+            batch.stdout.append(data)
+        elif isinstance(data, bytes):
+            sys.stdout.flush()
+            sys.stdout.buffer.write(data)
+        else:
+            sys.stdout.write(data)
+        return
     path = Path(path)
+    check_output_path(path)
     folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"{path}: folder {folder} does not exist")
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     except OSError as exc:
@@ -47,7 +172,12 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8"):
         with os.fdopen(fd, mode, **kwargs) as fh:
             yield fh
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; give the usual mode
-        os.replace(tmp, path)
+        if batch is None:
+            os.replace(tmp, path)
+            if outer is not None and str(path) not in outer.written:
+                outer.written.append(str(path))
+        else:
+            batch.pending.append((tmp, path))
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

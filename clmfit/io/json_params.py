@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import fields
 
 from clmfit.errors import InputError
-from clmfit.io.text import read_text
+from clmfit.io.text import read_json
 
 
 def read_json_object(path, what: str) -> dict:
@@ -19,10 +18,7 @@ def read_json_object(path, what: str) -> dict:
         Missing file, not text, invalid JSON (with the line), or not a JSON object.
     """
     name = str(path)
-    try:
-        doc = json.loads(read_text(path, f"a JSON file of {what}"))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{name}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
+    doc = read_json(path, f"a JSON file of {what}")
     if not isinstance(doc, dict):
         raise InputError(f"{name}: expected a JSON object of {what}")
     return doc

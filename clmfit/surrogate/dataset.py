@@ -461,7 +461,7 @@ def _prepare(path: Path, header: dict, soils) -> tuple[dict, tuple]:
     Returns {index: status} of the rows done and the warnings for the caller.
     """
     if not path.exists():
-        with atomic_write(path) as fh:
+        with atomic_write(path, immediate=True) as fh:  # appended to row by row: on disk now
             fh.write(_header_text(header))
         return {}, ()
     meta, columns, rows, clean_end = _read_raw(path)
@@ -579,7 +579,7 @@ def _rewrite_sorted(path: Path) -> None:
     for line in lines[n_head:]:
         if line.strip():
             rows.setdefault(int(next(csv.reader([line]))[0]), line)
-    with atomic_write(path) as fh:
+    with atomic_write(path, immediate=True) as fh:
         fh.write("".join(lines[:n_head]) + "".join(rows[i] for i in sorted(rows)))
 
 

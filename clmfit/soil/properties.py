@@ -1,0 +1,144 @@
+"""The ranges of soil properties: what is physical, what is typical, and the likely unit slip.
+
+Every path that takes soil properties (``clmfit soil`` options, a profile CSV, the ranges of
+``clmfit dataset``, the soils of ``clmfit predict``) checks them here, before any work. A value
+outside the *physical* range is refused with one line that names the likely mistake
+("E = 160 Pa: … did you mean 160e6?"); a value outside the *typical* range of soils is accepted
+with a :class:`~clmfit.errors.ClmfitWarning`.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+from clmfit.errors import ClmfitWarning, InputError
+
+
+@dataclass(frozen=True)
+class PropertyRange:
+    """The accepted and the typical range of one soil property.
+
+    Parameters
+    ----------
+    label : str
+        Name in messages (``"E"``).
+    unit : str
+        SI unit in messages (``"Pa"``).
+    lo, hi : float
+        Physical range: values outside are refused.
+    typical_lo, typical_hi : float
+        Typical range of soils: values outside are accepted with a warning.
+    lo_open, hi_open : bool
+        Whether ``lo`` / ``hi`` themselves are excluded.
+    slips : tuple of (float, str)
+        Unit slips to suggest: (factor, what the value was probably in).
+    why : str
+        Why the physical range is what it is, for the message.
+    """
+
+    label: str
+    unit: str
+    lo: float
+    hi: float
+    typical_lo: float
+    typical_hi: float
+    lo_open: bool = False
+    hi_open: bool = False
+    slips: tuple = ()
+    why: str = ""
+
+    def accepts(self, v: float) -> bool:
+        above = v > self.lo if self.lo_open else v >= self.lo
+        below = v < self.hi if self.hi_open else v <= self.hi
+        return above and below
+
+    def interval(self) -> str:
+        left = "(" if self.lo_open else "["
+        right = ")" if self.hi_open else "]"
+        return f"{left}{self.lo:g}, {self.hi:g}{right}"
+
+
+#: The ranges, by the standard column names of the profile CSV.
+RANGES = {
+    "E_pa": PropertyRange(
+        "E", "Pa", 1e5, 1e11, 5e6, 5e9,
+        slips=((1e6, "MPa"), (1e3, "kPa"), (1e9, "GPa")),
+        why="soils and rocks are 1e5–1e11 Pa"),
+    "rho_kgm3": PropertyRange(
+        "rho", "kg/m^3", 500.0, 5000.0, 1200.0, 2800.0,
+        slips=((1e3, "t/m^3 or g/cm^3"),),
+        why="soils are 500–5000 kg/m^3"),
+    "nu": PropertyRange(
+        "nu", "-", 0.0, 0.495, 0.1, 0.49,
+        slips=((1e-2, "percent"),),
+        why="0 <= nu <= 0.495 (0.5 is incompressible, which the soil solver cannot take)"),
+    "beta_s": PropertyRange(
+        "beta", "s", 0.0, 0.01, 1e-5, 3e-3, lo_open=True,
+        slips=((1e-3, "ms"),),
+        why="beta > 0 (an undamped soil puts the Rayleigh pole on the real axis) and "
+            "beta <= 0.01 s (a loss factor of 6 at 100 Hz)"),
+    "xi": PropertyRange(
+        "xi", "-", 0.0, 0.5, 0.005, 0.1, lo_open=True,
+        slips=((1e-2, "percent"),),
+        why="0 < xi <= 0.5"),
+}
+
+
+def _slip_hint(rng: PropertyRange, v: float) -> str:
+    for factor, unit in rng.slips:
+        guess = v * factor
+        if rng.typical_lo <= guess <= rng.typical_hi:
+            return f"; did you mean {guess:g} (the value in {unit})?"
+    return ""
+
+
+def check_property(field: str, value, where: str = "", name: str | None = None) -> float:
+    """Check one soil property; return it as a float.
+
+    Parameters
+    ----------
+    field : str
+        Standard name: ``E_pa``, ``rho_kgm3``, ``nu``, ``beta_s`` or ``xi``.
+    value : float
+        The value, in SI units.
+    where : str
+        Where it comes from (``"layers.csv: line 3"``), put before the message.
+    name : str, optional
+        How the user wrote it (``"--E"``); the property's symbol by default.
+
+    Raises
+    ------
+    InputError
+        Not a finite number, or outside the physical range.
+
+    Warns
+    -----
+    ClmfitWarning
+        Outside the typical range of soils.
+    """
+    rng = RANGES[field]
+    name = name or rng.label
+    prefix = f"{where}: " if where else ""
+    unit = "" if rng.unit == "-" else f" {rng.unit}"
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(f"{prefix}{name} = {value!r}: expected a finite number [{rng.unit}]")
+    v = float(value)
+    if not rng.accepts(v):
+        raise InputError(f"{prefix}{name} = {v:g}{unit}: expected {rng.interval()} "
+                         f"[{rng.unit}], {rng.why}{_slip_hint(rng, v)}")
+    if not rng.typical_lo <= v <= rng.typical_hi:
+        warnings.warn(f"{prefix}{name} = {v:g}{unit} is outside the typical range of soils "
+                      f"({rng.typical_lo:g}–{rng.typical_hi:g} {rng.unit}); check its unit",
+                      ClmfitWarning, stacklevel=2)
+    return v
+
+
+def check_soil(values: dict, where: str = "", names: dict | None = None) -> dict:
+    """Check several soil properties (``{field: value}``); return them as floats.
+
+    ``names`` maps a field to how the user wrote it (``{"E_pa": "--E"}``).
+    """
+    names = names or {}
+    return {f: check_property(f, v, where, names.get(f)) for f, v in values.items()}
