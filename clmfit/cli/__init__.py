@@ -14,6 +14,7 @@ import argparse
 import contextlib
 import importlib
 import os
+import re
 import signal
 import sys
 import warnings
@@ -38,7 +39,15 @@ SUBCOMMANDS = {
 
 
 class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors say which command they belong to, in one line."""
+    """An ArgumentParser whose usage errors say which command they belong to, in one line.
+
+    Negative numbers in any notation (``-160e6``, ``-.5``, ``-inf``) are values, not options.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
     def error(self, message):
         raise _UsageError(f"{self.prog}: error: {message} (see {self.prog} --help)")
