@@ -10,6 +10,16 @@ P2 together, under the stability and passivity constraints m_f, k_f, d_f ≥ 0, 
 d_f + 4d_c ≥ 0 (k_c and d_c otherwise free: d_c < 0 expresses the wave delay through the soil).
 
 The Lysmer analogue fits (m_f, k_f, d_f) to the single-foundation impedance P0 = F / X_0.
+
+A poor fit says so. Above :data:`MISFIT_WARNING` (10 % relative RMS on P1 or P2, on P0 for
+Lysmer) the result carries a warning (:attr:`CalibrationResult.warnings`). Why 10 %: the fit
+of spectra the model can represent is exact to round-off, so every misfit is model error, not
+noise; the standard errors, which treat the residuals as noise, are then conditional on the
+model being right. 10 % is where that model error reaches the size of the uncertainty on the
+soil itself (|P| is proportional to E, rarely known better than 10–20 %), so above it the
+model, not the data, limits what the parameters mean. On the shipped files it separates the
+fits the docs call good (the Table 1 soil over 20–100 Hz, 9.5 % on P1) from those limited by
+the model form (the layered soil, 25–28 %; the Table 1 soil over 1–100 Hz, 18 % on P1).
 """
 
 from __future__ import annotations
@@ -21,7 +31,7 @@ import numpy as np
 from clmfit.errors import InputError
 from clmfit.lsq import covariance, solve_constrained_lstsq
 from clmfit.model import PARAMETER_NAMES, CLMParameters, p1, p2
-from clmfit.spectra import Spectra, spectra_impedances
+from clmfit.spectra import Spectra, check_direction, spectra_impedances
 
 WEIGHTINGS = ("relative", "absolute")
 #: Name and version written into, and checked in, every calibration JSON.
@@ -29,6 +39,8 @@ CALIBRATION_FORMAT = "clmfit-calibration"
 CALIBRATION_VERSION = 1
 DEFAULT_FMAX_HZ = 100.0
 MIN_BAND_FREQUENCIES = 3
+#: Relative RMS misfit of any impedance above which a fit carries a warning (see the module).
+MISFIT_WARNING = 0.10
 
 _CLM_CONSTRAINTS = (
     ("m_f >= 0", [1, 0, 0, 0, 0]),
@@ -88,6 +100,9 @@ class CalibrationResult:
         Whether the spectra were mirrored from x ≥ 0.
     metadata : dict
         The spectra's header metadata.
+    warnings : tuple of str
+        What the user should know about the fit, one line each: a misfit above
+        :data:`MISFIT_WARNING` (the standard errors are then conditional on the model).
     """
 
     parameters: CLMParameters
@@ -112,6 +127,12 @@ class CalibrationResult:
     source: str = ""
     mirrored: bool = False
     metadata: dict = field(default_factory=dict)
+    warnings: tuple = ()
+
+    @property
+    def poor_fit(self) -> bool:
+        """Whether some impedance misfits by more than :data:`MISFIT_WARNING`."""
+        return any(v > MISFIT_WARNING for v in self.rel_rms.values())
 
     @property
     def rel_rms_p1(self) -> float:
@@ -152,8 +173,10 @@ class CalibrationResult:
                 "status": self.status,
                 "solver_failures": list(self.solver_failures),
                 "mirrored": self.mirrored,
+                "misfit_warning_above": MISFIT_WARNING,
             },
             "source": {"file": self.source, "metadata": dict(self.metadata)},
+            "warnings": list(self.warnings),
         }
 
 
@@ -171,6 +194,8 @@ def _num(v):
 def _band(spectra: Spectra, fmin_hz, fmax_hz, n):
     fmin = -np.inf if fmin_hz is None else float(fmin_hz)
     fmax = DEFAULT_FMAX_HZ if fmax_hz is None else float(fmax_hz)
+    if np.isnan(fmin) or np.isnan(fmax):
+        raise InputError(f"band: fmin {fmin:g} Hz, fmax {fmax:g} Hz: expected numbers")
     if fmin >= fmax:
         raise InputError(f"band: fmin {fmin:g} Hz must be below fmax {fmax:g} Hz")
     s = spectra if n is None else spectra.truncate(int(n))
@@ -243,6 +268,7 @@ def _fit(spectra, data, names, constraints, model, fmin, fmax, weighting, bounds
         for k, P in data.items()
     }
     return CalibrationResult(
+        warnings=_misfit_warnings(rel, model, spectra),
         parameters=params, stderr=stderr, covariance=cov, fitted=tuple(names), model=model,
         freq_hz=spectra.freq_hz.copy(), data=data, residuals=residual, rel_rms=rel,
         active_constraints=sol.active, solver=sol.solver, status=sol.status,
@@ -250,6 +276,47 @@ def _fit(spectra, data, names, constraints, model, fmin, fmax, weighting, bounds
         weighting=weighting, bounds=bounds, spacing_m=spectra.spacing_m,
         source=spectra.source, mirrored=spectra.mirrored, metadata=dict(spectra.metadata),
     )
+
+
+def _misfit_warnings(rel: dict, model: str, spectra: Spectra) -> tuple:
+    """One line when some impedance misfits by more than :data:`MISFIT_WARNING`."""
+    poor = {k: v for k, v in rel.items() if v > MISFIT_WARNING}
+    if not poor:
+        return ()
+    what = " and ".join(f"{k} by {100 * v:.3g} %" for k, v in poor.items())
+    name = "CLM" if model == "clm" else "Lysmer"
+    band = f"{spectra.freq_hz.min():g}–{spectra.freq_hz.max():g} Hz"
+    return (
+        f"{spectra.source}: poor fit: the {name} model misses {what} (relative RMS over "
+        f"{band}, above the {100 * MISFIT_WARNING:g} % threshold); the model cannot follow "
+        "these spectra, so its standard errors are conditional on the model",
+    )
+
+
+def _check_impedances(spectra: Spectra, data: dict) -> None:
+    """Refuse impedances that are not finite and nonzero, naming the first such frequency."""
+    for kind, P in data.items():
+        bad = np.flatnonzero(~np.isfinite(P) | (P == 0))
+        if bad.size:
+            k = bad[0]
+            sums = {"P0": "X_0", "P1": "the sum of X_j", "P2": "the alternating sum of X_j"}
+            raise InputError(
+                f"{spectra.source}: at {spectra.freq_hz[k]:g} Hz {kind} = F / {sums[kind]} is "
+                f"not a finite impedance ({kind} = {P[k]:g} N/m); the displacements at that "
+                "frequency are zero, or too small or too large to invert"
+            )
+
+
+def _impedances(spectra: Spectra, model: str) -> dict:
+    """The measured impedances of a fit [N/m], checked finite and nonzero."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if model == "lysmer":
+            data = {"P0": 1.0 / spectra.at(0)}
+        else:
+            P1, P2 = spectra_impedances(spectra)
+            data = {"P1": P1, "P2": P2}
+    _check_impedances(spectra, data)
+    return data
 
 
 def fit_clm(
@@ -291,10 +358,16 @@ def fit_clm(
     -------
     CalibrationResult
     """
+    check_direction(spectra)
     s, fmin, fmax = _band(spectra, fmin_hz, fmax_hz, n)
-    P1, P2 = spectra_impedances(s)
+    if s.n == 0:
+        raise InputError(
+            f"{spectra.source}: only the loaded foundation (x = 0) is given; with no "
+            "neighbours P1 = P2 and the coupling k_c, d_c is not determined; give receivers at "
+            "x = ±pitch, ±2 pitch, … (or fit Lysmer's single-foundation model)"
+        )
     constraints = _CLM_CONSTRAINTS if mass_nonnegative else _CLM_CONSTRAINTS[1:]
-    return _fit(s, {"P1": P1, "P2": P2}, list(PARAMETER_NAMES), constraints, "clm",
+    return _fit(s, _impedances(s, "clm"), list(PARAMETER_NAMES), constraints, "clm",
                 fmin, fmax, weighting, bounds, solvers)
 
 
@@ -310,8 +383,8 @@ def fit_lysmer(
 
     Parameters are as for :func:`fit_clm`; the coupling parameters of the result are zero.
     """
+    check_direction(spectra)
     s, fmin, fmax = _band(spectra, fmin_hz, fmax_hz, None)
-    P0 = 1.0 / s.at(0)
     names = ["m_f", "k_f", "d_f"]
-    return _fit(s, {"P0": P0}, names, _CLM_CONSTRAINTS[:3], "lysmer",
+    return _fit(s, _impedances(s, "lysmer"), names, _CLM_CONSTRAINTS[:3], "lysmer",
                 fmin, fmax, weighting, bounds, solvers)

@@ -102,6 +102,9 @@ def solve_constrained_lstsq(
     b = np.asarray(b, dtype=float)
     G = np.atleast_2d(np.asarray(G, dtype=float))
     m, p = A.shape
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+        raise InputError("least squares: the design matrix or the data holds NaN or infinity; "
+                         "expected finite numbers")
     x_names = list(x_names or [f"x{i}" for i in range(p)])
     lower = np.full(p, -np.inf) if lower is None else np.asarray(lower, dtype=float)
     upper = np.full(p, np.inf) if upper is None else np.asarray(upper, dtype=float)
@@ -112,10 +115,10 @@ def solve_constrained_lstsq(
             f"bounds on {x_names[i]} are infeasible: lower {lower[i]:g} > upper {upper[i]:g}"
         )
 
-    col = np.linalg.norm(A, axis=0)
+    col = _norm(A)
     col[col == 0] = 1.0
     scale = 1.0 / col  # x = scale * y
-    bnorm = np.linalg.norm(b) or 1.0
+    bnorm = float(_norm(b)) or 1.0
     As, bs = A * scale, b / bnorm
     Gs = G * scale
     Gs /= np.linalg.norm(Gs, axis=1, keepdims=True)
@@ -172,6 +175,16 @@ def solve_constrained_lstsq(
             )
         errors.append(f"{solver}: status {status}")
     raise SolverError("no solver reached an answer: " + "; ".join(errors))
+
+
+def _norm(a) -> np.ndarray:
+    """Euclidean norm of a vector or of each column, without overflow for |a| near 1e308."""
+    n = np.linalg.norm(a, axis=0)
+    if np.all(np.isfinite(n)):
+        return n  # the plain norm whenever it is finite, so ordinary fits stay bit-identical
+    big = np.abs(a).max(axis=0)
+    safe = np.where(big > 0, big, 1.0)
+    return big * np.linalg.norm(a / safe, axis=0)
 
 
 def _polish(A, b, C, d, y):

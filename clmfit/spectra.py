@@ -97,6 +97,36 @@ class Spectra:
         )
 
 
+def direction_problem(spectra: Spectra) -> str | None:
+    """Why the spectra look sign-flipped, or None when they do not.
+
+    At low frequency a passive soil moves with the force: X_0 tends to the positive static
+    compliance, and with e^{iωt} the driving point absorbs energy (Im X_0 ≤ 0). At the lowest
+    frequency of the spectra, Re X_0 < 0 together with Im X_0 ≥ 0 is the displacement opposite
+    to the force (e.g. U3 positive upward under a downward force). Re X_0 < 0 with Im X_0 < 0
+    is left alone: a foundation above a resonance moves so.
+    """
+    if spectra.freq_hz.size == 0:
+        return None
+    x0 = complex(spectra.X[0, spectra.n])
+    if x0.real < 0 and x0.imag >= 0:
+        return (
+            f"{spectra.source}: at {spectra.freq_hz[0]:g} Hz the loaded foundation moves "
+            f"against the force (X_0 = {x0.real:.4g}{x0.imag:+.4g}i m/N, Re X_0 < 0 and "
+            "Im X_0 >= 0): a passive soil moves with the force at low frequency; are the "
+            "displacements or the force sign-flipped (e.g. U3 positive upward under a downward "
+            "force)? Negate the displacements"
+        )
+    return None
+
+
+def check_direction(spectra: Spectra) -> None:
+    """Raise :class:`InputError` when the spectra look sign-flipped (:func:`direction_problem`)."""
+    problem = direction_problem(spectra)
+    if problem:
+        raise InputError(problem)
+
+
 def impedance_sums(X, j) -> tuple[np.ndarray, np.ndarray]:
     """The overall impedances of the paper's Eqs. (2)–(3) for a unit force.
 

@@ -22,8 +22,8 @@ def spectra_file(tmp_path):
 
 def test_calibrate_prints_table_and_writes_json_and_plot(tmp_path, spectra_file, capsys):
     out_json, out_png = tmp_path / "p.json", tmp_path / "fit.png"
-    code = main(["calibrate", str(spectra_file), "--fmin", "5", "--fmax", "100",
-                 "--json", str(out_json), "--plot", str(out_png)])
+    code = main(["calibrate", str(spectra_file), "--fit-fmin", "5", "--fit-fmax", "100",
+                 "-o", str(out_json), "--plot", str(out_png)])
     assert code == 0
     text = capsys.readouterr().out
     assert "k_f [MN/m]" in text and "36.24" in text and "-8.25" in text
@@ -85,7 +85,7 @@ def test_bad_file_one_line_exit_2_nothing_written(tmp_path, capsys, case):
     text, expected = BAD_FILES[case]
     path = _bad(tmp_path, text)
     out_json = tmp_path / "out.json"
-    code = main(["calibrate", str(path), "--json", str(out_json)])
+    code = main(["calibrate", str(path), "-o", str(out_json)])
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1, err
@@ -95,7 +95,7 @@ def test_bad_file_one_line_exit_2_nothing_written(tmp_path, capsys, case):
 
 
 def test_band_too_narrow(tmp_path, spectra_file, capsys):
-    code = main(["calibrate", str(spectra_file), "--fmin", "10", "--fmax", "11.5"])
+    code = main(["calibrate", str(spectra_file), "--fit-fmin", "10", "--fit-fmax", "11.5"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1
     assert str(spectra_file) in err and "holds 2 frequencies, expected at least 3" in err
@@ -104,7 +104,7 @@ def test_band_too_narrow(tmp_path, spectra_file, capsys):
 def test_infeasible_bounds(tmp_path, spectra_file, capsys):
     out_json = tmp_path / "p.json"
     code = main(["calibrate", str(spectra_file), "--bound", "k_f=:1e6", "--bound", "k_c=:-1e6",
-                 "--json", str(out_json)])
+                 "-o", str(out_json)])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "infeasible" in err
     assert not out_json.exists()
@@ -127,7 +127,7 @@ def test_missing_file_and_bad_option(tmp_path, capsys):
 
 
 def test_unwritable_json_folder(tmp_path, spectra_file, capsys):
-    assert main(["calibrate", str(spectra_file), "--json",
+    assert main(["calibrate", str(spectra_file), "-o",
                  str(tmp_path / "no" / "such" / "p.json")]) == 2
     assert "does not exist" in capsys.readouterr().err
 
@@ -137,7 +137,7 @@ def test_calibration_json_round_trips_and_other_versions_are_refused(tmp_path, s
     from clmfit.io.calibration_json import read_calibration
 
     out_json = tmp_path / "p.json"
-    assert main(["calibrate", str(spectra_file), "--json", str(out_json)]) == 0
+    assert main(["calibrate", str(spectra_file), "-o", str(out_json)]) == 0
     params, model = read_calibration(out_json)
     assert model == "clm" and params.k_c == pytest.approx(TABLE1.k_c, rel=1e-6)
     doc = json.loads(out_json.read_text())

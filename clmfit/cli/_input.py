@@ -1,19 +1,17 @@
 """Input options shared by the commands that read spectra (``convert``, ``calibrate``, …).
 
-``add_band_args(parser)`` adds the calibration band and weighting (``--fmin``, ``--fmax``,
-``--weighting``).
+``add_band_args(parser)`` adds the calibration band and weighting (``--fit-fmin``,
+``--fit-fmax``, ``--weighting``; ``--fmin``/``--fmax`` are deprecated aliases). The band's
+destinations stay ``args.fmin`` and ``args.fmax``.
 
 ``add_input_args(parser)`` adds ``--nodes``, ``--spacing``, ``--freq-unit``, ``--force`` and
 ``--columns``; ``load_input(args, paths)`` reads the spectra with
-:func:`clmfit.io.load_spectra` and prints each warning as one line on stderr.
+:func:`clmfit.io.load_spectra` (its warnings are printed by the command line, one line each).
 """
 
 from __future__ import annotations
 
-import sys
-import warnings
-
-from clmfit.errors import ClmfitWarning
+from clmfit.cli._aliases import deprecated_alias
 from clmfit.fit import DEFAULT_FMAX_HZ, WEIGHTINGS
 from clmfit.io import load_spectra
 from clmfit.io.units import FREQ_UNITS
@@ -26,13 +24,19 @@ INPUT_HELP = (
 
 
 def add_band_args(parser) -> None:
-    """Add the calibration band and weighting: ``--fmin``, ``--fmax``, ``--weighting``."""
-    parser.add_argument("--fmin", type=float, default=None, metavar="HZ",
+    """Add the calibration band and weighting: ``--fit-fmin``, ``--fit-fmax``, ``--weighting``.
+
+    ``--fmin``/``--fmax`` stay one release as deprecated aliases; the values land in
+    ``args.fmin`` and ``args.fmax`` whichever spelling is used.
+    """
+    parser.add_argument("--fit-fmin", dest="fmin", type=float, default=None, metavar="HZ",
                         help="calibration band, lowest frequency [Hz] (default: the lowest in "
                              "the file)")
-    parser.add_argument("--fmax", type=float, default=DEFAULT_FMAX_HZ, metavar="HZ",
-                        help="calibration band, highest frequency [Hz] "
-                             f"(default: {DEFAULT_FMAX_HZ:g})")
+    parser.add_argument("--fit-fmax", dest="fmax", type=float, default=DEFAULT_FMAX_HZ,
+                        metavar="HZ", help="calibration band, highest frequency [Hz] "
+                                           f"(default: {DEFAULT_FMAX_HZ:g})")
+    deprecated_alias(parser, "--fmin", "--fit-fmin", dest="fmin", type=float, metavar="HZ")
+    deprecated_alias(parser, "--fmax", "--fit-fmax", dest="fmax", type=float, metavar="HZ")
     parser.add_argument("--weighting", choices=WEIGHTINGS, default="relative",
                         help="relative: each residual divided by |P| (default); absolute: in N/m")
 
@@ -57,17 +61,14 @@ def add_input_args(parser) -> None:
                         "columns by name or 1-based position)")
 
 
+def input_files(args, paths) -> list:
+    """Every input file named on the command line (the spectra and the node table)."""
+    return [*paths, *([args.nodes] if getattr(args, "nodes", None) else [])]
+
+
 def load_input(args, paths) -> Spectra:
-    """Read the spectra named on the command line; print warnings to stderr, one line each."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ClmfitWarning)
-        spectra = load_spectra(
-            paths, nodes=args.nodes, spacing_m=args.spacing, freq_unit=args.freq_unit,
-            force_n=args.force, columns=args.columns,
-        )
-    for w in caught:
-        if issubclass(w.category, ClmfitWarning):
-            print(f"clmfit {args.command}: warning: {w.message}", file=sys.stderr)
-        else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    return spectra
+    """Read the spectra named on the command line (warnings go through :mod:`warnings`)."""
+    return load_spectra(
+        paths, nodes=args.nodes, spacing_m=args.spacing, freq_unit=args.freq_unit,
+        force_n=args.force, columns=args.columns,
+    )

@@ -4,11 +4,23 @@ from __future__ import annotations
 
 import json
 import math
+import sys
+import warnings
 
-from clmfit.cli._input import INPUT_HELP, add_band_args, add_input_args, load_input
-from clmfit.errors import InputError
-from clmfit.fit import CalibrationResult, fit_clm, fit_lysmer
+from clmfit.cli._aliases import deprecated_alias
+from clmfit.cli._input import (
+    INPUT_HELP,
+    add_band_args,
+    add_input_args,
+    input_files,
+    load_input,
+)
+from clmfit.cli._output import check_outputs
+from clmfit.errors import ClmfitWarning, InputError
+from clmfit.fit import MISFIT_WARNING, CalibrationResult, fit_clm, fit_lysmer
 from clmfit.io import atomic_write
+from clmfit.io.atomic import STDOUT
+from clmfit.io.spectra_csv import MAX_RECEIVERS_EACH_SIDE
 from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS
 
 HELP = "fit the five CLM parameters (m_f, k_f, d_f, k_c, d_c) to soil spectra"
@@ -19,27 +31,37 @@ The spectra X_j(f) are summed into the impedances P1 = F/sum X_j and P2 = F/sum 
 (the paper's Eqs. 2-3), and the five parameters are fitted to both by constrained linear least
 squares (cvxpy with Clarabel): m_f, k_f, d_f >= 0, k_f + 4 k_c >= 0, d_f + 4 d_c >= 0.
 
+A poor fit says so: when P1 or P2 misfits by more than {threshold:g} % (relative RMS), a
+warning line goes to stderr, the calibration JSON lists it under "warnings" and the standard
+errors are labelled conditional on the model. The fit of spectra the model can represent is
+exact, so a misfit is model error, not noise; at {threshold:g} % it reaches the size of the
+uncertainty on a soil's stiffness, and the model, not the data, limits what the numbers mean.
+
 examples:
   clmfit calibrate spectra.csv
-  clmfit calibrate spectra.csv --fmin 5 --fmax 100 --json params.json --plot fit.png
+  clmfit calibrate spectra.csv --fit-fmin 5 --fit-fmax 100 -o params.json --plot fit.png
   clmfit calibrate spectra.csv --bound k_c=0: --weighting absolute
   clmfit calibrate spectra.csv --lysmer
   clmfit calibrate ssd-u3.rpt --nodes nodes.csv
   clmfit calibrate spectra.csv --report reports/calibration
-"""
+""".format(threshold=100 * MISFIT_WARNING)
 
 
 def add_args(p):
     p.add_argument("spectra", nargs="+", help=INPUT_HELP)
     add_band_args(p)
     p.add_argument("--n", type=int, default=None,
-                   help="sum only the 2n+1 central foundations (default: all in the file)")
+                   help="sum only the 2n+1 central foundations, 1 <= n <= "
+                        f"{MAX_RECEIVERS_EACH_SIDE} (default: all in the file)")
     p.add_argument("--bound", action="append", default=[], metavar="NAME=LO:HI",
-                   help="bound a parameter in SI units, e.g. k_c=0:5e7 or d_c=:0 (repeatable)")
+                   help="bound a parameter in SI units, e.g. k_c=0:5e7 or d_c=:0 (once per "
+                        "parameter, repeatable for several)")
     p.add_argument("--lysmer", action="store_true",
                    help="also fit Lysmer's analogue (m_f, k_f, d_f) to the single-foundation "
                         "impedance F/X_0")
-    p.add_argument("--json", metavar="FILE", help="write the calibration JSON here")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="write the calibration JSON here ('-' for standard output)")
+    deprecated_alias(p, "--json", "--output", dest="output", metavar="FILE")
     p.add_argument("--lysmer-json", metavar="FILE", help="write the Lysmer fit's JSON here")
     p.add_argument("--plot", metavar="PNG", help="plot data against fitted P1 and P2")
     p.add_argument("--report", metavar="PREFIX",
@@ -53,6 +75,11 @@ def parse_bounds(items) -> dict:
     bounds = {}
     for item in items:
         name, sep, rng = item.partition("=")
+        if name.strip() in bounds:
+            raise InputError(
+                f"--bound {item!r}: {name.strip()} is already bounded by an earlier --bound; "
+                "give one NAME=LO:HI per parameter"
+            )
         lo, sep2, hi = rng.partition(":")
         if not sep or not sep2 or name.strip() not in PARAMETER_NAMES:
             raise InputError(
@@ -70,21 +97,30 @@ def parse_bounds(items) -> dict:
 
 
 def run(args) -> int:
-    bounds = parse_bounds(args.bound)
-    if args.n is not None and args.n < 1:
-        raise InputError(f"--n {args.n}: expected at least 1")
+    check_outputs(args, {"output": "-o", "lysmer_json": "--lysmer-json"}, figures=("plot",),
+                  inputs=input_files(args, args.spectra))
     if args.report:
         from clmfit.report import check_writable
 
         check_writable(args.report)
+    bounds = parse_bounds(args.bound)
+    if args.n is not None and not 1 <= args.n <= MAX_RECEIVERS_EACH_SIDE:
+        raise InputError(f"--n {args.n}: expected 1 to {MAX_RECEIVERS_EACH_SIDE} foundations "
+                         "on each side of the loaded one")
     spectra = load_input(args, args.spectra)
+    if args.n is not None and args.n > spectra.n:
+        raise InputError(f"--n {args.n}: {spectra.source} holds {spectra.n} foundations on "
+                         f"each side of the loaded one; expected 1 to {spectra.n}")
     result = fit_clm(spectra, args.fmin, args.fmax, args.weighting, bounds, args.n)
     lysmer = None
     if args.lysmer or args.lysmer_json:
         lysmer_bounds = {k: v for k, v in bounds.items() if k in ("m_f", "k_f", "d_f")}
         lysmer = fit_lysmer(spectra, args.fmin, args.fmax, args.weighting, lysmer_bounds)
-    if args.json:
-        write_json(args.json, result)
+    for r in (result, lysmer):
+        for text in r.warnings if r is not None else ():
+            warnings.warn(text, ClmfitWarning, stacklevel=2)
+    if args.output:
+        write_json(args.output, result)
     if args.lysmer_json:
         write_json(args.lysmer_json, lysmer)
     if args.plot:
@@ -98,10 +134,11 @@ def run(args) -> int:
 
         title = "clmfit calibration: " + ", ".join(Path(p).name for p in args.spectra)
         write_report(build_report([result, lysmer], title=title), args.report)
-    print(format_result(result))
+    table = sys.stderr if STDOUT in (args.output, args.lysmer_json) else sys.stdout
+    print(format_result(result), file=table)
     if lysmer is not None:
-        print()
-        print(format_result(lysmer))
+        print(file=table)
+        print(format_result(lysmer), file=table)
     return 0
 
 
@@ -127,7 +164,9 @@ def format_result(r: CalibrationResult) -> str:
         f"{title}: {r.source}",
         "  " + "".join(h.rjust(width) for h in heads),
         "  " + "".join(v.rjust(width) for v in vals),
-        "  " + "".join(e.rjust(width) for e in errs) + "   (standard error)",
+        "  " + "".join(e.rjust(width) for e in errs) + (
+            "   (standard error, conditional on the model: poor fit)" if r.poor_fit
+            else "   (standard error)"),
         f"  band            {r.freq_hz.min():g}–{r.freq_hz.max():g} Hz "
         f"({r.freq_hz.size} frequencies), weighting {r.weighting}",
     ]
@@ -142,6 +181,8 @@ def format_result(r: CalibrationResult) -> str:
         )
     else:
         lines.append(f"  misfit          P0 {100 * r.rel_rms_p1:.3g} % (relative RMS)")
+    if r.poor_fit:
+        lines[-1] += f", above the {100 * MISFIT_WARNING:g} % of a good fit"
     active = ", ".join(r.active_constraints) if r.active_constraints else "none"
     lines.append(f"  active          {active}")
     lines.append(f"  solver          {r.solver} ({r.status})")

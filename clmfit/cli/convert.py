@@ -2,8 +2,15 @@
 
 from __future__ import annotations
 
-from clmfit.cli._input import INPUT_HELP, add_input_args, load_input
+import sys
+import warnings
+
+from clmfit.cli._input import INPUT_HELP, add_input_args, input_files, load_input
+from clmfit.cli._output import check_outputs
+from clmfit.errors import ClmfitWarning
 from clmfit.io import write_spectra
+from clmfit.io.atomic import STDOUT
+from clmfit.spectra import direction_problem
 
 HELP = "convert FE exports (ABAQUS XY reports, tables) to the spectra CSV v1"
 DESCRIPTION = """\
@@ -23,19 +30,26 @@ examples:
 def add_args(p):
     p.add_argument("input", nargs="+", help=INPUT_HELP)
     p.add_argument("-o", "--output", required=True, metavar="CSV",
-                   help="spectra CSV v1 to write")
+                   help="spectra CSV v1 to write ('-' for standard output)")
     p.add_argument("--one-sided", action="store_true",
                    help="write only x >= 0 (for symmetric spectra)")
     add_input_args(p)
 
 
 def run(args) -> int:
+    check_outputs(args, {"output": "-o"}, inputs=input_files(args, args.input))
     spectra = load_input(args, args.input)
+    problem = direction_problem(spectra)
+    if problem:
+        warnings.warn(f"{problem}; written as read, calibrate will refuse it", ClmfitWarning,
+                      stacklevel=2)
     write_spectra(args.output, spectra, one_sided=args.one_sided)
     side = "x >= 0 mirrored to x < 0" if spectra.mirrored else "both sides"
+    summary = sys.stderr if args.output == STDOUT else sys.stdout
     print(
         f"{args.output}: {spectra.freq_hz.size} frequencies "
         f"({spectra.freq_hz.min():g}–{spectra.freq_hz.max():g} Hz), "
-        f"{spectra.j.size} foundations at {spectra.spacing_m:g} m ({side}), from {spectra.source}"
+        f"{spectra.j.size} foundations at {spectra.spacing_m:g} m ({side}), from {spectra.source}",
+        file=summary,
     )
     return 0

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +37,7 @@ import numpy as np
 from clmfit.errors import InputError
 from clmfit.io.atomic import atomic_write
 from clmfit.io.nodes import NodeTable, foundation_means
-from clmfit.io.spectra_csv import spectra_from_records
+from clmfit.io.spectra_csv import check_last_line, spectra_from_records
 from clmfit.io.text import read_text
 from clmfit.io.units import (
     check_frequency_unit,
@@ -128,6 +128,7 @@ class _Table:
     line: int
     headings: list
     rows: list  # (lineno, [floats])
+    tokens: list = field(default_factory=list)  # (lineno, [str]) of the rows, as written
 
 
 def parse_report(path) -> tuple[dict, list[_Table]]:
@@ -153,7 +154,7 @@ def parse_report(path) -> tuple[dict, list[_Table]]:
         fields = stripped.split()
         headings = re.split(r"\s{2,}", stripped)
         if headings[0].upper() in X_HEADINGS and len(headings) >= 2:
-            table = _Table(lineno, headings[1:], [])
+            table = _Table(lineno, headings[1:], [], [])
             tables.append(table)
             in_summary = False
             continue
@@ -173,6 +174,7 @@ def parse_report(path) -> tuple[dict, list[_Table]]:
                     f"headed on line {table.line}; headings must be separated by two spaces)"
                 )
             table.rows.append((lineno, values))
+            table.tokens.append((lineno, fields))
             continue
         if fields[0].upper() in _SUMMARY_WORDS and (table is not None or in_summary):
             in_summary = True
@@ -197,6 +199,8 @@ def parse_report(path) -> tuple[dict, list[_Table]]:
     for t in tables:
         if not t.rows:
             raise InputError(f"{name}: line {t.line}: table without data rows")
+    last = tables[-1]
+    check_last_line(text, name, last.tokens, ["X", *last.headings])
     return header, tables
 
 
@@ -251,6 +255,7 @@ def read_abaqus_report(
         return f"{lineno} of {name}" if multi else lineno
 
     curves: dict[tuple, dict] = {}  # (instance, label) → part → {freq: (value, where)}
+    used: set = set()
     first: dict[tuple, tuple] = {}  # (instance, label, part) → (file, line, heading)
     header: dict[str, str] = {}
     for name in paths:
@@ -314,12 +319,14 @@ def read_abaqus_report(
                 f"but not its {_PART_NAMES[_PARTNER[have]]}"
             )
         fname, fline, text = first[(inst, label, a_part)]
-        xpos = nodes.position(inst, label, f"{fname}: line {fline}: ")
-        if xpos is None:
+        key = nodes.entry(inst, label, f"{fname}: line {fline}: ")
+        if key is None:
             raise InputError(
                 f"{fname}: line {fline}: column {text!r}: node {nname} is not in the node "
                 f"table {nodes.path}"
             )
+        used.add(key)
+        xpos = nodes.x_m[key]
         for f in a:
             va, at = a[f]
             vb = b[f][0]
@@ -330,6 +337,7 @@ def read_abaqus_report(
             uz.append(z)
             lines.append(at)
 
+    nodes.check_all_used(used, source)
     raw = np.asarray(freq, float)
     warning = check_frequency_unit(raw, unit, source)
     lines_arr = np.asarray(lines, dtype=object if multi else int)

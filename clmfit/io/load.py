@@ -9,6 +9,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -93,6 +94,9 @@ def load_spectra(
     if not paths:
         raise InputError("no input file given")
     unit = normalise_freq_unit(freq_unit)
+    if spacing_m is not None and not (math.isfinite(spacing_m) and spacing_m > 0):
+        raise InputError(f"--spacing {spacing_m:g}: expected a positive foundation pitch [m] "
+                         "(the distance between neighbouring foundations)")
     node_table = nodes
     if isinstance(nodes, (str, Path)):
         node_table = read_node_table(nodes)

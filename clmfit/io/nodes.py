@@ -58,11 +58,16 @@ class NodeTable:
         ``instance.label`` matches that entry, else a bare ``label`` entry. A bare label in the
         data (no instance) matches the one entry of that label, whatever its instance.
         """
+        key = self.entry(instance, label, where)
+        return None if key is None else self.x_m[key]
+
+    def entry(self, instance: str, label: str, where: str = "") -> tuple | None:
+        """The table's key ``(instance, label)`` that a node of the data matches, or None."""
         key = (instance.upper(), label)
         if key in self.x_m:
-            return self.x_m[key]
+            return key
         if ("", label) in self.x_m:
-            return self.x_m[("", label)]
+            return ("", label)
         if instance:
             return None
         hits = sorted(k for k in self.x_m if k[1] == label)
@@ -72,7 +77,31 @@ class NodeTable:
                 f"{where}node {label} matches several nodes of the node table {self.path} "
                 f"({names}); name its part instance"
             )
-        return self.x_m[hits[0]] if hits else None
+        return hits[0] if hits else None
+
+    def check_all_used(self, used, source: str) -> None:
+        """Raise :class:`InputError` when a node of the table has no data in ``source``.
+
+        A foundation's mean would otherwise be over fewer nodes than the table gives it, or a
+        foundation would silently drop out (a file cut short loses its last nodes).
+
+        Parameters
+        ----------
+        used : set of tuple
+            The keys (:meth:`entry`) that the data matched.
+        source : str
+            The data file(s), for the message.
+        """
+        unused = [k for k in self.x_m if k not in used]
+        if unused:
+            k = min(unused, key=lambda key: self.lines[key])
+            label = f"{k[0]}.{k[1]}" if k[0] else k[1]
+            more = f" (and {len(unused) - 1} more)" if len(unused) > 1 else ""
+            raise InputError(
+                f"{source}: no data for node {label}{more} of the node table {self.path} "
+                f"(line {self.lines[k]}, foundation x = {self.x_m[k]:g} m); expected every "
+                "node of the table (is the file cut short?)"
+            )
 
     def __len__(self) -> int:
         return len(self.x_m)

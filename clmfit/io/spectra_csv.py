@@ -12,6 +12,12 @@ Wide layout (one pair of columns per receiver)::
     freq_hz,uz_re@0,uz_im@0,uz_re@0.6,uz_im@0.6,...
 
 ``uz`` is the vertical displacement [m] under the force ``force_N`` [N] (1 N if absent).
+
+Limits, checked before the grid is built: frequencies up to :data:`MAX_FREQUENCY_HZ`, at most
+:data:`MAX_FREQUENCIES` of them, and at most :data:`MAX_RECEIVERS_EACH_SIDE` foundations on
+each side of the loaded one. A file whose last line has no newline and whose last value is not
+written as the values above it are (fewer digits, no exponent) was cut short and is refused
+(:func:`check_last_line`).
 """
 
 from __future__ import annotations
@@ -37,6 +43,13 @@ _WIDE = re.compile(r"^uz_(re|im)@(.+)$")
 PITCH_TOLERANCE = 1e-3
 #: Fewest frequencies a file must hold to determine five parameters.
 MIN_FREQUENCIES = 3
+#: Highest frequency read [Hz]: far above any track-soil dynamics (ground vibration matters
+#: to a few hundred Hz, rail roughness to a few kHz), far below where ω² overflows.
+MAX_FREQUENCY_HZ = 1e5
+#: Most distinct frequencies read (the fit's cost grows with them; the shipped files have 300).
+MAX_FREQUENCIES = 100_000
+#: Most foundations on each side of the loaded one (2001 in all; the shipped files have 20).
+MAX_RECEIVERS_EACH_SIDE = 1000
 
 
 def read_spectra(path) -> Spectra:
@@ -84,6 +97,7 @@ def read_spectra(path) -> Spectra:
 
     if header is None:
         raise InputError(f"{name}: empty file, expected a header line 'freq_hz,x_m,uz_re,uz_im'")
+    check_last_line(text, name, rows, header)
     version = metadata.get(FORMAT_KEY)
     if version is not None and version != FORMAT_VERSION:
         raise InputError(
@@ -159,6 +173,19 @@ def spectra_from_records(
     if bad.size:
         k = bad[0]
         raise InputError(f"{source}: {where(k)}: frequency {freq[k]:g} Hz, expected > 0")
+    bad = np.flatnonzero(freq > MAX_FREQUENCY_HZ)
+    if bad.size:
+        k = bad[0]
+        raise InputError(f"{source}: {where(k)}: frequency {freq[k]:g} Hz, above the "
+                         f"{MAX_FREQUENCY_HZ:g} Hz clmfit reads (is the unit wrong?)")
+    bad = np.flatnonzero(~np.isfinite(X))
+    if bad.size:
+        k = bad[0]
+        raise InputError(
+            f"{source}: {where(k)}: the displacement per newton at {freq[k]:g} Hz, x = "
+            f"{x[k]:g} m is not a finite number (uz / force overflows: is the force amplitude "
+            "far too small?)"
+        )
 
     xs = np.unique(x)
     if spacing_m is None:
@@ -167,7 +194,18 @@ def spectra_from_records(
             raise InputError(f"{source}: only the loaded foundation (x = 0) is given; "
                              "expected receivers at other positions too")
         spacing_m = float(positive[0])  # the nearest neighbour of the loaded foundation
-    jf = x / spacing_m
+    with np.errstate(over="ignore"):
+        jf = x / spacing_m
+    far = np.flatnonzero(~(np.abs(jf) <= MAX_RECEIVERS_EACH_SIDE + 0.5))
+    if far.size:
+        k = far[0]
+        raise InputError(
+            f"{source}: {where(k)}: receiver x = {x[k]:g} m is {abs(jf[k]):.3g} pitches of "
+            f"{spacing_m:g} m from the loaded foundation; clmfit reads at most "
+            f"{MAX_RECEIVERS_EACH_SIDE} foundations each side (a grid of {abs(jf[k]):.3g} "
+            "foundations per frequency would not fit in memory); is the position or the pitch "
+            "in the wrong unit?"
+        )
     j = np.rint(jf).astype(int)
     off = np.flatnonzero(np.abs(jf - j) > PITCH_TOLERANCE)
     if off.size:
@@ -178,6 +216,9 @@ def spectra_from_records(
         )
 
     freqs = np.unique(freq)
+    if freqs.size > MAX_FREQUENCIES:
+        raise InputError(f"{source}: {freqs.size} frequencies, more than the "
+                         f"{MAX_FREQUENCIES} clmfit reads")
     if freqs.size < min_frequencies:
         raise InputError(
             f"{source}: {freqs.size} frequencies, expected at least {min_frequencies} to "
@@ -203,6 +244,15 @@ def spectra_from_records(
 
     fi = np.searchsorted(freqs, freq)
     ji = j - expected[0]
+    if freqs.size * expected.size > freq.size:  # some cell has no record: say which, no grid
+        cells = np.unique(fi.astype(np.int64) * expected.size + ji)
+        gap = np.flatnonzero(cells != np.arange(cells.size))
+        first = int(gap[0]) if gap.size else cells.size
+        a, b = divmod(first, expected.size)
+        raise InputError(
+            f"{source}: no value for receiver x = {expected[b] * spacing_m:g} m at frequency "
+            f"{freqs[a]:g} Hz; expected every receiver at every frequency"
+        )
     grid = np.full((freqs.size, expected.size), np.nan + 0j)
     seen = np.full(grid.shape, -1, dtype=int)
     for k in range(freq.size):
@@ -220,6 +270,14 @@ def spectra_from_records(
         raise InputError(
             f"{source}: no value for receiver x = {expected[b] * spacing_m:g} m at frequency "
             f"{freqs[a]:g} Hz; expected every receiver at every frequency"
+        )
+    still = np.flatnonzero(grid[:, -expected[0]] == 0)
+    if still.size:
+        a = still[0]
+        raise InputError(
+            f"{source}: line {lines[seen[a, -expected[0]]]}: the loaded foundation (x = 0) "
+            f"does not move at {freqs[a]:g} Hz (uz = 0); a force on a soil always moves it, "
+            "expected a nonzero displacement"
         )
     if mirrored:
         grid = np.concatenate([grid[:, :0:-1], grid], axis=1)
@@ -256,6 +314,58 @@ def write_spectra(path, spectra: Spectra, metadata: dict | None = None, one_side
         for f, row in zip(spectra.freq_hz, spectra.X[:, cols], strict=True):
             for xm, v in zip(xs, row, strict=True):
                 fh.write(f"{_fmt(f)},{_fmt(xm)},{v.real:.12e},{v.imag:.12e}\n")
+
+
+def check_last_line(text: str, name: str, rows, header=None) -> None:
+    """Refuse a file cut inside its last number.
+
+    When the text does not end with a newline and its last line is the last data row, the
+    last value of that row must be written as the values of its column above it are: with an
+    exponent if they all have one, with as many exponent digits as the fewest of theirs, with
+    their number of decimals if they all have the same. Otherwise the file was cut short.
+
+    Parameters
+    ----------
+    text : str
+        The whole file.
+    name : str
+        The file, for the message.
+    rows : sequence of (int, sequence of str)
+        The data rows: line number and the fields as written.
+    header : sequence of str, optional
+        Column names, for the message.
+    """
+    if not rows or not text or text.endswith(("\n", "\r")):
+        return
+    lineno, fields = rows[-1]
+    if lineno != len(text.splitlines()) or not fields:
+        return
+    c = len(fields) - 1
+    above = [f[c] for _, f in rows[-51:-1] if len(f) == len(fields)]
+    if not above:
+        return
+    last = _shape(fields[c])
+    shapes = [_shape(t) for t in above]
+    exps = [s[1] for s in shapes if s[0]]
+    decimals = {s[2] for s in shapes}
+    cut = ((last[0] is False and len(exps) == len(shapes))
+           or (last[0] and exps and last[1] < min(exps))
+           or (len(decimals) == 1 and last[2] != next(iter(decimals))))
+    if cut:
+        column = header[c] if header is not None and c < len(header) else f"#{c + 1}"
+        raise InputError(
+            f"{name}: line {lineno}: column {column}: {fields[c].strip()!r} is not written as "
+            "the values above it are, and the file ends without a newline: it looks cut short "
+            "(an interrupted copy or download); expected the whole file"
+        )
+
+
+def _shape(token: str) -> tuple:
+    """(has an exponent, digits of the exponent, decimals of the mantissa) of a number."""
+    t = token.strip().lstrip("+-").lower()
+    mant, e, exp = t.partition("e")
+    decimals = len(mant.partition(".")[2]) if "." in mant else -1
+    return (bool(e), len(exp.lstrip("+-")) if e else 0, decimals)
 
 
 def _parse_long(name, header, rows):

@@ -22,7 +22,7 @@ import numpy as np
 
 from clmfit.errors import InputError
 from clmfit.io.nodes import NodeTable, foundation_means, node_key
-from clmfit.io.spectra_csv import _number, spectra_from_records
+from clmfit.io.spectra_csv import _number, check_last_line, spectra_from_records
 from clmfit.io.text import is_number, read_text
 from clmfit.io.units import (
     check_frequency_unit,
@@ -155,12 +155,14 @@ def read_table(
         rows.append((lineno, fields))
     if not rows:
         raise InputError(f"{name}: no data rows")
+    check_last_line(text, name, rows, header)
     width = len(rows[0][1])
     index = {k: _column_index(name, header, header_line, k, v, width)
              for k, v in mapping.items()}
 
     freq, pos, node, uz, lines = [], [], [], [], []
     last: dict[str, tuple] = {}
+    used: set = set()
     for lineno, fields in rows:
         if len(fields) != width:
             raise InputError(f"{name}: line {lineno}: {len(fields)} fields, expected {width}")
@@ -172,11 +174,13 @@ def read_table(
         if "node" in mapping:
             raw = fields[index["node"]].strip()
             inst, label = node_key(raw)
-            xpos = nodes.position(inst, label, f"{name}: line {lineno}: ")
-            if xpos is None:
+            key = nodes.entry(inst, label, f"{name}: line {lineno}: ")
+            if key is None:
                 raise InputError(
                     f"{name}: line {lineno}: node {raw!r} is not in the node table {nodes.path}"
                 )
+            used.add(key)
+            xpos = nodes.x_m[key]
             who = raw
         else:
             xpos = num("x")
@@ -197,6 +201,8 @@ def read_table(
         uz.append(z)
         lines.append(lineno)
 
+    if "node" in mapping:
+        nodes.check_all_used(used, name)
     force, origin = resolve_force(force_n, header_force(header_keys), name)
     raw_f = np.asarray(freq, float)
     warning = check_frequency_unit(raw_f, unit, name)
