@@ -97,7 +97,8 @@ def parse_bounds(items) -> dict:
 
 
 def run(args) -> int:
-    check_outputs(args, {"output": "-o", "lysmer_json": "--lysmer-json"}, figures=("plot",),
+    check_outputs(args, {"output": "-o", "lysmer_json": "--lysmer-json", "plot": "--plot"},
+                  figures=("plot",),
                   inputs=input_files(args, args.spectra))
     if args.report:
         from clmfit.report import check_writable

@@ -43,6 +43,7 @@ from clmfit.io.units import (
     check_frequency_unit,
     header_force,
     normalise_freq_unit,
+    per_newton,
     resolve_force,
     to_hz,
 )
@@ -341,8 +342,8 @@ def read_abaqus_report(
     raw = np.asarray(freq, float)
     warning = check_frequency_unit(raw, unit, source)
     lines_arr = np.asarray(lines, dtype=object if multi else int)
-    fq, xq, Xq, lq = foundation_means(to_hz(raw, unit), x, node, np.asarray(uz) / force,
-                                      lines_arr, source)
+    fq, xq, Xq, lq = foundation_means(to_hz(raw, unit), x, node,
+                                      per_newton(uz, force, source, lines_arr), lines_arr, source)
     metadata = {
         "source_file": source,
         "source_format": FORMAT_NAME,

@@ -32,6 +32,7 @@ import numpy as np
 from clmfit.errors import InputError
 from clmfit.io.atomic import atomic_write
 from clmfit.io.text import read_text
+from clmfit.io.units import per_newton
 from clmfit.spectra import Spectra
 
 FORMAT_KEY = "clmfit-spectra"
@@ -122,7 +123,8 @@ def read_spectra(path) -> Spectra:
             "'freq_hz,x_m,uz_re,uz_im' or 'freq_hz' with 'uz_re@X,uz_im@X' pairs"
         )
     return spectra_from_records(
-        freq, x, uz / force, source=name, spacing_m=spacing, metadata=metadata, lines=lines
+        freq, x, per_newton(uz, force, name, lines), source=name, spacing_m=spacing,
+        metadata=metadata, lines=lines,
     )
 
 

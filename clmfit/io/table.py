@@ -28,6 +28,7 @@ from clmfit.io.units import (
     check_frequency_unit,
     header_force,
     normalise_freq_unit,
+    per_newton,
     resolve_force,
     to_hz,
 )
@@ -206,7 +207,7 @@ def read_table(
     force, origin = resolve_force(force_n, header_force(header_keys), name)
     raw_f = np.asarray(freq, float)
     warning = check_frequency_unit(raw_f, unit, name)
-    f_hz, X = to_hz(raw_f, unit), np.asarray(uz) / force
+    f_hz, X = to_hz(raw_f, unit), per_newton(uz, force, name, lines)
     if "node" in mapping:
         f_hz, pos, X, lines = foundation_means(f_hz, pos, node, X, lines, name)
     metadata = {

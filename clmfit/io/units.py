@@ -116,6 +116,35 @@ def resolve_force(force_n, header_value, source: str) -> tuple[float, str]:
     return 1.0, "default"
 
 
+def per_newton(uz, force: float, source: str, lines=None) -> np.ndarray:
+    """Displacements divided by the force amplitude [m/N], refused when not finite.
+
+    Parameters
+    ----------
+    uz : array_like of complex
+        Displacements [m].
+    force : float
+        Force amplitude [N], positive.
+    source : str
+        Name used in the message.
+    lines : array_like, optional
+        Line of each value in the source, for the message.
+    """
+    uz = np.asarray(uz, dtype=complex)
+    with np.errstate(over="ignore", invalid="ignore"):
+        X = uz / force
+    bad = np.flatnonzero(~np.isfinite(X))
+    if bad.size:
+        k = bad[0]
+        where = f"line {lines[k]}: " if lines is not None else ""
+        raise InputError(
+            f"{source}: {where}|uz| = {abs(uz[k]):.4g} m divided by the force amplitude "
+            f"{force:g} N is not a finite number (uz / force overflows); is the force amplitude "
+            "far too small?"
+        )
+    return X
+
+
 def header_force(keys: dict) -> str | None:
     """The value of a ``force_N`` (or ``force``, ``force amplitude``) key of a file's header."""
     for k, v in keys.items():
