@@ -293,17 +293,32 @@ def _misfit_warnings(rel: dict, model: str, spectra: Spectra) -> tuple:
     )
 
 
+#: Impedances a soil can have [N/m]: 1/|P| beyond 1 m/N, or below 1e-15 m/N, is a unit or
+#: export error (soils under a sleeper are 1e6–1e10 N/m), and would overflow the fit's weights.
+PLAUSIBLE_IMPEDANCE_N_M = (1.0, 1e15)
+
+
 def _check_impedances(spectra: Spectra, data: dict) -> None:
-    """Refuse impedances that are not finite and nonzero, naming the first such frequency."""
+    """Refuse impedances that are not finite, nonzero and plausible, naming the first one."""
+    lo, hi = PLAUSIBLE_IMPEDANCE_N_M
+    sums = {"P0": "X_0", "P1": "the sum of X_j", "P2": "the alternating sum of X_j"}
     for kind, P in data.items():
+        size = np.abs(P)
         bad = np.flatnonzero(~np.isfinite(P) | (P == 0))
         if bad.size:
             k = bad[0]
-            sums = {"P0": "X_0", "P1": "the sum of X_j", "P2": "the alternating sum of X_j"}
             raise InputError(
                 f"{spectra.source}: at {spectra.freq_hz[k]:g} Hz {kind} = F / {sums[kind]} is "
                 f"not a finite impedance ({kind} = {P[k]:g} N/m); the displacements at that "
                 "frequency are zero, or too small or too large to invert"
+            )
+        bad = np.flatnonzero((size < lo) | (size > hi))
+        if bad.size:
+            k = bad[0]
+            raise InputError(
+                f"{spectra.source}: at {spectra.freq_hz[k]:g} Hz |{kind}| = |F / {sums[kind]}| "
+                f"= {size[k]:.3g} N/m, outside the {lo:g}–{hi:g} N/m a soil can have; check "
+                "the displacements' unit and the force (force_N) at that frequency"
             )
 
 
