@@ -11,15 +11,17 @@ d_f + 4d_c ≥ 0 (k_c and d_c otherwise free: d_c < 0 expresses the wave delay t
 
 The Lysmer analogue fits (m_f, k_f, d_f) to the single-foundation impedance P0 = F / X_0.
 
-A poor fit says so. Above :data:`MISFIT_WARNING` (10 % relative RMS on P1 or P2, on P0 for
-Lysmer) the result carries a warning (:attr:`CalibrationResult.warnings`). Why 10 %: the fit
-of spectra the model can represent is exact to round-off, so every misfit is model error, not
-noise; the standard errors, which treat the residuals as noise, are then conditional on the
-model being right. 10 % is where that model error reaches the size of the uncertainty on the
-soil itself (|P| is proportional to E, rarely known better than 10–20 %), so above it the
-model, not the data, limits what the parameters mean. On the shipped files it separates the
-fits the docs call good (the Table 1 soil over 20–100 Hz, 9.5 % on P1) from those limited by
-the model form (the layered soil, 25–28 %; the Table 1 soil over 1–100 Hz, 18 % on P1).
+A poor fit says so. Each fit gets a verdict from its largest relative RMS misfit (on P1 or
+P2, on P0 for Lysmer): *good* up to :data:`MISFIT_GOOD` (10 %), *fair* up to
+:data:`MISFIT_WARNING` (25 %), *poor* above it, when the result carries a warning
+(:attr:`CalibrationResult.warnings`). Why these: the fit of spectra the model can represent is
+exact to round-off, so every misfit is model error, not noise, and the standard errors, which
+treat the residuals as noise, are conditional on the model being right. Up to 10 % that model
+error is below the uncertainty on the soil itself (|P| is proportional to E, rarely known
+better than 10–20 %); up to 25 % it is of that size, and the parameters are sound band averages
+(the Table 1 soil over 1–100 Hz, 18 % on P1, where P1's static value depends on n); above 25 %
+the model error exceeds any plausible uncertainty on the soil and the model, not the data,
+limits what the parameters mean (the layered soil, 28 % on P1).
 """
 
 from __future__ import annotations
@@ -39,8 +41,10 @@ CALIBRATION_FORMAT = "clmfit-calibration"
 CALIBRATION_VERSION = 1
 DEFAULT_FMAX_HZ = 100.0
 MIN_BAND_FREQUENCIES = 3
-#: Relative RMS misfit of any impedance above which a fit carries a warning (see the module).
-MISFIT_WARNING = 0.10
+#: Relative RMS misfit up to which a fit is good, and above which it is poor and carries a
+#: warning (see the module).
+MISFIT_GOOD = 0.10
+MISFIT_WARNING = 0.25
 
 _CLM_CONSTRAINTS = (
     ("m_f >= 0", [1, 0, 0, 0, 0]),
@@ -132,7 +136,12 @@ class CalibrationResult:
     @property
     def poor_fit(self) -> bool:
         """Whether some impedance misfits by more than :data:`MISFIT_WARNING`."""
-        return any(v > MISFIT_WARNING for v in self.rel_rms.values())
+        return self.verdict == "poor"
+
+    @property
+    def verdict(self) -> str:
+        """``"good"``, ``"fair"`` or ``"poor"``, from the largest relative RMS misfit."""
+        return misfit_verdict(max(self.rel_rms.values()))
 
     @property
     def rel_rms_p1(self) -> float:
@@ -174,6 +183,7 @@ class CalibrationResult:
                 "solver_failures": list(self.solver_failures),
                 "mirrored": self.mirrored,
                 "misfit_warning_above": MISFIT_WARNING,
+                "verdict": self.verdict,
             },
             "source": {"file": self.source, "metadata": dict(self.metadata)},
             "warnings": list(self.warnings),
@@ -276,6 +286,19 @@ def _fit(spectra, data, names, constraints, model, fmin, fmax, weighting, bounds
         weighting=weighting, bounds=bounds, spacing_m=spectra.spacing_m,
         source=spectra.source, mirrored=spectra.mirrored, metadata=dict(spectra.metadata),
     )
+
+
+def misfit_verdict(rel_rms: float) -> str:
+    """The verdict on a relative RMS misfit: good (≤ 10 %), fair (≤ 25 %) or poor."""
+    if rel_rms <= MISFIT_GOOD:
+        return "good"
+    return "fair" if rel_rms <= MISFIT_WARNING else "poor"
+
+
+def verdict_text(rel_rms: float) -> str:
+    """The verdict with its thresholds, e.g. ``"fair (good up to 10 %, poor above 25 %)"``."""
+    return (f"{misfit_verdict(rel_rms)} (good up to {100 * MISFIT_GOOD:g} %, poor above "
+            f"{100 * MISFIT_WARNING:g} %)")
 
 
 def _misfit_warnings(rel: dict, model: str, spectra: Spectra) -> tuple:

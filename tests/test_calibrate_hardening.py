@@ -122,11 +122,12 @@ def test_poor_fit_warns_once_lists_the_warning_and_labels_the_stderr(tmp_path, c
     captured = capsys.readouterr()
     warnings = [line for line in captured.err.splitlines() if "warning" in line]
     assert len(warnings) == 1, captured.err
-    assert "poor fit" in warnings[0] and "P1" in warnings[0] and "10 %" in warnings[0]
+    assert "poor fit" in warnings[0] and "P1" in warnings[0] and "25 %" in warnings[0]
+    assert "P2" not in warnings[0]  # 24.8 %: fair, not poor
     assert "conditional on the model" in captured.out
     doc = json.loads(out.read_text())
     assert len(doc["warnings"]) == 1 and "poor fit" in doc["warnings"][0]
-    assert doc["fit"]["misfit_warning_above"] == 0.10
+    assert doc["fit"]["misfit_warning_above"] == 0.25 and doc["fit"]["verdict"] == "poor"
     assert doc["fit"]["rel_rms_p1"] > 0.2  # the shipped layered soil misfits by ~28 %
 
 
@@ -136,7 +137,16 @@ def test_good_fit_has_no_warning(tmp_path, capsys):
     captured = capsys.readouterr()
     assert "warning:" not in captured.err  # the exact chain fits to 1e-10
     assert "conditional" not in captured.out.split("Lysmer analogue")[0]
-    assert json.loads(out.read_text())["warnings"] == []
+    doc = json.loads(out.read_text())
+    assert doc["warnings"] == [] and doc["fit"]["verdict"] == "good"
+
+
+def test_fair_fit_states_its_verdict_without_a_warning(capsys):
+    """The Table 1 soil over 1–100 Hz misfits P1 by ~18 %: fair, printed, not warned."""
+    assert main(["calibrate", str(ROOT / "datasets" / "table1_soil.csv")]) == 0
+    captured = capsys.readouterr()
+    assert "warning" not in captured.err
+    assert "fair (good up to 10 %, poor above 25 %)" in captured.out
 
 
 # --- item 8: non-finite impedance, one line --------------------------------------------------

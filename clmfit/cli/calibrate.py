@@ -17,7 +17,14 @@ from clmfit.cli._input import (
 )
 from clmfit.cli._output import check_outputs
 from clmfit.errors import ClmfitWarning, InputError
-from clmfit.fit import MISFIT_WARNING, CalibrationResult, fit_clm, fit_lysmer
+from clmfit.fit import (
+    MISFIT_GOOD,
+    MISFIT_WARNING,
+    CalibrationResult,
+    fit_clm,
+    fit_lysmer,
+    verdict_text,
+)
 from clmfit.io import atomic_write
 from clmfit.io.atomic import STDOUT
 from clmfit.io.spectra_csv import MAX_RECEIVERS_EACH_SIDE
@@ -31,11 +38,12 @@ The spectra X_j(f) are summed into the impedances P1 = F/sum X_j and P2 = F/sum 
 (the paper's Eqs. 2-3), and the five parameters are fitted to both by constrained linear least
 squares (cvxpy with Clarabel): m_f, k_f, d_f >= 0, k_f + 4 k_c >= 0, d_f + 4 d_c >= 0.
 
-A poor fit says so: when P1 or P2 misfits by more than {threshold:g} % (relative RMS), a
-warning line goes to stderr, the calibration JSON lists it under "warnings" and the standard
-errors are labelled conditional on the model. The fit of spectra the model can represent is
-exact, so a misfit is model error, not noise; at {threshold:g} % it reaches the size of the
-uncertainty on a soil's stiffness, and the model, not the data, limits what the numbers mean.
+Every fit gets a verdict from its largest misfit (relative RMS of P1 or P2): good up to
+{good:g} %, fair up to {poor:g} %, poor above. A poor fit says so: a warning line goes to stderr,
+the calibration JSON lists it under "warnings" and the standard errors are labelled conditional
+on the model. The fit of spectra the model can represent is exact, so a misfit is model error,
+not noise: up to {good:g} % it is below the uncertainty on a soil's stiffness, up to {poor:g} % of
+its size; above, the model, not the data, limits what the numbers mean.
 
 examples:
   clmfit calibrate spectra.csv
@@ -44,7 +52,7 @@ examples:
   clmfit calibrate spectra.csv --lysmer
   clmfit calibrate ssd-u3.rpt --nodes nodes.csv
   clmfit calibrate spectra.csv --report reports/calibration
-""".format(threshold=100 * MISFIT_WARNING)
+""".format(good=100 * MISFIT_GOOD, poor=100 * MISFIT_WARNING)
 
 
 def add_args(p):
@@ -182,8 +190,7 @@ def format_result(r: CalibrationResult) -> str:
         )
     else:
         lines.append(f"  misfit          P0 {100 * r.rel_rms_p1:.3g} % (relative RMS)")
-    if r.poor_fit:
-        lines[-1] += f", above the {100 * MISFIT_WARNING:g} % of a good fit"
+    lines[-1] += ": " + verdict_text(max(r.rel_rms.values()))
     active = ", ".join(r.active_constraints) if r.active_constraints else "none"
     lines.append(f"  active          {active}")
     lines.append(f"  solver          {r.solver} ({r.status})")
