@@ -67,9 +67,9 @@ def test_sobol_design_stays_in_range_and_fills_it():
 
 
 def test_bad_ranges_are_input_errors():
-    with pytest.raises(InputError, match="E_pa"):
+    with pytest.raises(InputError, match="--E-range 4e.08 2e.07: the low end"):
         sample_soils(5, SoilRanges(E_pa=(400e6, 20e6)))
-    with pytest.raises(InputError, match="nu"):
+    with pytest.raises(InputError, match="--nu-range 0.2 0.6: nu = 0.6: expected"):
         sample_soils(5, SoilRanges(nu=(0.2, 0.6)))
 
 
@@ -262,7 +262,8 @@ def test_dataset_command_runs_the_soil_solver_and_records_its_setup(tmp_path, ca
 
 
 @pytest.mark.parametrize("extra, message", [
-    (["--nu-range", "0.3", "0.2"], "range of nu: low 0.3 must be below high 0.2"),
+    (["--nu-range", "0.3", "0.2"], "--nu-range 0.3 0.2: the low end 0.3 must be below the high "
+                                   "end 0.2"),
     (["--samples", "0"], "--samples 0"),
 ])
 def test_dataset_command_bad_arguments_exit_2(tmp_path, capsys, extra, message):

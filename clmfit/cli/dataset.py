@@ -2,8 +2,15 @@
 
 from __future__ import annotations
 
+import math
+import os
 import sys
+import warnings
 
+from clmfit.cli._aliases import deprecated_alias
+from clmfit.cli._output import check_outputs
+from clmfit.errors import ClmfitWarning, InputError
+from clmfit.fit import DEFAULT_FMAX_HZ
 from clmfit.progress import Progress
 
 HELP = "sweep soils (E, rho, nu, beta) through the soil solver and the fit into a training table"
@@ -13,14 +20,24 @@ Draw soils from a space-filling design over the given ranges, compute for each t
 soil to the output CSV as it finishes. Restarted with the same arguments, the sweep computes only
 the soils still missing; a soil that fails is recorded with its error.
 
+Every range and the calibration band are checked before any work. At most 100000 soils per
+dataset (about 0.6 s of one core each); a sweep expected to last more than 30 s says how long
+first, and shows a progress bar on a terminal (--no-progress: none). One sweep at a time writes
+an output: a second one on the same file is refused while the first runs (lock file .NAME.lock
+beside it). The worker processes end with the sweep, however it ends.
+
 examples:
   clmfit dataset --samples 600 --workers 2 -o datasets/training.csv
   clmfit dataset --samples 600 -o datasets/training.csv --scheduler tcp://10.0.0.5:8786
 """
 
+#: Sweeps expected to take longer than this print an estimate first [s].
+ESTIMATE_ABOVE_S = 30.0
+
 
 def add_args(p):
-    p.add_argument("--samples", type=int, default=600, help="number of soils (default 600)")
+    p.add_argument("--samples", type=int, default=600,
+                   help="number of soils (default 600, at most 100000)")
     p.add_argument("-o", "--output", required=True, help="dataset CSV (created or resumed)")
     p.add_argument("--workers", type=int, default=None,
                    help="local worker processes (default: one per CPU; 1 = no subprocess)")
@@ -28,7 +45,8 @@ def add_args(p):
                    help="run on a Dask distributed scheduler instead, e.g. tcp://host:8786")
     p.add_argument("--scheduler-timeout", type=float, default=10.0, metavar="S",
                    help="seconds to try to reach the scheduler (default 10)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the design (default 0)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the design, an integer >= 0 (default 0)")
     p.add_argument("--design", choices=("lhs", "sobol"), default="lhs",
                    help="Latin hypercube (default) or scrambled Sobol")
     p.add_argument("--E-range", nargs=2, type=float, metavar=("LO", "HI"), dest="E_range",
@@ -40,24 +58,44 @@ def add_args(p):
     p.add_argument("--beta-range", nargs=2, type=float, metavar=("LO", "HI"),
                    default=(1e-4, 1.3e-3),
                    help="damping coefficient beta [s] (default 1e-4 1.3e-3)")
-    p.add_argument("--fmin", type=float, default=None, help="calibration band low end [Hz]")
-    p.add_argument("--fmax", type=float, default=100.0, help="calibration band high end [Hz] "
-                   "(default 100)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--fit-fmin", type=float, default=None, metavar="HZ",
+                   help="calibration band, lowest frequency [Hz] (default: the lowest computed)")
+    p.add_argument("--fit-fmax", type=float, default=DEFAULT_FMAX_HZ, metavar="HZ",
+                   help=f"calibration band, highest frequency [Hz] (default {DEFAULT_FMAX_HZ:g})")
+    deprecated_alias(p, "--fmin", "--fit-fmin", type=float, metavar="HZ")
+    deprecated_alias(p, "--fmax", "--fit-fmax", type=float, metavar="HZ")
 
 
 def run(args) -> int:
-    from clmfit.surrogate.dataset import SoilRanges, default_settings, sweep
+    from clmfit.surrogate.dataset import (
+        SoilRanges,
+        check_samples,
+        check_seed,
+        default_settings,
+        duration_text,
+        estimate_seconds,
+        sweep,
+    )
 
+    check_outputs(args, {"output": "-o"})
+    if args.output == "-":
+        raise InputError("-o -: a dataset is appended to as it is computed, and resumed from; "
+                         "give a file name")
+    check_samples(args.samples)
+    check_seed(args.seed)
     ranges = SoilRanges(tuple(args.E_range), tuple(args.rho_range), tuple(args.nu_range),
                         tuple(args.beta_range)).validate()
-    settings = default_settings(args.fmin, args.fmax)
+    settings = default_settings(args.fit_fmin, args.fit_fmax).validate()
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     bar = {}
 
     def progress(done, total):
-        if args.no_progress:
-            return
         if "bar" not in bar:
+            seconds = estimate_seconds(total, workers)
+            if not args.scheduler and not args.quiet and seconds > ESTIMATE_ABOVE_S:
+                print(f"clmfit dataset: {total} soils to compute on {min(workers, total)} "
+                      f"worker(s): about {duration_text(seconds)} (~0.6 s of one core per soil)",
+                      file=sys.stderr)
             bar["bar"] = Progress(total, label="dataset", delay=0.5)
         else:
             bar["bar"].update()
@@ -73,12 +111,12 @@ def run(args) -> int:
             bar["bar"].close()
     print(f"{report.path}: {report.total} soils ({report.already_done} already there, "
           f"{report.computed} computed, {report.failed} failed) in {report.elapsed_s:.1f} s")
-    if report.computed:
+    if math.isfinite(report.solver_s):
         print(f"per soil: soil solver {report.solver_s:.3g} s, fit {report.fit_s:.3g} s "
               "(mean over this run's successful soils, in the workers)")
     for note in report.warnings:
-        print(f"warning: {note}", file=sys.stderr)
+        warnings.warn(note, ClmfitWarning, stacklevel=1)
     if report.failed:
-        print(f"warning: {report.failed} soil(s) failed; see the 'error' column",
-              file=sys.stderr)
+        warnings.warn(f"{report.failed} soil(s) failed; see the 'error' column", ClmfitWarning,
+                      stacklevel=1)
     return 0

@@ -21,6 +21,18 @@ Restarted with the same arguments, a sweep computes only the soils missing from 
 whose computation raised is recorded with ``status`` ``failed`` and the error, and the sweep goes
 on. When every soil is done the rows are rewritten in index order (atomically), so a resumed sweep
 and an uninterrupted one give the same table (the timing columns aside).
+
+Every row is written with its line end in one write, so a last line without one is the trace of an
+interrupted write unless it is exactly what the writer writes: a resumed sweep removes it (with a
+warning) and computes that soil again; :func:`read_dataset` refuses the file, naming the line.
+
+While a sweep runs, it holds a lock (``fcntl.flock``) on the hidden file ``.NAME.lock`` beside
+the output, and a second sweep on the same output is refused at once. The worker processes of a
+local sweep die with the sweep: they are stopped when it ends in any way (error, Ctrl-C,
+SIGTERM), and each exits by itself within a second if the sweep's process is killed (SIGKILL).
+
+Limits: at most :data:`MAX_SAMPLES` soils per dataset (about :data:`SECONDS_PER_SOIL` s of one
+core each with the default settings); seeds are integers >= 0.
 """
 
 from __future__ import annotations
@@ -30,7 +42,11 @@ import csv
 import hashlib
 import io
 import json
+import math
 import os
+import signal
+import sys
+import threading
 import time
 import warnings
 from dataclasses import asdict, dataclass, field
@@ -40,10 +56,11 @@ import numpy as np
 
 from clmfit import __version__
 from clmfit.errors import InputError
-from clmfit.fit import _CLM_CONSTRAINTS, DEFAULT_FMAX_HZ, fit_clm
-from clmfit.io.atomic import atomic_write
-from clmfit.io.text import is_number
+from clmfit.fit import _CLM_CONSTRAINTS, DEFAULT_FMAX_HZ, MIN_BAND_FREQUENCIES, fit_clm
+from clmfit.io.atomic import atomic_write, check_output_path
+from clmfit.io.text import is_number, read_text
 from clmfit.model import PARAMETER_NAMES
+from clmfit.soil.properties import RANGES, check_property
 from clmfit.surrogate.predictor import INPUT_NAMES, validate_soils
 
 FORMAT_KEY = "clmfit-dataset"
@@ -58,7 +75,21 @@ RESULT_COLUMNS = (*PARAMETER_NAMES, RELEASED_MASS, "rel_rms_p1", "rel_rms_p2", "
 COLUMNS = ("index", *INPUT_NAMES, *RESULT_COLUMNS)
 #: Columns that depend on the machine, not on the soil (left out when comparing tables).
 TIMING_COLUMNS = ("solver_s", "fit_s")
+#: Columns the writer writes as ``repr(float)`` when not empty.
+FLOAT_COLUMNS = (*INPUT_NAMES, *PARAMETER_NAMES, RELEASED_MASS, "rel_rms_p1", "rel_rms_p2",
+                 *TIMING_COLUMNS)
 FAILED = "failed"
+#: Most soils in one dataset.
+MAX_SAMPLES = 100_000
+#: One core's time per soil with the default settings [s] (mean of datasets/training.csv, 600
+#: soils: soil solver 0.5 s, fits 0.04 s), for the estimates.
+SECONDS_PER_SOIL = 0.6
+#: The option that sets each range, for messages.
+RANGE_OPTIONS = {"E_pa": "--E-range", "rho_kgm3": "--rho-range", "nu": "--nu-range",
+                 "beta_s": "--beta-range"}
+#: The option that sets each design or settings entry of the header, for messages.
+HEADER_OPTIONS = {"method": "--design", "seed": "--seed", "samples": "--samples",
+                  "fmin_hz": "--fit-fmin", "fmax_hz": "--fit-fmax"}
 
 
 @dataclass(frozen=True)
@@ -83,13 +114,57 @@ class SoilRanges:
         return {k: [float(v) for v in getattr(self, k)] for k in INPUT_NAMES}
 
     def validate(self) -> SoilRanges:
-        """Raise :class:`InputError` unless each range is low < high and physical."""
-        r = self.as_array()
-        for name, (lo, hi) in zip(INPUT_NAMES, r, strict=True):
+        """Raise :class:`InputError` unless each end of each range is physical and low < high.
+
+        Each end goes through :func:`clmfit.soil.properties.check_property` (refused outside
+        the physical range, with the likely unit slip; a warning outside the typical range).
+        """
+        for name, (lo, hi) in zip(INPUT_NAMES, self.as_array(), strict=True):
+            where = f"{RANGE_OPTIONS[name]} {lo:g} {hi:g}"
+            for v in (lo, hi):
+                check_property(name, float(v), where)
             if not lo < hi:
-                raise InputError(f"range of {name}: low {lo:g} must be below high {hi:g}")
-        validate_soils(r.T, "soil ranges")
+                unit = "" if RANGES[name].unit == "-" else f" [{RANGES[name].unit}]"
+                raise InputError(f"{where}: the low end {lo:g} must be below the high end "
+                                 f"{hi:g}{unit}")
         return self
+
+
+def check_samples(n) -> int:
+    """Return ``n`` if it is a number of soils clmfit computes (1 to :data:`MAX_SAMPLES`)."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer):
+        raise InputError(f"--samples {n!r}: expected a whole number of soils")
+    n = int(n)
+    if n < 1:
+        raise InputError(f"--samples {n}: expected at least 1")
+    if n > MAX_SAMPLES:
+        raise InputError(f"--samples {n}: at most {MAX_SAMPLES} soils per dataset; this many "
+                         f"would take about {duration_text(n * SECONDS_PER_SOIL)} of one core "
+                         f"(~{SECONDS_PER_SOIL:g} s per soil)")
+    return n
+
+
+def check_seed(seed) -> int:
+    """Return ``seed`` if it is an integer >= 0."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise InputError(f"--seed {seed}: expected an integer >= 0")
+    return int(seed)
+
+
+def estimate_seconds(n_soils: int, workers: int) -> float:
+    """Rough wall time of ``n_soils`` soils on ``workers`` processes [s]."""
+    return n_soils * SECONDS_PER_SOIL / max(1, min(int(workers), n_soils))
+
+
+def duration_text(seconds: float) -> str:
+    """``"40 s"``, ``"12 min"``, ``"3.5 h"`` or ``"12 days"`` for a time [s]."""
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 2 * 3600:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 2 * 86400:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:.3g} days"
 
 
 def sample_soils(n: int, ranges: SoilRanges = SoilRanges(), seed: int = 0,
@@ -112,10 +187,9 @@ def sample_soils(n: int, ranges: SoilRanges = SoilRanges(), seed: int = 0,
     numpy.ndarray, shape (n, 4)
         E [Pa], ρ [kg/m³], ν [-], β [s].
     """
-    if int(n) < 1:
-        raise InputError(f"--samples {n}: expected at least 1")
+    n = check_samples(n)
     ranges.validate()
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(check_seed(seed))
     if design == "lhs":
         u = qmc_engine("LatinHypercube", rng).random(int(n))
     elif design == "sobol":
@@ -170,6 +244,34 @@ class SweepSettings:
         d = asdict(self)
         d["freq_hz"] = [float(f) for f in self.freq_hz]
         return d
+
+    def validate(self) -> SweepSettings:
+        """Raise :class:`InputError` unless the calibration band is a band of the frequencies.
+
+        ``fmin_hz`` (if given) and ``fmax_hz`` must be finite, 0 <= fmin < fmax, and the band
+        must hold at least :data:`clmfit.fit.MIN_BAND_FREQUENCIES` of ``freq_hz``.
+        """
+        fmin, fmax = self.fmin_hz, self.fmax_hz
+        for option, v in (("--fit-fmin", fmin), ("--fit-fmax", fmax)):
+            if v is None and option == "--fit-fmin":
+                continue
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) \
+                    or v < 0:
+                raise InputError(f"{option} {v}: expected a finite frequency >= 0 [Hz]")
+        if fmax <= 0:
+            raise InputError(f"--fit-fmax {fmax:g}: expected a frequency above 0 Hz")
+        if fmin is not None and fmin >= fmax:
+            raise InputError(f"--fit-fmin {fmin:g} --fit-fmax {fmax:g}: the calibration band's "
+                             "low end must be below its high end [Hz]")
+        f = np.asarray(self.freq_hz, dtype=float)
+        inside = int(((f >= (-np.inf if fmin is None else fmin)) & (f <= fmax)).sum())
+        if inside < MIN_BAND_FREQUENCIES:
+            lo = "" if fmin is None else f"--fit-fmin {fmin:g} "
+            span = f" ({f.min():g}–{f.max():g} Hz)" if f.size else ""
+            raise InputError(f"{lo}--fit-fmax {fmax:g}: the calibration band holds {inside} of "
+                             f"the soil model's {f.size} frequencies{span}, expected at least "
+                             f"{MIN_BAND_FREQUENCIES}")
+        return self
 
 
 def default_settings(fmin_hz=None, fmax_hz=DEFAULT_FMAX_HZ, weighting="relative") -> SweepSettings:
@@ -360,11 +462,13 @@ def sweep(
     Raises
     ------
     InputError
-        Bad arguments, a file started with other arguments, an unreachable scheduler.
+        Bad arguments, a file started with other arguments or being written by another sweep,
+        an unreachable scheduler.
     """
     t_start = time.perf_counter()
+    check_output_path(path, "-o")
     path = Path(path)
-    settings = settings if settings is not None else default_settings()
+    settings = (settings if settings is not None else default_settings()).validate()
     soils = sample_soils(n_samples, ranges, seed, design)
     header = {
         "design": {"method": design, "seed": int(seed), "samples": int(n_samples),
@@ -375,6 +479,13 @@ def sweep(
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
     if workers < 1:
         raise InputError(f"--workers {workers}: expected at least 1")
+    with _locked(path):
+        return _sweep_locked(path, header, soils, settings, compute, workers, scheduler,
+                             progress, connect_timeout_s, t_start)
+
+
+def _sweep_locked(path, header, soils, settings, compute, workers, scheduler, progress,
+                  connect_timeout_s, t_start) -> SweepReport:
     done, notes = _prepare(path, header, soils)
     todo = [i for i in range(len(soils)) if i not in done]
     tasks = [(i, soils[i]) for i in todo]
@@ -409,27 +520,106 @@ def sweep(
     )
 
 
+@contextlib.contextmanager
+def _locked(path: Path):
+    """Hold an exclusive lock on ``.NAME.lock`` beside ``path``; refuse if another holds it."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: no lock
+        yield
+        return
+    lock = path.with_name(f".{path.name}.lock")
+    while True:
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise InputError(f"{path}: cannot create the lock file {lock} ({exc.strerror})") \
+                from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            raise InputError(f"{path}: another clmfit dataset is writing this file now (it holds "
+                             f"{lock}); wait for it to finish, or write to another file") from None
+        try:  # the holder we waited for may have removed the file: lock the current one
+            current = os.path.samestat(os.fstat(fd), os.stat(lock))
+        except FileNotFoundError:
+            current = False
+        if current:
+            break
+        os.close(fd)
+    try:
+        yield
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(lock)
+        os.close(fd)
+
+
 def _local_rows(tasks, settings, compute, workers):
     if workers == 1 or len(tasks) <= 1:
         for i, soil in tasks:
             yield run_one(i, soil, settings, compute)
         return
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    import multiprocessing
 
-    ex = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), initializer=_one_blas_thread)
+    pool = multiprocessing.Pool(min(workers, len(tasks)), initializer=_init_worker)
+    finished = False
     try:
-        futures = [ex.submit(run_one, i, soil, settings, compute) for i, soil in tasks]
-        for fut in as_completed(futures):
-            yield fut.result()
-    finally:
-        ex.shutdown(wait=True, cancel_futures=True)
+        yield from pool.imap_unordered(_run_task, [(i, soil, settings, compute)
+                                                   for i, soil in tasks])
+        finished = True
+    finally:  # on any other exit (error, Ctrl-C, SIGTERM, generator closed): stop the workers
+        if finished:
+            pool.close()
+        else:
+            pool.terminate()
+        pool.join()
 
 
-def _one_blas_thread():
-    """Worker initialiser: one BLAS thread per process (the workers already fill the cores)."""
+def _run_task(task) -> dict:
+    return run_one(*task)
+
+
+#: How often a worker checks that the sweep's process is still there [s].
+_PARENT_POLL_S = 0.5
+
+
+def _init_worker():
+    """Worker initialiser: die with the sweep, leave signals to it, one BLAS thread each.
+
+    SIGINT (Ctrl-C reaches the whole process group) is ignored and SIGTERM kills at once: the
+    sweep's process handles both and stops the workers itself. If that process is killed
+    outright, Linux's parent-death signal ends the worker; elsewhere (and as a fallback) a thread
+    sees the worker orphaned within :data:`_PARENT_POLL_S` and exits.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    parent = os.getppid()
+    _parent_death_signal()
+    if os.getppid() != parent:  # pragma: no cover - died before the signal was set
+        os._exit(1)
+    threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True).start()
     from clmfit.surrogate.mlp import single_threaded_blas
 
     single_threaded_blas().__enter__()
+
+
+def _parent_death_signal() -> None:
+    """Ask Linux for SIGKILL when the parent process dies (prctl PR_SET_PDEATHSIG)."""
+    if not sys.platform.startswith("linux"):
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+
+
+def _exit_when_orphaned(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(_PARENT_POLL_S)
+    os._exit(1)
 
 
 def _dask_rows(tasks, settings, compute, scheduler, timeout_s):
@@ -464,7 +654,7 @@ def _prepare(path: Path, header: dict, soils) -> tuple[dict, tuple]:
         with atomic_write(path, immediate=True) as fh:  # appended to row by row: on disk now
             fh.write(_header_text(header))
         return {}, ()
-    meta, columns, rows, clean_end = _read_raw(path)
+    meta, columns, rows, tail = _read_raw(path)
     version = str(meta.get(FORMAT_KEY))
     if version != FORMAT_VERSION:
         raise InputError(
@@ -472,35 +662,41 @@ def _prepare(path: Path, header: dict, soils) -> tuple[dict, tuple]:
             f"{FORMAT_VERSION} (adds the {RELEASED_MASS} column); cannot resume it: write to "
             "another file, or remove this one to recompute it"
         )
+    for key in ("design", "settings"):
+        old, new = meta.get(key) or {}, header[key]
+        if old != new:
+            raise InputError(f"{path}: this dataset was started with other arguments: "
+                             f"{_differences(key, old, new)}; rerun with the file's values to "
+                             "resume it, or write to another file")
     old_solver = {k: v for k, v in (meta.get("solver") or {}).items() if k != "versions"}
     new_solver = {k: v for k, v in header["solver"].items() if k != "versions"}
-    for key, old, new in (("design", meta.get("design"), header["design"]),
-                          ("settings", meta.get("settings"), header["settings"]),
-                          ("solver", old_solver, new_solver)):
-        if old != new:
-            old = old or {}
-            diff = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
-            what = ("with another fit" if key == "solver" else "with other arguments")
-            raise InputError(
-                f"{path}: this dataset was started {what} ({key}: "
-                f"{', '.join(diff) or 'missing'} differ); rerun with the same arguments to "
-                "resume, or write to another file"
-            )
-    notes = ()
+    if old_solver != new_solver:
+        diff = sorted(k for k in set(old_solver) | set(new_solver)
+                      if old_solver.get(k) != new_solver.get(k))
+        raise InputError(f"{path}: this dataset was started with another fit (solver: "
+                         f"{', '.join(diff)} not those of this clmfit); it cannot be resumed "
+                         "here: write to another file")
+    notes = []
     old_v = (meta.get("solver") or {}).get("versions") or {}
     new_v = header["solver"]["versions"]
     changed = [f"{k} {old_v.get(k)} -> {new_v.get(k)}" for k in sorted(new_v)
                if old_v.get(k) != new_v.get(k)]
     if changed and rows:
-        notes = (f"{path}: {len(rows)} row(s) were computed with other versions "
-                 f"({', '.join(changed)}); the new rows may differ from them at the solver's "
-                 "tolerance",)
+        notes.append(f"{path}: {len(rows)} row(s) were computed with other versions "
+                     f"({', '.join(changed)}); the new rows may differ from them at the "
+                     "solver's tolerance")
     if tuple(columns) != COLUMNS:
         raise InputError(f"{path}: columns are not those of a clmfit dataset version "
                          f"{FORMAT_VERSION}: expected {','.join(COLUMNS)}")
-    if not clean_end:  # an interrupted append: drop the partial last line
+    if tail is not None:
         data = path.read_bytes()
-        os.truncate(path, data.rfind(b"\n") + 1)
+        if tail.complete:  # a whole row that lost only its line end: give it back
+            with open(path, "ab") as fh:
+                fh.write(b"\n")
+        else:  # an interrupted append: compute that soil again
+            os.truncate(path, data.rfind(b"\n") + 1)
+            notes.append(f"{path}: line {tail.lineno}: {tail.why}; removed it, that soil is "
+                         "computed again")
     done = {}
     for lineno, rec in rows:
         try:
@@ -511,7 +707,34 @@ def _prepare(path: Path, header: dict, soils) -> tuple[dict, tuple]:
         if not 0 <= i < len(soils) or not np.allclose(soil, soils[i], rtol=1e-12, atol=0):
             raise InputError(f"{path}: line {lineno}: soil {i} does not belong to this design")
         done.setdefault(i, rec["status"])
-    return done, notes
+    return done, tuple(notes)
+
+
+def _differences(key: str, old: dict, new: dict) -> str:
+    """``--seed 0 in the file, 9 now; ...``: what differs between two header entries."""
+    parts = []
+    for k in sorted(set(old) | set(new)):
+        a, b = old.get(k), new.get(k)
+        if a == b:
+            continue
+        if k == "ranges" and isinstance(a, dict) and isinstance(b, dict):
+            for name in INPUT_NAMES:
+                if a.get(name) != b.get(name):
+                    parts.append(f"{RANGE_OPTIONS[name]} {_show(a.get(name))} in the file, "
+                                 f"{_show(b.get(name))} now")
+        elif k in HEADER_OPTIONS:
+            parts.append(f"{HEADER_OPTIONS[k]} {_show(a)} in the file, {_show(b)} now")
+        else:
+            parts.append(f"the soil model's {k} ({key}.{k}) differs from this clmfit's")
+    return "; ".join(parts) or f"{key} missing"
+
+
+def _show(v) -> str:
+    if v is None:
+        return "(not given)"
+    if isinstance(v, list | tuple):
+        return " ".join(_show(x) for x in v)
+    return f"{v:g}" if isinstance(v, float) else str(v)
 
 
 def _header_text(header: dict) -> str:
@@ -532,20 +755,28 @@ def _cell(v):
     return v
 
 
+@dataclass(frozen=True)
+class _Tail:
+    """The last data line of a file that does not end with a line end."""
+
+    lineno: int
+    complete: bool
+    why: str = ""
+
+
 def _read_raw(path: Path):
-    """Header metadata, column names, [(line, record)] and whether the file ends cleanly."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (IsADirectoryError, UnicodeDecodeError):
-        raise InputError(f"{path}: not a dataset CSV file") from None
-    clean_end = text.endswith("\n") or not text
+    """Header metadata, column names, [(line, record)] and the unterminated last line, if any.
+
+    A last data line without its line end is a row (in the records) when it is complete: the
+    right number of fields and, in a clmfit dataset, exactly what the writer writes. Otherwise
+    it is left out of the records and described in the returned :class:`_Tail`.
+    """
+    text = read_text(path, "a clmfit dataset CSV")
     lines = text.split("\n")
-    if not clean_end:
-        lines = lines[:-1]  # the partial row of an interrupted append
-    meta, columns, rows = {}, None, []
+    unterminated = bool(text) and not text.endswith("\n")
+    meta, columns, rows, tail = {}, None, [], None
     for lineno, line in enumerate(lines, start=1):
+        line = line.removesuffix("\r")
         if not line.strip():
             continue
         if line.startswith("#"):
@@ -557,18 +788,43 @@ def _read_raw(path: Path):
                 except json.JSONDecodeError:
                     meta[key.strip()] = value
             continue
-        fields = next(csv.reader([line]))
+        fields = next(csv.reader([line]), [])
         if columns is None:
             columns = [f.strip() for f in fields]
             continue
+        last = unterminated and lineno == len(lines)
         if len(fields) != len(columns):
+            if last:
+                tail = _Tail(lineno, False, f"the last row is cut short (no line end, "
+                                            f"{len(fields)} of {len(columns)} fields)")
+                continue
             raise InputError(f"{path}: line {lineno}: {len(fields)} fields, expected "
                              f"{len(columns)}")
-        rows.append((lineno, dict(zip(columns, fields, strict=True))))
+        rec = dict(zip(columns, fields, strict=True))
+        if last:
+            whole = FORMAT_KEY not in meta or _as_written(rec, line)
+            tail = _Tail(lineno, whole, "" if whole else
+                         "the last row is cut short (no line end, and its values are not "
+                         "what clmfit writes)")
+            if not whole:
+                continue
+        rows.append((lineno, rec))
     if columns is None:
         raise InputError(f"{path}: empty file, expected a header line starting "
                          f"'{','.join(COLUMNS[:5])}'")
-    return meta, columns, rows, clean_end
+    return meta, columns, rows, tail
+
+
+def _as_written(rec: dict, line: str) -> bool:
+    """Whether ``line`` is exactly the line the writer writes for the row ``rec``."""
+    if tuple(rec) != COLUMNS:
+        return False
+    try:
+        row = {c: (int(v) if c == "index" else float(v) if c in FLOAT_COLUMNS and v else v)
+               for c, v in rec.items()}
+    except ValueError:
+        return False
+    return _format_row(row) == line + "\n"
 
 
 def _rewrite_sorted(path: Path) -> None:
@@ -622,14 +878,22 @@ def read_dataset(path) -> Dataset:
     """Read a dataset CSV (a sweep's, or any CSV with the input and parameter columns).
 
     The ``m_f_unc`` column is read when present (it is optional: version 1 datasets lack it).
+    A row with the wrong number of fields is refused, naming its line; so is a last line
+    without its line end unless it is a whole row (in a clmfit dataset: exactly what the writer
+    writes; in another CSV, the right number of fields).
 
     Raises
     ------
     InputError
-        Missing columns, malformed numbers, no successful row, non-physical soils.
+        Missing columns, malformed numbers, a row cut short, no successful row, non-physical
+        soils.
     """
     path = Path(path)
-    meta, columns, rows, _ = _read_raw(path)
+    meta, columns, rows, tail = _read_raw(path)
+    if tail is not None and not tail.complete:
+        raise InputError(f"{path}: line {tail.lineno}: {tail.why}; the file is incomplete: "
+                         "finish it by running the same clmfit dataset command again, or "
+                         "remove that line")
     version = meta.get(FORMAT_KEY)
     if version is not None and str(version) not in READABLE_VERSIONS:
         raise InputError(f"{path}: dataset format version {version!r}, this clmfit reads "
