@@ -2,22 +2,40 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import sys
+import warnings
 
 import numpy as np
+
+from clmfit.errors import ClmfitWarning, InputError
 
 HELP = "predict the five CLM parameters of soils (E, rho, nu, beta) with the trained networks"
 DESCRIPTION = """\
 Evaluate the five networks for one soil (--E --rho --nu --beta) or for every row of a CSV with
 columns E_pa,rho_kgm3,nu,beta_s (all SI). The output CSV repeats the input columns and adds
-m_f,k_f,d_f,k_c,d_c in SI units. A warning is printed when a soil lies outside the training range.
+m_f,k_f,d_f,k_c,d_c in SI units. Input columns that hold a direct calibration (those of a
+clmfit dataset: m_f..d_c, m_f_unc, rel_rms_p1, rel_rms_p2, status, active_constraints, solver,
+solver_s, fit_s, error) are kept, renamed direct_<name>, so that no row mixes the two sources.
+
+Every soil is checked before any work as `clmfit soil` checks it: a non-physical value is
+refused naming the option (or the file, line and column), a value outside the typical range of
+soils warns, and so does a soil outside the networks' training range (they extrapolate there).
+--json writes a calibration JSON (format clmfit-calibration) with the predicted parameters;
+"-" as -o, --json or --table1 means standard output.
 
 examples:
   clmfit predict --E 160e6 --rho 1600 --nu 0.30 --beta 4e-4
   clmfit predict --csv soils.csv -o params.csv
   clmfit predict --table1 table1.md      # networks next to a direct calibration, Table 1 soil
 """
+
+#: The options of one soil, by property.
+SOIL_OPTIONS = {"E_pa": "--E", "rho_kgm3": "--rho", "nu": "--nu", "beta_s": "--beta"}
+#: Prefix of the input columns that hold a direct calibration, in the output CSV.
+DIRECT_PREFIX = "direct_"
 
 
 def add_args(p):
@@ -27,8 +45,8 @@ def add_args(p):
     p.add_argument("--beta", type=float, help="stiffness-proportional damping beta [s]")
     p.add_argument("--csv", metavar="FILE", help="soils, columns E_pa,rho_kgm3,nu,beta_s")
     p.add_argument("-o", "--output", metavar="FILE", help="output CSV (default: stdout)")
-    p.add_argument("--json", metavar="FILE", help="one soil: write the calibration JSON "
-                   "'parameters' block")
+    p.add_argument("--json", metavar="FILE", help="one soil: write a calibration JSON of the "
+                   "predicted parameters")
     p.add_argument("--weights", metavar="FILE",
                    help="weights JSON (default: the weights shipped with clmfit)")
     p.add_argument("--table1", nargs="?", const="", metavar="FILE",
@@ -37,25 +55,41 @@ def add_args(p):
 
 
 def run(args) -> int:
-    from clmfit.errors import InputError
+    from clmfit.cli._output import check_outputs
     from clmfit.surrogate.weights import load_weights
 
-    model = load_weights(args.weights)
-    single = [args.E, args.rho, args.nu, args.beta]
-    given = [v is not None for v in single]
-    if args.table1 is not None:
-        return _table1(model, single if all(given) else None, args.table1)
-    if args.csv and any(given):
+    outputs = {"output": "-o", "json": "--json"}
+    if args.table1:
+        outputs["table1"] = "--table1"
+    check_outputs(args, outputs, inputs=[p for p in (args.csv, args.weights) if p])
+    single = {f: getattr(args, opt.lstrip("-")) for f, opt in SOIL_OPTIONS.items()}
+    given = [f for f, v in single.items() if v is not None]
+    if args.csv and given:
         raise InputError("give either --csv or --E --rho --nu --beta, not both")
+    if args.table1 is not None:
+        if args.csv or args.output or args.json:
+            raise InputError("--table1 compares one soil; it takes no --csv, -o or --json")
+        soil = _soil_from_options(single) if given else None
+        return _table1(load_weights(args.weights), soil, args.table1)
     if args.csv:
         if args.json:
             raise InputError("--json is for one soil; for a CSV use -o")
-        return _many(model, args.csv, args.output)
-    if not all(given):
-        missing = [f"--{n}" for n, g in zip(("E", "rho", "nu", "beta"), given, strict=True)
-                   if not g]
+        header, rows, soils = read_soils_csv(args.csv)
+        return _many(load_weights(args.weights), args.csv, header, rows, soils, args.output)
+    if args.output:
+        raise InputError("-o is for --csv; for one soil use --json")
+    soil = _soil_from_options(single)
+    return _one(load_weights(args.weights), soil, args)
+
+
+def _soil_from_options(single: dict) -> list:
+    """The soil of --E --rho --nu --beta, each checked (one line naming the option)."""
+    from clmfit.soil.properties import check_soil
+
+    missing = [SOIL_OPTIONS[f] for f, v in single.items() if v is None]
+    if missing:
         raise InputError(f"missing {' '.join(missing)} (or give --csv FILE)")
-    return _one(model, single, args)
+    return list(check_soil(single, names=SOIL_OPTIONS).values())
 
 
 def _describe(model) -> str:
@@ -76,30 +110,37 @@ def _warn_range(model, soils, values) -> None:
 
     bad = violates_constraints(values)
     if bad.any():
-        print(f"clmfit predict: warning: {int(bad.sum())} prediction(s) break the stability or "
-              "passivity constraints (k_f + 4 k_c >= 0, d_f + 4 d_c >= 0, ...)", file=sys.stderr)
-
+        warnings.warn(f"{int(bad.sum())} prediction(s) break the stability or passivity "
+                      "constraints (k_f + 4 k_c >= 0, d_f + 4 d_c >= 0, ...)", ClmfitWarning,
+                      stacklevel=2)
     out = model.outside_range(soils)
     if out.any():
         cols = [INPUT_NAMES[k] for k in range(4) if out[:, k].any()]
         n = int(out.any(axis=1).sum())
-        print(f"clmfit predict: warning: {n} soil(s) outside the training range in "
-              f"{', '.join(cols)}; the networks extrapolate there", file=sys.stderr)
+        warnings.warn(f"{n} soil(s) outside the training range in {', '.join(cols)}; the "
+                      "networks extrapolate there", ClmfitWarning, stacklevel=2)
 
 
 def _one(model, soil, args) -> int:
-    from clmfit.io.atomic import atomic_write
+    from clmfit import __version__
+    from clmfit.fit import CALIBRATION_FORMAT, CALIBRATION_VERSION
+    from clmfit.io.atomic import STDOUT, atomic_write
     from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS
     from clmfit.surrogate.predictor import INPUT_NAMES
 
     values = model.predict([soil])[0]
     _warn_range(model, [soil], values[None, :])
-    print(_describe(model))
+    text = [_describe(model)]
     for name, v in zip(PARAMETER_NAMES, values, strict=True):
         f, unit = TABLE1_UNITS[name]
-        print(f"  {name:4} = {v * f:10.3f} {unit}")
+        text.append(f"  {name:4} = {v * f:10.3f} {unit}")
+    # with the JSON on standard output, the summary goes to stderr
+    print("\n".join(text), file=sys.stderr if args.json == STDOUT else sys.stdout)
     if args.json:
         doc = {
+            "format": CALIBRATION_FORMAT,
+            "version": CALIBRATION_VERSION,
+            "clmfit_version": __version__,
             "parameters": dict(zip(PARAMETER_NAMES, map(float, values), strict=True)),
             "source": {"method": "clmfit predict",
                        "weights": args.weights or "clmfit/data/weights.json",
@@ -108,73 +149,126 @@ def _one(model, soil, args) -> int:
                        "outside_training_range": bool(model.outside_range([soil]).any())},
         }
         with atomic_write(args.json) as fh:
-            fh.write(json.dumps(doc, indent=2) + "\n")
-        print(f"wrote {args.json}")
+            fh.write(json.dumps(doc, indent=2, allow_nan=False) + "\n")
     return 0
 
 
-def _many(model, path, output) -> int:
-    from clmfit.io.atomic import atomic_write
+def _many(model, path, header, rows, soils, output) -> int:
+    from clmfit.io.atomic import STDOUT, atomic_write
     from clmfit.model import PARAMETER_NAMES
-    from clmfit.surrogate.predictor import validate_soils
 
-    df = read_soils_csv(path)
-    soils = df[["E_pa", "rho_kgm3", "nu", "beta_s"]].to_numpy(float)
-    values = model.predict(validate_soils(soils, path), check=False)
+    values = model.predict(soils, check=False)  # checked by read_soils_csv
     _warn_range(model, soils, values)
-    for k, name in enumerate(PARAMETER_NAMES):
-        df[name] = values[:, k]
-    if output:
-        with atomic_write(output) as fh:
-            df.to_csv(fh, index=False, float_format="%.10g")
-        print(f"{path}: {len(df)} soils -> {output}", file=sys.stderr)
-    else:
-        df.to_csv(sys.stdout, index=False, float_format="%.10g")
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([*output_columns(header, str(path)), *PARAMETER_NAMES])
+    for fields, v in zip(rows, values, strict=True):
+        w.writerow([*fields, *(repr(float(x)) for x in v)])
+    with atomic_write(output or STDOUT) as fh:
+        fh.write(buf.getvalue())
+    print(f"{path}: {len(rows)} soil(s) predicted", file=sys.stderr)
     return 0
+
+
+def output_columns(header, source: str) -> list:
+    """The input columns as the output CSV names them: a direct calibration's get
+    :data:`DIRECT_PREFIX`."""
+    from clmfit.surrogate.dataset import RESULT_COLUMNS
+
+    out = [f"{DIRECT_PREFIX}{c}" if c in RESULT_COLUMNS else c for c in header]
+    clash = sorted({c for c in out if out.count(c) > 1})
+    if clash:
+        raise InputError(f"{source}: column {clash[0]} appears twice once the direct "
+                         f"calibration's columns are renamed {DIRECT_PREFIX}<name>; rename it")
+    return out
 
 
 def read_soils_csv(path):
-    """Read a CSV of soils with columns E_pa,rho_kgm3,nu,beta_s (SI) into a DataFrame."""
-    import pandas as pd
+    """Read a CSV of soils with columns E_pa,rho_kgm3,nu,beta_s (SI), other columns kept.
 
-    from clmfit.errors import InputError
+    Every soil is checked as ``clmfit soil`` checks it
+    (:func:`clmfit.soil.properties.check_property`): an empty cell, a non-number (``True``
+    included), NaN/Inf or a non-physical value is refused naming the file, line and column; a
+    value outside the typical range warns once per column.
 
-    need = ["E_pa", "rho_kgm3", "nu", "beta_s"]
-    try:
-        df = pd.read_csv(path, comment="#", skipinitialspace=True)
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (pd.errors.EmptyDataError, UnicodeDecodeError, IsADirectoryError):
-        raise InputError(f"{path}: empty or not a CSV file; expected columns "
-                         f"{','.join(need)}") from None
-    except pd.errors.ParserError as exc:
-        raise InputError(f"{path}: not a valid CSV ({' '.join(str(exc).split())})") from None
-    df.columns = [str(c).strip() for c in df.columns]
-    missing = [c for c in need if c not in df.columns]
+    Returns
+    -------
+    header : list of str
+        The column names.
+    rows : list of list of str
+        The cells of each row, as read.
+    soils : numpy.ndarray, shape (n, 4)
+        E [Pa], ρ [kg/m³], ν [-], β [s] of each row.
+    """
+    from clmfit.io.text import read_text
+    from clmfit.soil.properties import check_property
+    from clmfit.surrogate.predictor import INPUT_NAMES
+
+    name = str(path)
+    want = ",".join(INPUT_NAMES)
+    text = read_text(path, f"a soils CSV with columns {want}")
+    header, header_line, rows = None, 0, []
+    for lineno, line in enumerate(text.split("\n"), start=1):
+        line = line.removesuffix("\r")
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        fields = [f.strip() for f in next(csv.reader([line]), [])]
+        if header is None:
+            header, header_line = fields, lineno
+            continue
+        if len(fields) != len(header):
+            raise InputError(f"{name}: line {lineno}: {len(fields)} fields, expected "
+                             f"{len(header)} ({','.join(header)})")
+        rows.append((lineno, fields))
+    if header is None:
+        raise InputError(f"{name}: empty file; expected a header with columns {want} (SI units)")
+    missing = [c for c in INPUT_NAMES if c not in header]
     if missing:
-        raise InputError(f"{path}: missing column(s) {', '.join(missing)}; expected "
-                         f"{','.join(need)} (SI units)")
-    if df.empty:
-        raise InputError(f"{path}: no soils after the header")
-    for c in need:
-        num = pd.to_numeric(df[c], errors="coerce")
-        bad = np.flatnonzero(num.isna().to_numpy())
-        if bad.size:
-            raise InputError(f"{path}: data row {bad[0] + 1}: column {c}: "
-                             f"{df[c].iloc[bad[0]]!r} is not a number")
-        df[c] = num.astype(float)
-    return df
+        raise InputError(f"{name}: line {header_line}: missing column(s) {', '.join(missing)}; "
+                         f"expected {want} (SI units)")
+    twice = sorted({c for c in header if header.count(c) > 1})
+    if twice:
+        raise InputError(f"{name}: line {header_line}: column {twice[0]} appears twice")
+    if not rows:
+        raise InputError(f"{name}: no soils after the header on line {header_line}")
+    cols = [header.index(c) for c in INPUT_NAMES]
+    soils = np.empty((len(rows), len(INPUT_NAMES)))
+    first_warning, n_warned = {}, dict.fromkeys(INPUT_NAMES, 0)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for r, (lineno, fields) in enumerate(rows):
+            for k, (field, c) in enumerate(zip(INPUT_NAMES, cols, strict=True)):
+                where = f"{name}: line {lineno}: column {field}"
+                before = len(caught)
+                soils[r, k] = check_property(field, _number(fields[c], where), where)
+                if len(caught) > before:
+                    first_warning.setdefault(field, caught[-1].message)
+                    n_warned[field] += 1
+    for field, message in first_warning.items():
+        more = n_warned[field] - 1
+        warnings.warn(f"{message}{f' (and {more} more row(s))' if more else ''}", ClmfitWarning,
+                      stacklevel=2)
+    return header, [fields for _, fields in rows], soils
+
+
+def _number(text: str, where: str) -> float:
+    if not text:
+        raise InputError(f"{where}: empty cell, expected a number")
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(f"{where}: {text!r} is not a number") from None
 
 
 def _table1(model, soil, save) -> int:
-    from clmfit.io.atomic import atomic_write
+    from clmfit.io.atomic import STDOUT, atomic_write
     from clmfit.surrogate.compare import TABLE1_SOIL, compare, comparison_table
 
     cmp = compare(model, tuple(soil) if soil else TABLE1_SOIL)
-    print(_describe(model))
-    print(comparison_table(cmp), end="")
+    out = sys.stderr if save == STDOUT else sys.stdout
+    print(_describe(model), file=out)
+    print(comparison_table(cmp), end="", file=out)
     if save:
         with atomic_write(save) as fh:
             fh.write(comparison_table(cmp, markdown=True))
-        print(f"wrote {save}")
     return 0

@@ -17,6 +17,7 @@ import numpy as np
 
 from clmfit.errors import InputError
 from clmfit.model import PARAMETER_NAMES
+from clmfit.soil.properties import RANGES, check_property
 from clmfit.surrogate.mlp import Network, sigmoid, single_threaded_blas
 
 #: Soil inputs, in this order, SI units.
@@ -33,6 +34,10 @@ _CHUNK = 4096
 def validate_soils(soils, source: str = "soil") -> np.ndarray:
     """Check soil properties are physical; return them as an (n, 4) float array.
 
+    The physical ranges are those of :mod:`clmfit.soil.properties` (the same as ``clmfit soil``
+    takes: E 1e5–1e11 Pa, ρ 500–5000 kg/m³, 0 ≤ ν ≤ 0.495, 0 < β ≤ 0.01 s). Typical-range
+    warnings are left to the callers that read the soils from the user.
+
     Parameters
     ----------
     soils : array_like, shape (n, 4) or (4,)
@@ -43,27 +48,23 @@ def validate_soils(soils, source: str = "soil") -> np.ndarray:
     Raises
     ------
     InputError
-        For a non-finite value, E ≤ 0, ρ ≤ 0, ν outside [0, 0.5) or β < 0 (first offender named).
+        For a non-finite or non-physical value (the first offender named, with its soil number
+        and the likely unit slip).
     """
     s = np.atleast_2d(np.asarray(soils, dtype=float))
     if s.ndim != 2 or s.shape[1] != 4:
         raise InputError(f"{source}: expected 4 soil properties {INPUT_NAMES}, got shape {s.shape}")
-    checks = (
-        (~np.isfinite(s).all(axis=1), "a value is not a finite number"),
-        (s[:, 0] <= 0, "E_pa must be > 0"),
-        (s[:, 1] <= 0, "rho_kgm3 must be > 0"),
-        ((s[:, 2] < 0) | (s[:, 2] >= 0.5), "nu must lie in [0, 0.5)"),
-        (s[:, 3] < 0, "beta_s must be >= 0"),
-    )
-    for bad, what in checks:
-        idx = np.flatnonzero(bad)
-        if idx.size:
-            i = idx[0]
-            where = f"soil {i + 1}" if s.shape[0] > 1 else "soil"
-            raise InputError(
-                f"{source}: {where} (E={s[i, 0]:g} Pa, rho={s[i, 1]:g} kg/m3, nu={s[i, 2]:g}, "
-                f"beta={s[i, 3]:g} s): {what}"
-            )
+    for k, name in enumerate(INPUT_NAMES):
+        rng = RANGES[name]
+        col = s[:, k]
+        with np.errstate(invalid="ignore"):
+            above = col > rng.lo if rng.lo_open else col >= rng.lo
+            below = col < rng.hi if rng.hi_open else col <= rng.hi
+        bad = np.flatnonzero(~(above & below))
+        if bad.size:
+            i = bad[0]
+            where = f"{source}: soil {i + 1}" if s.shape[0] > 1 else source
+            check_property(name, float(col[i]), where)  # raises, with the standard message
     return s
 
 
