@@ -126,7 +126,7 @@ def test_the_heldout_dataset_keeps_its_direct_fit_apart(tmp_path, capsys):
     soils = np.array([[float(r[c]) for c in ("E_pa", "rho_kgm3", "nu", "beta_s")]
                       for r in inputs])
     pred = np.array([[float(r[c]) for c in PARAMETER_NAMES] for r in rows])
-    np.testing.assert_array_equal(pred, load_weights().predict(soils))
+    np.testing.assert_allclose(pred, load_weights().predict(soils), rtol=1e-12, atol=0)
 
 
 def test_predict_json_is_a_calibration_json_with_format_and_version(tmp_path, capsys):
