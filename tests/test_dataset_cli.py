@@ -54,6 +54,8 @@ def error_line(capsys):
     (["--samples", "1000000000000"], "--samples 1000000000000: at most 100000 soils per dataset;"
                                      " this many would take about"),
     (["--workers", "0"], "--workers 0: expected at least 1"),
+    (["--workers", "100000"], "--workers 100000: at most"),
+    (["--scheduler-timeout", "nan"], "--scheduler-timeout nan: expected more than 0"),
 ])
 def test_bad_arguments_are_refused_before_any_work(tmp_path, capsys, extra, message):
     out = tmp_path / "d.csv"

@@ -21,10 +21,10 @@ soil to the output CSV as it finishes. Restarted with the same arguments, the sw
 the soils still missing; a soil that fails is recorded with its error.
 
 Every range and the calibration band are checked before any work. At most 100000 soils per
-dataset (about 0.6 s of one core each); a sweep expected to last more than 30 s says how long
-first, and shows a progress bar on a terminal (--no-progress: none). One sweep at a time writes
-an output: a second one on the same file is refused while the first runs (lock file .NAME.lock
-beside it). The worker processes end with the sweep, however it ends.
+dataset (about 0.6 s of one core each) and 4 workers per CPU. A sweep expected to last more than
+30 s says how long first, and shows a progress bar on a terminal (--no-progress: none). One
+sweep at a time writes an output: a second one on the same file is refused while the first runs
+(lock file .NAME.lock beside it). The worker processes end with the sweep, however it ends.
 
 examples:
   clmfit dataset --samples 600 --workers 2 -o datasets/training.csv
@@ -40,11 +40,12 @@ def add_args(p):
                    help="number of soils (default 600, at most 100000)")
     p.add_argument("-o", "--output", required=True, help="dataset CSV (created or resumed)")
     p.add_argument("--workers", type=int, default=None,
-                   help="local worker processes (default: one per CPU; 1 = no subprocess)")
+                   help="local worker processes (default: one per CPU, at most 4 per CPU; "
+                        "1 = no subprocess)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask distributed scheduler instead, e.g. tcp://host:8786")
     p.add_argument("--scheduler-timeout", type=float, default=10.0, metavar="S",
-                   help="seconds to try to reach the scheduler (default 10)")
+                   help="seconds to try to reach the scheduler (default 10, at most 600)")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the design, an integer >= 0 (default 0)")
     p.add_argument("--design", choices=("lhs", "sobol"), default="lhs",
@@ -71,6 +72,7 @@ def run(args) -> int:
         SoilRanges,
         check_samples,
         check_seed,
+        check_workers,
         default_settings,
         duration_text,
         estimate_seconds,
@@ -86,7 +88,7 @@ def run(args) -> int:
     ranges = SoilRanges(tuple(args.E_range), tuple(args.rho_range), tuple(args.nu_range),
                         tuple(args.beta_range)).validate()
     settings = default_settings(args.fit_fmin, args.fit_fmax).validate()
-    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    workers = check_workers(args.workers) if args.workers is not None else (os.cpu_count() or 1)
     bar = {}
 
     def progress(done, total):

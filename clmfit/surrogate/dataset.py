@@ -32,7 +32,8 @@ local sweep die with the sweep: they are stopped when it ends in any way (error,
 SIGTERM), and each exits by itself within a second if the sweep's process is killed (SIGKILL).
 
 Limits: at most :data:`MAX_SAMPLES` soils per dataset (about :data:`SECONDS_PER_SOIL` s of one
-core each with the default settings); seeds are integers >= 0.
+core each with the default settings), at most :data:`MAX_WORKERS_PER_CPU` local workers per CPU,
+a scheduler timeout of at most :data:`MAX_CONNECT_TIMEOUT_S`; seeds are integers >= 0.
 """
 
 from __future__ import annotations
@@ -84,6 +85,10 @@ MAX_SAMPLES = 100_000
 #: One core's time per soil with the default settings [s] (mean of datasets/training.csv, 600
 #: soils: soil solver 0.5 s, fits 0.04 s), for the estimates.
 SECONDS_PER_SOIL = 0.6
+#: Most local worker processes per CPU.
+MAX_WORKERS_PER_CPU = 4
+#: Longest wait for a Dask scheduler [s].
+MAX_CONNECT_TIMEOUT_S = 600.0
 #: The option that sets each range, for messages.
 RANGE_OPTIONS = {"E_pa": "--E-range", "rho_kgm3": "--rho-range", "nu": "--nu-range",
                  "beta_s": "--beta-range"}
@@ -149,6 +154,18 @@ def check_seed(seed) -> int:
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise InputError(f"--seed {seed}: expected an integer >= 0")
     return int(seed)
+
+
+def check_workers(workers) -> int:
+    """Return ``workers`` if it is 1 to :data:`MAX_WORKERS_PER_CPU` processes per CPU."""
+    cpus = os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
+        raise InputError(f"--workers {workers}: expected at least 1")
+    if workers > MAX_WORKERS_PER_CPU * cpus:
+        raise InputError(f"--workers {workers}: at most {MAX_WORKERS_PER_CPU * cpus} here "
+                         f"({MAX_WORKERS_PER_CPU} per CPU, {cpus} CPU(s)); each worker holds a "
+                         "soil solver (~100 MB), and more workers than cores only compete")
+    return int(workers)
 
 
 def estimate_seconds(n_soils: int, workers: int) -> float:
@@ -476,9 +493,10 @@ def sweep(
         "settings": settings.as_dict(),
         "solver": solver_header(),
     }
-    workers = (os.cpu_count() or 1) if workers is None else int(workers)
-    if workers < 1:
-        raise InputError(f"--workers {workers}: expected at least 1")
+    workers = (os.cpu_count() or 1) if workers is None else check_workers(workers)
+    if not 0 < connect_timeout_s <= MAX_CONNECT_TIMEOUT_S:  # (also NaN)
+        raise InputError(f"--scheduler-timeout {connect_timeout_s:g}: expected more than 0 and "
+                         f"at most {MAX_CONNECT_TIMEOUT_S:g} s")
     with _locked(path):
         return _sweep_locked(path, header, soils, settings, compute, workers, scheduler,
                              progress, connect_timeout_s, t_start)
