@@ -82,8 +82,9 @@ FLOAT_COLUMNS = (*INPUT_NAMES, *PARAMETER_NAMES, RELEASED_MASS, "rel_rms_p1", "r
 FAILED = "failed"
 #: Most soils in one dataset.
 MAX_SAMPLES = 100_000
-#: One core's time per soil with the default settings [s] (mean of datasets/training.csv, 600
-#: soils: soil solver 0.5 s, fits 0.04 s), for the estimates.
+#: One core's time per soil with the default settings [s], for the estimates (means over
+#: datasets/training.csv, 600 soils, shared 2-core machine: soil solver 0.51 s, each of the two
+#: fits 0.02 s, plus the start of the worker).
 SECONDS_PER_SOIL = 0.6
 #: Most local worker processes per CPU.
 MAX_WORKERS_PER_CPU = 4
