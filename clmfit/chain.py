@@ -16,10 +16,8 @@ recomputing anything:
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -323,6 +321,8 @@ class CalibrationFile:
         The file's ``fit`` block (band, misfits, solver, ...), as read.
     origin : dict
         The file's ``source`` block (spectra file, metadata), as read.
+    warnings : tuple of str
+        The file's ``warnings`` list (a poor fit, ...), as read.
     """
 
     path: str
@@ -330,6 +330,7 @@ class CalibrationFile:
     parameters: CLMParameters
     fit: dict = field(default_factory=dict)
     origin: dict = field(default_factory=dict)
+    warnings: tuple = ()
 
 
 def read_calibration_file(path) -> CalibrationFile:
@@ -342,9 +343,13 @@ def read_calibration_file(path) -> CalibrationFile:
         another version among them).
     """
     from clmfit.io.calibration_json import read_calibration
+    from clmfit.io.json_params import read_json_object
 
     params, model = read_calibration(path)
-    doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    doc = read_json_object(path, "calibration results")  # bounded, like read_calibration
     fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
     origin = doc.get("source") if isinstance(doc.get("source"), dict) else {}
-    return CalibrationFile(str(path), model, params, fit, origin)
+    warnings = doc.get("warnings", [])
+    if not (isinstance(warnings, list) and all(isinstance(w, str) for w in warnings)):
+        raise InputError(f"{path}: warnings: expected a list of strings")
+    return CalibrationFile(str(path), model, params, fit, origin, tuple(warnings))

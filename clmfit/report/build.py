@@ -11,13 +11,12 @@ from __future__ import annotations
 import contextlib
 import datetime as _dt
 import os
-import tempfile
 from pathlib import Path
 
 from clmfit import __version__
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
-from clmfit.report.document import Document, KeyValues
+from clmfit.io.atomic import STDOUT, atomic_write, check_output_path
+from clmfit.report.document import Document, KeyValues, Notice
 from clmfit.report.sections import SECTIONS
 
 DEFAULT_TITLE = "clmfit report"
@@ -39,7 +38,10 @@ def report_date(now: _dt.datetime | None = None) -> str:
 
 def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TITLE,
                  date: str | None = None) -> Document:
-    """The report of some results: provenance first, then one section per result.
+    """The report of some results: warnings and provenance first, then one section per result.
+
+    Every warning a result carries (its ``warnings`` attribute, e.g. a poor calibration fit) is
+    listed in one box at the top of page 1.
 
     Parameters
     ----------
@@ -72,11 +74,29 @@ def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TIT
                 break
         else:
             raise TypeError(f"no report section for a {type(r).__name__}")
-    blocks = list(_provenance(results, metadata))
+    blocks = [*_warnings(results), *_provenance(results, metadata)]
     for section, items in zip(SECTIONS, placed, strict=True):
         for r in items:
             blocks.extend(section.blocks(r))
     return Document(title=title, date=date or report_date(), blocks=tuple(blocks))
+
+
+def _where(result) -> str:
+    """Which part of the report a result's warnings belong to."""
+    model = getattr(result, "model", None)
+    if hasattr(result, "path"):
+        return str(result.path)
+    if model in ("clm", "lysmer") and hasattr(result, "data"):
+        return "CLM calibration" if model == "clm" else "Lysmer analogue"
+    return type(result).__name__.removesuffix("Study").lower() or "result"
+
+
+def _warnings(results):
+    """Every warning the results carry, in one box at the top of the report."""
+    items = tuple(f"{_where(r)}: {w}" for r in results
+                  for w in (getattr(r, "warnings", None) or ()))
+    if items:
+        yield Notice("Warnings", items)
 
 
 def _provenance(results, metadata):
@@ -99,40 +119,83 @@ def _provenance(results, metadata):
         yield KeyValues(rows=rows, caption=f"Header metadata of {source}")
 
 
+#: File name stem of a report written into a folder (``-o out/``).
+FOLDER_STEM = "report"
+#: Longest report title [characters]: it heads every PDF page.
+MAX_TITLE_CHARS = 200
+
+
+def _is_folder_prefix(prefix: str) -> bool:
+    return prefix.endswith(("/", os.sep)) or Path(prefix).is_dir()
+
+
 def report_paths(prefix) -> tuple[Path, Path]:
-    """``<prefix>.html`` and ``<prefix>.pdf`` (a trailing .html or .pdf of prefix is dropped)."""
-    prefix = Path(prefix)
-    if prefix.suffix.lower() in (".html", ".pdf"):
-        prefix = prefix.with_suffix("")
-    if not prefix.name:
-        raise InputError(f"{prefix}: expected a file name prefix, e.g. reports/calibration")
-    return prefix.with_name(prefix.name + ".html"), prefix.with_name(prefix.name + ".pdf")
+    """The HTML and PDF files of the report ``-o PREFIX`` (and ``calibrate --report PREFIX``).
 
+    ``PREFIX.html`` and ``PREFIX.pdf`` (a trailing ``.html`` or ``.pdf`` of ``PREFIX`` is
+    dropped); when ``PREFIX`` is an existing folder or ends with ``/``,
+    ``PREFIX/report.html`` and ``PREFIX/report.pdf``. Only computes the names: see
+    :func:`check_writable` for the checks.
 
-def check_writable(prefix) -> None:
-    """Raise :class:`InputError` now if the report's folder cannot be written.
-
-    Call it before long computations, so a wrong ``-o`` is reported at once.
+    Raises
+    ------
+    InputError
+        An empty prefix.
     """
-    html_path, _ = report_paths(prefix)
+    name = str(prefix)
+    if not name.strip():
+        raise InputError("report: empty file name prefix, expected e.g. reports/calibration")
+    if _is_folder_prefix(name):
+        folder = Path(name)
+        return folder / f"{FOLDER_STEM}.html", folder / f"{FOLDER_STEM}.pdf"
+    stem = Path(name)
+    if stem.suffix.lower() in (".html", ".pdf"):
+        stem = stem.with_suffix("")
+    if not stem.name or stem.name in (".", ".."):
+        raise InputError(f"{name}: expected a file name prefix, e.g. reports/calibration")
+    return stem.with_name(stem.name + ".html"), stem.with_name(stem.name + ".pdf")
+
+
+def check_writable(prefix, option: str = "-o", inputs=()) -> tuple[Path, Path]:
+    """Raise :class:`InputError` now if the report ``prefix`` cannot be written.
+
+    Call it before any computation. The report's folder must exist, or be one folder to create
+    in an existing, writable folder (``-o out/`` with ``out`` missing); neither file may be a
+    folder or one of ``inputs``. Nothing is created.
+
+    Returns
+    -------
+    (Path, Path)
+        The HTML and PDF files (:func:`report_paths`).
+    """
+    html_path, pdf_path = report_paths(prefix)
     folder = html_path.parent
+    where = f"{option} {html_path}"
     if folder.exists() and not folder.is_dir():
-        raise InputError(f"{html_path}: {folder} is a file, expected a folder")
+        raise InputError(f"{where}: {folder} is a file, expected a folder")
     if not folder.is_dir():
-        raise InputError(f"{html_path}: folder {folder} does not exist")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".clmfit-report.", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        raise InputError(f"{html_path}: cannot write in {folder} ({exc.strerror})") from None
-    os.close(fd)
-    with contextlib.suppress(OSError):
-        os.unlink(tmp)
+        parent = folder.parent
+        if not _is_folder_prefix(str(prefix)) or not parent.is_dir():
+            raise InputError(f"{where}: folder {folder} does not exist (a prefix ending with / "
+                             "creates one folder in an existing one)")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise InputError(f"{where}: cannot create {folder}: folder {parent} is not writable")
+    else:
+        for p in (html_path, pdf_path):
+            check_output_path(p, option)
+    taken = {os.path.realpath(i) for i in inputs if i and str(i) != STDOUT}
+    for p in (html_path, pdf_path):
+        if os.path.realpath(p) in taken:
+            raise InputError(f"{option} {p}: is an input file; give another prefix")
+    return html_path, pdf_path
 
 
 def write_report(doc: Document, prefix) -> tuple[Path, Path]:
     """Write ``<prefix>.html`` and ``<prefix>.pdf``; on any failure neither is left half-written.
 
-    Both are rendered into temporary files beside their targets and renamed at the end.
+    Both are rendered into temporary files beside their targets and renamed at the end. The
+    paths are those of :func:`report_paths`; a folder prefix whose folder is missing creates
+    that one folder (removed again if the writing fails).
 
     Returns
     -------
@@ -142,9 +205,19 @@ def write_report(doc: Document, prefix) -> tuple[Path, Path]:
     from clmfit.report.html import render_html
     from clmfit.report.pdf import render_pdf
 
-    html_path, pdf_path = report_paths(prefix)
-    text = render_html(doc)
-    with atomic_write(html_path) as fh_html, atomic_write(pdf_path, "wb") as fh_pdf:
-        render_pdf(doc, fh_pdf)
-        fh_html.write(text)
+    html_path, pdf_path = check_writable(prefix)
+    folder = html_path.parent
+    created = not folder.is_dir()
+    if created:
+        folder.mkdir()
+    try:
+        text = render_html(doc)
+        with atomic_write(html_path) as fh_html, atomic_write(pdf_path, "wb") as fh_pdf:
+            render_pdf(doc, fh_pdf)
+            fh_html.write(text)
+    except BaseException:
+        if created:
+            with contextlib.suppress(OSError):
+                folder.rmdir()  # only if nothing else landed in it
+        raise
     return html_path, pdf_path

@@ -7,8 +7,12 @@ things.
 Blocks
 ------
 :class:`Heading`, :class:`Paragraph`, :class:`KeyValues` (a two-column table of labelled
-values), :class:`Table` (column headings, optional units row, rows of cells) and :class:`Figure`
-(a function that draws into a matplotlib figure or subfigure of a given size).
+values), :class:`Table` (column headings, optional units row, rows of cells), :class:`Notice`
+(a boxed list of warnings) and :class:`Figure` (a function that draws into a matplotlib figure
+or subfigure of a given size).
+
+Every string of a block is plain text: renderers escape it for HTML and draw it literally in
+the PDF (a ``$`` is a dollar sign, not mathtext).
 """
 
 from __future__ import annotations
@@ -38,6 +42,22 @@ class Paragraph:
     """A paragraph of plain text (no markup; renderers escape it)."""
 
     text: str
+
+
+@dataclass(frozen=True)
+class Notice:
+    """A boxed list of warnings the reader must not miss (e.g. a poor fit).
+
+    Attributes
+    ----------
+    title : str
+        The box's heading, e.g. ``"Warnings"``.
+    items : tuple of str
+        One warning per entry.
+    """
+
+    title: str
+    items: tuple
 
 
 @dataclass(frozen=True)

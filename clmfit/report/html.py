@@ -12,7 +12,15 @@ import base64
 import io
 from html import escape
 
-from clmfit.report.document import Document, Figure, Heading, KeyValues, Paragraph, Table
+from clmfit.report.document import (
+    Document,
+    Figure,
+    Heading,
+    KeyValues,
+    Notice,
+    Paragraph,
+    Table,
+)
 
 #: The page loads nothing: inline styles and data: images only, no scripts, no connections.
 CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'"
@@ -35,6 +43,9 @@ table.kv td{word-break:break-word}
 figure{margin:1rem 0}
 figure img{display:block;max-width:100%;height:auto}
 figcaption{font-size:.92rem;color:#444;margin-top:.3rem}
+.notice{border:2px solid #b35900;background:#fff4e5;padding:.5rem .9rem;margin:1rem 0}
+.notice h3{margin:.1rem 0 .3rem;color:#8a4500}
+.notice ul{margin:.2rem 0;padding-left:1.2rem}
 @media print{body{max-width:none;padding:0}h2~h2{break-before:page}
 figure,table{break-inside:avoid}.scroll{overflow:visible}}
 """
@@ -69,6 +80,10 @@ def _block(block) -> str:
         return _key_values(block)
     if isinstance(block, Table):
         return _table(block)
+    if isinstance(block, Notice):
+        items = "".join(f"<li>{escape(t)}</li>\n" for t in block.items)
+        return (f'<div class="notice" role="note"><h3>{escape(block.title)}</h3>\n'
+                f"<ul>\n{items}</ul></div>\n")
     if isinstance(block, Figure):
         return _figure(block)
     raise TypeError(f"no HTML for a {type(block).__name__}")

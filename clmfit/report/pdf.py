@@ -15,7 +15,15 @@ import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from clmfit.report.document import Document, Figure, Heading, KeyValues, Paragraph, Table
+from clmfit.report.document import (
+    Document,
+    Figure,
+    Heading,
+    KeyValues,
+    Notice,
+    Paragraph,
+    Table,
+)
 
 PAGE_IN = (8.27, 11.69)  # A4 portrait [in]
 MARGIN_IN = {"left": 0.75, "right": 0.75, "top": 0.75, "bottom": 0.8}
@@ -60,8 +68,9 @@ class _Page:
         self.w, self.h = PAGE_IN
 
     def text(self, x_in, y_in, s, pt=BODY_PT, weight="normal", ha="left", color="black"):
+        # echoed text is text, never markup: no mathtext for "$...$" in a name or title
         self.fig.text(x_in / self.w, 1 - y_in / self.h, s, fontsize=pt, fontweight=weight,
-                      ha=ha, va="top", color=color)
+                      ha=ha, va="top", color=color, parse_math=False)
 
     def hline(self, x0_in, x1_in, y_in, lw=0.5, color="0.6"):
         from matplotlib.lines import Line2D
@@ -69,6 +78,14 @@ class _Page:
         y = 1 - y_in / self.h
         self.fig.add_artist(Line2D([x0_in / self.w, x1_in / self.w], [y, y], lw=lw, color=color,
                                    transform=self.fig.transFigure))
+
+    def box(self, x0_in, y0_in, x1_in, y1_in, edge="#b35900", face="#fff4e5"):
+        from matplotlib.patches import Rectangle
+
+        self.fig.add_artist(Rectangle((x0_in / self.w, 1 - y1_in / self.h),
+                                      (x1_in - x0_in) / self.w, (y1_in - y0_in) / self.h,
+                                      transform=self.fig.transFigure, edgecolor=edge,
+                                      facecolor=face, lw=1.2, zorder=-1))
 
 
 def _content():
@@ -130,6 +147,26 @@ def _key_value_items(block: KeyValues):
 
         items.append(_Item(n * lh + 0.03 + (GAP_IN if last else 0.0), draw))
     return items
+
+
+def _notice_items(block: Notice):
+    """The warnings in a framed box, kept on one page (it is short)."""
+    left, width, _ = _content()
+    pad = 0.1
+    lh = _line_in(BODY_PT)
+    lines = []
+    for text in block.items:
+        wrapped = _wrap(text, width - 2 * pad - 0.15, BODY_PT)
+        lines += [("• " if i == 0 else "  ") + line for i, line in enumerate(wrapped)]
+    height = 2 * pad + lh * (len(lines) + 1)
+
+    def draw(page, y, h):
+        page.box(left, y, left + width, y + height)
+        page.text(left + pad, y + pad, block.title, weight="bold", color="#8a4500")
+        for i, line in enumerate(lines, start=1):
+            page.text(left + pad, y + pad + i * lh, line)
+
+    return [_Item(height + GAP_IN, draw)]
 
 
 def _table_items(block: Table):
@@ -213,6 +250,7 @@ _ITEMS = {
     Paragraph: _paragraph_items,
     KeyValues: _key_value_items,
     Table: _table_items,
+    Notice: _notice_items,
     Figure: _figure_items,
 }
 

@@ -64,6 +64,9 @@ def parameter_table(result) -> Table:
     caption = "Fitted parameters (units of the paper's Table 1)"
     if "held" in errors:
         caption += "; held: fixed by an active constraint, no standard error"
+    if getattr(result, "warnings", None):
+        caption += ("; standard errors conditional on the model being right (see the "
+                    "warnings)")
     return Table(
         columns=("", *names),
         units=("", *(f"[{TABLE1_UNITS[k][1]}]" for k in names)),
@@ -193,6 +196,9 @@ def calibration_file_blocks(result) -> list:
     if result.origin.get("file"):
         rows.append(("spectra file", str(result.origin["file"])))
     label = "CLM" if result.model == "clm" else "Lysmer"
+    caption = "Parameters (units of the paper's Table 1)"
+    if result.warnings:
+        caption += "; standard errors conditional on the model being right (see the warnings)"
     return [
         Heading(f"{label} calibration (from {result.path})"),
         Paragraph(
@@ -201,8 +207,7 @@ def calibration_file_blocks(result) -> list:
             "no data against fit and no half-space reference."
         ),
         Table(columns=("", *names), units=("", *(f"[{TABLE1_UNITS[k][1]}]" for k in names)),
-              rows=(tuple(values), tuple(errors)),
-              caption="Parameters (units of the paper's Table 1)"),
+              rows=(tuple(values), tuple(errors)), caption=caption),
         KeyValues(rows=tuple(rows) or (("fit", "not recorded in the file"),),
                   caption="The fit's record in the file"),
     ]
