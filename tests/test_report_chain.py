@@ -211,7 +211,9 @@ def test_params_report_states_the_file_parameters_without_halfspace(calibration_
             "--no-networks", "--receptance-fmax", "40"]
     assert main(argv) == 0
     printed = capsys.readouterr()
-    assert printed.out.split() == [f"{out}.html", f"{out}.pdf"]
+    assert printed.out == ""  # the files written are named on stderr, by the CLI
+    assert f"clmfit report: wrote {out}.html" in printed.err
+    assert f"clmfit report: wrote {out}.pdf" in printed.err
     assert "clmfit report: receptance: 40 frequencies 1–40 Hz" in printed.err
     page = Path(f"{out}.html").read_text(encoding="utf-8")
     assert f"<h2>CLM calibration (from {calibration_json})</h2>" in page

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+import math
 import sys
+import unicodedata
+import warnings
 from pathlib import Path
 
 import numpy as np
 
+from clmfit.chain import SIM_CLEARANCE_M, SIM_SLEEPERS, SIM_SPEED_KMH
 from clmfit.cli._input import INPUT_HELP, add_band_args, add_input_args, load_input
-from clmfit.errors import InputError
+from clmfit.errors import ClmfitWarning, InputError
 from clmfit.fit import fit_clm, fit_lysmer
+from clmfit.report.build import MAX_TITLE_CHARS
 
 HELP = "write the HTML and PDF report of one soil (calibration to vehicle run)"
 DESCRIPTION = """\
@@ -21,17 +26,29 @@ when the file's header states a homogeneous soil (E_pa, rho_kgm3, nu, beta_s, as
 writes them); the networks' sensitivities (Figure 9); the rail receptance on the Winkler,
 Lysmer, CLM and half-space foundations over the frequencies of the spectra, with the deviation
 from the half-space; the vehicle at 300 km/h over the track on the Lysmer and CLM foundations
-(Figure 11). With --params (calibration JSONs of clmfit calibrate --json / --lysmer-json): the
-same from those parameters, without the half-space (there are no spectra).
+(Figure 11). With --params (a CLM calibration JSON of clmfit calibrate) and/or
+--lysmer-params (a Lysmer one, of clmfit calibrate --lysmer-json): the same from those
+parameters, without the half-space (there are no spectra).
 
-The HTML is one self-contained file; the PDF is A4 with page numbers. A progress line per stage
-goes to stderr; the two files written are printed.
+-o PREFIX writes PREFIX.html and PREFIX.pdf; a PREFIX that is a folder or ends with / writes
+PREFIX/report.html and PREFIX/report.pdf (creating that one folder if its parent exists). The
+HTML is one self-contained file; the PDF is A4 with page numbers. A progress line per stage
+goes to stderr.
 
 examples:
   clmfit report --soil datasets/table1_soil.csv -o reports/table1_soil
-  clmfit report --soil spectra.csv -o out/soil --fmin 5 --fmax 80 --no-simulation
-  clmfit report --params clm.json --params lysmer.json -o out/params
+  clmfit report --soil spectra.csv -o out/ --fmin 5 --fmax 80 --no-simulation
+  clmfit report --params clm.json --lysmer-params lysmer.json -o out/params
 """
+
+#: Vehicle speeds the report runs [km/h]: below, the run grows as 1/speed (about 1 s at
+#: 300 km/h on the default track); above, no railway vehicle.
+SPEED_RANGE_KMH = (10.0, 1000.0)
+#: Sleepers of the run's track: at least 30 (the ends far enough from the reference sleeper),
+#: at most 400 (the cost grows as the square of the track length).
+SLEEPERS_RANGE = (30, 400)
+#: Wall time of the two vehicle runs at 300 km/h on 60 sleepers, for cost estimates [s].
+SIM_COST_S = 1.0
 
 #: Track length of the report's vehicle run, and why.
 SLEEPERS_WHY = (
@@ -42,14 +59,16 @@ SLEEPERS_WHY = (
 
 
 def add_args(p):
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--soil", nargs="+", metavar="FILE",
-                     help=f"the soil's spectra ({INPUT_HELP})")
-    src.add_argument("--params", action="append", metavar="JSON",
-                     help="calibration JSON of clmfit calibrate (clm or lysmer model) instead of "
-                          "spectra; repeatable")
+    p.add_argument("--soil", nargs="+", metavar="FILE",
+                   help=f"the soil's spectra ({INPUT_HELP})")
+    p.add_argument("--params", action="append", metavar="JSON",
+                   help="CLM calibration JSON of clmfit calibrate, instead of spectra")
+    p.add_argument("--lysmer-params", metavar="JSON",
+                   help="Lysmer calibration JSON of clmfit calibrate --lysmer-json, instead of "
+                        "spectra (with or without --params)")
     p.add_argument("-o", "--output", required=True, metavar="PREFIX",
-                   help="write PREFIX.html and PREFIX.pdf (the folder must exist)")
+                   help="write PREFIX.html and PREFIX.pdf; PREFIX/report.html and .pdf when "
+                        "PREFIX is a folder or ends with /")
     add_band_args(p)
     p.add_argument("--receptance-fmin", type=float, default=None, metavar="HZ",
                    help="receptance, lowest frequency [Hz] (default 1, or the spectra's lowest "
@@ -60,9 +79,11 @@ def add_args(p):
     p.add_argument("--track", metavar="JSON",
                    help="track parameters overriding the defaults (SI), as for clmfit receptance")
     p.add_argument("--speed", type=float, default=300.0, metavar="KMH",
-                   help="vehicle speed of the run [km/h] (default 300)")
+                   help="vehicle speed of the run [km/h] (default 300; "
+                        f"{SPEED_RANGE_KMH[0]:g} to {SPEED_RANGE_KMH[1]:g})")
     p.add_argument("--sleepers", type=int, default=60,
-                   help="sleepers of the run's track (default 60: 35.4 m, see the report)")
+                   help="sleepers of the run's track (default 60: 35.4 m, see the report; "
+                        f"{SLEEPERS_RANGE[0]} to {SLEEPERS_RANGE[1]})")
     p.add_argument("--weights", metavar="JSON",
                    help="network weights (default: the weights shipped with clmfit)")
     p.add_argument("--no-receptance", action="store_true", help="leave out the receptance")
@@ -70,7 +91,8 @@ def add_args(p):
     p.add_argument("--no-networks", action="store_true",
                    help="leave out the networks' prediction and sensitivity")
     p.add_argument("--title", default=None,
-                   help="title of the report (default: 'clmfit report: <input file name>')")
+                   help="title of the report, drawn as plain text (default: 'clmfit report: "
+                        f"<input file name>'; at most {MAX_TITLE_CHARS} characters)")
     add_input_args(p)
 
 
@@ -100,21 +122,87 @@ def _receptance_frequencies(args, spectra) -> np.ndarray:
     return fmin + np.arange(n, dtype=float)
 
 
+def _sim_cost_s(speed_kmh: float, sleepers: int, spacing_m: float) -> float:
+    """Rough wall time of the report's two vehicle runs [s], scaled from the default run.
+
+    Steps grow as run length / speed, each step's work as the track length.
+    """
+    def run_m(n):
+        return max((n - 1) * spacing_m - 2 * SIM_CLEARANCE_M, spacing_m)
+
+    steps = run_m(sleepers) / run_m(SIM_SLEEPERS) * SIM_SPEED_KMH / speed_kmh
+    return SIM_COST_S * steps * sleepers / SIM_SLEEPERS
+
+
 def _check_options(args) -> None:
-    if not (np.isfinite(args.speed) and args.speed > 0):
-        raise InputError(f"--speed {args.speed:g}: expected a positive speed in km/h")
-    if args.sleepers < 30:
-        raise InputError(f"--sleepers {args.sleepers}: expected at least 30 (shorter tracks "
-                         "bring the ends too close to the reference sleeper)")
-    if args.title is not None and not args.title.strip():
-        raise InputError("--title: expected a non-empty title")
+    """Refuse, before any work, options out of their documented ranges."""
+    lo, hi = SPEED_RANGE_KMH
+    if not (math.isfinite(args.speed) and lo <= args.speed <= hi):
+        cost = ""
+        if math.isfinite(args.speed) and 0 < args.speed < lo:
+            cost = (f"; at {args.speed:g} km/h the vehicle runs would take about "
+                    f"{_sim_cost_s(args.speed, args.sleepers, 0.6):.3g} s")
+        raise InputError(f"--speed {args.speed:g}: expected {lo:g} to {hi:g} km/h{cost} "
+                         "(or --no-simulation)")
+    lo, hi = SLEEPERS_RANGE
+    if not lo <= args.sleepers <= hi:
+        why = ("shorter tracks bring the ends too close to the reference sleeper"
+               if args.sleepers < lo else
+               f"about {_sim_cost_s(args.speed, args.sleepers, 0.6):.3g} s of vehicle runs")
+        raise InputError(f"--sleepers {args.sleepers}: expected {lo} to {hi} ({why})")
+    if args.title is not None:
+        if not args.title.strip():
+            raise InputError("--title: expected a non-empty title")
+        if len(args.title) > MAX_TITLE_CHARS:
+            raise InputError(f"--title: {len(args.title)} characters, expected at most "
+                             f"{MAX_TITLE_CHARS} (it heads every page)")
+        if any(unicodedata.category(c) in ("Cc", "Cf", "Zl", "Zp") for c in args.title):
+            raise InputError("--title: contains a line break or control character, expected "
+                             "one line of text")
+
+
+def _check_sources(args) -> None:
+    if args.soil and (args.params or args.lysmer_params):
+        raise InputError("--soil and --params/--lysmer-params: give the spectra or the "
+                         "calibration files, not both")
+    if not (args.soil or args.params or args.lysmer_params):
+        raise InputError("expected --soil FILE, or --params JSON and/or --lysmer-params JSON")
+
+
+def _band(args) -> tuple:
+    """The calibration band of the command line [Hz] (``--fit-fmin`` or the older ``--fmin``)."""
+    fmin = getattr(args, "fit_fmin", getattr(args, "fmin", None))
+    fmax = getattr(args, "fit_fmax", getattr(args, "fmax", None))
+    return fmin, fmax
+
+
+def _read_params(args) -> list:
+    """The calibration files of --params and --lysmer-params, each checked for its model."""
+    from clmfit.chain import read_calibration_file
+
+    files = []
+    for path in args.params or ():
+        f = read_calibration_file(path)
+        if f.model == "lysmer":
+            warnings.warn(f"--params {path}: a Lysmer calibration; give it with "
+                          "--lysmer-params (--params takes it for one more release)",
+                          ClmfitWarning, stacklevel=2)
+        files.append(f)
+    if args.lysmer_params:
+        f = read_calibration_file(args.lysmer_params)
+        if f.model != "lysmer":
+            raise InputError(f"--lysmer-params {args.lysmer_params}: a {f.model} calibration "
+                             "(fit.model), expected a Lysmer one; give it with --params")
+        files.append(f)
+    for f in files:
+        f.parameters.check_stable(f"{f.path}: {f.model} parameters")
+    return files
 
 
 def run(args) -> int:
     from clmfit.chain import (
         homogeneous_soil,
         network_study,
-        read_calibration_file,
         receptance_study,
         sensitivity_study,
         simulation_study,
@@ -123,14 +211,20 @@ def run(args) -> int:
     from clmfit.track.foundations import Foundation, check_pitch
     from clmfit.track.parameters import load_track
 
-    check_writable(args.output)
+    _check_sources(args)
+    inputs = [*(args.soil or ()), *(args.params or ()), args.lysmer_params, args.track,
+              args.weights, args.nodes]
+    check_writable(args.output, "-o", inputs=[p for p in inputs if p])
     _check_options(args)
     track = load_track(args.track)
     model = None
     weights = args.weights or "clmfit/data/weights.json"
     if not args.no_networks:
+        from clmfit.io.text import read_json
         from clmfit.surrogate.weights import load_weights
 
+        if args.weights:  # the bounded reader first: size, nesting and number length
+            read_json(args.weights, "network weights")
         model = load_weights(args.weights)
 
     spectra, files, results = None, [], []
@@ -144,18 +238,17 @@ def run(args) -> int:
                 raise InputError(f"{exc} (or leave the track out: --no-receptance "
                                  "--no-simulation)") from None
     else:
-        files = [read_calibration_file(p) for p in args.params]
-        for f in files:
-            f.parameters.check_stable(f"{f.path}: {f.model} parameters")
+        files = _read_params(args)
         _stage("read the calibration of " + ", ".join(f"{f.path} ({f.model})" for f in files))
-        name = Path(args.params[0]).name
+        name = Path(files[0].path).name
     freq = None if args.no_receptance else _receptance_frequencies(args, spectra)
 
     params, origin = {}, ""
     if spectra is not None:
         _stage(f"calibrating the CLM and Lysmer's analogue on {spectra.source}")
-        fits = {"clm": fit_clm(spectra, args.fmin, args.fmax, args.weighting),
-                "lysmer": fit_lysmer(spectra, args.fmin, args.fmax, args.weighting)}
+        fmin, fmax = _band(args)
+        fits = {"clm": fit_clm(spectra, fmin, fmax, args.weighting),
+                "lysmer": fit_lysmer(spectra, fmin, fmax, args.weighting)}
         results += fits.values()
         params = {k: f.parameters for k, f in fits.items()}
         band = fits["clm"].freq_hz
@@ -166,7 +259,8 @@ def run(args) -> int:
         for f in files:
             if f.model in params:
                 raise InputError(f"--params {f.path}: a second {f.model} calibration "
-                                 "(give at most one CLM and one Lysmer file)")
+                                 "(give one CLM file with --params and one Lysmer file with "
+                                 "--lysmer-params)")
             params[f.model] = f.parameters
         origin = "from " + ", ".join(f"{f.path} ({f.model})" for f in files)
 
@@ -201,8 +295,6 @@ def run(args) -> int:
         if any(p.m_f == 0 for p in soils.values()):
             sim_origin += ("; m_f = 0 (held by its constraint) leaves the foundation nodes "
                            "massless")
-        from clmfit.chain import SIM_CLEARANCE_M
-
         ref = args.sleepers // 2  # the reference sleeper of clmfit.track.simulate.simulate
         half = min(ref, args.sleepers - 1 - ref) * track.spacing
         why = SLEEPERS_WHY.format(n=args.sleepers, c=SIM_CLEARANCE_M, half=half)
@@ -217,6 +309,5 @@ def run(args) -> int:
     meta = {"left out on request": ", ".join(skipped)} if skipped else {}
     _stage("writing the report")
     doc = build_report(results, metadata=meta, title=args.title or f"clmfit report: {name}")
-    for path in write_report(doc, args.output):
-        print(path)
+    write_report(doc, args.output)
     return 0
