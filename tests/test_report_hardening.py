@@ -21,7 +21,7 @@ from clmfit.fit import fit_clm, fit_lysmer
 from clmfit.io import write_spectra
 from clmfit.report import build_report, check_writable, report_paths
 from clmfit.report.document import Notice
-from clmfit.report.html import render_html
+from clmfit.report.html import CSP, render_html
 
 ROOT = Path(__file__).resolve().parents[1]
 FAST = ["--no-networks", "--no-simulation", "--no-receptance"]
@@ -127,23 +127,25 @@ def test_sigterm_while_writing_leaves_no_temporary_file_and_no_report(tmp_path, 
     cmd = [sys.executable, "-m", "clmfit", "report", "--soil", str(spectra_file), "-o",
            f"{out}/", "--no-simulation", "--no-networks", "--receptance-fmax", "38"]
     before = _listing(tmp_path)
-    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
-    lines = []
-    try:
-        for line in proc.stderr:
-            lines.append(line)
-            if "writing the report" in line:
-                time.sleep(0.3)  # inside the rendering: temporary files exist
-                proc.send_signal(signal.SIGTERM)
-                break
-        rest = proc.stderr.read()
-        code = proc.wait(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert any("writing the report" in ln for ln in lines), lines
-    assert code == 143, (lines, rest)
-    assert rest.count("\n") == 1 and "terminated" in rest and "Traceback" not in rest, rest
+    err_path = tmp_path.parent / f"{tmp_path.name}.stderr"
+    with open(err_path, "w") as err:
+        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stderr=err)
+        try:
+            seen = []
+            deadline = time.monotonic() + 60
+            while proc.poll() is None and time.monotonic() < deadline and not seen:
+                seen = list(out.glob(".*.tmp")) if out.is_dir() else []
+                time.sleep(0.005)
+            proc.send_signal(signal.SIGTERM)  # while the report's temporary files exist
+            code = proc.wait(timeout=60)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+    text = err_path.read_text()
+    assert seen, f"the run ended before writing its temporary files: {text}"
+    assert code == 143, text
+    assert text.splitlines()[-1] == ("clmfit report: terminated; nothing half-written was "
+                                     "left") and "Traceback" not in text, text
     assert _listing(tmp_path) == before  # no .tmp, no half report, no new folder
 
 
@@ -169,11 +171,11 @@ def test_folder_prefix_writes_report_files_creating_one_folder(tmp_path, clm_jso
     assert not list(tmp_path.rglob("*.tmp"))
 
 
-@pytest.mark.parametrize("prefix", ["missing/deeper/", "missing/deeper/r", "s.csv/r", ""])
+@pytest.mark.parametrize("prefix", ["missing/deeper/", "missing/deeper/r", "s.csv/r", "", "-"])
 def test_unusable_prefix_is_one_line_exit_2_before_any_work(tmp_path, spectra_file, prefix,
                                                             capsys):
     before = _listing(tmp_path)
-    arg = str(tmp_path / prefix) if prefix else ""
+    arg = str(tmp_path / prefix) if prefix not in ("", "-") else prefix
     assert main(["report", "--soil", str(spectra_file), "-o", arg]) == 2
     err = _one_line_error(capsys)
     assert "calibrating" not in err
@@ -337,6 +339,7 @@ def test_calibration_warnings_are_boxed_on_page_one(tmp_path, clm_json, capsys):
         assert escape(w) in box
     assert page.index('<div class="notice"') < page.index("<h2>")  # before every section
     assert "conditional on the model" in page
+    assert f'content="{CSP}"' in page and "http" not in page.replace("http-equiv", "")
     import pypdf
 
     first = "".join(pypdf.PdfReader(f"{out}.pdf").pages[0].extract_text().split())

@@ -140,11 +140,14 @@ def report_paths(prefix) -> tuple[Path, Path]:
     Raises
     ------
     InputError
-        An empty prefix.
+        An empty prefix, or ``-`` (standard output).
     """
     name = str(prefix)
     if not name.strip():
         raise InputError("report: empty file name prefix, expected e.g. reports/calibration")
+    if name == STDOUT:
+        raise InputError("-: a report is two files (HTML and PDF), it cannot go to standard "
+                         "output; give a prefix, e.g. reports/calibration")
     if _is_folder_prefix(name):
         folder = Path(name)
         return folder / f"{FOLDER_STEM}.html", folder / f"{FOLDER_STEM}.pdf"
