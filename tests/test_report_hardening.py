@@ -2,6 +2,7 @@
 nothing, ``-o PREFIX`` follows one rule, every bad option is one line and writes nothing.
 """
 
+import contextlib
 import dataclasses
 import json
 import os
@@ -122,31 +123,50 @@ def test_every_echoed_field_is_escaped_in_html(field, payload):
 
 
 def test_sigterm_while_writing_leaves_no_temporary_file_and_no_report(tmp_path, spectra_file):
-    out = tmp_path / "new"  # a folder to create: it must go again too
+    out = tmp_path / "new"  # a folder to create: it must not be left either
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     cmd = [sys.executable, "-m", "clmfit", "report", "--soil", str(spectra_file), "-o",
            f"{out}/", "--no-simulation", "--no-networks", "--receptance-fmax", "38"]
     before = _listing(tmp_path)
-    err_path = tmp_path.parent / f"{tmp_path.name}.stderr"
-    with open(err_path, "w") as err:
-        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stderr=err)
-        try:
-            seen = []
-            deadline = time.monotonic() + 60
-            while proc.poll() is None and time.monotonic() < deadline and not seen:
-                seen = list(out.glob(".*.tmp")) if out.is_dir() else []
-                time.sleep(0.005)
-            proc.send_signal(signal.SIGTERM)  # while the report's temporary files exist
-            code = proc.wait(timeout=60)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-    text = err_path.read_text()
-    assert seen, f"the run ended before writing its temporary files: {text}"
-    assert code == 143, text
-    assert text.splitlines()[-1] == ("clmfit report: terminated; nothing half-written was "
-                                     "left") and "Traceback" not in text, text
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+    lines = []
+    try:
+        for line in proc.stderr:
+            lines.append(line)
+            if "writing the report" in line:  # drawing the figures takes > 1 s from here
+                time.sleep(0.2)
+                proc.send_signal(signal.SIGTERM)
+                break
+        lines += proc.stderr.readlines()
+        code = proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    text = "".join(lines)
+    assert "writing the report" in text and code == 143, text  # killed mid-run, not finished
+    assert lines[-1] == "clmfit report: terminated; nothing half-written was left\n", text
+    assert "Traceback" not in text and "wrote" not in text, text
     assert _listing(tmp_path) == before  # no .tmp, no half report, no new folder
+
+
+def test_signal_while_writing_the_files_waits_for_the_batch_to_discard_them(
+        tmp_path, clm_json, monkeypatch, capsys):
+    # The worst moment: SIGTERM right after a temporary file is created. It is held until
+    # the files are complete, then raised: the batch removes them, nothing is left.
+    import clmfit.report.build as build
+
+    real = build.atomic_write
+
+    @contextlib.contextmanager
+    def signalled(path, *args, **kwargs):
+        with real(path, *args, **kwargs) as fh:
+            os.kill(os.getpid(), signal.SIGTERM)
+            yield fh
+
+    monkeypatch.setattr(build, "atomic_write", signalled)
+    assert main(["report", "--params", str(clm_json), "-o", f"{tmp_path}/new/", *FAST]) == 143
+    assert "terminated" in capsys.readouterr().err
+    assert _listing(tmp_path) == []
 
 
 # --- -o PREFIX ----------------------------------------------------------------------------------
@@ -349,10 +369,13 @@ def test_calibration_warnings_are_boxed_on_page_one(tmp_path, clm_json, capsys):
 def test_result_warnings_attribute_is_reported(spectra):
     # A calibration result carrying warnings (CalibrationResult.warnings), read with getattr.
     result = fit_clm(spectra)
-    cls = dataclasses.make_dataclass("Warned", [("warnings", tuple, ())],
-                                     bases=(type(result),), frozen=True)
-    warned = cls(**{f.name: getattr(result, f.name) for f in dataclasses.fields(result)},
-                 warnings=POOR)
+    if "warnings" in {f.name for f in dataclasses.fields(result)}:
+        warned = dataclasses.replace(result, warnings=POOR)
+    else:
+        cls = dataclasses.make_dataclass("Warned", [("warnings", tuple, ())],
+                                         bases=(type(result),), frozen=True)
+        warned = cls(**{f.name: getattr(result, f.name) for f in dataclasses.fields(result)},
+                     warnings=POOR)
     notice = build_report([warned], date="d").blocks[0]
     assert isinstance(notice, Notice)
     assert notice.items == tuple(f"CLM calibration: {w}" for w in POOR)

@@ -193,34 +193,72 @@ def check_writable(prefix, option: str = "-o", inputs=()) -> tuple[Path, Path]:
     return html_path, pdf_path
 
 
+@contextlib.contextmanager
+def _signals_held():
+    """Hold SIGINT and SIGTERM until the block ends (POSIX; elsewhere a no-op).
+
+    A signal that arrives meanwhile is delivered when the block ends, so it cannot fall between
+    the creation of a temporary file and the code that removes it on failure.
+    """
+    import signal
+
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None:
+        yield
+        return
+    held = {signal.SIGINT, signal.SIGTERM}
+    previous = mask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        mask(signal.SIG_SETMASK, previous)
+
+
 def write_report(doc: Document, prefix) -> tuple[Path, Path]:
     """Write ``<prefix>.html`` and ``<prefix>.pdf``; on any failure neither is left half-written.
 
-    Both are rendered into temporary files beside their targets and renamed at the end. The
-    paths are those of :func:`report_paths`; a folder prefix whose folder is missing creates
-    that one folder (removed again if the writing fails).
+    Both are rendered in memory first (the long part, which Ctrl-C or SIGTERM may interrupt
+    with nothing on disk), then written to temporary files beside their targets with those
+    signals held, and renamed at the end. The paths are those of :func:`report_paths`; a folder
+    prefix whose folder is missing creates that one folder (removed again if writing fails).
 
     Returns
     -------
     (Path, Path)
         The HTML and PDF files written.
     """
+    import io
+
     from clmfit.report.html import render_html
     from clmfit.report.pdf import render_pdf
 
     html_path, pdf_path = check_writable(prefix)
+    text = render_html(doc)
+    pdf = io.BytesIO()
+    render_pdf(doc, pdf)
     folder = html_path.parent
-    created = not folder.is_dir()
-    if created:
-        folder.mkdir()
+    created = False
     try:
-        text = render_html(doc)
-        with atomic_write(html_path) as fh_html, atomic_write(pdf_path, "wb") as fh_pdf:
-            render_pdf(doc, fh_pdf)
-            fh_html.write(text)
+        with _signals_held():
+            created = not folder.is_dir()
+            if created:
+                folder.mkdir()
+            with atomic_write(html_path) as fh_html, atomic_write(pdf_path, "wb") as fh_pdf:
+                fh_pdf.write(pdf.getvalue())
+                fh_html.write(text)
     except BaseException:
         if created:
-            with contextlib.suppress(OSError):
-                folder.rmdir()  # only if nothing else landed in it
+            _remove_new_folder(folder, (html_path, pdf_path))
         raise
     return html_path, pdf_path
+
+
+def _remove_new_folder(folder: Path, targets) -> None:
+    """Remove the folder this report created, with its own temporary files (a batch may still
+    hold them when the signal held over the writing is raised) and nothing else."""
+    for target in targets:
+        for tmp in folder.glob(f".{target.name}.*.tmp"):
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+    with contextlib.suppress(OSError):
+        folder.rmdir()  # only if nothing else landed in it
