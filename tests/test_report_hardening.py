@@ -389,3 +389,19 @@ def test_mistyped_warnings_in_calibration_json_is_one_line(tmp_path, clm_json, c
     path.write_text(json.dumps(doc))
     assert main(["report", "--params", str(path), "-o", str(tmp_path / "r"), *FAST]) == 2
     _one_line_error(capsys, "poor.json", "warnings")
+
+
+def test_poor_fit_spectra_file_gives_the_warnings_box(tmp_path, capsys):
+    from clmfit.fit import CalibrationResult
+
+    if "warnings" not in {f.name for f in dataclasses.fields(CalibrationResult)}:
+        pytest.skip("this clmfit's calibration results carry no warnings yet")
+    out = tmp_path / "r"
+    argv = ["report", "--soil", str(ROOT / "datasets" / "layered_soft_over_stiff.csv"),
+            "-o", str(out), *FAST]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "poor fit" in err  # the warning line on stderr too
+    page = Path(f"{out}.html").read_text(encoding="utf-8")
+    box = page[page.index('<div class="notice"'):page.index("<h2>")]
+    assert "CLM calibration:" in box and "poor fit" in box
