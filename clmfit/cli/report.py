@@ -250,6 +250,9 @@ def run(args) -> int:
         fits = {"clm": fit_clm(spectra, fmin, fmax, args.weighting),
                 "lysmer": fit_lysmer(spectra, fmin, fmax, args.weighting)}
         results += fits.values()
+        for fit in fits.values():  # a poor fit says so on stderr too, not only in the report
+            for text in getattr(fit, "warnings", None) or ():
+                warnings.warn(text, ClmfitWarning, stacklevel=2)
         params = {k: f.parameters for k, f in fits.items()}
         band = fits["clm"].freq_hz
         origin = (f"calibrated on {band.min():g}–{band.max():g} Hz of {spectra.source} "
