@@ -276,6 +276,9 @@ BAD_OPTIONS = [
     (["--title", "x" * 5000], "--title"),
     (["--title", "two\nlines"], "--title"),
     (["--title", "  "], "--title"),
+    (["--receptance-fmax", "1e300"], "--receptance-fmax"),
+    (["--receptance-fmax", "inf"], "--receptance-fmax"),
+    (["--receptance-fmin", "-5"], "--receptance-fmin"),
 ]
 
 
@@ -292,6 +295,12 @@ def test_slow_speed_message_states_the_estimated_cost(tmp_path, clm_json, capsys
                  "--speed", "0.01"]) == 2
     err = _one_line_error(capsys, "--speed 0.01", "10 to 1000 km/h")
     assert "would take about" in err and " s " in err
+
+
+def test_receptance_band_beyond_the_limit_states_the_cost(tmp_path, clm_json, capsys):
+    assert main(["report", "--params", str(clm_json), "-o", str(tmp_path / "r"),
+                 "--receptance-fmax", "5000"]) == 2
+    _one_line_error(capsys, "5e+03 frequencies", "about 60 s", "at most 2000")
 
 
 BAD_JSON = {

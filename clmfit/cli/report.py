@@ -41,14 +41,19 @@ examples:
   clmfit report --params clm.json --lysmer-params lysmer.json -o out/params
 """
 
-#: Vehicle speeds the report runs [km/h]: below, the run grows as 1/speed (about 1 s at
-#: 300 km/h on the default track); above, no railway vehicle.
+#: Vehicle speeds the report runs [km/h]: below, the run grows as 1/speed; above, no railway
+#: vehicle.
 SPEED_RANGE_KMH = (10.0, 1000.0)
 #: Sleepers of the run's track: at least 30 (the ends far enough from the reference sleeper),
-#: at most 400 (the cost grows as the square of the track length).
+#: at most 400 (with 10 km/h, about 5 minutes of vehicle runs).
 SLEEPERS_RANGE = (30, 400)
-#: Wall time of the two vehicle runs at 300 km/h on 60 sleepers, for cost estimates [s].
-SIM_COST_S = 1.0
+#: Wall time of the two vehicle runs on 60 sleepers at 300 km/h, measured on the shared 2-core
+#: machine [s]: a part that grows with the track (assembly, modes) and one per time step.
+SIM_FIXED_S, SIM_STEPS_S = 0.53, 0.15
+#: Most frequencies of the report's receptance, and the wall time of one on the Winkler, Lysmer
+#: and CLM foundations, measured on the shared 2-core machine [s].
+MAX_RECEPTANCE_FREQS = 2000
+RECEPTANCE_S_PER_FREQ = 0.012
 
 #: Track length of the report's vehicle run, and why.
 SLEEPERS_WHY = (
@@ -75,7 +80,7 @@ def add_args(p):
                         "if higher)")
     p.add_argument("--receptance-fmax", type=float, default=None, metavar="HZ",
                    help="receptance, highest frequency [Hz] (default: the spectra's highest; "
-                        "300 with --params); 1 Hz steps")
+                        f"300 with --params); 1 Hz steps, at most {MAX_RECEPTANCE_FREQS}")
     p.add_argument("--track", metavar="JSON",
                    help="track parameters overriding the defaults (SI), as for clmfit receptance")
     p.add_argument("--speed", type=float, default=300.0, metavar="KMH",
@@ -116,22 +121,26 @@ def _receptance_frequencies(args, spectra) -> np.ndarray:
         raise InputError(f"--receptance-fmin {fmin:g}, --receptance-fmax {fmax:g}: expected "
                          "0 < fmin <= fmax [Hz]")
     n = int(np.floor(fmax - fmin + 1e-9)) + 1
-    if n > 100_000:
-        raise InputError(f"--receptance-fmin/--receptance-fmax give {n} frequencies, expected at "
-                         "most 100000")
+    if n > MAX_RECEPTANCE_FREQS:
+        raise InputError(
+            f"--receptance-fmin {fmin:g} to --receptance-fmax {fmax:g} Hz: {float(n):.3g} "
+            f"frequencies at 1 Hz steps (about {n * RECEPTANCE_S_PER_FREQ:.3g} s), expected at "
+            f"most {MAX_RECEPTANCE_FREQS} (about {MAX_RECEPTANCE_FREQS * RECEPTANCE_S_PER_FREQ:.2g}"
+            " s); narrow the band or give --no-receptance")
     return fmin + np.arange(n, dtype=float)
 
 
 def _sim_cost_s(speed_kmh: float, sleepers: int, spacing_m: float) -> float:
-    """Rough wall time of the report's two vehicle runs [s], scaled from the default run.
+    """Estimated wall time of the report's two vehicle runs [s], scaled from the default run.
 
-    Steps grow as run length / speed, each step's work as the track length.
+    Steps grow as run length / speed; the work of the track's assembly and of each step grows
+    with the track length.
     """
     def run_m(n):
         return max((n - 1) * spacing_m - 2 * SIM_CLEARANCE_M, spacing_m)
 
     steps = run_m(sleepers) / run_m(SIM_SLEEPERS) * SIM_SPEED_KMH / speed_kmh
-    return SIM_COST_S * steps * sleepers / SIM_SLEEPERS
+    return sleepers / SIM_SLEEPERS * (SIM_FIXED_S + SIM_STEPS_S * steps)
 
 
 def _check_options(args) -> None:
@@ -239,9 +248,10 @@ def run(args) -> int:
                                  "--no-simulation)") from None
     else:
         files = _read_params(args)
-        _stage("read the calibration of " + ", ".join(f"{f.path} ({f.model})" for f in files))
         name = Path(files[0].path).name
     freq = None if args.no_receptance else _receptance_frequencies(args, spectra)
+    if files:
+        _stage("read the calibration of " + ", ".join(f"{f.path} ({f.model})" for f in files))
 
     params, origin = {}, ""
     if spectra is not None:
@@ -301,6 +311,10 @@ def run(args) -> int:
         ref = args.sleepers // 2  # the reference sleeper of clmfit.track.simulate.simulate
         half = min(ref, args.sleepers - 1 - ref) * track.spacing
         why = SLEEPERS_WHY.format(n=args.sleepers, c=SIM_CLEARANCE_M, half=half)
+        cost = _sim_cost_s(args.speed, args.sleepers, track.spacing)
+        if cost > 10:
+            _stage(f"simulation: about {cost:.2g} s for the two runs ({args.sleepers} sleepers "
+                   f"at {args.speed:g} km/h)")
         study = simulation_study(track, soils, args.speed, args.sleepers, origin=sim_origin,
                                  why=why, progress=lambda k: _stage(
                                      f"simulation: {k} foundation at {args.speed:g} km/h"))
