@@ -37,7 +37,7 @@ goes to stderr.
 
 examples:
   clmfit report --soil datasets/table1_soil.csv -o reports/table1_soil
-  clmfit report --soil spectra.csv -o out/ --fmin 5 --fmax 80 --no-simulation
+  clmfit report --soil spectra.csv -o out/ --no-simulation --title 'Site 4, 2026'
   clmfit report --params clm.json --lysmer-params lysmer.json -o out/params
 """
 
