@@ -13,6 +13,7 @@ import contextlib
 import contextvars
 import io
 import os
+import signal
 import sys
 import tempfile
 from pathlib import Path
@@ -35,6 +36,25 @@ def _umask() -> int:
     return mask
 
 
+@contextlib.contextmanager
+def signals_held():
+    """Hold SIGINT and SIGTERM until the block ends (POSIX; elsewhere a no-op).
+
+    A signal that arrives meanwhile is delivered when the block ends, so it cannot fall between
+    the creation of a temporary file and the code that removes it on failure, nor between the
+    renames of a batch.
+    """
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None:
+        yield
+        return
+    previous = mask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        mask(signal.SIG_SETMASK, previous)
+
+
 class _Batch:
     """Temporary files waiting for their rename, and standard output waiting to be written."""
 
@@ -44,10 +64,11 @@ class _Batch:
         self.written: list[str] = []
 
     def commit(self) -> None:
-        for tmp, path in self.pending:
-            os.replace(tmp, path)
-            self.written.append(str(path))
-        self.pending.clear()
+        with signals_held():
+            for tmp, path in self.pending:
+                os.replace(tmp, path)
+                self.written.append(str(path))
+            self.pending.clear()
         for chunk in self.stdout:
             if isinstance(chunk, bytes):
                 sys.stdout.flush()
@@ -58,11 +79,12 @@ class _Batch:
         self.stdout.clear()
 
     def discard(self) -> None:
-        for tmp, _ in self.pending:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-        self.pending.clear()
-        self.stdout.clear()
+        with signals_held():
+            for tmp, _ in self.pending:
+                with contextlib.suppress(OSError):
+                    os.unlink(tmp)
+            self.pending.clear()
+            self.stdout.clear()
 
 
 @contextlib.contextmanager
@@ -163,11 +185,15 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediat
     path = Path(path)
     check_output_path(path)
     folder = path.parent if str(path.parent) else Path(".")
+    held = signals_held()
+    held.__enter__()  # a signal now would leak the temporary file: it waits for the try below
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     except OSError as exc:
+        held.__exit__(None, None, None)
         raise InputError(f"{path}: cannot write in {folder} ({exc.strerror})") from None
     try:
+        held.__exit__(None, None, None)
         kwargs = {} if "b" in mode else {"encoding": encoding, "newline": ""}
         with os.fdopen(fd, mode, **kwargs) as fh:
             yield fh

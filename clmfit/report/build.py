@@ -15,7 +15,7 @@ from pathlib import Path
 
 from clmfit import __version__
 from clmfit.errors import InputError
-from clmfit.io.atomic import STDOUT, atomic_write, check_output_path
+from clmfit.io.atomic import STDOUT, atomic_write, check_output_path, signals_held
 from clmfit.report.document import Document, KeyValues, Notice
 from clmfit.report.sections import SECTIONS
 
@@ -193,27 +193,6 @@ def check_writable(prefix, option: str = "-o", inputs=()) -> tuple[Path, Path]:
     return html_path, pdf_path
 
 
-@contextlib.contextmanager
-def _signals_held():
-    """Hold SIGINT and SIGTERM until the block ends (POSIX; elsewhere a no-op).
-
-    A signal that arrives meanwhile is delivered when the block ends, so it cannot fall between
-    the creation of a temporary file and the code that removes it on failure.
-    """
-    import signal
-
-    mask = getattr(signal, "pthread_sigmask", None)
-    if mask is None:
-        yield
-        return
-    held = {signal.SIGINT, signal.SIGTERM}
-    previous = mask(signal.SIG_BLOCK, held)
-    try:
-        yield
-    finally:
-        mask(signal.SIG_SETMASK, previous)
-
-
 def write_report(doc: Document, prefix) -> tuple[Path, Path]:
     """Write ``<prefix>.html`` and ``<prefix>.pdf``; on any failure neither is left half-written.
 
@@ -239,7 +218,7 @@ def write_report(doc: Document, prefix) -> tuple[Path, Path]:
     folder = html_path.parent
     created = False
     try:
-        with _signals_held():
+        with signals_held():
             created = not folder.is_dir()
             if created:
                 folder.mkdir()
