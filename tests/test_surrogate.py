@@ -91,14 +91,20 @@ def test_training_learns_a_small_known_function():
     rng = np.random.default_rng(0)
     xt, xv, xtest = (rng.uniform(0, 1, (n, 4)) for n in (200, 60, 200))
     spread = np.std(f(xtest))  # rms error of the best constant prediction, 0.12
-    for opt, iters, drop, tol in (("lbfgs", 600, 1e-3, 0.05), ("adam", 800, 1e-2, 0.1)):
+    # Bounds with a wide margin over what the optimisers reach under the SkylakeX, Haswell,
+    # Sandybridge and Nehalem OpenBLAS kernels (the L-BFGS trajectory differs between them):
+    # loss ratio 6.7e-4..7.3e-4 (L-BFGS), 3.7e-3 (Adam); rms / spread 0.040..0.043, 0.072.
+    for opt, iters, drop, tol in (("lbfgs", 600, 1e-2, 0.1), ("adam", 800, 3e-2, 0.2)):
         res = train_network(xt, f(xt), xv, f(xv), hidden=10, seed=0, optimizer=opt,
                             max_iter=iters, restarts=1, learning_rate=0.02)
         start = res.history[0][0]
-        assert res.train_loss < drop * start, opt  # the loss falls by 2-3 decades
+        assert res.train_loss < drop * start, opt  # the loss falls by 2 decades or more
         rms = np.sqrt(np.mean((res.network(xtest) - f(xtest)) ** 2))
-        # on unseen points the error is a small fraction of the function's spread
+        # on unseen points the error is a small fraction of the function's spread, and of
+        # the order of the model's own training error (no overfitting of 200 smooth samples:
+        # measured 1.5-1.7x for L-BFGS, 1.2x for Adam)
         assert rms < tol * spread, (opt, rms)
+        assert rms < 4 * np.sqrt(res.train_loss), (opt, rms, res.train_loss)
         assert res.val_loss == min(v for _, v in res.history)  # early stopping kept the best
 
 
@@ -218,7 +224,8 @@ def test_train_command_writes_weights_matrices_and_figure(trained, capsys):
     assert w["info"]["training"]["seed"] == 0
     assert len(w["info"]["dataset"]["sha256"]) == 64
     assert set(w["info"]["validation"]) == set(PARAMETER_NAMES)
-    # the stand-in laws are smooth: even a short training is within a few percent
+    # the stand-in laws are smooth: even a short training is within a few percent (medians
+    # measured 0.16-0.69 % under four OpenBLAS kernels, so 3 % holds on any of them)
     assert all(v["median"] < 0.03 for v in w["info"]["validation"].values())
     assert (d / "fig9.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert len(list((d / "mat").glob("W*_*.csv"))) == 10
@@ -292,7 +299,8 @@ def test_sensitivity_command_prints_and_plots(trained, tmp_path, capsys):
     assert code == 0 and png.read_bytes()[:4] == b"\x89PNG"
     rows = [ln.split() for ln in out.splitlines() if ln.strip().split(" ")[0] in PARAMETER_NAMES]
     assert [r[0] for r in rows] == list(PARAMETER_NAMES)
-    # stand-in laws: k_f = c·E/(1 − ν²) exactly, so the elasticity of k_f to E is 1
+    # stand-in laws: k_f = c·E/(1 − ν²) exactly, so the elasticity of k_f to E is 1 (the short
+    # training gives 0.988-0.999 under four OpenBLAS kernels)
     assert float(rows[1][4]) == pytest.approx(1.0, abs=0.1)
 
 
@@ -400,26 +408,46 @@ def test_clipped_output_its_gradient_and_weights_file(tmp_path):
 def test_mass_network_trained_on_the_released_fit_predicts_zeros_exactly():
     """Synthetic data with the structure of the fit: m_f = max(0, m_f_unc), m_f_unc smooth.
 
-    m_f_unc = 60 - 100 (E / 160 MPa) kg crosses zero at E = 96 MPa; the clipped network must
-    give exactly 0 where m_f_unc is clearly negative and follow m_f where it is clearly
-    positive (within 2 kg of a 60 kg range, after a short training).
+    m_f_unc = 60 - 100 (E / 160 MPa) kg (-190..+47.5 kg over the range) crosses zero at
+    E = 96 MPa. What is claimed, independently of the optimiser's floating-point trajectory
+    (which differs between BLAS kernels): the network's target is m_f_unc (its recorded
+    training loss is that of m_f_unc), the clip is exact (prediction = max(0, raw output)), and
+    on unseen soils the raw output is within a bound of m_f_unc, so that the prediction is 0
+    wherever m_f_unc is below minus that bound and positive wherever it is above it.
     """
     from surrogate_standin import standin_parameters
 
     from clmfit.surrogate.dataset import SoilRanges, sample_soils
-    from clmfit.surrogate.training import train_surrogate
+    from clmfit.surrogate.training import split_indices, train_surrogate
 
     soils = sample_soils(150, SoilRanges(), seed=7)
     P = np.array([standin_parameters(*s).as_array() for s in soils])
     unc = 60 - 100 * soils[:, 0] / 160e6
     P[:, 0] = np.maximum(unc, 0)
-    model = train_surrogate(soils, P, m_f_unc=unc, hidden=6, max_iter=300, restarts=1)
+    # H = 3 and 1000 iterations: converged on this easy target (held-out rms 0.08-0.09 kg,
+    # max 0.34-0.37 kg under the SkylakeX, Haswell, Sandybridge and Nehalem kernels)
+    model = train_surrogate(soils, P, m_f_unc=unc, hidden=3, max_iter=1000, restarts=1)
     assert model.clip_at_zero == (True, False, False, False, False)
     assert model.output_offsets[0] < unc.min()  # the offset covers the negative values
     net = model.info["training"]["networks"]["m_f"]
     assert net["target"] == "m_f_unc" and net["clip_at_zero"] is True
+    # the recorded training loss is that of m_f_unc (to rounding), not of the clipped m_f
+    train, _ = split_indices(len(soils), 0.2, 0)
+    raw_train = model.predict(soils[train], clip=False)[:, 0]
+    rms_train = np.sqrt(net["train_loss"]) * abs(model.output_scales[0])
+    assert np.sqrt(np.mean((raw_train - unc[train]) ** 2)) == pytest.approx(rms_train, rel=1e-9)
+    assert np.sqrt(np.mean((raw_train - P[train, 0]) ** 2)) > 10 * rms_train
+
     test = sample_soils(100, SoilRanges(), seed=8)
     unc_t = 60 - 100 * test[:, 0] / 160e6
-    pred = model.predict(test)[:, 0]
-    assert np.all(pred[unc_t < -5] == 0)
-    np.testing.assert_allclose(pred[unc_t > 5], unc_t[unc_t > 5], atol=2.0)
+    raw, pred = model.predict(test, clip=False)[:, 0], model.predict(test)[:, 0]
+    np.testing.assert_array_equal(pred, np.maximum(raw, 0.0))  # the clip is exact
+    assert np.all(pred[raw < 0] == 0) and (raw < 0).sum() > 10 and (raw > 0).sum() > 10
+    # accuracy: 2 % of m_f_unc's range (4.8 kg, ~13x the largest error measured), and the
+    # held-out rms within 3x the model's own recorded training rms (measured 1.0-1.5x)
+    bound = 0.02 * np.ptp(unc)
+    err = raw - unc_t
+    assert np.abs(err).max() < bound
+    assert np.sqrt(np.mean(err**2)) < 3 * rms_train
+    assert np.all(pred[unc_t < -bound] == 0) and np.all(pred[unc_t > bound] > 0)
+    np.testing.assert_allclose(pred[unc_t > bound], unc_t[unc_t > bound], rtol=0, atol=bound)
