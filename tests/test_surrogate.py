@@ -306,7 +306,7 @@ def test_sensitivity_command_prints_and_plots(trained, tmp_path, capsys):
 
 @pytest.mark.parametrize(
     ("args", "expected"),
-    [(["--samples", "0"], "--samples 0: expected at least 1"),
+    [(["--samples", "0"], "--samples 0: expected an integer from 1 to"),
      (["--weights", "{bad}"], "not a clmfit weights file"),
      (["--samples", "50", "--plot", "{tmp}/no/such/fig9.png"], "does not exist")],
 )

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+from clmfit.errors import InputError
+
 HELP = "normalised sensitivity of the parameters to E, rho, nu, beta from the networks (Figure 9)"
 DESCRIPTION = """\
 Evaluate, with the networks' analytic gradients on a Latin-hypercube sample of the training
@@ -10,33 +14,93 @@ plotted figure), each input's share of mean |R|, and the elasticity S = (dp/ds)(
 is not near zero); print their means and optionally plot R.
 
 example:
-  clmfit sensitivity --plot figure9.png
+  clmfit sensitivity --sensitivity-plot figure9.png
 """
+
+#: Largest ``--samples``: about 4 s and 0.2 GB on a 2-core machine.
+MAX_SAMPLES = 200_000
+#: Measured cost of one soil of the sample: seconds and bytes (shipped weights, H = 20).
+_SECONDS_PER_SOIL = 2e-5
+_BYTES_PER_SOIL = 850
 
 
 def add_args(p):
     p.add_argument("--weights", help="weights JSON (default: the weights shipped with clmfit)")
-    p.add_argument("--plot", metavar="PNG", help="write the bar chart (Figure 9)")
-    p.add_argument("--samples", type=int, default=2000, help="soils in the sample (2000)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sample (0)")
+    p.add_argument("--sensitivity-plot", "--plot", dest="plot", metavar="PNG",
+                   help="write the bar chart (Figure 9; .png, .pdf or .svg); --plot is the "
+                   "same option")
+    p.add_argument("--samples", type=int, default=2000,
+                   help=f"soils in the sample (2000, at most {MAX_SAMPLES})")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sample, an integer >= 0 (0)")
 
 
 def run(args) -> int:
+    from clmfit.cli._output import check_outputs
     from clmfit.surrogate.weights import load_weights
 
+    check_samples(args.samples, args.seed)
+    refuse_stdout(args.plot, "--sensitivity-plot", "a figure")
+    check_outputs(args, {"plot": "--sensitivity-plot"}, figures=("plot",),
+                  inputs=[args.weights] if args.weights else [])
     report_sensitivity(load_weights(args.weights), args.plot, args.samples, args.seed)
     return 0
 
 
+def check_samples(samples: int, seed: int) -> None:
+    """Refuse a sample size outside 1..:data:`MAX_SAMPLES` or a negative seed (InputError)."""
+    from clmfit.surrogate.mlp import check_count
+
+    if samples > MAX_SAMPLES:
+        raise InputError(
+            f"--samples {samples}: at most {MAX_SAMPLES} (that many soils would take about "
+            f"{_SECONDS_PER_SOIL * samples:.3g} s and {_BYTES_PER_SOIL * samples / 2**30:.3g} "
+            "GiB; the mean sensitivities settle within a few thousand)")
+    check_count(samples, "--samples", 1, MAX_SAMPLES)
+    check_count(seed, "--seed", 0)
+
+
+def refuse_stdout(path, option: str, what: str) -> None:
+    """Refuse ``-`` (standard output) for an output that cannot go there (InputError)."""
+    from clmfit.io.atomic import STDOUT
+
+    if path is not None and str(path) == STDOUT:
+        raise InputError(f"{option} -: {what} cannot be written to standard output; give a "
+                         "file name")
+
+
+def check_folder_output(folder, option: str, inputs=()) -> None:
+    """Refuse an output folder that cannot be used: a file, a missing parent, not writable.
+
+    The folder may exist (its files are replaced) or be created, one level, in an existing
+    writable folder. ``inputs`` are files that must not lie inside it.
+    """
+    import os
+
+    p = Path(folder)
+    if not str(folder).strip():
+        raise InputError(f"{option}: empty folder name")
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{option} {folder}: is a file, expected a folder")
+    parent = p if p.is_dir() else (p.parent if str(p.parent) else Path("."))
+    if not parent.is_dir():
+        raise InputError(f"{option} {folder}: folder {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"{option} {folder}: folder {parent} is not writable")
+    for f in inputs:
+        if f and str(f) != "-" and Path(f).resolve().parent == p.resolve():
+            from clmfit.surrogate.export import exported_names
+
+            if Path(f).name in exported_names():
+                raise InputError(f"{option} {folder}: would overwrite {f}")
+
+
 def report_sensitivity(model, plot=None, samples: int = 2000, seed: int = 0) -> dict:
     """Print the sensitivity table (and plot it); return it as a dict."""
-    from clmfit.errors import InputError
     from clmfit.model import PARAMETER_NAMES
     from clmfit.surrogate.predictor import INPUT_NAMES
     from clmfit.surrogate.sensitivity import sensitivity
 
-    if samples < 1:
-        raise InputError(f"--samples {samples}: expected at least 1")
+    check_samples(samples, seed)
     res = sensitivity(model, samples, seed)
     print(f"sensitivity over the training range, {samples} soils: mean of (dp/ds)(range of s)/"
           "(spread of p) [share]; elasticity (dp/ds)(s/p)")
@@ -44,10 +108,11 @@ def report_sensitivity(model, plot=None, samples: int = 2000, seed: int = 0) -> 
     for i, name in enumerate(PARAMETER_NAMES):
         cells = [f" {res.over_range[i, k]:+7.3f} [{100 * res.share[i, k]:3.0f}%] "
                  f"{res.elasticity[i, k]:+7.3f}" for k in range(4)]
-        print(f"  {name:6}" + "".join(cells))
+        note = "  (constant over the sample: no sensitivity)" if res.constant[i] else ""
+        print(f"  {name:6}" + "".join(cells) + note)
     if plot:
         from clmfit.surrogate.plots import plot_sensitivity
 
         plot_sensitivity(res, plot)
-        print(f"wrote {plot}")
     return res.to_dict()
+

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
+
+from clmfit.errors import InputError
+from clmfit.surrogate.mlp import LIMITS, check_count
 
 HELP = "train the five networks on a dataset; write the weights JSON and a validation report"
 DESCRIPTION = """\
@@ -23,39 +27,93 @@ examples:
 def add_args(p):
     p.add_argument("dataset", help="training dataset CSV")
     p.add_argument("-o", "--output", required=True, help="weights JSON to write")
-    p.add_argument("--hidden", type=int, default=20, help="hidden units per network (default 20)")
+    p.add_argument("--hidden", type=int, default=20, help="hidden units per network "
+                   f"(default 20, at most {LIMITS['hidden'][1]})")
     p.add_argument("--seed", type=int, default=0, help="seed of the split and the initial "
-                   "weights (default 0)")
+                   "weights, an integer >= 0 (default 0)")
     p.add_argument("--val-fraction", type=float, default=0.2,
-                   help="share of soils held back for validation/early stopping (default 0.2)")
+                   help="share of soils held back for validation/early stopping, strictly "
+                   "between 0 and 1 (default 0.2)")
     p.add_argument("--optimizer", choices=("lbfgs", "adam"), default="lbfgs")
-    p.add_argument("--max-iter", type=int, default=4000, help="iterations per run (default 4000)")
+    p.add_argument("--max-iter", type=int, default=4000, help="iterations per run "
+                   f"(default 4000, at most {LIMITS['max_iter'][1]})")
     p.add_argument("--patience", type=int, default=400,
                    help="early stopping: iterations without a better validation loss (400)")
-    p.add_argument("--restarts", type=int, default=3, help="initialisations per network (3)")
+    p.add_argument("--restarts", type=int, default=3, help="initialisations per network "
+                   f"(3, at most {LIMITS['restarts'][1]})")
     p.add_argument("--weighting", choices=("none", "relative"), default="none",
                    help="loss: plain mean squared error (default, the paper's) or weighted "
                    "towards small values by 1/max(|target|, 0.3 max)^2")
     p.add_argument("--test", metavar="CSV", help="held-out dataset: report and record the "
                    "relative errors on it")
     p.add_argument("--export-matrices", metavar="DIR",
-                   help="write W1, W2 of each network as CSV and Markdown")
+                   help="write W1, W2 of each network as CSV and Markdown into this folder "
+                   "(created if its parent exists)")
     p.add_argument("--sensitivity", action="store_true",
                    help="print the normalised sensitivities over the training range")
-    p.add_argument("--sensitivity-plot", metavar="PNG", help="plot them (Figure 9)")
+    p.add_argument("--sensitivity-plot", metavar="PNG",
+                   help="plot them (Figure 9; .png, .pdf or .svg)")
+
+
+#: Above this estimated training time [s] the estimate is printed before training starts.
+ANNOUNCE_SECONDS = 20.0
+#: Longest estimated training accepted [s] (the defaults on 600 soils: about 2.5 min).
+MAX_SECONDS = 24 * 3600.0
+
+
+def check_args(args) -> None:
+    """Every option and output of ``train``, before any work (:class:`InputError`)."""
+    from clmfit.cli._output import check_outputs
+    from clmfit.cli.sensitivity import check_folder_output, refuse_stdout
+
+    for dest, option in (("hidden", "--hidden"), ("max_iter", "--max-iter"),
+                         ("patience", "--patience"), ("restarts", "--restarts")):
+        check_count(getattr(args, dest), option, *LIMITS[dest])
+    check_count(args.seed, "--seed", 0)
+    if not 0 < args.val_fraction < 1:
+        raise InputError(f"--val-fraction {args.val_fraction:g}: expected a number strictly "
+                         "between 0 and 1 (default 0.2)")
+    refuse_stdout(args.output, "-o", "the weights JSON (train prints its report there)")
+    refuse_stdout(args.sensitivity_plot, "--sensitivity-plot", "a figure")
+    check_outputs(args, {"output": "-o", "sensitivity_plot": "--sensitivity-plot"},
+                  figures=("sensitivity_plot",), inputs=[args.dataset, args.test])
+    if args.export_matrices is not None:
+        check_folder_output(args.export_matrices, "--export-matrices",
+                            inputs=[args.dataset, args.test, args.output])
 
 
 def run(args) -> int:
+    from clmfit import progress
     from clmfit.surrogate.dataset import read_dataset
-    from clmfit.surrogate.training import error_summary, train_surrogate
+    from clmfit.surrogate.training import (
+        check_training_data,
+        error_summary,
+        estimate_seconds,
+        split_sizes,
+        train_surrogate,
+    )
     from clmfit.surrogate.weights import save_weights
 
+    check_args(args)
     data = read_dataset(args.dataset)
+    test = read_dataset(args.test) if args.test else None
     if data.m_f_unc is None:
         print(f"note: {args.dataset} has no m_f_unc column (a version 1 dataset): the m_f "
               "network is trained on the constrained m_f, whose kink at 0 it rounds off, and "
               "is not clipped; recompute the dataset with 'clmfit dataset' to train it on "
               "m_f_unc", file=sys.stderr)
+    check_training_data(data.soils, str(args.dataset))
+    n_train, n_val = split_sizes(data.soils.shape[0], args.val_fraction)
+    seconds = estimate_seconds(n_train, n_val, args.hidden, args.max_iter, args.restarts)
+    if seconds > MAX_SECONDS:
+        raise InputError(
+            f"--hidden {args.hidden}, --max-iter {args.max_iter}, --restarts {args.restarts} "
+            f"on {n_train} soils: estimated at most {_duration(seconds)} of training, above "
+            f"the {_duration(MAX_SECONDS)} clmfit accepts; lower one of them")
+    if seconds > ANNOUNCE_SECONDS:
+        print(f"training 5 networks x {args.restarts} restart(s) x up to {args.max_iter} "
+              f"iterations on {n_train} soils: estimated at most {_duration(seconds)} "
+              "(early stopping usually ends sooner)", file=sys.stderr)
     settings = data.header.get("settings")
     info = {
         "dataset": {"file": Path(args.dataset).name, "sha256": data.sha256,
@@ -65,12 +123,13 @@ def run(args) -> int:
         "stand_in": not (isinstance(settings, dict)
                          and settings.get("model") == "clmfit.soil.foundation_spectra"),
     }
-    model = train_surrogate(
-        data.soils, data.parameters, hidden=args.hidden, seed=args.seed,
-        val_fraction=args.val_fraction, optimizer=args.optimizer, max_iter=args.max_iter,
-        patience=args.patience, restarts=args.restarts, weighting=args.weighting, info=info,
-        m_f_unc=data.m_f_unc,
-    )
+    with progress.Progress(5 * args.restarts * args.max_iter, "training") as bar:
+        model = train_surrogate(
+            data.soils, data.parameters, hidden=args.hidden, seed=args.seed,
+            val_fraction=args.val_fraction, optimizer=args.optimizer, max_iter=args.max_iter,
+            patience=args.patience, restarts=args.restarts, weighting=args.weighting,
+            info=info, m_f_unc=data.m_f_unc, progress=bar.update,
+        )
     tr = model.info["training"]
     if data.m_f_unc is not None:
         print("m_f: network trained on m_f_unc (the fit without m_f >= 0), prediction "
@@ -79,8 +138,7 @@ def run(args) -> int:
           f"{tr['n_train']} soils, validated on {tr['n_val']} ({args.dataset}, "
           f"sha256 {data.sha256[:12]})")
     print(summary_table("validation", model.info["validation"], model))
-    if args.test:
-        test = read_dataset(args.test)
+    if test is not None:
         outside = model.outside_range(test.soils).any(axis=1)
         held = error_summary(model.predict(test.soils), test.parameters)
         model.info["heldout"] = {"file": Path(args.test).name, "sha256": test.sha256,
@@ -92,17 +150,26 @@ def run(args) -> int:
 
         model.info["sensitivity"] = report_sensitivity(model, args.sensitivity_plot)
     save_weights(args.output, model)
-    print(f"wrote {args.output}")
     if args.export_matrices:
         from clmfit.surrogate.export import export_matrices
 
-        files = export_matrices(model, args.export_matrices)
-        print(f"wrote {len(files)} files in {args.export_matrices}")
+        export_matrices(model, args.export_matrices)
     if model.info["stand_in"]:
         print("note: the dataset was not computed with clmfit's soil solver "
               f"(model {settings.get('model') if isinstance(settings, dict) else 'unknown'})",
               file=sys.stderr)
     return 0
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.0f} h"
+
+
+def _percent(value: float) -> str:
+    """A fraction as a percentage in 9 characters, "n/a" where it is undefined."""
+    return f"{100 * value:8.3f}%" if math.isfinite(value) else f"{'n/a':>9}"
 
 
 def summary_table(title: str, errors: dict, model=None) -> str:
@@ -115,7 +182,7 @@ def summary_table(title: str, errors: dict, model=None) -> str:
     for k, name in enumerate(PARAMETER_NAMES):
         e = errors[name]
         f, unit = TABLE1_UNITS[name]
-        row = (f"  {name:6}{100 * e['median']:8.3f}%{100 * e['p95']:8.3f}%{100 * e['max']:8.3f}%"
+        row = (f"  {name:6}{_percent(e['median'])}{_percent(e['p95'])}{_percent(e['max'])}"
                f"{e['p95_abs'] * f:10.3f} {unit:6}")
         if model is not None:
             reason = model.info["training"]["networks"][name]["scale_reason"].split(":")[0]

@@ -17,6 +17,11 @@ from clmfit.model import PARAMETER_NAMES
 from clmfit.surrogate.predictor import INPUT_NAMES, Surrogate
 
 
+def exported_names() -> list:
+    """Names of the files :func:`export_matrices` writes in its folder."""
+    return [f"W{i}_{p}.csv" for p in PARAMETER_NAMES for i in (1, 2)] + ["matrices.md"]
+
+
 def export_matrices(model: Surrogate, folder) -> list:
     """Write ``W1_<p>.csv``, ``W2_<p>.csv`` for each parameter and ``matrices.md``.
 
@@ -27,7 +32,7 @@ def export_matrices(model: Surrogate, folder) -> list:
     """
     folder = Path(folder)
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        folder.mkdir(exist_ok=True)
     except OSError as exc:
         raise InputError(f"--export-matrices {folder}: cannot create the folder "
                          f"({exc.strerror})") from None

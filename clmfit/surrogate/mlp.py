@@ -24,6 +24,21 @@ import numpy as np
 from clmfit.errors import InputError
 
 OPTIMIZERS = ("lbfgs", "adam")
+#: Accepted ranges of the training settings (inclusive).
+LIMITS = {"hidden": (1, 1000), "max_iter": (1, 1_000_000), "patience": (1, 1_000_000),
+          "restarts": (1, 100)}
+
+
+def check_count(value, name: str, lo: int, hi: int | None = None) -> int:
+    """``value`` as an int if it is an integer in [lo, hi]; :class:`InputError` otherwise.
+
+    ``name`` is what the message calls it (an option such as ``--max-iter``).
+    """
+    ok = isinstance(value, int | np.integer) and not isinstance(value, bool)
+    if not ok or value < lo or (hi is not None and value > hi):
+        span = f"from {lo} to {hi}" if hi is not None else f">= {lo}"
+        raise InputError(f"{name} {value}: expected an integer {span}")
+    return int(value)
 
 
 def single_threaded_blas():
@@ -227,6 +242,7 @@ def train_network(
     patience: int = 400,
     restarts: int = 3,
     learning_rate: float = 0.01,
+    progress=None,
 ) -> TrainingResult:
     """Train one network with early stopping on a validation set.
 
@@ -252,6 +268,9 @@ def train_network(
         Independent initialisations; the best validation loss wins.
     learning_rate : float
         Adam's step size.
+    progress : callable, optional
+        Called with a number of iterations done, after each one; a run that stops early
+        reports the iterations it did not need, so the calls add up to ``restarts·max_iter``.
 
     Returns
     -------
@@ -259,8 +278,9 @@ def train_network(
     """
     if optimizer not in OPTIMIZERS:
         raise InputError(f"optimizer {optimizer!r}: expected one of {', '.join(OPTIMIZERS)}")
-    if not 1 <= hidden <= 1000:
-        raise InputError(f"hidden units {hidden}: expected 1..1000")
+    for name, value in (("hidden", hidden), ("max_iter", max_iter), ("patience", patience),
+                        ("restarts", restarts)):
+        check_count(value, name, *LIMITS[name])
     x_train = np.asarray(x_train, float)
     x_val = np.asarray(x_val, float)
     t_train = np.asarray(t_train, float)
@@ -270,13 +290,15 @@ def train_network(
     best = None
     total_iter = 0
     with single_threaded_blas():
-        for r in range(max(int(restarts), 1)):
+        for r in range(restarts):
             theta0 = initial_weights(n_in, hidden, rng, float(np.mean(t_train))).flat()
             run = _RUNNERS[optimizer](
                 theta0, x_train, t_train, w_train, x_val, t_val, w_val, hidden,
-                max_iter, patience, learning_rate,
+                max_iter, patience, learning_rate, progress,
             )
             total_iter += run["iterations"]
+            if progress is not None:
+                progress(max(max_iter - len(run["history"]) + 1, 0))
             if best is None or run["val_loss"] < best["val_loss"]:
                 best = dict(run, restart=r)
     net = Network.from_flat(best["theta"], n_in, hidden)
@@ -294,8 +316,9 @@ def train_network(
 class _EarlyStop:
     """Keeps the weights of the best validation loss and says when patience ran out."""
 
-    def __init__(self, x_val, t_val, w_val, hidden, patience):
+    def __init__(self, x_val, t_val, w_val, hidden, patience, progress=None):
         self.args = (x_val, t_val, w_val, hidden)
+        self.progress = progress
         self.patience = patience
         self.best_loss = np.inf
         self.best_theta = None
@@ -305,6 +328,8 @@ class _EarlyStop:
 
     def __call__(self, theta, train_loss) -> bool:
         val = loss_and_gradient(theta, *self.args)[0]
+        if self.history and self.progress is not None:
+            self.progress(1)
         self.history.append((float(train_loss), val))
         if val < self.best_loss:
             self.best_loss, self.best_theta, self.since = val, np.array(theta, float), 0
@@ -314,10 +339,10 @@ class _EarlyStop:
         return self.stopped
 
 
-def _run_lbfgs(theta0, x, t, w, xv, tv, wv, hidden, max_iter, patience, _lr):
+def _run_lbfgs(theta0, x, t, w, xv, tv, wv, hidden, max_iter, patience, _lr, progress=None):
     from scipy.optimize import minimize
 
-    stop = _EarlyStop(xv, tv, wv, hidden, patience)
+    stop = _EarlyStop(xv, tv, wv, hidden, patience, progress)
     stop(theta0, loss_and_gradient(theta0, x, t, w, hidden)[0])
 
     def callback(intermediate_result):
@@ -333,8 +358,8 @@ def _run_lbfgs(theta0, x, t, w, xv, tv, wv, hidden, max_iter, patience, _lr):
             "stopped_early": stop.stopped, "history": stop.history}
 
 
-def _run_adam(theta0, x, t, w, xv, tv, wv, hidden, max_iter, patience, lr):
-    stop = _EarlyStop(xv, tv, wv, hidden, patience)
+def _run_adam(theta0, x, t, w, xv, tv, wv, hidden, max_iter, patience, lr, progress=None):
+    stop = _EarlyStop(xv, tv, wv, hidden, patience, progress)
     theta = np.array(theta0, float)
     m = np.zeros_like(theta)
     v = np.zeros_like(theta)

@@ -15,7 +15,7 @@ training range:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -43,6 +43,9 @@ class Sensitivity:
         Soils in the sample.
     seed : int
         Seed of the sample (−1 when the soils were given).
+    constant : numpy.ndarray of bool, shape (5,)
+        Parameters that take one value over the whole sample (a network in saturation, or m_f
+        clipped at 0 for every soil): their rows are 0, shares included.
     """
 
     over_range: np.ndarray
@@ -50,6 +53,7 @@ class Sensitivity:
     elasticity: np.ndarray
     n_soils: int
     seed: int
+    constant: np.ndarray = field(default_factory=lambda: np.zeros(5, bool))
 
     def to_dict(self) -> dict:
         """JSON-ready dict {parameter: {input: {over_range, share, elasticity}}}."""
@@ -86,17 +90,20 @@ def sensitivity_at(model: Surrogate, soils, seed: int = -1) -> Sensitivity:
     s = np.atleast_2d(np.asarray(soils, float))
     width = model.training_range[:, 1] - model.training_range[:, 0]
     spread = np.ptp(values, axis=0)
-    spread = np.where(spread > 0, spread, 1.0)
-    R = grads * width[None, None, :] / spread[None, :, None]
+    constant = spread == 0
+    R = grads * width[None, None, :] / np.where(constant, 1.0, spread)[None, :, None]
+    R[:, constant, :] = 0.0
     keep = np.abs(values) > NEAR_ZERO * np.abs(values).max(axis=0)
+    keep[:, constant] = False
     with np.errstate(divide="ignore", invalid="ignore"):
         S = grads * s[:, None, :] / values[:, :, None]
     S = np.where(keep[:, :, None], S, 0.0)
     n_keep = np.maximum(keep.sum(axis=0), 1)[:, None]
     mean_abs = np.abs(R).mean(axis=0)
+    total = mean_abs.sum(axis=1, keepdims=True)
     return Sensitivity(
         over_range=R.mean(axis=0),
-        share=mean_abs / mean_abs.sum(axis=1, keepdims=True),
+        share=mean_abs / np.where(total > 0, total, 1.0),
         elasticity=S.sum(axis=0) / n_keep,
-        n_soils=s.shape[0], seed=seed,
+        n_soils=s.shape[0], seed=seed, constant=constant,
     )

@@ -21,7 +21,7 @@ import numpy as np
 
 from clmfit.errors import InputError
 from clmfit.model import PARAMETER_NAMES
-from clmfit.surrogate.mlp import train_network
+from clmfit.surrogate.mlp import LIMITS, check_count, loss_and_gradient, train_network
 from clmfit.surrogate.predictor import (
     INPUT_NAMES,
     PAPER_INPUT_SCALES,
@@ -41,6 +41,15 @@ DATA_TARGET = 0.8
 WEIGHTINGS = ("relative", "none")
 #: Floor of |target| in the relative weighting, as a fraction of the largest |target|.
 _WEIGHT_FLOOR = 0.3
+#: Fewest distinct soils :func:`train_surrogate` trains on: below, the validation set (20 %)
+#: holds a handful of soils and its errors mean little, while a network has 6 H + 1 weights.
+MIN_SOILS = 20
+#: Fewest soils in each of the training and validation sets.
+MIN_VALIDATION = 3
+MIN_TRAINING = 10
+#: Seconds of one L-BFGS iteration in units of one loss-and-gradient evaluation (measured on
+#: the shipped training: line searches and the validation loss; an upper estimate).
+_ITERATION_COST = 15.0
 
 
 def choose_output_scales(values) -> tuple[np.ndarray, np.ndarray, list]:
@@ -91,15 +100,76 @@ def _round_up(v: float) -> float:
     return float(np.sign(v) * np.ceil(abs(v) / mag) * mag)
 
 
+def split_sizes(n: int, val_fraction: float) -> tuple[int, int]:
+    """Numbers of training and validation soils of a split of ``n`` soils.
+
+    Raises
+    ------
+    InputError
+        ``val_fraction`` not strictly between 0 and 1, or a split leaving fewer than
+        :data:`MIN_TRAINING` training or :data:`MIN_VALIDATION` validation soils.
+    """
+    if not (isinstance(val_fraction, float | int) and 0 < val_fraction < 1):
+        raise InputError(f"validation fraction {val_fraction}: expected a number strictly "
+                         "between 0 and 1 (default 0.2)")
+    n_val = max(1, round(val_fraction * n))
+    if n_val < MIN_VALIDATION or n - n_val < MIN_TRAINING:
+        raise InputError(
+            f"validation fraction {val_fraction:g} of {n} soils: {n - n_val} for training and "
+            f"{n_val} for validation; expected at least {MIN_TRAINING} and {MIN_VALIDATION}"
+        )
+    return n - n_val, n_val
+
+
 def split_indices(n: int, val_fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """A seeded random split of range(n) into training and validation indices."""
-    if not 0 < val_fraction < 1:
-        raise InputError(f"validation fraction {val_fraction}: expected between 0 and 1")
+    _, n_val = split_sizes(n, val_fraction)
     perm = np.random.default_rng(seed).permutation(n)
-    n_val = max(1, round(val_fraction * n))
-    if n - n_val < 2:
-        raise InputError(f"{n} usable soils: too few to split into training and validation")
     return np.sort(perm[n_val:]), np.sort(perm[:n_val])
+
+
+def check_training_data(soils, source: str = "training data") -> None:
+    """Refuse too few distinct soils to support the networks, in one line.
+
+    Parameters
+    ----------
+    soils : numpy.ndarray, shape (n, 4)
+        The soils [SI].
+
+    Raises
+    ------
+    InputError
+        Fewer than :data:`MIN_SOILS` distinct soils.
+    """
+    n = soils.shape[0]
+    distinct = np.unique(soils, axis=0).shape[0]
+    if distinct < MIN_SOILS:
+        rows = f" ({n} rows)" if distinct != n else ""
+        raise InputError(f"{source}: {distinct} distinct soil(s){rows}; training needs at "
+                         f"least {MIN_SOILS} (a sweep of 600 is the documented default)")
+
+
+def estimate_seconds(n_train: int, n_val: int, hidden: int, max_iter: int,
+                     restarts: int) -> float:
+    """An upper estimate of the time :func:`train_surrogate` takes on this machine [s].
+
+    Times a few loss-and-gradient evaluations of that size and counts every run to
+    ``max_iter`` (early stopping usually ends runs sooner).
+    """
+    import time
+
+    from clmfit.surrogate.mlp import initial_weights, single_threaded_blas
+
+    rng = np.random.default_rng(0)
+    x, t = rng.uniform(0, 1, (n_train + n_val, 4)), rng.uniform(0.1, 0.9, n_train + n_val)
+    theta = initial_weights(4, hidden, rng).flat()
+    with single_threaded_blas():
+        loss_and_gradient(theta, x, t, None, hidden)
+        start = time.perf_counter()
+        for _ in range(5):
+            loss_and_gradient(theta, x, t, None, hidden)
+        per_eval = (time.perf_counter() - start) / 5
+    return _ITERATION_COST * per_eval * 5 * restarts * max_iter
 
 
 def relative_errors(predicted, reference) -> np.ndarray:
@@ -172,6 +242,7 @@ def train_surrogate(
     weighting: str = "none",
     info: dict | None = None,
     m_f_unc=None,
+    progress=None,
 ) -> Surrogate:
     """Train the five networks.
 
@@ -197,15 +268,26 @@ def train_surrogate(
     m_f_unc : array_like, shape (n,), optional
         m_f of the fit released from m_f ≥ 0 [kg]. When given, the m_f network is trained on it
         and clipped at zero (see the module docstring); otherwise on the constrained m_f.
+    progress : callable, optional
+        Called with numbers of iterations done; they add up to ``5·restarts·max_iter``.
 
     Returns
     -------
     Surrogate
         With ``info["validation"]`` (relative errors on the validation soils) and
         ``info["training"]`` (settings, losses, scales and their reasons).
+
+    Raises
+    ------
+    InputError
+        Bad settings, or data that cannot support the networks (:func:`check_training_data`).
     """
     if weighting not in WEIGHTINGS:
         raise InputError(f"weighting {weighting!r}: expected one of {', '.join(WEIGHTINGS)}")
+    for name, value in (("hidden", hidden), ("max_iter", max_iter), ("patience", patience),
+                        ("restarts", restarts)):
+        check_count(value, name, *LIMITS[name])
+    check_count(seed, "seed", 0)
     S = validate_soils(soils, "training data")
     Y = np.asarray(parameters, dtype=float)
     if Y.shape != (S.shape[0], 5) or not np.isfinite(Y).all():
@@ -218,7 +300,13 @@ def train_surrogate(
             raise InputError(f"training data: expected {S.shape[0]} finite values of m_f_unc")
         targets[:, 0] = m_unc
         clip[0] = True
+    check_training_data(S)
     train, val = split_indices(S.shape[0], val_fraction, seed)
+    for k, name in enumerate(PARAMETER_NAMES):
+        if np.ptp(targets[train, k]) == 0:
+            raise InputError(f"training data: {name} is {targets[train[0], k]:g} for all "
+                             f"{train.size} training soils; nothing for a network to learn "
+                             "(and no scale to give it): a target must vary with the soil")
     x = S / np.asarray(PAPER_INPUT_SCALES)
     offsets, scales, reasons = choose_output_scales(targets[train])
     T = (targets - offsets) / scales
@@ -234,7 +322,7 @@ def train_surrogate(
         res = train_network(
             x[train], t[train], x[val], t[val], hidden=hidden, seed=seed + 1000 * k,
             w_train=w[train], w_val=w[val], optimizer=optimizer, max_iter=max_iter,
-            patience=patience, restarts=restarts,
+            patience=patience, restarts=restarts, progress=progress,
         )
         networks.append(res.network)
         per_net[name] = {

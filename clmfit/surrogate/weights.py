@@ -24,14 +24,16 @@ returning the negative m_f of a clipped network.
 from __future__ import annotations
 
 import json
+import math
+from dataclasses import fields
 from importlib import resources
-from pathlib import Path
 
 import numpy as np
 
 from clmfit import __version__
 from clmfit.errors import InputError
 from clmfit.io.atomic import atomic_write
+from clmfit.io.text import parse_json, read_json
 from clmfit.model import PARAMETER_NAMES
 from clmfit.surrogate.mlp import Network
 from clmfit.surrogate.predictor import INPUT_NAMES, Surrogate
@@ -113,6 +115,10 @@ def surrogate_from_dict(d, source: str = "weights") -> Surrogate:
             f"{source}: \"training_range\" must give [min, max] for {list(INPUT_NAMES)}"
         )
     rng = np.vstack([_array(tr, name, f"{source}: training_range", (2,)) for name in INPUT_NAMES])
+    for name, (lo, hi) in zip(INPUT_NAMES, rng, strict=True):
+        if lo > hi:
+            raise InputError(f"{source}: training_range.{name} is [{lo:g}, {hi:g}], expected "
+                             "[min, max]")
     nets = d.get("networks")
     if not isinstance(nets, dict) or set(nets) != set(PARAMETER_NAMES):
         raise InputError(f"{source}: \"networks\" must hold one network for each of "
@@ -143,12 +149,16 @@ def surrogate_from_dict(d, source: str = "weights") -> Surrogate:
     info = d.get("info", {})
     if not isinstance(info, dict):
         raise InputError(f"{source}: \"info\" must be an object")
+    check_info(info, source)
     return Surrogate(tuple(networks), scales, np.array(offsets), np.array(out_scales), rng, info,
                      tuple(clip))
 
 
 def load_weights(path=None) -> Surrogate:
     """Read a weights file; without a path, the weights shipped with clmfit.
+
+    The file is read with :func:`clmfit.io.text.read_json` (bounded size, line length, nesting
+    and number length).
 
     Raises
     ------
@@ -162,33 +172,117 @@ def load_weights(path=None) -> Surrogate:
         except FileNotFoundError:
             raise InputError(f"{source}: no weights shipped with this installation; "
                              "train some with 'clmfit train' and pass --weights") from None
+        d = parse_json(text, source)
     else:
         source = str(path)
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise InputError(f"{source}: no such file") from None
-        except (IsADirectoryError, UnicodeDecodeError):
-            raise InputError(f"{source}: not a weights JSON file") from None
-    try:
-        d = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{source}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
+        d = read_json(path, "a weights JSON file")
     return surrogate_from_dict(d, source)
 
 
 def _array(d: dict, key: str, where: str, shape) -> np.ndarray:
     if key not in d:
         raise InputError(f"{where}: missing \"{key}\"")
+    if not _numbers_only(d[key]):
+        raise InputError(f"{where}: \"{key}\" must hold numbers only")
     try:
         a = np.asarray(d[key], dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{where}: \"{key}\" must hold numbers only") from None
+    except (TypeError, ValueError):  # ragged nested lists
+        raise InputError(f"{where}: \"{key}\" must be a number or a rectangular array of "
+                         "numbers") from None
     if shape is not None and a.shape != tuple(shape):
         raise InputError(f"{where}: \"{key}\" has shape {a.shape}, expected {tuple(shape)}")
     if not np.isfinite(a).all():
         raise InputError(f"{where}: \"{key}\" holds a non-finite number")
     return a
+
+
+def _numbers_only(v) -> bool:
+    """Whether ``v`` is a number or nested lists of numbers (never true/false or a string)."""
+    if isinstance(v, list):
+        return all(_numbers_only(x) for x in v)
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+#: Keys of ``info.settings`` (those of :class:`clmfit.surrogate.dataset.SweepSettings`).
+SETTINGS_KEYS = ("geometry", "freq_hz", "fmin_hz", "fmax_hz", "weighting", "model")
+#: The model name of spectra computed by clmfit's soil solver.
+SOIL_MODEL = "clmfit.soil.foundation_spectra"
+
+
+def check_info(info: dict, source: str) -> None:
+    """Validate the fields of a weights file's ``info`` block that clmfit uses.
+
+    ``stand_in`` (true/false) and ``settings`` (the soil model's geometry, frequencies [Hz],
+    calibration band [Hz], weighting and model name) are read by ``predict``, ``report --soil``
+    and the Table 1 comparison; every other field is provenance, only echoed.
+
+    Raises
+    ------
+    InputError
+        One line naming the file and the field, and what was expected.
+    """
+    from clmfit.fit import WEIGHTINGS
+
+    if "stand_in" in info and not isinstance(info["stand_in"], bool):
+        raise InputError(f"{source}: info.stand_in is {info['stand_in']!r}, expected true or "
+                         "false")
+    s = info.get("settings")
+    if s is None:
+        return
+    where = f"{source}: info.settings"
+    if not isinstance(s, dict):
+        raise InputError(f"{where} is {_short(s)}, expected an object")
+    unknown = sorted(set(s) - set(SETTINGS_KEYS))
+    missing = [k for k in ("geometry", "freq_hz", "fmax_hz") if k not in s]
+    if unknown or missing:
+        what = "unknown" if unknown else "missing"
+        raise InputError(f"{where}: {what} field(s) {', '.join(unknown or missing)}; expected "
+                         f"{', '.join(SETTINGS_KEYS)}")
+    geometry = s["geometry"]
+    if not isinstance(geometry, dict) or not geometry:
+        raise InputError(f"{where}.geometry is {_short(geometry)}, expected an object of "
+                         "foundation dimensions, e.g. {\"spacing_m\": 0.6, \"n\": 20}")
+    for k, v in geometry.items():
+        if not _is_number(v) or v <= 0:
+            raise InputError(f"{where}.geometry.{k} is {_short(v)}, expected a number > 0")
+    if s.get("model", SOIL_MODEL) == SOIL_MODEL:
+        from clmfit.soil import FoundationGeometry
+
+        known = [f.name for f in fields(FoundationGeometry)]
+        extra = [k for k in geometry if k not in known]
+        if extra:
+            raise InputError(f"{where}.geometry.{extra[0]}: not a dimension of the soil "
+                             f"solver's foundation geometry ({', '.join(known)})")
+    freq = s["freq_hz"]
+    if (not isinstance(freq, list) or not freq
+            or not all(_is_number(f) and f > 0 for f in freq)):
+        raise InputError(f"{where}.freq_hz is {_short(freq)}, expected a list of frequencies "
+                         "> 0 [Hz]")
+    for key in ("fmin_hz", "fmax_hz"):
+        v = s.get(key)
+        if v is None and key == "fmin_hz":
+            continue
+        if not _is_number(v) or v <= 0:
+            raise InputError(f"{where}.{key} is {_short(v)}, expected a frequency > 0 [Hz], "
+                             "a number without unit" + (" or null" if key == "fmin_hz" else ""))
+    if s.get("fmin_hz") is not None and s["fmin_hz"] >= s["fmax_hz"]:
+        raise InputError(f"{where}: fmin_hz {s['fmin_hz']:g} is not below fmax_hz "
+                         f"{s['fmax_hz']:g}")
+    if "weighting" in s and s["weighting"] not in WEIGHTINGS:
+        raise InputError(f"{where}.weighting is {_short(s['weighting'])}, expected one of "
+                         f"{', '.join(WEIGHTINGS)}")
+    if "model" in s and not isinstance(s["model"], str):
+        raise InputError(f"{where}.model is {_short(s['model'])}, expected a name (string)")
+
+
+def _short(v) -> str:
+    """``v`` as JSON, cut to 40 characters."""
+    text = json.dumps(v)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _jsonable(v):
