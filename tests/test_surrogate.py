@@ -153,18 +153,50 @@ def test_weights_round_trip_gives_identical_predictions(tmp_path):
     (lambda d: d["networks"]["m_f"].update(W1=[[1.0, 2.0]] * 3), "network m_f: W1 has shape"),
     (lambda d: d["networks"].pop("d_c"), "one network for each"),
     (lambda d: d["training_range"].update(nu=[0.2]), "training_range.*nu"),
+    (lambda d: d["training_range"].update(nu=[0.45, 0.2]), r"training_range.nu is \[0.45"),
+    (lambda d: d["info"]["settings"].update(fmax_hz="100 Hz"),
+     "info.settings.fmax_hz is \"100 Hz\", expected a frequency"),
+    (lambda d: d["info"]["settings"].update(fmin_hz=200.0), "fmin_hz 200 is not below"),
+    (lambda d: d["info"]["settings"].update(freq_hz=None), "info.settings.freq_hz is null"),
+    (lambda d: d["info"]["settings"].update(freq_hz="1-100"), "info.settings.freq_hz is"),
+    (lambda d: d["info"]["settings"].update(freq_hz=[1.0, True]), "info.settings.freq_hz"),
+    (lambda d: d["info"]["settings"].update(geometry=None), "info.settings.geometry is null"),
+    (lambda d: d["info"]["settings"].update(geometry=[0.6, 20]), "info.settings.geometry is"),
+    (lambda d: d["info"]["settings"]["geometry"].update(spacing_m="0.6"),
+     "info.settings.geometry.spacing_m is \"0.6\""),
+    (lambda d: d["info"]["settings"].update(model="clmfit.soil.foundation_spectra",
+                                            geometry={"spacing_m": 0.6, "width_m": 2.0}),
+     "geometry.width_m: not a dimension"),
+    (lambda d: d["info"]["settings"].update(weighting=3), "info.settings.weighting is 3"),
+    (lambda d: d["info"]["settings"].update(fmax=100.0), "unknown field.*fmax"),
+    (lambda d: d["info"]["settings"].pop("freq_hz"), "missing field.*freq_hz"),
+    (lambda d: d["info"].update(settings="default"), "info.settings is \"default\""),
+    (lambda d: d["info"].update(stand_in="yes"), "info.stand_in is 'yes'"),
+    (lambda d: d["networks"]["d_f"].update(output_scale="350e3"), "d_f.*numbers only"),
+    (lambda d: d["networks"]["d_f"]["W1"][0].__setitem__(0, True), "d_f.*W1.*numbers only"),
+    (lambda d: d["networks"]["d_f"]["W1"][0].pop(), "d_f.*W1.*rectangular"),
+    (lambda d: d["networks"]["k_c"]["W2"].__setitem__(0, 1e999), "k_c.*W2.*non-finite"),
+    (lambda d: d["info"].update(deep=functools.reduce(lambda a, _: [a], range(40), [])),
+     "nested more than"),
 ])
 def test_bad_weights_files_are_one_line_errors(tmp_path, capsys, change, message):
     d = surrogate_to_dict(random_surrogate())
     change(d)
     path = tmp_path / "bad.json"
-    path.write_text(json.dumps(d))
+    path.write_text(json.dumps(d).replace("Infinity", "1e999"))
     with pytest.raises(InputError, match=message):
         load_weights(path)
     code = main(["predict", "--weights", str(path), "--E", "1e8", "--rho", "1800",
                  "--nu", "0.3", "--beta", "5e-4"])
     err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and len(err) == 1
+    assert code == 2 and len(err) == 1 and str(path) in err[0]
+
+
+def test_a_folder_as_weights_file_is_one_line(tmp_path, capsys):
+    code = main(["predict", "--weights", str(tmp_path), "--E", "1e8", "--rho", "1800",
+                 "--nu", "0.3", "--beta", "5e-4"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "is a folder" in err
 
 
 def test_output_scales_follow_the_paper_unless_the_data_need_others():
