@@ -104,7 +104,9 @@ def run(args) -> int:
               "m_f_unc", file=sys.stderr)
     check_training_data(data.soils, str(args.dataset))
     n_train, n_val = split_sizes(data.soils.shape[0], args.val_fraction)
-    seconds = estimate_seconds(n_train, n_val, args.hidden, args.max_iter, args.restarts)
+    seconds = estimate_seconds(data.soils, data.parameters[:, 1], n_val, hidden=args.hidden,
+                               max_iter=args.max_iter, restarts=args.restarts,
+                               optimizer=args.optimizer)
     if seconds > MAX_SECONDS:
         raise InputError(
             f"--hidden {args.hidden}, --max-iter {args.max_iter}, --restarts {args.restarts} "

@@ -21,7 +21,7 @@ import numpy as np
 
 from clmfit.errors import InputError
 from clmfit.model import PARAMETER_NAMES
-from clmfit.surrogate.mlp import LIMITS, check_count, loss_and_gradient, train_network
+from clmfit.surrogate.mlp import LIMITS, check_count, train_network
 from clmfit.surrogate.predictor import (
     INPUT_NAMES,
     PAPER_INPUT_SCALES,
@@ -47,9 +47,11 @@ MIN_SOILS = 20
 #: Fewest soils in each of the training and validation sets.
 MIN_VALIDATION = 3
 MIN_TRAINING = 10
-#: Seconds of one L-BFGS iteration in units of one loss-and-gradient evaluation (measured on
-#: the shipped training: line searches and the validation loss; an upper estimate).
-_ITERATION_COST = 15.0
+#: Iterations of the pilot run that times training, and the safety factor of the estimate:
+#: later L-BFGS iterations take 2-4x the first ones (longer line searches; measured on the
+#: shipped training set, H = 20).
+_PILOT_ITERATIONS = 20
+_SAFETY = 4.0
 
 
 def choose_output_scales(values) -> tuple[np.ndarray, np.ndarray, list]:
@@ -149,27 +151,38 @@ def check_training_data(soils, source: str = "training data") -> None:
                          f"least {MIN_SOILS} (a sweep of 600 is the documented default)")
 
 
-def estimate_seconds(n_train: int, n_val: int, hidden: int, max_iter: int,
-                     restarts: int) -> float:
+def estimate_seconds(soils, values, n_val: int, *, hidden: int, max_iter: int, restarts: int,
+                     optimizer: str = "lbfgs") -> float:
     """An upper estimate of the time :func:`train_surrogate` takes on this machine [s].
 
-    Times a few loss-and-gradient evaluations of that size and counts every run to
-    ``max_iter`` (early stopping usually ends runs sooner).
+    Times a pilot of :data:`_PILOT_ITERATIONS` iterations of one network on the data (its
+    inputs and one parameter) and counts every run to ``max_iter``, times a safety factor of
+    :data:`_SAFETY` (early stopping usually ends runs sooner).
+
+    Parameters
+    ----------
+    soils : numpy.ndarray, shape (n, 4)
+        The soils [SI].
+    values : numpy.ndarray, shape (n,)
+        One parameter of each soil [SI].
+    n_val : int
+        Soils held back for validation.
+    hidden, max_iter, restarts, optimizer
+        As :func:`train_surrogate`.
     """
     import time
 
-    from clmfit.surrogate.mlp import initial_weights, single_threaded_blas
-
-    rng = np.random.default_rng(0)
-    x, t = rng.uniform(0, 1, (n_train + n_val, 4)), rng.uniform(0.1, 0.9, n_train + n_val)
-    theta = initial_weights(4, hidden, rng).flat()
-    with single_threaded_blas():
-        loss_and_gradient(theta, x, t, None, hidden)
-        start = time.perf_counter()
-        for _ in range(5):
-            loss_and_gradient(theta, x, t, None, hidden)
-        per_eval = (time.perf_counter() - start) / 5
-    return _ITERATION_COST * per_eval * 5 * restarts * max_iter
+    x = np.asarray(soils, float) / np.asarray(PAPER_INPUT_SCALES)
+    v = np.asarray(values, float)
+    t = 0.1 + 0.8 * (v - v.min()) / max(np.ptp(v), np.finfo(float).tiny)
+    pilot = min(_PILOT_ITERATIONS, max_iter)
+    train_network(x[n_val:], t[n_val:], x[:n_val], t[:n_val], hidden=hidden, max_iter=1,
+                  restarts=1, optimizer=optimizer)  # imports and first-call costs, untimed
+    start = time.perf_counter()
+    train_network(x[n_val:], t[n_val:], x[:n_val], t[:n_val], hidden=hidden, max_iter=pilot,
+                  patience=pilot, restarts=1, optimizer=optimizer)
+    per_iteration = (time.perf_counter() - start) / pilot
+    return _SAFETY * per_iteration * 5 * restarts * max_iter
 
 
 def relative_errors(predicted, reference) -> np.ndarray:
