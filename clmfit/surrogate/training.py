@@ -41,12 +41,14 @@ DATA_TARGET = 0.8
 WEIGHTINGS = ("relative", "none")
 #: Floor of |target| in the relative weighting, as a fraction of the largest |target|.
 _WEIGHT_FLOOR = 0.3
-#: Fewest distinct soils :func:`train_surrogate` trains on: below, the validation set (20 %)
-#: holds a handful of soils and its errors mean little, while a network has 6 H + 1 weights.
-MIN_SOILS = 20
-#: Fewest soils in each of the training and validation sets.
+#: Fewest distinct soils :func:`train_surrogate` trains on. Below, the validation set holds
+#: one or two soils, its errors (medians, percentiles) mean nothing, and early stopping has
+#: nothing to stop on; a network of H hidden units has 6 H + 1 weights, so even 12 soils only
+#: make a smoke test (the documented sweep has 600).
+MIN_SOILS = 12
+#: Fewest soils in each of the validation and training sets.
 MIN_VALIDATION = 3
-MIN_TRAINING = 10
+MIN_TRAINING = 8
 #: Iterations of the pilot run that times training, and the safety factor of the estimate:
 #: later L-BFGS iterations take 2-4x the first ones (longer line searches; measured on the
 #: shipped training set, H = 20).
