@@ -21,7 +21,7 @@ import numpy as np
 
 from clmfit.errors import InputError
 from clmfit.model import PARAMETER_NAMES
-from clmfit.surrogate.mlp import train_network
+from clmfit.surrogate.mlp import LIMITS, check_count, train_network
 from clmfit.surrogate.predictor import (
     INPUT_NAMES,
     PAPER_INPUT_SCALES,
@@ -41,6 +41,19 @@ DATA_TARGET = 0.8
 WEIGHTINGS = ("relative", "none")
 #: Floor of |target| in the relative weighting, as a fraction of the largest |target|.
 _WEIGHT_FLOOR = 0.3
+#: Fewest distinct soils :func:`train_surrogate` trains on. Below, the validation set holds
+#: one or two soils, its errors (medians, percentiles) mean nothing, and early stopping has
+#: nothing to stop on; a network of H hidden units has 6 H + 1 weights, so even 12 soils only
+#: make a smoke test (the documented sweep has 600).
+MIN_SOILS = 12
+#: Fewest soils in each of the validation and training sets.
+MIN_VALIDATION = 3
+MIN_TRAINING = 8
+#: Iterations of the pilot run that times training, and the safety factor of the estimate:
+#: later L-BFGS iterations take 2-4x the first ones (longer line searches; measured on the
+#: shipped training set, H = 20).
+_PILOT_ITERATIONS = 20
+_SAFETY = 4.0
 
 
 def choose_output_scales(values) -> tuple[np.ndarray, np.ndarray, list]:
@@ -91,15 +104,87 @@ def _round_up(v: float) -> float:
     return float(np.sign(v) * np.ceil(abs(v) / mag) * mag)
 
 
+def split_sizes(n: int, val_fraction: float) -> tuple[int, int]:
+    """Numbers of training and validation soils of a split of ``n`` soils.
+
+    Raises
+    ------
+    InputError
+        ``val_fraction`` not strictly between 0 and 1, or a split leaving fewer than
+        :data:`MIN_TRAINING` training or :data:`MIN_VALIDATION` validation soils.
+    """
+    if not (isinstance(val_fraction, float | int) and 0 < val_fraction < 1):
+        raise InputError(f"validation fraction {val_fraction}: expected a number strictly "
+                         "between 0 and 1 (default 0.2)")
+    n_val = max(1, round(val_fraction * n))
+    if n_val < MIN_VALIDATION or n - n_val < MIN_TRAINING:
+        raise InputError(
+            f"validation fraction {val_fraction:g} of {n} soils: {n - n_val} for training and "
+            f"{n_val} for validation; expected at least {MIN_TRAINING} and {MIN_VALIDATION}"
+        )
+    return n - n_val, n_val
+
+
 def split_indices(n: int, val_fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """A seeded random split of range(n) into training and validation indices."""
-    if not 0 < val_fraction < 1:
-        raise InputError(f"validation fraction {val_fraction}: expected between 0 and 1")
+    _, n_val = split_sizes(n, val_fraction)
     perm = np.random.default_rng(seed).permutation(n)
-    n_val = max(1, round(val_fraction * n))
-    if n - n_val < 2:
-        raise InputError(f"{n} usable soils: too few to split into training and validation")
     return np.sort(perm[n_val:]), np.sort(perm[:n_val])
+
+
+def check_training_data(soils, source: str = "training data") -> None:
+    """Refuse too few distinct soils to support the networks, in one line.
+
+    Parameters
+    ----------
+    soils : numpy.ndarray, shape (n, 4)
+        The soils [SI].
+
+    Raises
+    ------
+    InputError
+        Fewer than :data:`MIN_SOILS` distinct soils.
+    """
+    n = soils.shape[0]
+    distinct = np.unique(soils, axis=0).shape[0]
+    if distinct < MIN_SOILS:
+        rows = f" ({n} rows)" if distinct != n else ""
+        raise InputError(f"{source}: {distinct} distinct soil(s){rows}; training needs at "
+                         f"least {MIN_SOILS} (a sweep of 600 is the documented default)")
+
+
+def estimate_seconds(soils, values, n_val: int, *, hidden: int, max_iter: int, restarts: int,
+                     optimizer: str = "lbfgs") -> float:
+    """An upper estimate of the time :func:`train_surrogate` takes on this machine [s].
+
+    Times a pilot of :data:`_PILOT_ITERATIONS` iterations of one network on the data (its
+    inputs and one parameter) and counts every run to ``max_iter``, times a safety factor of
+    :data:`_SAFETY` (early stopping usually ends runs sooner).
+
+    Parameters
+    ----------
+    soils : numpy.ndarray, shape (n, 4)
+        The soils [SI].
+    values : numpy.ndarray, shape (n,)
+        One parameter of each soil [SI].
+    n_val : int
+        Soils held back for validation.
+    hidden, max_iter, restarts, optimizer
+        As :func:`train_surrogate`.
+    """
+    import time
+
+    x = np.asarray(soils, float) / np.asarray(PAPER_INPUT_SCALES)
+    v = np.asarray(values, float)
+    t = 0.1 + 0.8 * (v - v.min()) / max(np.ptp(v), np.finfo(float).tiny)
+    pilot = min(_PILOT_ITERATIONS, max_iter)
+    train_network(x[n_val:], t[n_val:], x[:n_val], t[:n_val], hidden=hidden, max_iter=1,
+                  restarts=1, optimizer=optimizer)  # imports and first-call costs, untimed
+    start = time.perf_counter()
+    train_network(x[n_val:], t[n_val:], x[:n_val], t[:n_val], hidden=hidden, max_iter=pilot,
+                  patience=pilot, restarts=1, optimizer=optimizer)
+    per_iteration = (time.perf_counter() - start) / pilot
+    return _SAFETY * per_iteration * 5 * restarts * max_iter
 
 
 def relative_errors(predicted, reference) -> np.ndarray:
@@ -172,6 +257,7 @@ def train_surrogate(
     weighting: str = "none",
     info: dict | None = None,
     m_f_unc=None,
+    progress=None,
 ) -> Surrogate:
     """Train the five networks.
 
@@ -197,15 +283,26 @@ def train_surrogate(
     m_f_unc : array_like, shape (n,), optional
         m_f of the fit released from m_f ≥ 0 [kg]. When given, the m_f network is trained on it
         and clipped at zero (see the module docstring); otherwise on the constrained m_f.
+    progress : callable, optional
+        Called with numbers of iterations done; they add up to ``5·restarts·max_iter``.
 
     Returns
     -------
     Surrogate
         With ``info["validation"]`` (relative errors on the validation soils) and
         ``info["training"]`` (settings, losses, scales and their reasons).
+
+    Raises
+    ------
+    InputError
+        Bad settings, or data that cannot support the networks (:func:`check_training_data`).
     """
     if weighting not in WEIGHTINGS:
         raise InputError(f"weighting {weighting!r}: expected one of {', '.join(WEIGHTINGS)}")
+    for name, value in (("hidden", hidden), ("max_iter", max_iter), ("patience", patience),
+                        ("restarts", restarts)):
+        check_count(value, name, *LIMITS[name])
+    check_count(seed, "seed", 0)
     S = validate_soils(soils, "training data")
     Y = np.asarray(parameters, dtype=float)
     if Y.shape != (S.shape[0], 5) or not np.isfinite(Y).all():
@@ -218,7 +315,13 @@ def train_surrogate(
             raise InputError(f"training data: expected {S.shape[0]} finite values of m_f_unc")
         targets[:, 0] = m_unc
         clip[0] = True
+    check_training_data(S)
     train, val = split_indices(S.shape[0], val_fraction, seed)
+    for k, name in enumerate(PARAMETER_NAMES):
+        if np.ptp(targets[train, k]) == 0:
+            raise InputError(f"training data: {name} is {targets[train[0], k]:g} for all "
+                             f"{train.size} training soils; nothing for a network to learn "
+                             "(and no scale to give it): a target must vary with the soil")
     x = S / np.asarray(PAPER_INPUT_SCALES)
     offsets, scales, reasons = choose_output_scales(targets[train])
     T = (targets - offsets) / scales
@@ -234,7 +337,7 @@ def train_surrogate(
         res = train_network(
             x[train], t[train], x[val], t[val], hidden=hidden, seed=seed + 1000 * k,
             w_train=w[train], w_val=w[val], optimizer=optimizer, max_iter=max_iter,
-            patience=patience, restarts=restarts,
+            patience=patience, restarts=restarts, progress=progress,
         )
         networks.append(res.network)
         per_net[name] = {
