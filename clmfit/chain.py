@@ -23,7 +23,6 @@ from pathlib import Path
 
 import numpy as np
 
-from clmfit.errors import InputError
 from clmfit.model import CLMParameters
 
 #: Header keys of a homogeneous soil, as ``clmfit soil`` writes them (SI).
@@ -118,6 +117,9 @@ class SimulationStudy:
         Where the foundation parameters come from.
     why : str
         Why this track length was chosen.
+    lysmer_set : str or None
+        Which Lysmer set the lysmer run uses: a key of :data:`clmfit.track.runs.LYSMER_SETS`
+        (None without a lysmer run).
     """
 
     cases: tuple
@@ -127,13 +129,19 @@ class SimulationStudy:
     clearance_m: float
     origin: str
     why: str = ""
+    lysmer_set: str | None = None
 
 
 def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
                      n_sleepers: int = SIM_SLEEPERS, elements_per_bay: int = SIM_ELEMENTS_PER_BAY,
                      clearance_m: float = SIM_CLEARANCE_M, origin: str = "",
-                     why: str = "", progress=None) -> SimulationStudy:
+                     why: str = "", progress=None, lysmer_set: str | None = None
+                     ) -> SimulationStudy:
     """Run the default vehicle at ``speed_kmh`` over the track on each foundation of ``soils``.
+
+    The set-up is :func:`clmfit.track.runs.plan_runs`, the one of ``clmfit simulate``: the same
+    track, sets and options give the same numbers as ``clmfit simulate --compare lysmer,clm
+    --params CLM.json [--lysmer-params LYSMER.json] --sleepers N``.
 
     Parameters
     ----------
@@ -150,38 +158,47 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
         Shown in the report: where the parameters come from, why this track.
     progress : callable, optional
         ``progress(name)`` is called before each run.
+    lysmer_set : str, optional
+        Which set ``soils["lysmer"]`` is (:data:`clmfit.track.runs.LYSMER_SETS`); by default
+        ``uncoupled`` when it equals ``soils["clm"]`` (the CLM set run without its coupling),
+        ``fitted`` otherwise.
 
     Returns
     -------
     SimulationStudy
         The time step is the one ``clmfit simulate`` chooses for the stiffest case.
     """
-    from clmfit.track.contact import hertz_constant
-    from clmfit.track.fe import assemble_track
-    from clmfit.track.simulate import choose_time_step, local_modes, simulate
-    from clmfit.track.vehicle import VehicleParameters
+    from clmfit.track.runs import (
+        LYSMER_FITTED,
+        LYSMER_SETS,
+        LYSMER_UNCOUPLED,
+        RunCase,
+        plan_runs,
+        run_case,
+    )
 
-    if not (speed_kmh > 0 and math.isfinite(speed_kmh)):
-        raise InputError(f"speed {speed_kmh!r} km/h: expected a positive speed")
-    vehicle = VehicleParameters()
-    c_h = hertz_constant(vehicle.wheel_radius, vehicle.rail_radius)
-    fes = {k: assemble_track(track, k, p, n_sleepers, elements_per_bay) for k, p in soils.items()}
-    length = next(iter(fes.values())).length
-    if not 0 <= clearance_m < length / 2 - track.spacing:
-        raise InputError(f"clearance {clearance_m:g} m: expected 0 to "
-                         f"{length / 2 - track.spacing:g} m for a {length:g} m track")
-    top = max((local_modes(fe, vehicle, c_h) for fe in fes.values()),
-              key=lambda m: m.highest_hz)
-    dt = choose_time_step(top)
+    if "lysmer" in soils and lysmer_set is None:
+        same = soils.get("clm") is not None and soils["lysmer"] == soils["clm"]
+        lysmer_set = LYSMER_UNCOUPLED if same else LYSMER_FITTED
     cases = []
-    for name, fe in fes.items():
+    for name, p in soils.items():
+        if name == "lysmer":
+            soil = CLMParameters(p.m_f, p.k_f, p.d_f, 0.0, 0.0)
+            cases.append(RunCase(name, soil, LYSMER_SETS[lysmer_set], None, 1.0, lysmer_set,
+                                 origin))
+        else:
+            cases.append(RunCase(name, p, "CLM set" if name == "clm" else "", origin=origin))
+    plan = plan_runs(track, cases, n_sleepers=n_sleepers, elements_per_bay=elements_per_bay,
+                     clearance_m=clearance_m, speed_kmh=speed_kmh)
+    results = []
+    for k, c in enumerate(plan.cases):
         if progress is not None:
-            progress(name)
-        cases.append(simulate(fe, vehicle, speed_kmh / 3.6, dt, clearance_m,
-                              length - clearance_m, c_h=c_h))
-    used = {k: fe.soil for k, fe in fes.items() if fe.soil is not None}
-    return SimulationStudy(tuple(cases), used, int(n_sleepers), int(elements_per_bay),
-                           float(clearance_m), origin, why)
+            progress(c.foundation)
+        results.append(run_case(plan, k))
+    used = {c.foundation: c.soil for c in plan.cases if c.soil is not None}
+    return SimulationStudy(tuple(results), used, int(n_sleepers), int(elements_per_bay),
+                           float(clearance_m), origin, why,
+                           lysmer_set if "lysmer" in soils else None)
 
 
 @dataclass(frozen=True)

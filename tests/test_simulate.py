@@ -235,11 +235,11 @@ def test_cli_compare_clm_lysmer(run_cli, tmp_path, capsys):
     rows = {r["soil_ratio"]: r for r in data["comparison"]}
     assert abs(rows[1.6]["max_difference_rel"]) > abs(rows[0.3]["max_difference_rel"])
     assert rows[1.6]["history_difference_rel"] > rows[0.3]["history_difference_rel"]
-    for key in ("max_rail_deflection_m", "max_contact_force_n", "static_wheel_load_n", "dt_s",
+    for key in ("max_rail_deflection_down_m", "max_contact_force_n", "static_wheel_load_n", "dt_s",
                 "simulated_s", "wall_s"):
         assert key in data and key in data["cases"][0]
     header = csvf.read_text().splitlines()[0].split(",")
-    assert header[:4] == ["case", "t_s", "x_wheel_m", "rail_deflection_m"]
+    assert header[:4] == ["case", "t_s", "x_wheel_m", "rail_deflection_down_m"]
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 
@@ -251,7 +251,7 @@ def test_cli_single_run_and_animation(run_cli, tmp_path):
     assert gif.read_bytes()[:3] == b"GIF"
     data = json.loads(js.read_text())
     assert data["static_wheel_load_n"] == pytest.approx(GRAVITY * 17e3 / 2)
-    assert data["max_rail_deflection_m"] > 0 and data["dt_s"] == 1e-4
+    assert data["max_rail_deflection_down_m"] > 0 and data["dt_s"] == 1e-4
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -294,7 +294,8 @@ def test_cli_irregularity_file_and_csv(run_cli, tmp_path):
     data = np.genfromtxt(out, delimiter=",", names=True)
     assert np.allclose(np.diff(data["t_s"]), 1e-4)
     assert np.allclose(np.diff(data["x_wheel_m"]), 100 / 3.6 * 1e-4, rtol=1e-4)
-    assert np.allclose(data["irregularity_m"], np.interp(data["x_wheel_m"], x, z), atol=1e-9)
+    assert np.allclose(data["irregularity_height_up_m"], np.interp(data["x_wheel_m"], x, z),
+                       atol=1e-9)
     assert json.loads(js.read_text())["irregularity"]["source"] == str(irr)
     irr.write_text("x_m,z_m\n0,0\n1,0\n0.5,0\n")
     assert run_cli(["simulate", "--sleepers", "30", "--irregularity", str(irr)]) == 2

@@ -130,6 +130,40 @@ def receptance_blocks(study) -> list:
     return blocks
 
 
+def _lysmer_paragraph(study, clm, lys) -> Paragraph:
+    """CLM against the Lysmer run, naming which Lysmer set that is and what it measures."""
+    from clmfit.track.runs import LYSMER_FITTED, LYSMER_SETS
+
+    diff = (clm.max_rail_deflection - lys.max_rail_deflection) / lys.max_rail_deflection
+    peak = max(clm.max_rail_deflection, lys.max_rail_deflection)
+    hist = float(np.abs(clm.rail_ref - lys.rail_ref).max()) / peak
+    static = (clm.static_deflection - lys.static_deflection) / lys.static_deflection
+    name = LYSMER_SETS.get(study.lysmer_set, "Lysmer")
+    if study.lysmer_set == LYSMER_FITTED:
+        meaning = ("Each set has the static stiffness of its own fit, so this compares two "
+                   "calibrated models of the soil, not the coupling alone; against the CLM's own "
+                   "set without coupling (k_c = d_c = 0: clmfit simulate --compare lysmer,clm "
+                   "without --lysmer-params) the difference measures the coupling instead and is "
+                   "smaller.")
+    else:
+        meaning = ("Both runs have the same m_f, k_f, d_f, so the difference is the effect of "
+                   "the coupling k_c, d_c alone (not a comparison with a Lysmer set fitted to "
+                   "the soil).")
+    return Paragraph(
+        f"CLM against {name}: the maximum rail deflection differs by {100 * diff:+.2f} %, "
+        f"the two deflection histories by at most {100 * hist:.2f} % of the peak; the static "
+        f"deflections differ by {100 * static:+.2f} %. {meaning}"
+    )
+
+
+def _column(study, name: str) -> str:
+    from clmfit.track.runs import LYSMER_FITTED
+
+    if name != "lysmer" or study.lysmer_set is None:
+        return name
+    return "lysmer (fitted)" if study.lysmer_set == LYSMER_FITTED else "lysmer (k_c = d_c = 0)"
+
+
 def simulation_blocks(study) -> list:
     """The vehicle run: Figure 11 for this soil and the table of maxima."""
     from clmfit.track.simulate_plots import passage_figure
@@ -139,24 +173,27 @@ def simulation_blocks(study) -> list:
     speed = first.speed * 3.6
     length = float(first.x_sleepers[-1])
     names = [c.foundation for c in cases]
+    columns = [_column(study, n) for n in names]
     blocks = [
         Heading(f"Vehicle run at {fmt(speed, 4)} km/h (the paper's Figure 11)"),
         Paragraph(
             "The paper's single-axle half-bogie (Figure 10) runs at constant speed over a finite "
-            "track of beam elements on " + " and ".join(names) + " foundations; nonlinear Hertz "
-            f"contact (C_H = {fmt(first.c_h, 3)} N/m^1.5), implicit Newmark (average "
+            "track of beam elements on " + " and ".join(columns) + " foundations; nonlinear "
+            f"Hertz contact (C_H = {fmt(first.c_h, 3)} N/m^1.5), implicit Newmark (average "
             "acceleration). One rail carries half the axle: static wheel load "
-            f"{fixed(first.static_wheel_load / 1e3)} kN. Foundation parameters: "
-            f"{study.origin or 'as given'}."
+            f"{fixed(first.static_wheel_load / 1e3)} kN. Deflections are positive down. "
+            f"Foundation parameters: {study.origin or 'as given'}."
         ),
-        Figure(partial(passage_figure, cases),
-               "Rail deflection at the reference sleeper (down negative, as in the paper's "
-               "Figure 11) and wheel–rail contact force while the wheel passes it (±4 m).",
+        Figure(partial(passage_figure, cases, labels=columns),
+               "Rail deflection at the reference sleeper (positive down) and wheel–rail contact "
+               "force while the wheel passes it (±4 m).",
                *PASSAGE_SIZE_IN, min_height_in=3.2),
     ]
     rows = [
-        ("max rail deflection [mm]", [fixed(1e3 * c.max_rail_deflection, 4) for c in cases]),
-        ("static rail deflection [mm]", [fixed(1e3 * c.static_deflection, 4) for c in cases]),
+        ("max rail deflection, positive down [mm]",
+         [fixed(1e3 * c.max_rail_deflection, 4) for c in cases]),
+        ("static rail deflection, positive down [mm]",
+         [fixed(1e3 * c.static_deflection, 4) for c in cases]),
         ("dynamic amplification (DAF) [-]", [fixed(c.amplification, 4) for c in cases]),
         ("max contact force [kN]", [fixed(1e-3 * c.max_contact_force) for c in cases]),
         ("max contact force / static load [-]",
@@ -167,7 +204,7 @@ def simulation_blocks(study) -> list:
         ("wall time [s]", [fixed(c.wall_s) for c in cases]),
     ]
     blocks.append(Table(
-        columns=("", *names), rows=tuple((label, *vals) for label, vals in rows),
+        columns=("", *columns), rows=tuple((label, *vals) for label, vals in rows),
         caption="Maxima at the reference sleeper (contact force once the start transient is "
                 "over); the wall time varies from run to run",
     ))
@@ -182,16 +219,6 @@ def simulation_blocks(study) -> list:
     ), caption="Run")
     by = {c.foundation: c for c in cases}
     if "clm" in by and "lysmer" in by:
-        clm, lys = by["clm"], by["lysmer"]
-        diff = (clm.max_rail_deflection - lys.max_rail_deflection) / lys.max_rail_deflection
-        peak = max(clm.max_rail_deflection, lys.max_rail_deflection)
-        hist = float(np.abs(clm.rail_ref - lys.rail_ref).max()) / peak
-        static = (clm.static_deflection - lys.static_deflection) / lys.static_deflection
-        blocks.append(Paragraph(
-            f"CLM against Lysmer: the maximum rail deflection differs by {100 * diff:+.2f} %, "
-            f"the two deflection histories by at most {100 * hist:.2f} % of the peak; the "
-            f"static deflections differ by {100 * static:+.2f} % (each foundation's static "
-            "stiffness is that of its own fit)."
-        ))
+        blocks.append(_lysmer_paragraph(study, by["clm"], by["lysmer"]))
     blocks.append(run)
     return blocks

@@ -17,6 +17,10 @@ import math
 
 from clmfit.errors import InputError
 
+#: Largest ratio of the two radii: Johnson's approximation of F₂ is meant for moderate ratios
+#: (F₂ = 0.81 at 100); far beyond it is an extrapolation, and it turns negative near 1e5.
+MAX_RADIUS_RATIO = 100.0
+
 
 def hertz_constant(wheel_radius: float = 0.46, rail_radius: float = 0.30,
                    youngs_modulus: float = 210e9, poisson: float = 0.3) -> float:
@@ -47,6 +51,10 @@ def hertz_constant(wheel_radius: float = 0.46, rail_radius: float = 0.30,
     e_star = youngs_modulus / (2.0 * (1.0 - poisson**2))
     r_e = math.sqrt(wheel_radius * rail_radius)
     ratio = max(wheel_radius, rail_radius) / min(wheel_radius, rail_radius)
+    if ratio > MAX_RADIUS_RATIO:
+        raise InputError(f"Hertz contact: wheel_radius {wheel_radius:g} m and rail_radius "
+                         f"{rail_radius:g} m differ by a factor {ratio:.3g}; expected at most "
+                         f"{MAX_RADIUS_RATIO:g} (Johnson's approximation)")
     f2 = 1.0 - (ratio**0.0602 - 1.0) ** 1.456
     return 4.0 / 3.0 * e_star * math.sqrt(r_e) / f2**1.5
 

@@ -54,6 +54,7 @@ class Foundation:
             if self.parameters is None:
                 raise InputError(f"foundation {self.kind}: needs its parameters")
             self.parameters.check_stable(f"{self.kind} parameters")
+            check_support(self.parameters, f"{self.kind} parameters")
         if self.kind == "halfspace" and self.spectra is None:
             raise InputError("foundation halfspace: needs soil spectra")
 
@@ -84,6 +85,58 @@ class Foundation:
             return 1.0 / chain_stiffness(self.parameters, w, t[None, :])
         X = spectra_at(self.spectra, f)
         return X @ np.exp(1j * np.outer(self.spectra.j, t))
+
+
+def check_support(params: CLMParameters, source: str) -> None:
+    """Raise :class:`InputError` when a foundation set connects the sleepers to nothing.
+
+    With m_f = k_f = d_f = 0 the foundations in phase (θ = 0) have no impedance at all, whatever
+    the coupling: the ballast stands on nothing and the track has no support.
+    """
+    if params.m_f == 0 and params.k_f == 0 and params.d_f == 0:
+        raise InputError(f"{source}: m_f = k_f = d_f = 0, so the foundation holds nothing and "
+                         "the track has no support; expected a calibrated set")
+
+
+def read_foundation_set(path, option: str, model: str,
+                        also: str | None = None) -> tuple[CLMParameters, str]:
+    """The parameters of a calibration JSON meant for one foundation model.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A calibration JSON (``clmfit calibrate``).
+    option : str
+        The option that named it (``--params``, ``--lysmer-params``), for messages.
+    model : str
+        ``clm`` or ``lysmer``: the model the option expects.
+    also : str, optional
+        A second model still accepted (for a deprecated use); the caller warns.
+
+    Returns
+    -------
+    (CLMParameters, str)
+        The set and the model of the file.
+
+    Raises
+    ------
+    InputError
+        Everything :func:`clmfit.io.calibration_json.read_calibration` refuses (missing
+        parameters of the file's model among them), and a file of another model.
+    """
+    import inspect
+
+    from clmfit.io.calibration_json import read_calibration
+
+    takes_model = "model" in inspect.signature(read_calibration).parameters
+    if takes_model and also is None:
+        params, found = read_calibration(path, model=model)
+    else:
+        params, found = read_calibration(path)
+    if found != model and found != also:
+        raise InputError(f"{option} {path}: a {found} calibration (fit.model {found!r}); "
+                         f"{option} expects a {model} one")
+    return params, found
 
 
 def spectra_at(spectra: Spectra, freq_hz) -> np.ndarray:

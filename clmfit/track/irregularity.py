@@ -15,11 +15,19 @@ default): the mean square is ∫ S dΩ over that band.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from clmfit.errors import InputError
+
+#: Largest rail-top height of a profile [m]: track irregularities are millimetres; beyond
+#: ±50 mm a profile is a unit mistake (mm for m) or no rail at all, and the Hertz contact and the
+#: small-displacement track model would not hold.
+MAX_HEIGHT_M = 0.05
+#: Most samples of a profile (a 100 km profile at 1 cm would be 1e7).
+MAX_SAMPLES = 2_000_000
 
 #: Spectrum name → A_v [m rad]; Ω_c, Ω_r below.
 GERMAN_PSD = {"german-low": 4.032e-7, "german-high": 1.080e-6}
@@ -47,6 +55,24 @@ class Irregularity:
     z: np.ndarray
     source: str
     seed: int | None = None
+
+    def __post_init__(self):
+        x, z = np.asarray(self.x, dtype=float), np.asarray(self.z, dtype=float)
+        where = f"--irregularity {self.source}"
+        if x.ndim != 1 or x.shape != z.shape or x.size < 2:
+            raise InputError(f"{where}: expected at least 2 positions and heights of equal count")
+        if x.size > MAX_SAMPLES:
+            raise InputError(f"{where}: {x.size} samples, expected at most {MAX_SAMPLES}")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(z))):
+            raise InputError(f"{where}: positions and heights must be finite numbers")
+        if np.any(np.diff(x) <= 0):
+            raise InputError(f"{where}: positions must increase strictly")
+        k = int(np.argmax(np.abs(z)))
+        if abs(z[k]) > MAX_HEIGHT_M:
+            raise InputError(
+                f"{where}: height {z[k]:g} m at x = {x[k]:g} m; expected at most "
+                f"{MAX_HEIGHT_M:g} m either way (heights are in metres: 1 mm is 0.001)"
+            )
 
     def __call__(self, x) -> np.ndarray:
         """Height at positions ``x`` [m]."""
@@ -82,6 +108,8 @@ def random_profile(name: str, length: float, seed: int = 0, wavelengths=(1.0, 50
         raise InputError(
             f"--irregularity {name!r}: expected a CSV file or one of {', '.join(GERMAN_PSD)}"
         )
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise InputError(f"--seed {seed!r}: expected an integer >= 0")
     lo, hi = wavelengths
     if not 0 < lo < hi:
         raise InputError(
@@ -92,6 +120,13 @@ def random_profile(name: str, length: float, seed: int = 0, wavelengths=(1.0, 50
     omega = 0.5 * (edges[1:] + edges[:-1])
     amp = np.sqrt(2 * german_psd(omega, GERMAN_PSD[name]) * np.diff(edges))
     phase = rng.uniform(0, 2 * np.pi, n_waves)
+    n = math.floor(length / dx + 1e-9) + 1
+    if not 2 <= n <= MAX_SAMPLES:
+        raise InputError(f"random profile of {length:g} m at {dx:g} m: {n} samples, expected 2 to "
+                         f"{MAX_SAMPLES}")
     x = np.arange(0.0, length + dx, dx)
-    z = (amp[None, :] * np.cos(np.outer(x, omega) + phase[None, :])).sum(axis=1)
+    z = np.empty_like(x)
+    for i in range(0, x.size, 4096):  # in blocks: the cosines of all waves at once are big
+        xb = x[i:i + 4096]
+        z[i:i + 4096] = (amp[None, :] * np.cos(np.outer(xb, omega) + phase[None, :])).sum(axis=1)
     return Irregularity(x=x, z=z, source=name, seed=seed)

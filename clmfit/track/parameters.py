@@ -89,9 +89,19 @@ PLAUSIBLE_RANGES = {
 }
 
 
-def check_plausible(track: TrackParameters, source: str = "track") -> TrackParameters:
-    """Raise :class:`InputError` for a value outside :data:`PLAUSIBLE_RANGES`; return track."""
-    for name, (lo, hi, unit) in PLAUSIBLE_RANGES.items():
+def check_plausible(track, source: str = "track", ranges: dict | None = None):
+    """Raise :class:`InputError` for a value outside its plausible range; return ``track``.
+
+    Parameters
+    ----------
+    track : dataclass instance
+        Track parameters (or any parameter set with the fields of ``ranges``).
+    source : str
+        The file, for the message.
+    ranges : dict, optional
+        Field → (lower, upper, unit); :data:`PLAUSIBLE_RANGES` by default.
+    """
+    for name, (lo, hi, unit) in (PLAUSIBLE_RANGES if ranges is None else ranges).items():
         v = getattr(track, name)
         if not lo <= v <= hi:
             raise InputError(

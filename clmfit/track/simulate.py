@@ -106,7 +106,7 @@ def choose_time_step(modes: LocalModes, fmax_hz: float = FMAX_HZ) -> float:
     ``MIN_STEPS_HIGHEST_MODE`` per period of the highest local mode, rounded down to 1, 2, 5·10^k.
     """
     if not (fmax_hz > 0 and math.isfinite(fmax_hz)):
-        raise InputError(f"--fmax {fmax_hz!r}: expected a positive frequency in Hz")
+        raise InputError(f"--dt-fmax {fmax_hz!r}: expected a positive frequency in Hz")
     dt = min(1.0 / (STEPS_PER_PERIOD * fmax_hz),
              1.0 / (MIN_STEPS_HIGHEST_MODE * modes.highest_hz))
     return _round_down(dt)
@@ -237,12 +237,12 @@ class SimulationResult:
         return self.max_rail_deflection / self.static_deflection
 
     def summary(self) -> dict:
-        """The figures a report or a JSON file needs (SI)."""
+        """The figures a report or a JSON file needs (SI; deflections positive down)."""
         return {
             "foundation": self.foundation,
             "speed_m_s": self.speed,
-            "max_rail_deflection_m": self.max_rail_deflection,
-            "static_deflection_m": self.static_deflection,
+            "max_rail_deflection_down_m": self.max_rail_deflection,
+            "static_rail_deflection_down_m": self.static_deflection,
             "dynamic_amplification": self.amplification,
             "max_contact_force_n": self.max_contact_force,
             "static_wheel_load_n": self.static_wheel_load,

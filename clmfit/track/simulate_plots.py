@@ -8,14 +8,22 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Axis label of every deflection (one sign convention: positive down).
+DEFLECTION_LABEL = "deflection, positive down [mm]"
 
-def _pyplot():
-    import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def _figure(width_in: float, height_in: float):
+    """A detached matplotlib figure with a constrained layout (no label is clipped)."""
+    from matplotlib.figure import Figure
 
-    return plt
+    return Figure(figsize=(width_in, height_in), layout="constrained")
+
+
+def _save(fig, path) -> None:
+    """Save ``fig`` atomically, in the format of the suffix (.png, .pdf or .svg)."""
+    from clmfit.report.figures import save_figure
+
+    save_figure(fig, path)
 
 
 def _passage_window(result, half_width: float = 4.0) -> tuple[float, float]:
@@ -26,9 +34,12 @@ def _passage_window(result, half_width: float = 4.0) -> tuple[float, float]:
 
 
 def plot_run(result, path) -> None:
-    """Rail, sleeper and foundation deflection at the reference sleeper, and the contact force."""
-    plt = _pyplot()
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    """Rail, sleeper and foundation deflection at the reference sleeper, and the contact force.
+
+    Deflections are positive down (on an ordinary axis: larger values lower in the track).
+    """
+    fig = _figure(8, 6)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
     t = result.t
     ax1.plot(t, 1e3 * result.rail_ref, label="rail")
     ax1.plot(t, 1e3 * result.sleeper_ref, label="sleeper")
@@ -36,54 +47,49 @@ def plot_run(result, path) -> None:
         ax1.plot(t, 1e3 * result.foundation_ref, label="foundation")
     ax1.axhline(1e3 * result.static_deflection, color="k", lw=0.8, ls="--",
                 label="static rail deflection")
-    ax1.set_ylabel("deflection at the reference sleeper (down) [mm]")
-    ax1.invert_yaxis()
-    ax1.legend(loc="best", fontsize=8)
+    ax1.set_ylabel("at the reference sleeper:\n" + DEFLECTION_LABEL)
+    ax1.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax1.set_title(f"{result.foundation} foundation, {result.speed * 3.6:.0f} km/h, "
                   f"DAF {result.amplification:.3f}")
-    ax2.plot(t, 1e-3 * result.contact_force)
+    ax2.plot(t, 1e-3 * result.contact_force, label="contact force")
     ax2.axhline(1e-3 * result.static_wheel_load, color="k", lw=0.8, ls="--",
                 label="static wheel load")
     ax2.set_xlabel("time [s]")
     ax2.set_ylabel("contact force [kN]")
-    ax2.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    _save(fig, path)
 
 
 def plot_comparison(cases, path) -> None:
-    """Figure 11: rail deflection at the reference sleeper, one panel per soil.
+    """Figure 11: rail deflection at the reference sleeper (positive down), one panel per soil.
 
     Parameters
     ----------
     cases : list of (str, float or None, SimulationResult)
-        Case label (foundation), soil ratio k_b/k_f (None: the base soil), result.
+        Case label (foundation and its set), soil ratio k_b/k_f (None: the base soil), result.
     path : str or os.PathLike
         Image file.
     """
-    plt = _pyplot()
     ratios = list(dict.fromkeys(r for _, r, _ in cases))
-    fig, axes = plt.subplots(1, len(ratios), figsize=(5.5 * len(ratios), 4), squeeze=False,
-                             sharey=True)
+    fig = _figure(5.5 * len(ratios), 4.4)
+    axes = fig.subplots(1, len(ratios), squeeze=False, sharey=True)
     for ax, ratio in zip(axes[0], ratios, strict=True):
         for label, r, res in cases:
             if r != ratio:
                 continue
-            ax.plot(res.t, -1e3 * res.rail_ref, label=label)
+            ax.plot(res.t, 1e3 * res.rail_ref, label=label)
         soil = "base soil" if ratio is None else (
             f"k_b/k_f = {ratio:g} ({'stiff' if ratio < 1 else 'soft'} soil)")
         ax.set_title(soil)
         ax.set_xlim(*_passage_window(res))
         ax.set_xlabel("time [s]")
-        ax.legend(loc="lower right", fontsize=8)
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("vertical rail deflection at the reference sleeper [mm]")
+    axes[0][0].set_ylabel("rail at the reference sleeper:\n" + DEFLECTION_LABEL)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=8)
     speed = cases[0][2].speed * 3.6
     fig.suptitle(f"single-axle vehicle at {speed:.0f} km/h")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def animate_run(result, path, rail_scale: float = 500.0, foundation_scale: float = 1000.0,
@@ -95,19 +101,24 @@ def animate_run(result, path, rail_scale: float = 500.0, foundation_scale: float
     result : SimulationResult
         A run with snapshots (``n_frames`` > 0).
     path : str or os.PathLike
-        GIF file.
+        GIF file (written atomically).
     rail_scale, foundation_scale : float
         Exaggeration of the rail and foundation displacements [-] (the paper: 500 and 1000).
     fps : int
         Frames per second of the GIF.
     """
-    plt = _pyplot()
+    import tempfile
+    from pathlib import Path
+
     from matplotlib.animation import FuncAnimation, PillowWriter
+
+    from clmfit.io.atomic import atomic_write
 
     if len(result.frames_t) == 0:
         raise ValueError("the run kept no snapshots (n_frames = 0)")
     chain = "foundation" if result.foundation != "winkler" else "sleepers"
-    fig, ax = plt.subplots(figsize=(9, 3.2))
+    fig = _figure(9, 3.4)
+    ax = fig.subplots()
     y_rail, y_found = 0.0, -1.0
     (rail,) = ax.plot(result.x_nodes, np.zeros_like(result.x_nodes), lw=1.5,
                       label=f"rail (×{rail_scale:g})")
@@ -119,9 +130,10 @@ def animate_run(result, path, rail_scale: float = 500.0, foundation_scale: float
              y_rail - rail_scale * result.frames_rail.max())
     ax.set_ylim(lo - 0.2, 0.6)
     ax.set_yticks([])
+    ax.set_ylabel("deflection drawn downwards")
     ax.set_xlabel("position along the track [m]")
     ax.legend(loc="upper right", fontsize=8, ncols=2)
-    title = ax.set_title("")
+    title = ax.set_title(" ")
     x_wheel = np.interp(result.frames_t, result.t, result.x_wheel)
 
     def draw(k):
@@ -135,15 +147,18 @@ def animate_run(result, path, rail_scale: float = 500.0, foundation_scale: float
         return rail, found, wheel, title
 
     anim = FuncAnimation(fig, draw, frames=len(result.frames_t), blit=False)
-    anim.save(str(path), writer=PillowWriter(fps=fps))
-    plt.close(fig)
+    with tempfile.TemporaryDirectory() as tmp:
+        gif = Path(tmp) / "animation.gif"
+        anim.save(str(gif), writer=PillowWriter(fps=fps))
+        with atomic_write(path, "wb") as fh:
+            fh.write(gif.read_bytes())
 
 
 #: Colours of the foundations in :func:`passage_figure` (as in the receptance figure).
 _PASSAGE_COLORS = {"winkler": "tab:gray", "lysmer": "tab:blue", "clm": "tab:red"}
 
 
-def passage_figure(results, fig=None, title: str = ""):
+def passage_figure(results, fig=None, title: str = "", labels=None):
     """Figure 11 for one soil: rail deflection at the reference sleeper and contact force.
 
     Draws into ``fig`` without pyplot (the report's figures), one line per foundation, over the
@@ -157,35 +172,41 @@ def passage_figure(results, fig=None, title: str = ""):
         Where to draw; a new 7 in × 5 in figure when None.
     title : str
         Figure title.
+    labels : sequence of str, optional
+        Legend entry of each result (default: its foundation).
 
     Returns
     -------
     matplotlib.figure.Figure or matplotlib.figure.SubFigure
-        Upper panel: rail deflection [mm], downwards negative as in the paper; lower panel:
-        contact force [kN]; both against time [s].
+        Upper panel: rail deflection [mm], positive down; lower panel: contact force [kN]; both
+        against time [s].
     """
     if fig is None:
         from matplotlib.figure import Figure
 
         fig = Figure(figsize=(7.0, 5.0))
     h = fig.bbox.height / fig.dpi  # [in]
-    grid = {"height_ratios": [3, 2], "left": 0.12, "right": 0.98, "top": 1 - 0.35 / h,
+    w = fig.bbox.width / fig.dpi
+    # the legends stand right of the data, in a 1.9 in margin
+    grid = {"height_ratios": [3, 2], "left": 0.85 / w, "right": 1 - 1.9 / w, "top": 1 - 0.35 / h,
             "bottom": 0.5 / h, "hspace": 0.12}
     ax_d, ax_f = fig.subplots(2, 1, sharex=True, gridspec_kw=grid)
-    for res in results:
+    labels = [r.foundation for r in results] if labels is None else list(labels)
+    for res, label in zip(results, labels, strict=True):
         color = _PASSAGE_COLORS.get(res.foundation)
-        ax_d.plot(res.t, -1e3 * res.rail_ref, color=color, label=res.foundation)
-        ax_d.axhline(-1e3 * res.static_deflection, color=color, lw=0.7, ls=":")
-        ax_f.plot(res.t, 1e-3 * res.contact_force, color=color, lw=0.9, label=res.foundation)
+        ax_d.plot(res.t, 1e3 * res.rail_ref, color=color, label=label)
+        ax_d.axhline(1e3 * res.static_deflection, color=color, lw=0.7, ls=":")
+        ax_f.plot(res.t, 1e-3 * res.contact_force, color=color, lw=0.9, label=label)
     first = results[0]
     ax_f.axhline(1e-3 * first.static_wheel_load, color="k", lw=0.7, ls="--",
                  label="static wheel load")
     ax_d.set_xlim(*_passage_window(first))
-    ax_d.set_ylabel("rail deflection at the\nreference sleeper [mm]")
-    ax_d.legend(loc="lower right", title="dotted: static deflection", title_fontsize="small")
+    ax_d.set_ylabel("rail deflection at the\nreference sleeper,\npositive down [mm]")
+    ax_d.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), title="dotted: static",
+                title_fontsize="small")
     ax_f.set_ylabel("contact force [kN]")
     ax_f.set_xlabel("time [s]")
-    ax_f.legend(loc="upper right", ncols=len(results) + 1)
+    ax_f.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     lo, hi = ax_d.get_xlim()
     forces = np.concatenate([1e-3 * r.contact_force[(r.t >= lo) & (r.t <= hi)] for r in results])
     pad = max(0.5, 0.6 * np.ptp(forces))

@@ -49,45 +49,15 @@ def factor_for_ratio(params: CLMParameters, k_b: float, ratio: float) -> float:
 
 def comparison_soils(base: CLMParameters, foundations, ratios, k_b: float,
                      lysmer: CLMParameters | None = None) -> list[dict]:
-    """The foundation of every case of a comparison.
+    """The foundation of every case of a comparison, as dicts.
 
-    Parameters
-    ----------
-    base : CLMParameters
-        The CLM set of the base soil.
-    foundations : sequence of str
-        ``winkler``, ``lysmer``, ``clm``.
-    ratios : sequence of float, or empty
-        Soil ratios k_b/k_f; empty runs the base soil as it is.
-    k_b : float
-        Ballast stiffness [N/m].
-    lysmer : CLMParameters, optional
-        A Lysmer set of the base soil (``clmfit calibrate --lysmer``); without it the Lysmer
-        foundation is the CLM set with k_c = d_c = 0.
-
-    Returns
-    -------
-    list of dict
-        Keys ``foundation``, ``ratio`` (None for the base soil), ``scale`` (modulus factor s),
-        ``soil`` (CLMParameters or None), ``note`` (where the set comes from).
+    The cases of :func:`clmfit.track.runs.comparison_cases` (same parameters), each as a dict
+    with the keys ``foundation``, ``ratio`` (None for the base soil), ``scale`` (modulus factor
+    s), ``soil`` (CLMParameters or None), ``note`` (where the set comes from) and
+    ``lysmer_set`` (which of :data:`clmfit.track.runs.LYSMER_SETS`, None but for lysmer).
     """
-    cases = []
-    for ratio in (list(ratios) or [None]):
-        s = 1.0 if ratio is None else factor_for_ratio(base, k_b, ratio)
-        for f in foundations:
-            if f == "winkler":
-                soil, note = None, "ballast on rigid ground"
-            elif f == "clm":
-                soil, note = scale_soil(base, s), "CLM set"
-            elif lysmer is not None:
-                soil, note = scale_soil(lysmer, s), "Lysmer set from file"
-            else:
-                c = scale_soil(base, s)
-                soil = CLMParameters(c.m_f, c.k_f, c.d_f, 0.0, 0.0)
-                note = ("CLM set without coupling (k_c = d_c = 0); a calibrated Lysmer set comes "
-                        "from clmfit calibrate --lysmer (--lysmer-params)")
-            if ratio is not None and f != "winkler":
-                note += f", soil modulus × {s:.3f} for k_b/k_f = {ratio:g}"
-            cases.append({"foundation": f, "ratio": ratio, "scale": s, "soil": soil,
-                          "note": note})
-    return cases
+    from clmfit.track.runs import comparison_cases
+
+    return [{"foundation": c.foundation, "ratio": c.ratio, "scale": c.scale, "soil": c.soil,
+             "note": c.note, "lysmer_set": c.lysmer_set}
+            for c in comparison_cases(base, foundations, ratios, k_b, lysmer)]

@@ -25,6 +25,20 @@ GRAVITY = 9.81
 #: Share of the axle carried by the one rail of a 2D model.
 RAIL_SHARE = 0.5
 
+#: Plausible range of each vehicle parameter (per axle, SI) [lower, upper], and its unit: from a
+#: light tram axle to a heavy freight axle; outside it a value is almost always a unit mistake.
+PLAUSIBLE_RANGES = {
+    "m_c": (100.0, 1e5, "kg"),
+    "m_b": (10.0, 2e4, "kg"),
+    "m_w": (10.0, 1e4, "kg"),
+    "k_1": (1e3, 1e10, "N/m"),
+    "d_1": (0.0, 1e7, "N s/m"),
+    "k_2": (1e3, 1e10, "N/m"),
+    "d_2": (0.0, 1e7, "N s/m"),
+    "wheel_radius": (0.1, 1.5, "m"),
+    "rail_radius": (0.02, 2.0, "m"),
+}
+
 #: Keys a vehicle file must give; the contact radii are optional.
 REQUIRED_KEYS = ("m_c", "m_b", "m_w", "k_1", "d_1", "k_2", "d_2")
 
@@ -122,11 +136,14 @@ def load_vehicle(path=None) -> VehicleParameters:
     Raises
     ------
     InputError
-        Missing or unknown keys, non-numbers, non-physical values.
+        Missing or unknown keys, non-numbers, non-physical values, values outside
+        :data:`PLAUSIBLE_RANGES` (wrong units).
     """
     if path is None:
         return VehicleParameters()
     source = str(path)
     values = read_json_object(path, "vehicle parameters")
+    from clmfit.track.parameters import check_plausible
+
     clean = numeric_fields(values, VehicleParameters, source, required=REQUIRED_KEYS)
-    return VehicleParameters(**clean).validate(source)
+    return check_plausible(VehicleParameters(**clean).validate(source), source, PLAUSIBLE_RANGES)

@@ -1,0 +1,383 @@
+"""The set-up of vehicle runs, once for ``clmfit simulate`` and for the report's vehicle section.
+
+:func:`plan_runs` turns the cases (a foundation and its soil set each), the track, the vehicle and
+the run's options into assembled tracks, the Hertz constant, the time step (and why it is that),
+the run's start and end, checking every size against a documented limit with the estimated cost
+before any work; :func:`run_case` runs one case of the plan. ``clmfit simulate`` and
+:func:`clmfit.chain.simulation_study` both use these two functions, so the same inputs give the
+same numbers on the command line and in the report.
+
+Two different foundation sets go under the name "Lysmer" (see :data:`LYSMER_SETS`); every case
+says which one it is.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from clmfit.errors import InputError, SolverError
+from clmfit.model import CLMParameters
+from clmfit.track.contact import hertz_constant
+from clmfit.track.fe import assemble_track
+from clmfit.track.parameters import TrackParameters
+from clmfit.track.simulate import (
+    FMAX_HZ,
+    MIN_STEPS_HIGHEST_MODE,
+    STEPS_PER_PERIOD,
+    LocalModes,
+    SimulationResult,
+    check_time_step,
+    choose_time_step,
+    local_modes,
+    simulate,
+    step_count,
+)
+from clmfit.track.vehicle import VehicleParameters
+
+#: The two Lysmer sets: key → what it is. ``fitted``: m_f, k_f, d_f calibrated on the
+#: single-foundation impedance F/X_0 of the soil (``clmfit calibrate --lysmer``), so its static
+#: stiffness is that of the loaded foundation with the soil around it. ``uncoupled``: the CLM
+#: set's own m_f, k_f, d_f with the coupling removed (k_c = d_c = 0), which isolates the effect
+#: of the coupling on the same foundation.
+LYSMER_FITTED = "fitted"
+LYSMER_UNCOUPLED = "uncoupled"
+LYSMER_SETS = {
+    LYSMER_FITTED: "Lysmer fitted to F/X_0 of this soil",
+    LYSMER_UNCOUPLED: "Lysmer with the CLM's own m_f, k_f, d_f (k_c = d_c = 0)",
+}
+
+#: Most sleepers of a run's track (1.2 km at 0.6 m; ~20 000 degrees of freedom).
+MAX_SLEEPERS = 2000
+#: Most rail elements per sleeper bay.
+MAX_ELEMENTS_PER_BAY = 16
+#: Most time steps of one command, all cases together (~3 min at 100 µs per step).
+MAX_STEPS = 2_000_000
+#: Most animation frames (each is a GIF frame: ~0.1 s to encode).
+MAX_FRAMES = 1000
+#: Cost model of a step [s]: a fixed part plus a part per degree of freedom, the slow end of
+#: ``benchmarks/bench_simulate.py`` on a loaded 2-core machine.
+STEP_FIXED_S = 40e-6
+STEP_PER_DOF_S = 0.1e-6
+#: Memory of the recorded histories per step [bytes] (11 columns of float64).
+BYTES_PER_STEP = 11 * 8
+#: Highest speed [km/h] the quasi-static start and the Hertz contact model are meant for.
+MAX_SPEED_KMH = 1000.0
+
+
+@dataclass(frozen=True)
+class RunCase:
+    """One foundation of a comparison.
+
+    Attributes
+    ----------
+    foundation : str
+        ``winkler``, ``lysmer`` or ``clm``.
+    soil : CLMParameters or None
+        The foundation set (None for winkler; k_c = d_c = 0 is used for lysmer).
+    note : str
+        Where the set comes from (printed and written to the JSON).
+    ratio : float or None
+        Soil ratio k_b/k_f of the case (None: the base soil as given).
+    scale : float
+        Soil modulus factor applied to the base set [-].
+    lysmer_set : str or None
+        Key of :data:`LYSMER_SETS` for a lysmer case, None otherwise.
+    origin : str
+        The file (or the default) the set was read from, for messages.
+    """
+
+    foundation: str
+    soil: CLMParameters | None
+    note: str
+    ratio: float | None = None
+    scale: float = 1.0
+    lysmer_set: str | None = None
+    origin: str = ""
+
+    @property
+    def label(self) -> str:
+        """Short name of the case: foundation and soil ratio."""
+        return self.foundation + ("" if self.ratio is None else f" k_b/k_f={self.ratio:g}")
+
+    @property
+    def legend(self) -> str:
+        """Name of the case in a figure: the foundation and, for lysmer, which set."""
+        if self.lysmer_set is None:
+            return self.foundation
+        which = "fitted to F/X_0" if self.lysmer_set == LYSMER_FITTED else "k_c = d_c = 0"
+        return f"lysmer ({which})"
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """Everything a set of runs needs, checked.
+
+    Attributes
+    ----------
+    cases : tuple of RunCase
+    fes : tuple of FETrack
+        The assembled track of each case.
+    vehicle : VehicleParameters
+    c_h : float
+        Hertz constant [N/m^1.5].
+    speed : float
+        Vehicle speed [m/s].
+    dt : float
+        Time step [s].
+    dt_how : str
+        Why the time step is this one.
+    modes : LocalModes
+        The highest local modes over the cases.
+    x_start, x_end : float
+        Wheel positions at the start and the end of every run [m].
+    n_steps : int
+        Steps of each run.
+    n_frames : int
+        Snapshots kept per run (for an animation).
+    """
+
+    cases: tuple
+    fes: tuple
+    vehicle: VehicleParameters
+    c_h: float
+    speed: float
+    dt: float
+    dt_how: str
+    modes: LocalModes
+    x_start: float
+    x_end: float
+    n_steps: int
+    n_frames: int
+
+    @property
+    def length(self) -> float:
+        """Rail length [m]."""
+        return self.fes[0].length
+
+
+def minimum_sleepers(spacing: float, clearance_m: float) -> int:
+    """Fewest sleepers whose track leaves a run between the clearances [-].
+
+    The run must start ``clearance_m`` [m] from the left end and end before the middle sleeper's
+    neighbour, which needs (n − 1) L / 2 − L > clearance.
+    """
+    n = max(math.floor(2 * (clearance_m + spacing) / spacing) + 2, 3)
+    while not clearance_m < (n - 1) * spacing / 2 - spacing:
+        n += 1
+    return n
+
+
+def _check_speed(speed_kmh: float) -> None:
+    if not (math.isfinite(speed_kmh) and 0 < speed_kmh <= MAX_SPEED_KMH):
+        raise InputError(f"--speed {speed_kmh:g}: expected a speed above 0 and at most "
+                         f"{MAX_SPEED_KMH:g} km/h")
+
+
+def _check_track_size(track: TrackParameters, n_sleepers: int, elements_per_bay: int,
+                      clearance_m: float) -> None:
+    if not (math.isfinite(clearance_m) and clearance_m >= 0):
+        raise InputError(f"--clearance {clearance_m:g}: expected a distance >= 0 m")
+    if not 1 <= elements_per_bay <= MAX_ELEMENTS_PER_BAY:
+        raise InputError(f"--elements-per-bay {elements_per_bay}: expected 1 to "
+                         f"{MAX_ELEMENTS_PER_BAY}")
+    length = (n_sleepers - 1) * track.spacing
+    if n_sleepers < 3 or not clearance_m < length / 2 - track.spacing:
+        raise InputError(
+            f"--sleepers {n_sleepers}: the track ({max(length, 0.0):g} m) is too short for a run "
+            f"{clearance_m:g} m clear of each end (--clearance); expected at least "
+            f"{minimum_sleepers(track.spacing, clearance_m)} sleepers"
+        )
+    if n_sleepers > MAX_SLEEPERS:
+        dof = n_sleepers * (2 * elements_per_bay + 2)
+        raise InputError(
+            f"--sleepers {n_sleepers}: expected at most {MAX_SLEEPERS} (a "
+            f"{(n_sleepers - 1) * track.spacing:.4g} m track of ~{dof} degrees of freedom, "
+            f"~{1e6 * step_seconds(dof):.0f} µs per time step)"
+        )
+
+
+def step_seconds(n_dof: int) -> float:
+    """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom."""
+    return STEP_FIXED_S + STEP_PER_DOF_S * n_dof
+
+
+def _cost(steps: int, n_dof: int) -> str:
+    secs = steps * step_seconds(n_dof)
+    mem = steps * BYTES_PER_STEP
+    when = f"{secs:.3g} s" if secs < 3600 else f"{secs / 3600:.3g} h"
+    return f"about {when} and {mem / 2**30:.3g} GiB of memory"
+
+
+def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | None = None,
+              n_sleepers: int = 100, elements_per_bay: int = 4, clearance_m: float = 6.0,
+              speed_kmh: float = 300.0, dt: float | None = None,
+              dt_fmax_hz: float = FMAX_HZ, c_h: float | None = None,
+              n_frames: int = 0) -> RunPlan:
+    """Check the runs' sizes and assemble them.
+
+    Parameters
+    ----------
+    track : TrackParameters
+    cases : sequence of RunCase
+    vehicle : VehicleParameters, optional
+        The paper's axle by default.
+    n_sleepers, elements_per_bay : int
+        The finite track (at most :data:`MAX_SLEEPERS`, :data:`MAX_ELEMENTS_PER_BAY`).
+    clearance_m : float
+        Distance of the run's start and end from the rail ends [m].
+    speed_kmh : float
+        Vehicle speed [km/h].
+    dt : float, optional
+        Time step [s]; by default :func:`clmfit.track.simulate.choose_time_step` at
+        ``dt_fmax_hz`` [Hz] for the stiffest case.
+    c_h : float, optional
+        Hertz constant [N/m^1.5]; from the vehicle's radii by default.
+    n_frames : int
+        Snapshots to keep per run (at most :data:`MAX_FRAMES`).
+
+    Raises
+    ------
+    InputError
+        A size beyond its limit (with the estimated cost), a track too short for the clearance,
+        an unstable foundation set, a time step too large for the highest local mode.
+    """
+    vehicle = vehicle or VehicleParameters()
+    _check_speed(speed_kmh)
+    _check_track_size(track, n_sleepers, elements_per_bay, clearance_m)
+    if not 0 <= n_frames <= MAX_FRAMES:
+        raise InputError(f"--frames {n_frames}: expected 1 to {MAX_FRAMES} (each frame is one "
+                         "GIF image, ~0.1 s to encode)")
+    if not cases:
+        raise InputError("no foundation to run")
+    for c in cases:
+        if c.soil is not None:
+            where = f"{c.label} foundation (from {c.origin or 'the given set'})"
+            c.soil.check_stable(where)
+            if not c.soil.k_f > 0:
+                raise InputError(f"{where}: k_f = {c.soil.k_f:g} N/m leaves the track without "
+                                 "static support; expected k_f > 0")
+    if c_h is None:
+        c_h = hertz_constant(vehicle.wheel_radius, vehicle.rail_radius)
+    fes = tuple(assemble_track(track, c.foundation, c.soil, n_sleepers, elements_per_bay)
+                for c in cases)
+    length = fes[0].length
+    modes = max((local_modes(fe, vehicle, c_h) for fe in fes), key=lambda m: m.highest_hz)
+    if dt is None:
+        dt = choose_time_step(modes, dt_fmax_hz)
+        if 1.0 / (STEPS_PER_PERIOD * dt_fmax_hz) <= 1.0 / (MIN_STEPS_HIGHEST_MODE
+                                                          * modes.highest_hz):
+            how = (f"from --dt-fmax {dt_fmax_hz:g} Hz ({1 / (dt_fmax_hz * dt):.0f} steps per "
+                   "period)")
+        else:
+            how = (f"from the {modes.highest_name} mode at {modes.highest_hz:.4g} Hz "
+                   f"({1 / (modes.highest_hz * dt):.0f} steps per period)")
+            if modes.highest_name == "foundation":
+                how += "; a foundation mass m_f near 0 makes that mode very high"
+    else:
+        how = "given by --dt"
+    check_time_step(dt, modes)
+    speed = speed_kmh / 3.6
+    x0, x1 = clearance_m, length - clearance_m
+    # a float count first: a tiny dt or speed must not build a huge integer or array
+    per_case = (x1 - x0) / (speed * dt)
+    total = per_case * len(cases)
+    if total > MAX_STEPS:
+        raise InputError(
+            f"--speed {speed_kmh:g} km/h, time step {dt:g} s ({how}), {x1 - x0:.4g} m run: "
+            f"{total:.3g} time steps for {len(cases)} case(s), {_cost(int(total), fes[0].n_dof)};"
+            f" expected at most {MAX_STEPS}: raise --speed or --dt, or shorten the track"
+        )
+    n_steps = step_count(x0, x1, speed, dt)
+    return RunPlan(tuple(cases), fes, vehicle, float(c_h), speed, float(dt), how, modes,
+                   x0, x1, n_steps, int(n_frames))
+
+
+#: The result arrays that must be finite after a run.
+_CHECKED = ("rail_ref", "sleeper_ref", "foundation_ref", "rail_wheel", "contact_force",
+            "z_vehicle")
+
+
+def run_case(plan: RunPlan, k: int, irregularity=None, progress=None) -> SimulationResult:
+    """Run case ``k`` of ``plan``.
+
+    Parameters
+    ----------
+    plan : RunPlan
+    k : int
+        Index into ``plan.cases``.
+    irregularity : callable, optional
+        Rail-top height r(x) [m], positive up.
+    progress : callable, optional
+        Called with the number of steps done since the last call.
+
+    Raises
+    ------
+    SolverError
+        The run produced a non-finite value (nothing is written from it).
+    """
+    res = simulate(plan.fes[k], plan.vehicle, plan.speed, plan.dt, plan.x_start, plan.x_end,
+                   irregularity=irregularity, c_h=plan.c_h, n_frames=plan.n_frames,
+                   progress=progress)
+    for name in _CHECKED:
+        if not np.all(np.isfinite(getattr(res, name))):
+            raise SolverError(f"{plan.cases[k].label}: the run gave a non-finite {name}; "
+                              "nothing written (check the irregularity and the parameters)")
+    return res
+
+
+def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float,
+                     lysmer: CLMParameters | None = None, base_origin: str = "",
+                     lysmer_origin: str = "") -> list[RunCase]:
+    """The cases of a comparison of foundations over one or several soils.
+
+    Parameters
+    ----------
+    base : CLMParameters or None
+        The CLM set of the base soil (None only when neither clm nor an uncoupled lysmer case is
+        asked for).
+    foundations : sequence of str
+        ``winkler``, ``lysmer``, ``clm``.
+    ratios : sequence of float, or empty
+        Soil ratios k_b/k_f; empty runs the base soil as it is.
+    k_b : float
+        Ballast stiffness [N/m].
+    lysmer : CLMParameters, optional
+        A Lysmer set fitted to the soil (:data:`LYSMER_FITTED`); without it the lysmer case is
+        the CLM set with k_c = d_c = 0 (:data:`LYSMER_UNCOUPLED`).
+    base_origin, lysmer_origin : str
+        Where the sets come from (for messages).
+    """
+    from clmfit.track.soil_scaling import factor_for_ratio, scale_soil
+
+    cases = []
+    for ratio in (list(ratios) or [None]):
+        ref = base if base is not None else lysmer
+        if ratio is not None and ref is None:
+            raise InputError("--soil-ratio: needs a foundation set to scale")
+        s = 1.0 if ratio is None else factor_for_ratio(ref, k_b, ratio)
+        for f in foundations:
+            which, origin = None, base_origin
+            if f == "winkler":
+                soil, note = None, "ballast on rigid ground"
+            elif f == "clm":
+                if base is None:
+                    raise InputError("foundation clm: needs a CLM set (--params)")
+                soil, note = scale_soil(base, s), "CLM set"
+            elif lysmer is not None:
+                which, origin = LYSMER_FITTED, lysmer_origin
+                soil, note = scale_soil(lysmer, s), LYSMER_SETS[LYSMER_FITTED]
+            else:
+                if base is None:
+                    raise InputError("foundation lysmer: needs a CLM or a Lysmer set")
+                c = scale_soil(base, s)
+                soil = CLMParameters(c.m_f, c.k_f, c.d_f, 0.0, 0.0)
+                which = LYSMER_UNCOUPLED
+                note = (LYSMER_SETS[LYSMER_UNCOUPLED] + "; a Lysmer set fitted to the soil comes "
+                        "from clmfit calibrate --lysmer (--lysmer-params)")
+            if ratio is not None and f != "winkler":
+                note += f", soil modulus × {s:.3f} for k_b/k_f = {ratio:g}"
+            cases.append(RunCase(f, soil, note, ratio, s, which, origin))
+    return cases
