@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from clmfit.cli._input import INPUT_HELP, add_input_args, load_input
-from clmfit.errors import InputError
+from clmfit.cli._output import check_outputs
+from clmfit.errors import ClmfitWarning, InputError
 from clmfit.fit import DEFAULT_FMAX_HZ
 from clmfit.io import atomic_write
-from clmfit.io.calibration_json import read_calibration
+from clmfit.io.atomic import STDOUT, check_output_path
 from clmfit.io.receptance_csv import write_receptance, write_transfer
 from clmfit.track.deviation import deviation_summary
 from clmfit.track.foundations import (
@@ -20,9 +23,21 @@ from clmfit.track.foundations import (
     Foundation,
     check_pitch,
     foundations_from_spectra,
+    read_foundation_set,
 )
 from clmfit.track.parameters import load_track
-from clmfit.track.receptance import DEFAULT_N_TRANSFER, track_receptance
+from clmfit.track.receptance import (
+    DEFAULT_N_TRANSFER,
+    POSITIONS,
+    check_receptance_size,
+    track_receptance,
+)
+
+#: Highest frequency of a receptance grid [Hz]: the Euler–Bernoulli rail on discrete supports
+#: is meant for a few kHz at most.
+MAX_FREQ_HZ = 10_000.0
+#: Estimated wall time above which the command says how long it will take [s].
+ANNOUNCE_S = 10.0
 
 HELP = "rail receptance of the track on Winkler, Lysmer, CLM and half-space foundations"
 DESCRIPTION = """\
@@ -35,9 +50,9 @@ mid-span) of an infinite ballasted track, one rail, on four foundations:
   halfspace  every pair of foundations coupled through the soil compliances X_j of the spectra
 
 --soil calibrates clm and lysmer itself (band --fit-fmin..--fit-fmax, default up to 100 Hz) and
-enables halfspace; --params reads a calibration JSON of clmfit calibrate (repeatable: a CLM and
-a Lysmer one). The track defaults are a UIC60 ballasted high-speed track (see docs); --track
-overrides them with a JSON of SI values.
+enables halfspace; --params reads a CLM calibration JSON of clmfit calibrate, --lysmer-params a
+Lysmer one (clmfit calibrate --lysmer). The track defaults are a UIC60 ballasted high-speed
+track (see docs); --track overrides them with a JSON of SI values.
 
 examples:
   clmfit receptance --soil spectra.csv -o receptance.csv --plot receptance.png
@@ -51,7 +66,10 @@ def add_args(p):
                    help=f"soil spectra ({INPUT_HELP}): calibrates clm and lysmer, enables "
                         "halfspace")
     p.add_argument("--params", action="append", default=[], metavar="JSON",
-                   help="calibration JSON (clm or lysmer model); repeatable")
+                   help="CLM calibration JSON (a Lysmer one is still read, with a warning: "
+                        "use --lysmer-params)")
+    p.add_argument("--lysmer-params", metavar="JSON",
+                   help="Lysmer calibration JSON (clmfit calibrate --lysmer)")
     p.add_argument("--track", metavar="JSON", help="track parameters overriding the defaults (SI)")
     p.add_argument("--foundation", action="append", default=[], metavar="NAME[,NAME]",
                    help=f"one or more of {', '.join(FOUNDATIONS)} (default: all the inputs allow)")
@@ -69,7 +87,8 @@ def add_args(p):
     p.add_argument("--n-theta", type=int, default=None, metavar="N",
                    help="a fixed number of Floquet phases of the θ-integral (default: adaptive, "
                         "doubled until the receptances change by less than 1e-9)")
-    p.add_argument("-o", "--output", metavar="CSV", help="write the point receptances here")
+    p.add_argument("-o", "--output", metavar="CSV",
+                   help="write the point receptances here ('-': standard output)")
     p.add_argument("--plot", metavar="PNG", help="plot magnitude and phase of every foundation")
     p.add_argument("--summary", metavar="JSON",
                    help="write the deviation summary here (default: beside -o, *_summary.json)")
@@ -95,6 +114,9 @@ def _requested(items):
 
 
 def _frequencies(args, spectra):
+    for option, v in (("--fmin", args.fmin), ("--fmax", args.fmax), ("--df", args.df)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise InputError(f"{option} {v:g}: expected a positive, finite frequency [Hz]")
     fmin = 1.0 if args.fmin is None else args.fmin
     fmax = 300.0 if args.fmax is None else args.fmax
     if spectra is not None:
@@ -102,57 +124,98 @@ def _frequencies(args, spectra):
             fmin = max(fmin, float(spectra.freq_hz[0]))
         if args.fmax is None:
             fmax = min(fmax, float(spectra.freq_hz[-1]))
-    if not (np.isfinite(args.df) and args.df > 0):
-        raise InputError(f"--df {args.df:g}: expected a positive frequency step [Hz]")
-    if not (fmin > 0 and fmax >= fmin):
+    if fmax > MAX_FREQ_HZ:
+        raise InputError(f"--fmax {fmax:g}: expected at most {MAX_FREQ_HZ:g} Hz (the rail model "
+                         "is meant for a few kHz)")
+    if not fmax >= fmin:
         raise InputError(f"--fmin {fmin:g}, --fmax {fmax:g}: expected 0 < fmin <= fmax [Hz]")
+    count = (fmax - fmin) / args.df + 1  # a float first: a tiny --df must not build the grid
+    if count > 10 * 100_000:
+        return None, int(min(count, 1e18))
     n = int(np.floor((fmax - fmin) / args.df + 1e-9)) + 1
-    if n > 100_000:
-        raise InputError(f"--fmin/--fmax/--df give {n} frequencies, expected at most 100000")
-    return fmin + args.df * np.arange(n)
+    return fmin + args.df * np.arange(n), n
+
+
+def _read_sets(args) -> dict:
+    """The CLM and Lysmer sets of --params and --lysmer-params, by model."""
+    params = {}
+    for path in args.params:
+        p, model = read_foundation_set(path, "--params", "clm", also="lysmer")
+        if model == "lysmer":
+            warnings.warn(f"--params {path}: a Lysmer calibration; give it as --lysmer-params "
+                          "(--params takes a CLM one only in the next release)", ClmfitWarning,
+                          stacklevel=2)
+        if model in params:
+            raise InputError(f"--params {path}: a second {model} calibration (give at most one "
+                             "CLM and one Lysmer file)")
+        params[model] = p
+    if args.lysmer_params:
+        if "lysmer" in params:
+            raise InputError(f"--lysmer-params {args.lysmer_params}: a Lysmer set is already "
+                             "given by --params")
+        params["lysmer"] = read_foundation_set(args.lysmer_params, "--lysmer-params",
+                                               "lysmer")[0]
+    return params
+
+
+def _summary_path(args, wanted):
+    """Where the deviation summary goes (None: nowhere), checked."""
+    if "halfspace" not in wanted or len(wanted) < 2:
+        return None
+    if args.summary:
+        return args.summary
+    if args.output and args.output != STDOUT:
+        out = Path(args.output)
+        path = out.with_name(out.stem + "_summary.json")
+        check_output_path(path, "--summary (beside -o)")
+        return path
+    return None
 
 
 def run(args) -> int:
+    inputs = [*(args.soil or []), *args.params, args.lysmer_params, args.track, args.nodes]
+    check_outputs(args, {"output": "-o", "summary": "--summary", "transfer": "--transfer",
+                         "plot": "--plot"}, figures=("plot",), inputs=[p for p in inputs if p])
+    info = sys.stderr if STDOUT in (args.output, args.summary, args.transfer) else sys.stdout
+    if args.n is not None and args.n < 0:
+        raise InputError(f"--n {args.n}: expected n >= 0")
     track = load_track(args.track)
     wanted = _requested(args.foundation)
+    params = _read_sets(args)
     spectra = None
-    params = {}
     if args.soil:
         spectra = load_input(args, args.soil)
         check_pitch(spectra, track.spacing)
-        if args.n is not None and args.n < 0:
-            raise InputError(f"--n {args.n}: expected n >= 0")
-        if not wanted or any(k in wanted for k in ("clm", "lysmer")):
-            _, fits = foundations_from_spectra(spectra, args.fit_fmin, args.fit_fmax)
-            params = {k: fit.parameters for k, fit in fits.items()}
-            band = fits["clm"].freq_hz
-            print(f"calibrated on {band.min():g}–{band.max():g} Hz of {spectra.source}:")
-            for name in ("clm", "lysmer"):
-                print(f"  {name:<7}" + _params_text(params[name], name))
-        if args.n is not None:
-            spectra = spectra.truncate(min(args.n, spectra.n))
-    for path in args.params:
-        p, model = read_calibration(path)
-        params[model] = p
-    available = ["winkler"] + [k for k in ("lysmer", "clm") if k in params]
+    available = ["winkler"] + [k for k in ("lysmer", "clm") if k in params or spectra]
     if spectra is not None:
         available.append("halfspace")
     if not wanted:
         wanted = available
     missing = [k for k in wanted if k not in available]
     if missing:
-        need = {"lysmer": "--soil or --params with a Lysmer calibration JSON",
-                "clm": "--soil or --params with a CLM calibration JSON",
+        need = {"lysmer": "--soil or --lysmer-params", "clm": "--soil or --params",
                 "halfspace": "--soil"}
         raise InputError(f"--foundation {missing[0]}: needs {need[missing[0]]}")
-    freq = _frequencies(args, spectra if "halfspace" in wanted else None)
-    if args.n_theta is not None and args.n_theta < 2:
-        raise InputError(f"--n-theta {args.n_theta}: expected at least 2")
-    if args.transfer_n < 0:
-        raise InputError(f"--transfer-n {args.transfer_n}: expected >= 0")
     if args.summary and ("halfspace" not in wanted or len(wanted) < 2):
         raise InputError("--summary: needs the halfspace foundation (--soil) and at least one "
                          "other to compare with it")
+    summary_path = _summary_path(args, wanted)
+    freq, n_freq = _frequencies(args, spectra if "halfspace" in wanted else None)
+    seconds, _ = check_receptance_size(n_freq, args.n_theta, args.transfer_n, len(wanted),
+                                       len(POSITIONS))
+
+    if spectra is not None:
+        fitted = [k for k in ("clm", "lysmer") if k in wanted and k not in params]
+        if fitted:
+            _, fits = foundations_from_spectra(spectra, args.fit_fmin, args.fit_fmax)
+            band = fits["clm"].freq_hz
+            print(f"calibrated on {band.min():g}–{band.max():g} Hz of {spectra.source}:",
+                  file=info)
+            for name in ("clm", "lysmer"):
+                params.setdefault(name, fits[name].parameters)
+                print(f"  {name:<7}" + _params_text(params[name], name), file=info)
+        if args.n is not None:
+            spectra = spectra.truncate(min(args.n, spectra.n))
 
     foundations = []
     for name in FOUNDATIONS:
@@ -161,6 +224,9 @@ def run(args) -> int:
                 name, parameters=params.get(name),
                 spectra=spectra if name == "halfspace" else None,
             ))
+    if seconds > ANNOUNCE_S:
+        print(f"receptance: about {seconds:.0f} s for {freq.size} frequencies on "
+              f"{len(foundations)} foundation(s)", file=sys.stderr)
     results = [
         track_receptance(track, fd, freq, n_theta=args.n_theta, n_transfer=args.transfer_n)
         for fd in foundations
@@ -170,26 +236,22 @@ def run(args) -> int:
             print(f"{r.foundation}: {note}", file=sys.stderr)
     n_used = max(int(r.n_theta.max()) for r in results)
     print(f"rail receptance, {freq.size} frequencies {freq[0]:g}–{freq[-1]:g} Hz, "
-          f"up to {n_used} Floquet phases")
+          f"up to {n_used} Floquet phases", file=info)
     for r in results:
         a, b = np.abs(r.point["sleeper"][0]), np.abs(r.point["midspan"][0])
         print(f"  {r.foundation:<10} at {freq[0]:g} Hz: {a:.4g} m/N above a sleeper, "
-              f"{b:.4g} m/N at mid-span")
+              f"{b:.4g} m/N at mid-span", file=info)
 
     summary = None
     if any(r.foundation == "halfspace" for r in results) and len(results) > 1:
         hi = max(300.0, float(freq[-1]))
         summary = deviation_summary(results, bands=((1.0, 100.0), (100.0, hi)))
-        print()
-        print(summary.table())
+        print(file=info)
+        print(summary.table(), file=info)
     if args.output:
         write_receptance(args.output, results)
     if args.transfer:
         write_transfer(args.transfer, results)
-    summary_path = args.summary
-    if summary_path is None and args.output and summary is not None:
-        out = Path(args.output)
-        summary_path = out.with_name(out.stem + "_summary.json")
     if summary_path is not None:
         doc = {
             "track": track.as_dict(),
@@ -200,7 +262,7 @@ def run(args) -> int:
             **summary.to_dict(),
         }
         with atomic_write(summary_path) as fh:
-            json.dump(doc, fh, indent=2)
+            json.dump(doc, fh, indent=2, allow_nan=False)
             fh.write("\n")
     if args.plot:
         from clmfit.report.figures import save_figure

@@ -6,6 +6,8 @@ figure or subfigure to draw into, no pyplot.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 STYLES = {
@@ -15,6 +17,10 @@ STYLES = {
     "halfspace": ("black", "half-space (soil spectra)"),
 }
 LINESTYLES = {"sleeper": "-", "midspan": "--"}
+POSITION_LABELS = {"sleeper": "load above a sleeper", "midspan": "load at mid-span"}
+#: Legend entries per row, and the height of a row [in].
+LEGEND_COLUMNS = 3
+LEGEND_ROW_IN = 0.22
 #: Size of the receptance figure [in].
 SIZE_IN = (7.0, 6.0)
 
@@ -34,33 +40,51 @@ def receptance_figure(results, fig=None, title: str = ""):
     -------
     matplotlib.figure.Figure or matplotlib.figure.SubFigure
         Magnitude [m/N] above phase [deg]; solid lines above a sleeper, dashed at mid-span;
-        the half-space reference broad and pale underneath.
+        the half-space reference broad and pale underneath; the legend below the axes, clear
+        of the data.
     """
+    from matplotlib.lines import Line2D
+
     from clmfit.report.figures import new_figure, style
 
     with style():
         if fig is None:
             fig = new_figure(*SIZE_IN)
-        grid = {"height_ratios": [2, 1], "left": 0.12, "right": 0.97, "top": 0.94,
-                "bottom": 0.08, "hspace": 0.08}
-        ax_m, ax_p = fig.subplots(2, 1, sharex=True, gridspec_kw=grid)
+        h = fig.bbox.height / fig.dpi  # [in]
         ordered = sorted(results, key=lambda r: r.foundation != "halfspace")
+        names = list(dict.fromkeys(r.foundation for r in ordered))
+        positions = list(dict.fromkeys(p for r in ordered for p in r.point))
+        # the legend stands below the data, in a margin of its own: one entry per foundation
+        # (colour) and per load position (line style), LEGEND_COLUMNS to a row
+        n_rows = math.ceil((len(names) + len(positions)) / LEGEND_COLUMNS)
+        bottom_in = 0.55 + LEGEND_ROW_IN * n_rows + 0.1
+        grid = {"height_ratios": [2, 1], "left": 0.85 / (fig.bbox.width / fig.dpi),
+                "right": 0.97, "top": 1 - (0.4 if title else 0.15) / h,
+                "bottom": bottom_in / h, "hspace": 0.08}
+        ax_m, ax_p = fig.subplots(2, 1, sharex=True, gridspec_kw=grid)
         for r in ordered:
-            color, label = STYLES.get(r.foundation, (None, r.foundation))
+            color, _ = STYLES.get(r.foundation, (None, r.foundation))
             ref = r.foundation == "halfspace"
             lw, alpha = (3.0, 0.45) if ref else (1.3, 1.0)
             for pos, a in r.point.items():
                 ls = LINESTYLES.get(pos, ":")
-                ax_m.loglog(r.freq_hz, np.abs(a), ls, color=color, lw=lw, alpha=alpha,
-                            label=f"{label}, {pos}")
+                ax_m.loglog(r.freq_hz, np.abs(a), ls, color=color, lw=lw, alpha=alpha)
                 ax_p.semilogx(r.freq_hz, np.degrees(np.angle(a)), ls, color=color, lw=lw,
                               alpha=alpha)
         ax_m.set_ylabel("|receptance| [m/N]")
         ax_m.grid(True, which="both", alpha=0.3)
-        ax_m.legend(loc="upper left", ncols=2)
         ax_p.set_ylabel("phase [deg]")
         ax_p.set_xlabel("frequency [Hz]")
         ax_p.grid(True, which="both", alpha=0.3)
+        handles = [Line2D([], [], color=STYLES.get(n, (None, n))[0],
+                          lw=3.0 if n == "halfspace" else 1.3,
+                          alpha=0.45 if n == "halfspace" else 1.0) for n in names]
+        labels = [STYLES.get(n, (None, n))[1] for n in names]
+        handles += [Line2D([], [], color="k", lw=1.0, ls=LINESTYLES.get(p, ":"))
+                    for p in positions]
+        labels += [POSITION_LABELS.get(p, p) for p in positions]
+        fig.legend(handles, labels, loc="lower center", ncols=LEGEND_COLUMNS,
+                   bbox_to_anchor=(0.5, 0.05 / h), frameon=False)
         if title:
             ax_m.set_title(title)
         fig.align_ylabels([ax_m, ax_p])

@@ -38,6 +38,81 @@ MAX_N_THETA = 8192
 #: Relative tolerance of the adaptive rule (change of any receptance / point receptance).
 DEFAULT_RTOL = 1e-9
 DEFAULT_N_TRANSFER = 10
+#: Most frequencies of one receptance run.
+MAX_FREQUENCIES = 100_000
+#: Most transfer receptances either side of the load (sleepers −N..N).
+MAX_N_TRANSFER = 1000
+#: Cells (frequency × Floquet phase) solved at once: bounds the memory of the θ-sum (~0.6 kB
+#: per cell with the temporaries, so ~120 MB) whatever the number of frequencies and phases.
+CHUNK_CELLS = 200_000
+#: Cost model: wall time per cell and load position [s] (a 2-core machine, the slow end), and
+#: the phases the adaptive rule typically ends with (a lightly damped track).
+CELL_S = 5e-6
+TYPICAL_N_THETA = 256
+#: Limits on the estimated cost of one command: wall time [s] and memory of the results [bytes].
+MAX_COST_S = 1800.0
+MAX_RESULT_BYTES = 2 * 2**30
+
+
+def receptance_cost(n_freq: int, n_theta: int | None, n_transfer: int, n_foundations: int,
+                    n_positions: int = 2) -> tuple[float, float]:
+    """Estimated wall time [s] and result memory [bytes] of :func:`track_receptance` runs.
+
+    Parameters
+    ----------
+    n_freq : int
+        Frequencies.
+    n_theta : int or None
+        Fixed Floquet phases; None for the adaptive rule (:data:`TYPICAL_N_THETA` assumed).
+    n_transfer : int
+        Transfer receptances for sleepers −n..n.
+    n_foundations, n_positions : int
+        Foundations and load positions.
+    """
+    nt = TYPICAL_N_THETA if n_theta is None else n_theta
+    nj = 2 * n_transfer + 1
+    seconds = n_foundations * n_positions * n_freq * nt * CELL_S * (1 + nj / 100)
+    memory = n_foundations * n_positions * 4 * n_freq * nj * 16.0
+    return seconds, memory
+
+
+def check_receptance_size(n_freq: int, n_theta: int | None, n_transfer: int,
+                          n_foundations: int, n_positions: int = 2) -> tuple[float, float]:
+    """Raise :class:`InputError` for a run beyond the documented limits; return its cost.
+
+    The limits: :data:`MAX_FREQUENCIES` frequencies, 2 to :data:`MAX_N_THETA` fixed phases
+    (``--n-theta``), 0 to :data:`MAX_N_TRANSFER` transfer sleepers (``--transfer-n``), and an
+    estimated cost (:func:`receptance_cost`) of at most :data:`MAX_COST_S` seconds and
+    :data:`MAX_RESULT_BYTES` of results.
+
+    Returns
+    -------
+    (float, float)
+        Estimated wall time [s] and result memory [bytes].
+    """
+    if n_freq > MAX_FREQUENCIES:
+        raise InputError(f"--fmin/--fmax/--df give {n_freq} frequencies, expected at most "
+                         f"{MAX_FREQUENCIES} (" + _cost_text(*receptance_cost(
+                             n_freq, n_theta, n_transfer, n_foundations, n_positions)) + ")")
+    if n_theta is not None and not 2 <= n_theta <= MAX_N_THETA:
+        raise InputError(f"--n-theta {n_theta}: expected 2 to {MAX_N_THETA} Floquet phases")
+    if not 0 <= n_transfer <= MAX_N_TRANSFER:
+        raise InputError(f"--transfer-n {n_transfer}: expected 0 to {MAX_N_TRANSFER}")
+    seconds, memory = receptance_cost(n_freq, n_theta, n_transfer, n_foundations, n_positions)
+    if seconds > MAX_COST_S or memory > MAX_RESULT_BYTES:
+        raise InputError(
+            f"{n_freq} frequencies (--fmin/--fmax/--df), "
+            f"{'adaptive' if n_theta is None else n_theta} Floquet phases (--n-theta), transfer "
+            f"to ±{n_transfer} sleepers (--transfer-n), {n_foundations} foundation(s): "
+            f"{_cost_text(seconds, memory)}; expected at most {MAX_COST_S:g} s and "
+            f"{MAX_RESULT_BYTES / 2**30:g} GiB: use fewer frequencies, phases or sleepers"
+        )
+    return seconds, memory
+
+
+def _cost_text(seconds: float, memory: float) -> str:
+    when = f"{seconds:.3g} s" if seconds < 3600 else f"{seconds / 3600:.3g} h"
+    return f"about {when} and {memory / 2**30:.3g} GiB"
 
 
 @dataclass(frozen=True)
@@ -192,8 +267,8 @@ def track_receptance(
     cells = [_position(pos, track.spacing) for pos in positions]
     adaptive = n_theta is None
     n0 = START_N_THETA if adaptive else int(n_theta)
-    if n0 < 2:
-        raise InputError(f"n_theta = {n0}: expected at least 2 Floquet phases")
+    if not 2 <= n0 <= MAX_N_THETA:
+        raise InputError(f"n_theta = {n0}: expected 2 to {MAX_N_THETA} Floquet phases")
     nf, nj = f.size, j.size
     sums = np.zeros((len(cells), 4, nf, nj), dtype=complex)  # load, rail, sleeper, ground
     used = np.zeros(nf, dtype=int)
@@ -242,17 +317,24 @@ def track_receptance(
 
 
 def _theta_sums(track, foundation, f, theta, cells, j):
-    """Σ_θ of the cell responses (times e^{−ijθ} for the transfer ones), (npos, 4, nf, nj)."""
-    Cf = foundation.compliance(f, theta)
+    """Σ_θ of the cell responses (times e^{−ijθ} for the transfer ones), (npos, 4, nf, nj).
+
+    The frequencies are taken in blocks of at most :data:`CHUNK_CELLS` cells, so the memory
+    does not grow with the number of frequencies times phases.
+    """
     # the point load is the load-point displacement itself, at the column j = 0
     phase = np.exp(-1j * np.outer(theta, j))  # (nt, nj)
     out = np.zeros((len(cells), 4, f.size, j.size), dtype=complex)
-    for c, (_, a) in enumerate(cells):
-        r = cell_response(track, 2 * np.pi * f, Cf, theta, a)
-        out[c, 0] = r["load"].sum(axis=1)[:, None]
-        out[c, 1] = r["rail"] @ phase
-        out[c, 2] = r["sleeper"] @ phase
-        out[c, 3] = r["ground"] @ phase
+    block = max(1, CHUNK_CELLS // theta.size)
+    for lo in range(0, f.size, block):
+        fb = f[lo:lo + block]
+        Cf = foundation.compliance(fb, theta)
+        for c, (_, a) in enumerate(cells):
+            r = cell_response(track, 2 * np.pi * fb, Cf, theta, a)
+            out[c, 0, lo:lo + block] = r["load"].sum(axis=1)[:, None]
+            out[c, 1, lo:lo + block] = r["rail"] @ phase
+            out[c, 2, lo:lo + block] = r["sleeper"] @ phase
+            out[c, 3, lo:lo + block] = r["ground"] @ phase
     return out
 
 
