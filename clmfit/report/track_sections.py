@@ -190,9 +190,9 @@ def simulation_blocks(study) -> list:
                *PASSAGE_SIZE_IN, min_height_in=3.2),
     ]
     rows = [
-        ("max rail deflection, positive down [mm]",
+        ("max rail deflection [mm]",
          [fixed(1e3 * c.max_rail_deflection, 4) for c in cases]),
-        ("static rail deflection, positive down [mm]",
+        ("static rail deflection [mm]",
          [fixed(1e3 * c.static_deflection, 4) for c in cases]),
         ("dynamic amplification (DAF) [-]", [fixed(c.amplification, 4) for c in cases]),
         ("max contact force [kN]", [fixed(1e-3 * c.max_contact_force) for c in cases]),
@@ -205,8 +205,8 @@ def simulation_blocks(study) -> list:
     ]
     blocks.append(Table(
         columns=("", *columns), rows=tuple((label, *vals) for label, vals in rows),
-        caption="Maxima at the reference sleeper (contact force once the start transient is "
-                "over); the wall time varies from run to run",
+        caption="Maxima at the reference sleeper, deflections positive down (contact force once "
+                "the start transient is over); the wall time varies from run to run",
     ))
     run = KeyValues(rows=(
         ("track", f"{study.n_sleepers} sleepers ({fmt(length, 4)} m), "

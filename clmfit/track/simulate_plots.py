@@ -188,7 +188,7 @@ def passage_figure(results, fig=None, title: str = "", labels=None):
     h = fig.bbox.height / fig.dpi  # [in]
     w = fig.bbox.width / fig.dpi
     # the legends stand right of the data, in a 1.9 in margin
-    grid = {"height_ratios": [3, 2], "left": 0.85 / w, "right": 1 - 1.9 / w, "top": 1 - 0.35 / h,
+    grid = {"height_ratios": [3, 2], "left": 0.9 / w, "right": 1 - 1.9 / w, "top": 1 - 0.35 / h,
             "bottom": 0.5 / h, "hspace": 0.12}
     ax_d, ax_f = fig.subplots(2, 1, sharex=True, gridspec_kw=grid)
     labels = [r.foundation for r in results] if labels is None else list(labels)
@@ -201,7 +201,7 @@ def passage_figure(results, fig=None, title: str = "", labels=None):
     ax_f.axhline(1e-3 * first.static_wheel_load, color="k", lw=0.7, ls="--",
                  label="static wheel load")
     ax_d.set_xlim(*_passage_window(first))
-    ax_d.set_ylabel("rail deflection at the\nreference sleeper,\npositive down [mm]")
+    ax_d.set_ylabel("rail deflection,\npositive down [mm]")
     ax_d.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), title="dotted: static",
                 title_fontsize="small")
     ax_f.set_ylabel("contact force [kN]")
