@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from clmfit.errors import InputError
 from clmfit.model import CLMParameters
 
 #: Header keys of a homogeneous soil, as ``clmfit soil`` writes them (SI).

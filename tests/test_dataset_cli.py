@@ -276,5 +276,15 @@ def test_workers_exit_by_themselves_when_the_sweep_is_killed(tmp_path):
     proc.stdout.close()
     proc.stderr.close()
     assert left == []
-    with open(tmp_path / ".d.csv.lock", "w") as fh:  # the kernel released the lock
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    # The kernel releases the lock when the last thread of the last holder is gone; a worker's
+    # leader thread shows as a zombie while its watchdog thread is still being torn down.
+    deadline = time.monotonic() + 5.0
+    with open(tmp_path / ".d.csv.lock", "w") as fh:
+        while True:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.05)

@@ -286,8 +286,9 @@ def test_predict_one_soil_csv_and_json(trained, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--E=-1e8", "--rho", "1600", "--nu", "0.3", "--beta", "4e-4"], "E_pa must be > 0"),
-    (["--E", "1e8", "--rho", "1600", "--nu", "0.5", "--beta", "4e-4"], "nu must lie"),
+    (["--E=-1e8", "--rho", "1600", "--nu", "0.3", "--beta", "4e-4"], "--E = -1e+08 Pa: expected"),
+    (["--E", "1e8", "--rho", "1600", "--nu", "0.5", "--beta", "4e-4"],
+     "--nu = 0.5: expected [0, 0.495]"),
     (["--E", "1e8", "--rho", "1600", "--nu", "0.3"], "missing --beta"),
 ])
 def test_non_physical_or_incomplete_soils_exit_2(trained, capsys, argv, message):
@@ -384,7 +385,7 @@ def test_predict_csv_with_a_non_physical_soil_exits_2(trained, tmp_path, capsys)
     bad.write_text("E_pa,rho_kgm3,nu,beta_s\n1e8,1600,0.3,4e-4\n1e8,-5,0.3,4e-4\n")
     assert main(["predict", "--weights", str(trained[2]), "--csv", str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "soil 2" in err[0] and "rho_kgm3 must be > 0" in err[0]
+    assert len(err) == 1 and f"{bad}: line 3: column rho_kgm3: rho = -5 kg/m^3: expected" in err[0]
 
 
 def clipped_surrogate():

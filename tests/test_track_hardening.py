@@ -134,7 +134,6 @@ def test_sets_that_hold_nothing_are_refused(capsys, sets):
               "k_f")
 
 
-@pytest.mark.xfail(strict=False, reason="needs calibration_json model check")
 def test_missing_coupling_is_not_taken_as_zero(capsys, sets):
     _one_line(capsys, main(["simulate", *SHORT, "--params", sets["no_kc"]]), "k_c")
     _one_line(capsys, main(["receptance", "--fmax", "3", "--params", sets["no_kc"]]), "k_c")

@@ -138,7 +138,6 @@ def test_identical_rows_and_a_constant_target_are_refused_without_nan(data, tmp_
     assert not (tmp_path / "w.json").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="needs dataset reader fix")
 def test_a_dataset_cut_inside_its_last_row_is_reported(data, tmp_path, capsys):
     text = data.read_text()
     cut = tmp_path / "cut.csv"

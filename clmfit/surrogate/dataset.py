@@ -582,7 +582,8 @@ def _local_rows(tasks, settings, compute, workers):
         return
     import multiprocessing
 
-    pool = multiprocessing.Pool(min(workers, len(tasks)), initializer=_init_worker)
+    pool = multiprocessing.Pool(min(workers, len(tasks)), initializer=_init_worker,
+                                initargs=(os.getpid(),))
     finished = False
     try:
         yield from pool.imap_unordered(_run_task, [(i, soil, settings, compute)
@@ -604,19 +605,19 @@ def _run_task(task) -> dict:
 _PARENT_POLL_S = 0.5
 
 
-def _init_worker():
+def _init_worker(parent: int):
     """Worker initialiser: die with the sweep, leave signals to it, one BLAS thread each.
 
     SIGINT (Ctrl-C reaches the whole process group) is ignored and SIGTERM kills at once: the
     sweep's process handles both and stops the workers itself. If that process is killed
     outright, Linux's parent-death signal ends the worker; elsewhere (and as a fallback) a thread
-    sees the worker orphaned within :data:`_PARENT_POLL_S` and exits.
+    sees the worker orphaned within :data:`_PARENT_POLL_S` and exits. ``parent`` is the sweep's
+    process id, taken before the fork: a worker whose parent is already gone exits at once.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    parent = os.getppid()
     _parent_death_signal()
-    if os.getppid() != parent:  # pragma: no cover - died before the signal was set
+    if os.getppid() != parent:  # the sweep died before the signal was set (or while forking)
         os._exit(1)
     threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True).start()
     from clmfit.surrogate.mlp import single_threaded_blas

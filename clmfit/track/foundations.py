@@ -124,16 +124,10 @@ def read_foundation_set(path, option: str, model: str,
         Everything :func:`clmfit.io.calibration_json.read_calibration` refuses (missing
         parameters of the file's model among them), and a file of another model.
     """
-    import inspect
-
     from clmfit.io.calibration_json import read_calibration
 
-    takes_model = "model" in inspect.signature(read_calibration).parameters
-    if takes_model and also is None:
-        params, found = read_calibration(path, model=model)
-    else:
-        params, found = read_calibration(path)
-    if found != model and found != also:
+    params, found = read_calibration(path)  # the model checked here, to name the option
+    if found not in (model, also):
         raise InputError(f"{option} {path}: a {found} calibration (fit.model {found!r}); "
                          f"{option} expects a {model} one")
     return params, found
