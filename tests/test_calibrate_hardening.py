@@ -339,3 +339,18 @@ def test_convert_checks_its_output_and_spacing(tmp_path, capsys):
     assert own.read_text() == before
     _refused(["convert", rpt, "--nodes", nodes, "-o", nodes], capsys, "is an input file")
     _refused(["convert", rpt, "--nodes", nodes, "-o", tmp_path], capsys, "is a folder")
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--fit-fmin", "200"], "--fit-fmin 200 must be below --fit-fmax 100"),
+    (["--fit-fmax", "nan"], "--fit-fmax nan: expected a frequency >= 0"),
+    (["--fit-fmin", "-5"], "--fit-fmin -5: expected a frequency >= 0"),
+])
+def test_band_options_are_named_when_refused(argv, words, tmp_path, capsys):
+    for cmd in (["calibrate", str(CHAIN)], ["report", "--soil", str(CHAIN), "--no-simulation",
+                                            "--no-receptance", "--no-networks", "-o",
+                                            str(tmp_path / "r")]):
+        assert main([*cmd, *argv]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and words in err, err
+    assert not list(tmp_path.iterdir())

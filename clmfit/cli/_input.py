@@ -11,7 +11,10 @@ destinations stay ``args.fmin`` and ``args.fmax``.
 
 from __future__ import annotations
 
+import math
+
 from clmfit.cli._aliases import deprecated_alias
+from clmfit.errors import InputError
 from clmfit.fit import DEFAULT_FMAX_HZ, WEIGHTINGS
 from clmfit.io import load_spectra
 from clmfit.io.units import FREQ_UNITS
@@ -39,6 +42,15 @@ def add_band_args(parser) -> None:
     deprecated_alias(parser, "--fmax", "--fit-fmax", dest="fmax", type=float, metavar="HZ")
     parser.add_argument("--weighting", choices=WEIGHTINGS, default="relative",
                         help="relative: each residual divided by |P| (default); absolute: in N/m")
+
+
+def check_band_args(args) -> None:
+    """Refuse a calibration band that no file could satisfy, naming the options, before work."""
+    for opt, v in (("--fit-fmin", args.fmin), ("--fit-fmax", args.fmax)):
+        if v is not None and not (math.isfinite(v) and v >= 0):
+            raise InputError(f"{opt} {v:g}: expected a frequency >= 0 [Hz]")
+    if args.fmin is not None and args.fmax is not None and args.fmin >= args.fmax:
+        raise InputError(f"--fit-fmin {args.fmin:g} must be below --fit-fmax {args.fmax:g} [Hz]")
 
 
 def add_input_args(parser) -> None:

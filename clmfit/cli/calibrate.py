@@ -12,6 +12,7 @@ from clmfit.cli._input import (
     INPUT_HELP,
     add_band_args,
     add_input_args,
+    check_band_args,
     input_files,
     load_input,
 )
@@ -112,6 +113,7 @@ def run(args) -> int:
         from clmfit.report import check_writable
 
         check_writable(args.report)
+    check_band_args(args)
     bounds = parse_bounds(args.bound)
     if args.n is not None and not 1 <= args.n <= MAX_RECEIVERS_EACH_SIDE:
         raise InputError(f"--n {args.n}: expected 1 to {MAX_RECEIVERS_EACH_SIDE} foundations "

@@ -11,7 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.chain import SIM_CLEARANCE_M, SIM_SLEEPERS, SIM_SPEED_KMH
-from clmfit.cli._input import INPUT_HELP, add_band_args, add_input_args, load_input
+from clmfit.cli._input import (
+    INPUT_HELP,
+    add_band_args,
+    add_input_args,
+    check_band_args,
+    load_input,
+)
 from clmfit.errors import ClmfitWarning, InputError
 from clmfit.fit import fit_clm, fit_lysmer
 from clmfit.report.build import MAX_TITLE_CHARS
@@ -145,6 +151,7 @@ def _sim_cost_s(speed_kmh: float, sleepers: int, spacing_m: float) -> float:
 
 def _check_options(args) -> None:
     """Refuse, before any work, options out of their documented ranges."""
+    check_band_args(args)
     lo, hi = SPEED_RANGE_KMH
     if not (math.isfinite(args.speed) and lo <= args.speed <= hi):
         cost = ""
