@@ -62,10 +62,6 @@ def _mask_figures(lines):
             if ">figures drawn with<" not in ln]
 
 
-def _matplotlib_row(lines):
-    return [ln for ln in lines if ">figures drawn with<" in ln]
-
-
 def _tables(html: str) -> dict:
     """Every table of an HTML report: caption → list of rows (lists of cell texts)."""
     out = {}
@@ -92,10 +88,10 @@ def test_example_reports_regenerate_with_the_same_content(regenerated):
 
     for shipped, new in regenerated.items():
         (old_html, old_pdf), (new_html, new_pdf) = report_paths(shipped), report_paths(new)
-        old, now = _body(ROOT / old_html), _body(new_html)
-        if _matplotlib_row(old) != _matplotlib_row(now):
-            # another matplotlib draws the figures differently: compare all but the figures
-            old, now = _mask_figures(old), _mask_figures(now)
+        # Figures are compared through the numbers they draw (every table, every caption), not
+        # their bytes: another BLAS kernel moves a residual curve by round-off, and another
+        # matplotlib draws the same curve differently.
+        old, now = _mask_figures(_body(ROOT / old_html)), _mask_figures(_body(new_html))
         assert now == old, f"{old_html} is out of date: run sh reports/make_reports.sh"
         assert len(pypdf.PdfReader(new_pdf).pages) == len(pypdf.PdfReader(ROOT / old_pdf).pages)
 
