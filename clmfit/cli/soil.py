@@ -3,16 +3,37 @@
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 import numpy as np
 
+from clmfit.cli._output import check_outputs
 from clmfit.errors import InputError
 from clmfit.io import read_profile, write_spectra
+from clmfit.io.atomic import STDOUT
 from clmfit.progress import Progress
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
+from clmfit.soil.geometry import LENGTH_LIMITS_M, MAX_N
+from clmfit.soil.profile import MAX_LAYERS
+from clmfit.soil.solver import (
+    MAX_FREQUENCIES,
+    MAX_MEMORY_BYTES,
+    MAX_SECONDS,
+    check_cost,
+    estimate_cost,
+)
 
 _G = FoundationGeometry()
+
+#: The options as the user types them, by field.
+SOIL_OPTIONS = {"E_pa": "--E", "rho_kgm3": "--rho", "nu": "--nu", "beta_s": "--beta",
+                "xi": "--xi"}
+GEOMETRY_OPTIONS = {"spacing_m": "--spacing", "n": "--n", "patch_x_m": "--patch-x",
+                    "patch_y_m": "--patch-y"}
+
+#: A run estimated to take longer than this announces its estimate on stderr first [s].
+NOTICE_SECONDS = 10.0
 
 HELP = "compute foundation spectra X_j(f) of a (layered) viscoelastic half-space"
 DESCRIPTION = f"""\
@@ -37,11 +58,24 @@ geometry defaults (and why):
 layers.csv: one row per layer, top down: thickness_m,E_pa,rho_kgm3,nu,beta_s (or xi); the last
 row, with an empty thickness, is the half-space.
 
+limits (checked before any work; see docs/soil.md):
+  soil: E 1e5-1e11 Pa, rho 500-5000 kg/m^3, nu 0-0.495, beta (0, 0.01] s, xi (0, 0.5]
+      (SI units: --E 160 is refused with "did you mean 1.6e+08?"); a warning outside the
+      typical range of soils. At most {MAX_LAYERS} layers over the half-space.
+  --spacing, --patch-x, --patch-y: {LENGTH_LIMITS_M[0]:g} to {LENGTH_LIMITS_M[1]:g} m;
+      --n: 1 to {MAX_N}; at most {MAX_FREQUENCIES} frequencies (--fmin = --fmax gives one).
+  cost: the run time is estimated first (work ~ frequencies x receivers x quadrature nodes,
+      the nodes set by the largest wavenumber: 10x the shear wavenumber of the softest layer at
+      --fmax, and 7/h1 for a top layer h1). A run estimated above {MAX_SECONDS:g} s or
+      {MAX_MEMORY_BYTES / 2**30:g} GiB is refused with the estimate; one above {NOTICE_SECONDS:g} s
+      prints its estimate and shows a progress bar on a terminal. The default run takes < 1 s.
+
 examples:
   clmfit soil --E 160e6 --rho 1600 --nu 0.30 --beta 4e-4 -o spectra.csv
   clmfit soil --profile layers.csv -o spectra.csv
   clmfit soil --E 160e6 --rho 1600 --nu 0.3 --beta 4e-4 --spacing 0.6 --n 20 \\
       --patch-x 0.25 --patch-y 0.40 --fmin 1 --fmax 100 --df 1 -o spectra.csv
+  clmfit soil ... -o - | head       # the CSV on standard output
   clmfit soil ... -o spectra.csv && clmfit calibrate spectra.csv
 """
 
@@ -50,7 +84,7 @@ def add_args(p):
     soil = p.add_argument_group("soil (a homogeneous half-space, or --profile)")
     soil.add_argument("--E", type=float, metavar="PA", help="Young's modulus [Pa]")
     soil.add_argument("--rho", type=float, metavar="KGM3", help="density [kg/m^3]")
-    soil.add_argument("--nu", type=float, help="Poisson's ratio, in (0, 0.5)")
+    soil.add_argument("--nu", type=float, help="Poisson's ratio, in [0, 0.495]")
     soil.add_argument("--beta", type=float, metavar="S",
                       help="stiffness-proportional damping beta [s] (E* = E(1 + i omega beta))")
     soil.add_argument("--xi", type=float,
@@ -63,7 +97,8 @@ def add_args(p):
                      help="pitch of the foundations along the track [m] "
                           f"(default {_G.spacing_m:g})")
     geo.add_argument("--n", type=int, default=_G.n,
-                     help=f"receivers each side of the loaded one (default {_G.n})")
+                     help=f"receivers each side of the loaded one, 1 to {MAX_N} "
+                          f"(default {_G.n})")
     geo.add_argument("--patch-x", type=float, default=_G.patch_x_m, metavar="M",
                      help=f"foundation length along the track [m] (default {_G.patch_x_m:g})")
     geo.add_argument("--patch-y", type=float, default=_G.patch_y_m, metavar="M",
@@ -71,9 +106,11 @@ def add_args(p):
     fr = p.add_argument_group("frequencies")
     fr.add_argument("--fmin", type=float, default=1.0, metavar="HZ", help="first [Hz] (default 1)")
     fr.add_argument("--fmax", type=float, default=100.0, metavar="HZ",
-                    help="last [Hz] (default 100)")
-    fr.add_argument("--df", type=float, default=1.0, metavar="HZ", help="step [Hz] (default 1)")
-    p.add_argument("-o", "--output", required=True, metavar="CSV", help="spectra CSV to write")
+                    help="last [Hz] (default 100; = --fmin for a single frequency)")
+    fr.add_argument("--df", type=float, default=1.0, metavar="HZ",
+                    help=f"step [Hz] (default 1; at most {MAX_FREQUENCIES} frequencies)")
+    p.add_argument("-o", "--output", required=True, metavar="CSV",
+                   help="spectra CSV to write ('-': standard output)")
 
 
 def profile_from_args(args) -> SoilProfile:
@@ -96,42 +133,35 @@ def profile_from_args(args) -> SoilProfile:
     damping = "stiffness" if args.xi is None else "hysteretic"
     layer = Layer(math.inf, args.E, args.rho, args.nu, beta_s=args.beta or 0.0,
                   xi=args.xi or 0.0)
-    options = {"E_pa": "--E", "rho_kgm3": "--rho", "nu": "--nu", "beta_s": "--beta", "xi": "--xi"}
-    try:
-        layer.validate("soil")
-    except InputError as exc:
-        text = str(exc)
-        for field, opt in options.items():
-            text = text.replace(f"soil: {field} =", f"{opt}")
-        raise InputError(text) from None
+    layer.validate("", damping, SOIL_OPTIONS)
     return SoilProfile((layer,), damping)
 
 
 def frequencies_from_args(args) -> np.ndarray:
-    """fmin, fmin + df, …, up to fmax (included when on the grid) [Hz]."""
+    """fmin, fmin + df, …, up to fmax (included when on the grid) [Hz]; one when fmin = fmax."""
     for name in ("fmin", "fmax", "df"):
         v = getattr(args, name)
         if not math.isfinite(v) or v <= 0:
             raise InputError(f"--{name} {v:g}: expected a frequency > 0 [Hz]")
-    if args.fmin >= args.fmax:
-        raise InputError(f"--fmin {args.fmin:g} must be below --fmax {args.fmax:g} [Hz]")
+    if args.fmin > args.fmax:
+        raise InputError(f"--fmin {args.fmin:g} must not be above --fmax {args.fmax:g} [Hz]")
     count = math.floor((args.fmax - args.fmin) / args.df * (1 + 1e-12)) + 1
+    if count > MAX_FREQUENCIES:
+        raise InputError(f"--df {args.df:g}: {count:.3g} frequencies from --fmin {args.fmin:g} "
+                         f"to --fmax {args.fmax:g} Hz; at most {MAX_FREQUENCIES} are accepted "
+                         "(the cost grows with their number): give a larger --df")
     return args.fmin + args.df * np.arange(count)
 
 
 def run(args) -> int:
+    check_outputs(args, {"output": "-o"}, inputs=[args.profile] if args.profile else [])
     profile = profile_from_args(args)
     geometry = FoundationGeometry(args.spacing, args.n, args.patch_x, args.patch_y)
-    option = {"spacing_m": "--spacing", "n": "--n", "patch_x_m": "--patch-x",
-              "patch_y_m": "--patch-y"}
-    try:
-        geometry.validate("foundations")
-    except InputError as exc:
-        text = str(exc)
-        for field, opt in option.items():
-            text = text.replace(f" {field} =", f" {opt} =").replace(f" {field} ", f" {opt} ")
-        raise InputError(text) from None
+    geometry.validate("", GEOMETRY_OPTIONS)
     freq = frequencies_from_args(args)
+    cost = check_cost(estimate_cost(profile, geometry, freq))
+    if cost.seconds > NOTICE_SECONDS and not args.quiet:
+        print(f"clmfit soil: estimated {cost.describe()}", file=sys.stderr)
     start = time.perf_counter()
     with Progress(freq.size, label="clmfit soil", delay=1.5) as bar:
         spectra = foundation_spectra(profile, geometry, freq, progress=bar)
@@ -139,6 +169,10 @@ def run(args) -> int:
     write_spectra(args.output, spectra)
     layers = len(profile.layers) - 1
     soil = "homogeneous half-space" if layers == 0 else f"{layers} layer(s) over a half-space"
-    print(f"{args.output}: {freq.size} frequencies {freq[0]:g}-{freq[-1]:g} Hz x "
-          f"{2 * geometry.n + 1} foundations, {soil}, {elapsed:.2f} s")
+    to_stdout = args.output == STDOUT
+    band = (f"1 frequency {freq[0]:g} Hz" if freq.size == 1
+            else f"{freq.size} frequencies {freq[0]:g}-{freq[-1]:g} Hz")
+    print(f"{'standard output' if to_stdout else args.output}: {band} x "
+          f"{2 * geometry.n + 1} foundations, {soil}, {elapsed:.2f} s",
+          file=sys.stderr if to_stdout else sys.stdout)
     return 0

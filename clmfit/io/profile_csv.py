@@ -19,9 +19,12 @@ from pathlib import Path
 
 from clmfit.errors import InputError
 from clmfit.io.text import read_text
-from clmfit.soil.profile import Layer, SoilProfile
+from clmfit.soil.profile import DAMPING_FIELDS, MAX_LAYERS, Layer, SoilProfile
 
 REQUIRED = ("thickness_m", "E_pa", "rho_kgm3", "nu")
+
+#: Messages name the columns as the file does.
+_COLUMNS = {c: c for c in (*REQUIRED, *DAMPING_FIELDS.values())}
 
 
 def read_profile(path) -> SoilProfile:
@@ -40,7 +43,14 @@ def read_profile(path) -> SoilProfile:
     Raises
     ------
     InputError
-        Naming the file, line and column at fault.
+        Naming the file, line and column at fault: a value outside the physical range of
+        :mod:`clmfit.soil.properties` (``layers.csv: line 3: E_pa = 160 Pa: …``), more than
+        :data:`clmfit.soil.profile.MAX_LAYERS` layers, a misplaced half-space.
+
+    Warns
+    -----
+    ClmfitWarning
+        A value outside the typical range of soils, with its line.
     """
     path = Path(path)
     name = str(path)
@@ -65,7 +75,11 @@ def read_profile(path) -> SoilProfile:
                          "expected 'thickness_m,E_pa,rho_kgm3,nu,beta_s' (or xi)")
     if not rows:
         raise InputError(f"{name}: no layers after the header on line {header_line}")
-    damp = "beta_s" if has_beta else "xi"
+    if len(rows) > MAX_LAYERS + 1:
+        raise InputError(f"{name}: {len(rows)} rows after the header on line {header_line}; at "
+                         f"most {MAX_LAYERS} layers and the half-space are accepted")
+    damping = "stiffness" if has_beta else "hysteretic"
+    damp = DAMPING_FIELDS[damping]
     layers = []
     for i, (lineno, fields) in enumerate(rows):
         if len(fields) != len(header):
@@ -87,9 +101,10 @@ def read_profile(path) -> SoilProfile:
         values = {c: _number(rec[c], name, lineno, c) for c in ("E_pa", "rho_kgm3", "nu", damp)}
         layer = Layer(thickness, values["E_pa"], values["rho_kgm3"], values["nu"],
                       **{damp: values[damp]})
-        layer.validate(f"{name}: line {lineno}")
+        layer.validate(f"{name}: line {lineno}", damping, _COLUMNS)
         layers.append(layer)
-    return SoilProfile(tuple(layers), "stiffness" if has_beta else "hysteretic").validate(name)
+    # Every row was checked (and warned about) above, with its line.
+    return SoilProfile(tuple(layers), damping).validate(name, warn=False)
 
 
 def _number(text, name, lineno, column):

@@ -28,6 +28,12 @@ import numpy as np
 
 from clmfit.errors import InputError
 
+#: Accepted lengths of the pitch and of the foundations' sides [m]: a sleeper is 0.2–3 m.
+LENGTH_LIMITS_M = (1e-3, 100.0)
+
+#: Most receivers each side of the loaded foundation.
+MAX_N = 1000
+
 
 @dataclass(frozen=True)
 class FoundationGeometry:
@@ -53,19 +59,37 @@ class FoundationGeometry:
     patch_x_m: float = 0.25
     patch_y_m: float = 0.40
 
-    def validate(self, source: str = "geometry") -> FoundationGeometry:
-        """Raise :class:`InputError` for impossible geometry; return self."""
-        for name in ("spacing_m", "patch_x_m", "patch_y_m"):
-            v = getattr(self, name)
-            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
-                raise InputError(f"{source}: {name} = {v!r}, expected a length > 0 [m]")
-        if isinstance(self.n, bool) or not isinstance(self.n, int | np.integer) or self.n < 1:
-            raise InputError(f"{source}: n = {self.n!r}, expected an integer >= 1 "
-                             "(receivers each side of the loaded foundation)")
+    def validate(self, source: str = "geometry", names: dict | None = None) -> FoundationGeometry:
+        """Raise :class:`InputError` for impossible or unbounded geometry; return self.
+
+        Parameters
+        ----------
+        source : str
+            Where the geometry comes from, put before each message (none when empty).
+        names : dict, optional
+            How the user wrote each field (``{"n": "--n"}``); the field name by default.
+        """
+        names = names or {}
+        prefix = f"{source}: " if source else ""
+        lo, hi = LENGTH_LIMITS_M
+        for field in ("spacing_m", "patch_x_m", "patch_y_m"):
+            v = getattr(self, field)
+            name = names.get(field, field)
+            if isinstance(v, bool) or not (isinstance(v, int | float) and math.isfinite(v)
+                                           and lo <= v <= hi):
+                shown = f"{v:g} m" if isinstance(v, float) else repr(v)
+                raise InputError(f"{prefix}{name} = {shown}: expected a length from {lo:g} to "
+                                 f"{hi:g} m (foundations of a track)")
+        n, name = self.n, names.get("n", "n")
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= n <= MAX_N:
+            raise InputError(f"{prefix}{name} = {n!r}: expected an integer from 1 to {MAX_N} "
+                             "(receivers each side of the loaded foundation; the geometric "
+                             "table grows as n^2)")
         if self.patch_x_m > self.spacing_m:
             raise InputError(
-                f"{source}: patch_x_m = {self.patch_x_m:g} m is larger than the pitch spacing_m = "
-                f"{self.spacing_m:g} m; neighbouring foundations would overlap"
+                f"{prefix}{names.get('patch_x_m', 'patch_x_m')} = {self.patch_x_m:g} m is larger "
+                f"than the pitch {names.get('spacing_m', 'spacing_m')} = {self.spacing_m:g} m; "
+                "neighbouring foundations would overlap"
             )
         return self
 
@@ -178,10 +202,17 @@ def shape_table(geometry: FoundationGeometry, k_max: float, refine: float = 1.0)
     refine : float
         Divides the table step (1 = default accuracy, about 1e-6 relative).
     """
-    step = 2.0 ** (math.floor(math.log2(max(k_max, 1.0))) - 2)
-    k_top = step * math.ceil(max(k_max, 1.0) / step)
     return _shape_table(geometry.spacing_m, int(geometry.n), geometry.patch_x_m,
-                        geometry.patch_y_m, k_top, float(refine))
+                        geometry.patch_y_m, table_range(k_max), float(refine))
+
+
+def table_range(k_max: float) -> float:
+    """The end of the table that covers [0, k_max]: k_max rounded up to 1, 1.25, 1.5 or 1.75 × 2^m
+    (so nearby soils share one cached table) [1/m]."""
+    if not math.isfinite(k_max):
+        return math.inf
+    step = 2.0 ** (math.floor(math.log2(max(k_max, 1.0))) - 2)
+    return step * math.ceil(max(k_max, 1.0) / step)
 
 
 @functools.lru_cache(maxsize=8)

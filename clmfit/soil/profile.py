@@ -17,8 +17,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from clmfit.errors import InputError
+from clmfit.soil.properties import check_property
 
 DAMPING_MODELS = ("stiffness", "hysteretic")
+
+#: The damping field each damping model uses.
+DAMPING_FIELDS = {"stiffness": "beta_s", "hysteretic": "xi"}
+
+#: Most layers above the half-space: each layer adds about 2.6 µs per quadrature node, and
+#: deeper layers are hidden by the upper ones; 50 layers is ten times the benchmark's profile.
+MAX_LAYERS = 50
 
 
 @dataclass(frozen=True)
@@ -34,7 +42,7 @@ class Layer:
     rho_kgm3 : float
         Density [kg/m^3].
     nu : float
-        Poisson's ratio [-], in (0, 0.5).
+        Poisson's ratio [-], in [0, 0.495].
     beta_s : float
         Stiffness-proportional damping coefficient β [s] (damping model ``"stiffness"``).
     xi : float
@@ -68,21 +76,36 @@ class Layer:
         """Compressional-wave speed √((λ + 2G)/ρ) of the undamped material [m/s]."""
         return self.cs_ms * math.sqrt(2.0 * (1.0 - self.nu) / (1.0 - 2.0 * self.nu))
 
-    def validate(self, where: str = "layer") -> Layer:
-        """Raise :class:`InputError` for non-physical values; return self."""
-        checks = (
-            ("E_pa", self.E_pa, self.E_pa > 0, "a Young's modulus > 0 [Pa]"),
-            ("rho_kgm3", self.rho_kgm3, self.rho_kgm3 > 0, "a density > 0 [kg/m^3]"),
-            ("nu", self.nu, 0 < self.nu < 0.5, "a Poisson's ratio strictly between 0 and 0.5"),
-            ("beta_s", self.beta_s, self.beta_s >= 0, "a damping coefficient >= 0 [s]"),
-            ("xi", self.xi, self.xi >= 0, "a damping ratio >= 0"),
-        )
-        for name, value, ok, want in checks:
-            if not (isinstance(value, int | float) and math.isfinite(value) and ok):
-                raise InputError(f"{where}: {name} = {value!r}, expected {want}")
+    def validate(self, where: str = "layer", damping: str = "stiffness", names: dict | None = None,
+                 warn: bool = True) -> Layer:
+        """Check the layer with :mod:`clmfit.soil.properties`; return self.
+
+        Parameters
+        ----------
+        where : str
+            Where the layer comes from (``"layers.csv: line 3"``), put before each message.
+        damping : {"stiffness", "hysteretic"}
+            The profile's damping model: only the damping it uses (``beta_s`` or ``xi``) is
+            checked.
+        names : dict, optional
+            How the user wrote each field (``{"E_pa": "--E"}``); the property's symbol by
+            default.
+        warn : bool
+            Warn (ClmfitWarning) for values outside the typical range of soils.
+
+        Raises
+        ------
+        InputError
+            A non-physical value, or a thickness that is not > 0 (or inf for the half-space).
+        """
+        names = names or {}
+        for field in ("E_pa", "rho_kgm3", "nu", DAMPING_FIELDS.get(damping, "beta_s")):
+            check_property(field, getattr(self, field), where, names.get(field), warn)
         t = self.thickness_m
-        if not (isinstance(t, int | float) and t > 0 and not math.isnan(t)):
-            raise InputError(f"{where}: thickness_m = {t!r}, expected a thickness > 0 [m] "
+        if isinstance(t, bool) or not (isinstance(t, int | float) and t > 0 and not math.isnan(t)):
+            name = names.get("thickness_m", "thickness_m")
+            prefix = f"{where}: " if where else ""
+            raise InputError(f"{prefix}{name} = {t!r}, expected a thickness > 0 [m] "
                              "(or inf for the half-space)")
         return self
 
@@ -121,18 +144,31 @@ class SoilProfile:
         """The bottom layer."""
         return self.layers[-1]
 
-    def validate(self, source: str = "profile") -> SoilProfile:
-        """Raise :class:`InputError` for a non-physical or incomplete profile; return self."""
+    def validate(self, source: str = "profile", warn: bool = True) -> SoilProfile:
+        """Raise :class:`InputError` for a non-physical or incomplete profile; return self.
+
+        Parameters
+        ----------
+        source : str
+            Where the profile comes from, put before each message.
+        warn : bool
+            Warn for properties outside the typical range of soils (see
+            :func:`clmfit.soil.properties.check_property`).
+        """
         if self.damping not in DAMPING_MODELS:
             raise InputError(f"{source}: damping model {self.damping!r}, expected one of "
                              f"{', '.join(DAMPING_MODELS)}")
         if not self.layers:
             raise InputError(f"{source}: no layers; expected at least the half-space")
+        if len(self.layers) > MAX_LAYERS + 1:
+            raise InputError(f"{source}: {len(self.layers) - 1} layers over the half-space; "
+                             f"at most {MAX_LAYERS} are accepted (each costs about as much as "
+                             "the whole homogeneous solve)")
         for i, layer in enumerate(self.layers):
             if not isinstance(layer, Layer):
                 raise InputError(f"{source}: layer {i + 1} is {type(layer).__name__}, "
                                  "expected a Layer")
-            layer.validate(f"{source}: layer {i + 1}")
+            layer.validate(f"{source}: layer {i + 1}", self.damping, warn=warn)
         if not self.layers[-1].is_halfspace:
             raise InputError(f"{source}: the last layer has a thickness of "
                              f"{self.layers[-1].thickness_m:g} m; expected a half-space "

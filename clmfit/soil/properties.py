@@ -73,16 +73,19 @@ RANGES = {
     "nu": PropertyRange(
         "nu", "-", 0.0, 0.495, 0.1, 0.49,
         slips=((1e-2, "percent"),),
-        why="0 <= nu <= 0.495 (0.5 is incompressible, which the soil solver cannot take)"),
+        why="0 <= nu <= 0.495 (0.5 is incompressible, which the soil solver cannot take; "
+            "nu = 0 is solved exactly, see docs/soil.md)"),
     "beta_s": PropertyRange(
         "beta", "s", 0.0, 0.01, 1e-5, 3e-3, lo_open=True,
         slips=((1e-3, "ms"),),
-        why="beta > 0 (an undamped soil puts the Rayleigh pole on the real axis) and "
-            "beta <= 0.01 s (a loss factor of 6 at 100 Hz)"),
+        why="the solver needs damping > 0 (an undamped soil puts the Rayleigh pole on the "
+            "real axis; 1e-5 s is small enough to be negligible) and beta <= 0.01 s (a loss "
+            "factor of 6 at 100 Hz)"),
     "xi": PropertyRange(
         "xi", "-", 0.0, 0.5, 0.005, 0.1, lo_open=True,
         slips=((1e-2, "percent"),),
-        why="0 < xi <= 0.5"),
+        why="the solver needs damping > 0 (an undamped soil puts the Rayleigh pole on the "
+            "real axis; 1e-4 is small enough to be negligible) and xi <= 0.5"),
 }
 
 
@@ -94,7 +97,8 @@ def _slip_hint(rng: PropertyRange, v: float) -> str:
     return ""
 
 
-def check_property(field: str, value, where: str = "", name: str | None = None) -> float:
+def check_property(field: str, value, where: str = "", name: str | None = None,
+                   warn: bool = True) -> float:
     """Check one soil property; return it as a float.
 
     Parameters
@@ -107,6 +111,9 @@ def check_property(field: str, value, where: str = "", name: str | None = None) 
         Where it comes from (``"layers.csv: line 3"``), put before the message.
     name : str, optional
         How the user wrote it (``"--E"``); the property's symbol by default.
+    warn : bool
+        Warn outside the typical range (False where the value was checked once already, e.g.
+        inside the solver).
 
     Raises
     ------
@@ -128,17 +135,21 @@ def check_property(field: str, value, where: str = "", name: str | None = None) 
     if not rng.accepts(v):
         raise InputError(f"{prefix}{name} = {v:g}{unit}: expected {rng.interval()} "
                          f"[{rng.unit}], {rng.why}{_slip_hint(rng, v)}")
-    if not rng.typical_lo <= v <= rng.typical_hi:
+    if warn and not rng.typical_lo <= v <= rng.typical_hi:
+        span = f"{rng.typical_lo:g}–{rng.typical_hi:g}{unit}"
+        advice = "check its unit" if unit else "check the value"
         warnings.warn(f"{prefix}{name} = {v:g}{unit} is outside the typical range of soils "
-                      f"({rng.typical_lo:g}–{rng.typical_hi:g} {rng.unit}); check its unit",
+                      f"({span}); {advice}",
                       ClmfitWarning, stacklevel=2)
     return v
 
 
-def check_soil(values: dict, where: str = "", names: dict | None = None) -> dict:
+def check_soil(values: dict, where: str = "", names: dict | None = None,
+               warn: bool = True) -> dict:
     """Check several soil properties (``{field: value}``); return them as floats.
 
-    ``names`` maps a field to how the user wrote it (``{"E_pa": "--E"}``).
+    ``names`` maps a field to how the user wrote it (``{"E_pa": "--E"}``); ``warn`` as in
+    :func:`check_property`.
     """
     names = names or {}
-    return {f: check_property(f, v, where, names.get(f)) for f, v in values.items()}
+    return {f: check_property(f, v, where, names.get(f), warn) for f, v in values.items()}

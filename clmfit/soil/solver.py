@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from clmfit.errors import InputError
-from clmfit.soil.geometry import FoundationGeometry, patch_mean, shape_table
+from clmfit.errors import InputError, SolverError
+from clmfit.soil.geometry import FoundationGeometry, patch_mean, shape_table, table_range
 from clmfit.soil.kernel import asymptote, materials, second_asymptote, surface_compliance
 from clmfit.soil.profile import SoilProfile
 from clmfit.soil.quadrature import integrate_panels
@@ -33,6 +33,15 @@ from clmfit.spectra import Spectra
 
 #: Default frequencies: 1 to 100 Hz in steps of 1 Hz.
 DEFAULT_FREQ_HZ = np.arange(1.0, 101.0)
+
+#: Most frequencies in one call (100 times the default grid).
+MAX_FREQUENCIES = 10_000
+
+#: A solve estimated to take longer than this is refused [s] (the default run takes ~0.3 s).
+MAX_SECONDS = 300.0
+
+#: A solve estimated to need more memory than this is refused [bytes].
+MAX_MEMORY_BYTES = 2 * 2**30
 
 METHOD = (
     "direct stiffness wavenumber kernel (Kausel-Roesset); real-axis adaptive Gauss-Kronrod "
@@ -80,7 +89,8 @@ DEFAULT_SETTINGS = QuadratureSettings()
 
 def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFAULT_GEOMETRY,
                        freq_hz=DEFAULT_FREQ_HZ, progress=None,
-                       settings: QuadratureSettings = DEFAULT_SETTINGS) -> Spectra:
+                       settings: QuadratureSettings = DEFAULT_SETTINGS,
+                       max_seconds: float = MAX_SECONDS) -> Spectra:
     """Receptances X_j(ω) of 2n+1 surface foundations to a unit force on foundation 0.
 
     Parameters
@@ -96,6 +106,9 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
         for a Progress).
     settings : QuadratureSettings
         Accuracy of the wavenumber integration.
+    max_seconds : float
+        Refuse a solve whose estimated cost (:func:`estimate_cost`) is above this [s] (or
+        above :data:`MAX_MEMORY_BYTES`).
 
     Returns
     -------
@@ -105,20 +118,16 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
     Raises
     ------
     InputError
-        Non-physical soil or geometry, no damping, bad frequencies.
+        Non-physical soil or geometry, no damping, bad frequencies, too costly a solve. The
+        soil properties are not warned about here (callers check them at their entry, with
+        :mod:`clmfit.soil.properties`).
+    SolverError
+        A non-finite or non-passive result (the quadrature broke down); never returned.
     """
-    profile.validate()
+    profile.validate(warn=False)
     geometry.validate()
     freq = _check_frequencies(freq_hz)
-    for i, layer in enumerate(profile.layers):
-        d = layer.beta_s if profile.damping == "stiffness" else layer.xi
-        if d <= 0:
-            name = "beta_s" if profile.damping == "stiffness" else "xi"
-            raise InputError(
-                f"profile: layer {i + 1}: {name} = 0; the solver needs damping > 0 in every layer "
-                "(without it the Rayleigh pole lies on the integration path); 1e-5 s or "
-                "xi = 1e-4 are small enough to be negligible"
-            )
+    check_cost(estimate_cost(profile, geometry, freq, settings), max_seconds)
     report = getattr(progress, "update", progress)
     omega = 2 * np.pi * freq
     x = geometry.x_m
@@ -133,6 +142,7 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
         X[sl] = _chunk(profile, geometry, omega[sl], k_end[sl], table, static, settings)
         if report is not None:
             report(omega[sl].size)
+    check_result(X, freq)
     full = np.concatenate([X[:, :0:-1], X], axis=1)
     meta = {"source": "clmfit soil (layered viscoelastic half-space, wavenumber domain)"}
     meta.update(profile.metadata())
@@ -148,6 +158,150 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
                    False, "clmfit soil")
 
 
+#: The cost model's coefficients on the reference machine (2-core AMD EPYC, one BLAS thread),
+#: fitted by ``python benchmarks/bench_soil.py --calibrate`` (within ±40 % there):
+#: table seconds = table · (rows · φ nodes)^table_power · receivers^table_receiver_power;
+#: quadrature seconds = nodes · (node_receiver · receivers + node + node_layer · layers).
+COST_COEFFICIENTS = {"table": 1.0e-7, "table_power": 0.97, "table_receiver_power": 0.54,
+                     "node_receiver": 3.6e-8, "node": 3.4e-7, "node_layer": 1.1e-6}
+
+
+@dataclass(frozen=True)
+class CostEstimate:
+    """What a call of :func:`foundation_spectra` will cost, estimated before any work.
+
+    Attributes
+    ----------
+    seconds : float
+        Estimated run time on the reference machine [s], the geometric table included.
+    memory_bytes : float
+        Estimated peak memory of the largest arrays [bytes].
+    nodes : float
+        Quadrature nodes over every frequency.
+    table_rows : float
+        Rows of the geometric table H_j(k).
+    k_max : float
+        Largest wavenumber integrated [1/m].
+    driver : str
+        What sets ``k_max`` (for messages).
+    """
+
+    seconds: float
+    memory_bytes: float
+    nodes: float
+    table_rows: float
+    k_max: float
+    driver: str
+
+    def describe(self) -> str:
+        """One phrase: time, memory and why, e.g. ``~2.3 s, ~0.1 GiB (k up to 32 1/m …)``."""
+        return (f"~{_duration(self.seconds)}, ~{self.memory_bytes / 2**30:.2g} GiB "
+                f"({self.nodes:.3g} quadrature nodes, a table of {self.table_rows:.3g} rows; "
+                f"wavenumbers up to {self.k_max:.3g} 1/m, set by {self.driver})")
+
+
+def _duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "forever"
+    if seconds < 120:
+        return f"{seconds:.2g} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.3g} min"
+    if seconds < 2 * 86400 * 365:
+        return f"{seconds / 3600:.3g} h"
+    return f"{seconds / (86400 * 365):.3g} years"
+
+
+def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
+                  settings: QuadratureSettings = DEFAULT_SETTINGS) -> CostEstimate:
+    """The cost of :func:`foundation_spectra` for these inputs, in closed form (no solve).
+
+    Work ~ (geometric table rows × its φ nodes × receivers) + (quadrature nodes × (receivers +
+    kernel cost per layer)). The table runs to the largest wavenumber k_max (10|k_s| of the
+    softest layer at the highest frequency, and ≥ 7/h₁ for a top layer h₁) in steps of
+    0.08/L (L = x_n + a + b), each row with ~0.9 k L φ nodes; the quadrature has 15 nodes per
+    panel of width 2π/L up to k_max, plus the graded panels at each pole (the adaptive rule
+    rarely refines further). Profile, geometry and frequencies must be valid.
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        The soil (validated).
+    geometry : FoundationGeometry
+        The foundations (validated).
+    freq_hz : array_like
+        Frequencies [Hz] (checked).
+    settings : QuadratureSettings
+        Accuracy settings.
+
+    Returns
+    -------
+    CostEstimate
+    """
+    omega = 2 * np.pi * np.atleast_1d(np.asarray(freq_hz, dtype=float))
+    with np.errstate(over="ignore", invalid="ignore"):
+        k_end = _k_end(profile, omega, settings)
+    K = float(k_end.max())
+    L = geometry.extent_m
+    receivers = geometry.n + 1
+    ks_end = settings.k_end_factor * float(np.max(
+        [np.abs(_wavenumbers(profile, omega[-1:], i)[0]) for i in range(len(profile.layers))]))
+    if not profile.is_homogeneous and K > ks_end * (1 + 1e-12):
+        driver = f"the {profile.layers[0].thickness_m:g} m top layer (k >= 7/h1)"
+    else:
+        driver = f"the shear wavelength of the softest layer at {omega[-1] / (2 * np.pi):g} Hz"
+    # Geometric table (shape_table's rounding of k_max, _shape_table's step and φ nodes).
+    k_top = table_range(K)
+    dk = 0.08 / L / settings.table_refine
+    rows = k_top / dk + 1
+    phi_mean = 0.45 * k_top * L + 24
+    phi_max = 0.9 * k_top * L + 24
+    # Quadrature: uniform panels plus about 2 log2(c/w) graded ones at each seed.
+    width = settings.panel_periods * 2 * np.pi / L
+    panels = k_end / width
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        for seed in _seeds(profile, omega):
+            c = seed.real
+            w = np.maximum(np.abs(seed.imag), 1e-9 * np.abs(c))
+            inside = (c > 0) & (c < k_end)
+            graded = 2 * (np.ceil(np.log2(np.maximum(c, width) / w)) + 1) + 1
+            panels = panels + np.where(inside, graded, 0.0)
+    nodes = 15.0 * float(panels.sum())
+    layers = len(profile.layers) - 1
+    a = COST_COEFFICIENTS
+    seconds = (a["table"] * (rows * phi_mean) ** a["table_power"]
+               * receivers ** a["table_receiver_power"]
+               + nodes * (a["node_receiver"] * receivers + a["node"] + a["node_layer"] * layers))
+    chunk_nodes = 15.0 * float(np.max(panels)) * min(settings.chunk, omega.size)
+    memory = max(48.0 * rows * receivers,              # H, its spline's coefficients, a copy
+                 8 * 8.0 * 256 * phi_max,              # one block of shape_factors
+                 6 * 16.0 * chunk_nodes * receivers)   # integrand, table values, products
+    return CostEstimate(seconds, memory, nodes, rows, K, driver)
+
+
+def check_cost(cost: CostEstimate, max_seconds: float = MAX_SECONDS,
+               max_memory_bytes: float = MAX_MEMORY_BYTES) -> CostEstimate:
+    """Raise :class:`InputError` when the estimated cost is beyond the limits; return it.
+
+    Parameters
+    ----------
+    cost : CostEstimate
+        From :func:`estimate_cost`.
+    max_seconds : float
+        Longest accepted estimated run time [s].
+    max_memory_bytes : float
+        Largest accepted estimated memory [bytes].
+    """
+    if not (cost.seconds <= max_seconds and cost.memory_bytes <= max_memory_bytes):
+        raise InputError(
+            f"this soil solve would take {cost.describe()}; the limits are "
+            f"{_duration(max_seconds)} and {max_memory_bytes / 2**30:.3g} GiB; fewer receivers, "
+            "a lower highest frequency, fewer frequencies, a thicker top layer or a stiffer soil "
+            "cost less"
+        )
+    return cost
+
+
 def _check_frequencies(freq_hz) -> np.ndarray:
     freq = np.atleast_1d(np.asarray(freq_hz, dtype=float))
     if freq.ndim != 1 or freq.size == 0:
@@ -156,7 +310,34 @@ def _check_frequencies(freq_hz) -> np.ndarray:
         raise InputError("frequencies: expected finite frequencies > 0 Hz")
     if np.any(np.diff(freq) <= 0):
         raise InputError("frequencies: expected strictly increasing frequencies")
+    if freq.size > MAX_FREQUENCIES:
+        raise InputError(f"frequencies: {freq.size} given; at most {MAX_FREQUENCIES} in one call")
     return freq
+
+
+def check_result(X, freq) -> None:
+    """Raise :class:`SolverError` unless X is finite, non-zero and passive.
+
+    A passive soil absorbs the power −½ω Im X₀ |F|² ≥ 0 at the loaded foundation, so
+    Im X₀ ≤ 0; a positive Im X₀ beyond the quadrature error (1e-4 |X₀|, a thousand times the
+    tolerance) or a zero X₀ means the integration broke down.
+
+    Parameters
+    ----------
+    X : numpy.ndarray, shape (nf, n+1)
+        Receptances of foundations 0…n [m/N].
+    freq : numpy.ndarray, shape (nf,)
+        Frequencies [Hz], for the message.
+    """
+    bad = ~np.all(np.isfinite(X), axis=1)
+    x0 = X[:, 0]
+    bad |= (np.abs(x0) == 0) | (x0.imag > 1e-4 * np.abs(x0))
+    if bad.any():
+        f = freq[np.argmax(bad)]
+        what = "not finite" if not np.all(np.isfinite(X[np.argmax(bad)])) else "not passive"
+        raise SolverError(f"the soil solve gave a result that is {what} at {f:g} Hz "
+                          f"({int(bad.sum())} of {freq.size} frequencies); the inputs are "
+                          "beyond what the wavenumber quadrature resolves, nothing was written")
 
 
 def _static_field(r):
