@@ -12,11 +12,13 @@ from clmfit.cli._output import check_outputs
 from clmfit.errors import InputError
 from clmfit.io import read_profile, write_spectra
 from clmfit.io.atomic import STDOUT
+from clmfit.io.spectra_csv import MIN_FREQUENCIES
 from clmfit.progress import Progress
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
 from clmfit.soil.geometry import LENGTH_LIMITS_M, MAX_N
 from clmfit.soil.profile import MAX_LAYERS
 from clmfit.soil.solver import (
+    FREQ_LIMITS_HZ,
     MAX_FREQUENCIES,
     MAX_MEMORY_BYTES,
     MAX_SECONDS,
@@ -63,7 +65,8 @@ limits (checked before any work; see docs/soil.md):
       (SI units: --E 160 is refused with "did you mean 1.6e+08?"); a warning outside the
       typical range of soils. At most {MAX_LAYERS} layers over the half-space.
   --spacing, --patch-x, --patch-y: {LENGTH_LIMITS_M[0]:g} to {LENGTH_LIMITS_M[1]:g} m;
-      --n: 1 to {MAX_N}; at most {MAX_FREQUENCIES} frequencies (--fmin = --fmax gives one).
+      --n: 1 to {MAX_N}; --fmin, --fmax: {FREQ_LIMITS_HZ[0]:g} to {FREQ_LIMITS_HZ[1]:g} Hz;
+      {MIN_FREQUENCIES} to {MAX_FREQUENCIES} frequencies (calibrate needs {MIN_FREQUENCIES}).
   cost: the run time is estimated first (work ~ frequencies x receivers x quadrature nodes,
       the nodes set by the largest wavenumber: 10x the shear wavenumber of the softest layer at
       --fmax, and 7/h1 for a top layer h1). A run estimated above {MAX_SECONDS:g} s or
@@ -106,9 +109,10 @@ def add_args(p):
     fr = p.add_argument_group("frequencies")
     fr.add_argument("--fmin", type=float, default=1.0, metavar="HZ", help="first [Hz] (default 1)")
     fr.add_argument("--fmax", type=float, default=100.0, metavar="HZ",
-                    help="last [Hz] (default 100; = --fmin for a single frequency)")
+                    help="last [Hz] (default 100)")
     fr.add_argument("--df", type=float, default=1.0, metavar="HZ",
-                    help=f"step [Hz] (default 1; at most {MAX_FREQUENCIES} frequencies)")
+                    help=f"step [Hz] (default 1; {MIN_FREQUENCIES} to {MAX_FREQUENCIES} "
+                         "frequencies)")
     p.add_argument("-o", "--output", required=True, metavar="CSV",
                    help="spectra CSV to write ('-': standard output)")
 
@@ -138,14 +142,27 @@ def profile_from_args(args) -> SoilProfile:
 
 
 def frequencies_from_args(args) -> np.ndarray:
-    """fmin, fmin + df, …, up to fmax (included when on the grid) [Hz]; one when fmin = fmax."""
-    for name in ("fmin", "fmax", "df"):
+    """fmin, fmin + df, …, up to fmax (included when on the grid) [Hz].
+
+    At least :data:`clmfit.io.spectra_csv.MIN_FREQUENCIES` (the spectra CSV's readers need
+    them), at most :data:`clmfit.soil.solver.MAX_FREQUENCIES`.
+    """
+    lo, hi = FREQ_LIMITS_HZ
+    for name in ("fmin", "fmax"):
         v = getattr(args, name)
-        if not math.isfinite(v) or v <= 0:
-            raise InputError(f"--{name} {v:g}: expected a frequency > 0 [Hz]")
+        if not (math.isfinite(v) and lo <= v <= hi):
+            raise InputError(f"--{name} {v:g}: expected a frequency from {lo:g} to {hi:g} Hz")
+    if not (math.isfinite(args.df) and args.df > 0):
+        raise InputError(f"--df {args.df:g}: expected a frequency step > 0 [Hz]")
     if args.fmin > args.fmax:
         raise InputError(f"--fmin {args.fmin:g} must not be above --fmax {args.fmax:g} [Hz]")
     count = math.floor((args.fmax - args.fmin) / args.df * (1 + 1e-12)) + 1
+    if count < MIN_FREQUENCIES:
+        raise InputError(
+            f"--fmin {args.fmin:g} --fmax {args.fmax:g} --df {args.df:g} gives {count} "
+            f"frequenc{'y' if count == 1 else 'ies'}; a spectra CSV needs at least "
+            f"{MIN_FREQUENCIES} (every clmfit command that reads it fits the five CLM parameters "
+            "from it): widen the band or lower --df")
     if count > MAX_FREQUENCIES:
         raise InputError(f"--df {args.df:g}: {count:.3g} frequencies from --fmin {args.fmin:g} "
                          f"to --fmax {args.fmax:g} Hz; at most {MAX_FREQUENCIES} are accepted "
@@ -170,9 +187,8 @@ def run(args) -> int:
     layers = len(profile.layers) - 1
     soil = "homogeneous half-space" if layers == 0 else f"{layers} layer(s) over a half-space"
     to_stdout = args.output == STDOUT
-    band = (f"1 frequency {freq[0]:g} Hz" if freq.size == 1
-            else f"{freq.size} frequencies {freq[0]:g}-{freq[-1]:g} Hz")
-    print(f"{'standard output' if to_stdout else args.output}: {band} x "
+    print(f"{'standard output' if to_stdout else args.output}: {freq.size} frequencies "
+          f"{freq[0]:g}-{freq[-1]:g} Hz x "
           f"{2 * geometry.n + 1} foundations, {soil}, {elapsed:.2f} s",
           file=sys.stderr if to_stdout else sys.stdout)
     return 0

@@ -37,6 +37,10 @@ DEFAULT_FREQ_HZ = np.arange(1.0, 101.0)
 #: Most frequencies in one call (100 times the default grid).
 MAX_FREQUENCIES = 10_000
 
+#: Accepted frequencies [Hz]: from quasi-static (the static tests use 0.01 Hz) to far beyond
+#: track dynamics (the cost model refuses high frequencies on soft soils long before).
+FREQ_LIMITS_HZ = (1e-3, 1e5)
+
 #: A solve estimated to take longer than this is refused [s] (the default run takes ~0.3 s).
 MAX_SECONDS = 300.0
 
@@ -158,12 +162,12 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
                    False, "clmfit soil")
 
 
-#: The cost model's coefficients on the reference machine (2-core AMD EPYC, one BLAS thread),
-#: fitted by ``python benchmarks/bench_soil.py --calibrate`` (within ±40 % there):
-#: table seconds = table · (rows · φ nodes)^table_power · receivers^table_receiver_power;
-#: quadrature seconds = nodes · (node_receiver · receivers + node + node_layer · layers).
-COST_COEFFICIENTS = {"table": 1.0e-7, "table_power": 0.97, "table_receiver_power": 0.54,
-                     "node_receiver": 3.6e-8, "node": 3.4e-7, "node_layer": 1.1e-6}
+#: The cost model's coefficients on the reference machine (2-core AMD EPYC, one BLAS thread,
+#: idle), fitted by ``python benchmarks/bench_soil.py --calibrate`` (within a factor 1.5
+#: there): table seconds = rows · φ nodes · (table + table_receiver · receivers); quadrature
+#: seconds = nodes · (node + node_receiver · receivers + node_layer · layers).
+COST_COEFFICIENTS = {"table": 2.3e-7, "table_receiver": 4.3e-9, "node": 3.4e-7,
+                     "node_receiver": 3.6e-8, "node_layer": 1.1e-6}
 
 
 @dataclass(frozen=True)
@@ -269,9 +273,8 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
     nodes = 15.0 * float(panels.sum())
     layers = len(profile.layers) - 1
     a = COST_COEFFICIENTS
-    seconds = (a["table"] * (rows * phi_mean) ** a["table_power"]
-               * receivers ** a["table_receiver_power"]
-               + nodes * (a["node_receiver"] * receivers + a["node"] + a["node_layer"] * layers))
+    seconds = (rows * phi_mean * (a["table"] + a["table_receiver"] * receivers)
+               + nodes * (a["node"] + a["node_receiver"] * receivers + a["node_layer"] * layers))
     chunk_nodes = 15.0 * float(np.max(panels)) * min(settings.chunk, omega.size)
     memory = max(48.0 * rows * receivers,              # H, its spline's coefficients, a copy
                  8 * 8.0 * 256 * phi_max,              # one block of shape_factors
@@ -306,8 +309,9 @@ def _check_frequencies(freq_hz) -> np.ndarray:
     freq = np.atleast_1d(np.asarray(freq_hz, dtype=float))
     if freq.ndim != 1 or freq.size == 0:
         raise InputError("frequencies: expected a non-empty list of frequencies [Hz]")
-    if not np.all(np.isfinite(freq)) or np.any(freq <= 0):
-        raise InputError("frequencies: expected finite frequencies > 0 Hz")
+    lo, hi = FREQ_LIMITS_HZ
+    if not np.all(np.isfinite(freq) & (freq >= lo) & (freq <= hi)):
+        raise InputError(f"frequencies: expected finite frequencies from {lo:g} to {hi:g} Hz")
     if np.any(np.diff(freq) <= 0):
         raise InputError("frequencies: expected strictly increasing frequencies")
     if freq.size > MAX_FREQUENCIES:
@@ -329,13 +333,16 @@ def check_result(X, freq) -> None:
     freq : numpy.ndarray, shape (nf,)
         Frequencies [Hz], for the message.
     """
-    bad = ~np.all(np.isfinite(X), axis=1)
-    x0 = X[:, 0]
-    bad |= (np.abs(x0) == 0) | (x0.imag > 1e-4 * np.abs(x0))
+    finite = np.all(np.isfinite(X), axis=1)
+    x0 = np.where(finite, X[:, 0], 1.0)
+    zero = x0 == 0
+    active = x0.imag > 1e-4 * np.abs(x0)
+    bad = ~finite | zero | active
     if bad.any():
-        f = freq[np.argmax(bad)]
-        what = "not finite" if not np.all(np.isfinite(X[np.argmax(bad)])) else "not passive"
-        raise SolverError(f"the soil solve gave a result that is {what} at {f:g} Hz "
+        i = int(np.argmax(bad))
+        what = ("not finite" if not finite[i] else "zero at the loaded foundation" if zero[i]
+                else "not passive (Im X_0 > 0, the soil would give energy)")
+        raise SolverError(f"the soil solve gave a result that is {what} at {freq[i]:g} Hz "
                           f"({int(bad.sum())} of {freq.size} frequencies); the inputs are "
                           "beyond what the wavenumber quadrature resolves, nothing was written")
 
