@@ -206,3 +206,13 @@ def test_check_result_accepts_the_solver_and_refuses_active_or_nan_results():
     for broken in (np.conj(X), np.where(np.arange(3) == 1, np.nan, X), np.zeros_like(X)):
         with pytest.raises(SolverError):
             solver.check_result(broken, s.freq_hz)
+
+
+def test_a_quadrature_that_cannot_converge_is_a_solver_error_within_seconds(tmp_path, capsys):
+    # A very stiff crust on a very soft half-space, nearly static: the adaptive rule's work is
+    # bounded (REFINE_BUDGET times its initial nodes), so it gives up quickly instead of
+    # refining until memory runs out.
+    prof = tmp_path / "layers.csv"
+    prof.write_text(f"{HEADER}1,5e9,2500,0.2,1e-5\n,5e6,1800,0.45,1e-5\n")
+    refused(tmp_path, capsys, ["--profile", str(prof), "--n", "3", "--fmin", "0.001",
+                               "--fmax", "0.003", "--df", "0.001"], "did not converge")

@@ -63,7 +63,7 @@ class AdaptiveResult:
 
 
 def integrate_panels(fun, lo, hi, owner, n_integrals, scale, tol, max_levels=60,
-                     max_panels=2_000_000) -> AdaptiveResult:
+                     max_panels=2_000_000, max_evaluations=None) -> AdaptiveResult:
     """Integrate ``fun`` over the initial panels [lo, hi], refining by bisection.
 
     Parameters
@@ -83,7 +83,9 @@ def integrate_panels(fun, lo, hi, owner, n_integrals, scale, tol, max_levels=60,
         Relative tolerance per panel: a panel is accepted when its error estimate is at most
         ``tol · scale`` for every component.
     max_levels, max_panels : int
-        Safety limits.
+        Safety limits: refinement passes, and panels refined at once (memory).
+    max_evaluations : int, optional
+        Most integrand evaluations in total (run time); unbounded when None.
 
     Raises
     ------
@@ -119,7 +121,10 @@ def integrate_panels(fun, lo, hi, owner, n_integrals, scale, tol, max_levels=60,
                          np.concatenate([owner, owner]))
         if lo.size > max_panels:
             break
+        if max_evaluations is not None and evaluations + lo.size * NODES.size > max_evaluations:
+            break
     raise SolverError(
         f"adaptive wavenumber quadrature did not converge ({lo.size} panels still refining "
-        f"after {level + 1} levels); the damping may be too small for a converged answer"
+        f"after {level + 1} levels and {evaluations} evaluations); the damping may be too small "
+        "or the layers' contrast too large for a converged answer"
     )

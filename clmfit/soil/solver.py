@@ -28,7 +28,7 @@ from clmfit.errors import InputError, SolverError
 from clmfit.soil.geometry import FoundationGeometry, patch_mean, shape_table, table_range
 from clmfit.soil.kernel import asymptote, materials, second_asymptote, surface_compliance
 from clmfit.soil.profile import SoilProfile
-from clmfit.soil.quadrature import integrate_panels
+from clmfit.soil.quadrature import NODES, integrate_panels
 from clmfit.spectra import Spectra
 
 #: Default frequencies: 1 to 100 Hz in steps of 1 Hz.
@@ -408,6 +408,15 @@ def _breakpoints(seeds, k_end, width):
     return e
 
 
+#: Most integrand evaluations of the adaptive rule, in units of its initial nodes.
+REFINE_BUDGET = 20
+
+
+def _max_panels(receivers: int) -> int:
+    """Most panels refined at once within :data:`MAX_MEMORY_BYTES` (6 complex arrays)."""
+    return max(1000, int(MAX_MEMORY_BYTES / (6 * 16 * NODES.size * receivers)))
+
+
 def _chunk(profile, geometry, omega, k_end, table, static, settings):
     x = geometry.x_m
     a, b = geometry.patch_x_m, geometry.patch_y_m
@@ -431,7 +440,12 @@ def _chunk(profile, geometry, omega, k_end, table, static, settings):
         return rem[:, None] * table(k) / (4 * np.pi**2)
 
     scale = np.abs(c)[:, None] * static[None, :]
-    res = integrate_panels(integrand, lo, hi, owner, omega.size, scale, settings.tol)
+    # Bounded work: the rule rarely refines beyond its initial panels (the cost model counts
+    # those), so REFINE_BUDGET times them is ample for a valid input, and the panels refined
+    # at once stay within the memory limit.
+    res = integrate_panels(integrand, lo, hi, owner, omega.size, scale, settings.tol,
+                           max_panels=_max_panels(x.size),
+                           max_evaluations=REFINE_BUDGET * NODES.size * lo.size)
     kap = kappa[:, None, None]
     second = patch_mean(lambda r: np.exp(-kap * r) / (2 * np.pi * kap), x, a, b)
     return c[:, None] * (static[None, :] + c2ks2[:, None] * second) + res.value
