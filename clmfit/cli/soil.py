@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import sys
+import textwrap
 import time
 
 import numpy as np
@@ -17,6 +18,7 @@ from clmfit.progress import Progress
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
 from clmfit.soil.geometry import LENGTH_LIMITS_M, MAX_N
 from clmfit.soil.profile import MAX_LAYERS
+from clmfit.soil.properties import RANGES
 from clmfit.soil.solver import (
     FREQ_LIMITS_HZ,
     MAX_FREQUENCIES,
@@ -36,6 +38,29 @@ GEOMETRY_OPTIONS = {"spacing_m": "--spacing", "n": "--n", "patch_x_m": "--patch-
 
 #: A run estimated to take longer than this announces its estimate on stderr first [s].
 NOTICE_SECONDS = 10.0
+
+def _limits_help() -> str:
+    """The documented limits, as the help shows them."""
+    ranges = ", ".join(f"{SOIL_OPTIONS[f]} {r.interval()}{'' if r.unit == '-' else ' ' + r.unit}"
+                       for f, r in RANGES.items())
+    lo, hi = LENGTH_LIMITS_M
+    paragraphs = [
+        f"soil, in SI units: {ranges} (--E 160 is refused with \"did you mean 1.6e+08?\"); a "
+        f"warning outside the typical range of soils. At most {MAX_LAYERS} layers over the "
+        "half-space.",
+        f"--spacing, --patch-x, --patch-y: {lo:g} to {hi:g} m; --n: 1 to {MAX_N}; --fmin, "
+        f"--fmax: {FREQ_LIMITS_HZ[0]:g} to {FREQ_LIMITS_HZ[1]:g} Hz; {MIN_FREQUENCIES} to "
+        f"{MAX_FREQUENCIES} frequencies (calibrate needs {MIN_FREQUENCIES}).",
+        "cost: the run time is estimated first (work ~ frequencies x receivers x quadrature "
+        "nodes, the nodes set by the largest wavenumber: 10x the shear wavenumber of the "
+        "softest layer at --fmax, and 7/h1 for a top layer h1). A run estimated above "
+        f"{MAX_SECONDS:g} s or {MAX_MEMORY_BYTES / 2**30:g} GiB is refused with the estimate; one "
+        f"above {NOTICE_SECONDS:g} s prints its estimate and shows a progress bar on a terminal. "
+        "The default run takes < 1 s.",
+    ]
+    return "\n".join(textwrap.fill(p, 94, initial_indent="  ", subsequent_indent="      ")
+                     for p in paragraphs)
+
 
 HELP = "compute foundation spectra X_j(f) of a (layered) viscoelastic half-space"
 DESCRIPTION = f"""\
@@ -61,17 +86,7 @@ layers.csv: one row per layer, top down: thickness_m,E_pa,rho_kgm3,nu,beta_s (or
 row, with an empty thickness, is the half-space.
 
 limits (checked before any work; see docs/soil.md):
-  soil: E 1e5-1e11 Pa, rho 500-5000 kg/m^3, nu 0-0.495, beta (0, 0.01] s, xi (0, 0.5]
-      (SI units: --E 160 is refused with "did you mean 1.6e+08?"); a warning outside the
-      typical range of soils. At most {MAX_LAYERS} layers over the half-space.
-  --spacing, --patch-x, --patch-y: {LENGTH_LIMITS_M[0]:g} to {LENGTH_LIMITS_M[1]:g} m;
-      --n: 1 to {MAX_N}; --fmin, --fmax: {FREQ_LIMITS_HZ[0]:g} to {FREQ_LIMITS_HZ[1]:g} Hz;
-      {MIN_FREQUENCIES} to {MAX_FREQUENCIES} frequencies (calibrate needs {MIN_FREQUENCIES}).
-  cost: the run time is estimated first (work ~ frequencies x receivers x quadrature nodes,
-      the nodes set by the largest wavenumber: 10x the shear wavenumber of the softest layer at
-      --fmax, and 7/h1 for a top layer h1). A run estimated above {MAX_SECONDS:g} s or
-      {MAX_MEMORY_BYTES / 2**30:g} GiB is refused with the estimate; one above {NOTICE_SECONDS:g} s
-      prints its estimate and shows a progress bar on a terminal. The default run takes < 1 s.
+{_limits_help()}
 
 examples:
   clmfit soil --E 160e6 --rho 1600 --nu 0.30 --beta 4e-4 -o spectra.csv
