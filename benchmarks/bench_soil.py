@@ -7,7 +7,10 @@ ratio to that baseline, since absolute times on a shared machine are noisy.
 "cold" includes building the geometric table H_j(k) (once per geometry and process, cached);
 "warm" is the cost of every further soil with the same foundations (a dataset sweep).
 
-Run on one core: ``python benchmarks/bench_soil.py``
+Run on one core: ``python benchmarks/bench_soil.py``. ``--calibrate`` instead refits the
+coefficients of the solver's cost model (``clmfit.soil.solver.COST_COEFFICIENTS``) on this
+machine and prints, for a set of cases, the estimated and measured times (run it on an idle
+machine: a loaded one is slower than the estimate by its load factor).
 """
 
 import os
@@ -16,13 +19,14 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import math
+import sys
 import time
 
 import numpy as np
 from timing import best_of
 
-from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
-from clmfit.soil.geometry import _shape_table
+from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra, solver
+from clmfit.soil.geometry import _shape_table, shape_table, table_range
 from clmfit.soil.kernel import surface_compliance
 
 FREQ = np.arange(1.0, 101.0)
@@ -91,5 +95,52 @@ def main():
           f"{FE_HOURS * 3600 / five:,.0f}x for five layers.")
 
 
+def _fit(rows, times):
+    """Least squares on relative errors: coefficients c with rows @ c ≈ times."""
+    a = np.asarray(rows, float) / np.asarray(times, float)[:, None]
+    return np.linalg.lstsq(a, np.ones(len(times)), rcond=None)[0]
+
+
+def calibrate():
+    """Refit COST_COEFFICIENTS: the geometric table, then the quadrature (table cached)."""
+    foundation_spectra(HOMOGENEOUS, FoundationGeometry(n=2), FREQ[:3])  # imports, caches
+    rows, times = [], []
+    for n, k_max in [(2, 128), (2, 512), (5, 256), (20, 32), (20, 128), (40, 64), (80, 32),
+                     (200, 8)]:
+        g = FoundationGeometry(n=n)
+        _shape_table.cache_clear()
+        t = time.perf_counter()
+        shape_table(g, k_max)
+        times.append(time.perf_counter() - t)
+        kt, L = table_range(k_max), g.extent_m
+        units = (kt * L / 0.08 + 1) * (0.45 * kt * L + 24)
+        rows.append([units, units * (n + 1)])
+    table, table_receiver = _fit(rows, times)
+    cases = [(HOMOGENEOUS, FoundationGeometry(n=n)) for n in (5, 20, 40)]
+    cases += [(layered(c), FoundationGeometry(n=n)) for c in (1, 5) for n in (5, 20)]
+    cases += [(SoilProfile.homogeneous(20e6, 1600, 0.3, 4e-4), FoundationGeometry())]
+    rows, times = [], []
+    for profile, g in cases:
+        foundation_spectra(profile, g, FREQ)  # builds the table
+        times.append(best_of(lambda p=profile, g=g: foundation_spectra(p, g, FREQ), 2))
+        nodes = solver.estimate_cost(profile, g, FREQ).nodes
+        rows.append([nodes, nodes * (g.n + 1), nodes * (len(profile.layers) - 1)])
+    node, node_receiver, node_layer = _fit(rows, times)
+    fitted = {"table": table, "table_receiver": table_receiver, "node": node,
+              "node_receiver": node_receiver, "node_layer": node_layer}
+    print("COST_COEFFICIENTS = {" + ", ".join(f'"{k}": {v:.2g}' for k, v in fitted.items())
+          + "}")
+    print(f"(in use: {solver.COST_COEFFICIENTS})\n\nestimated (coefficients in use) and "
+          "measured, table built each time:")
+    for profile, g in cases:
+        _shape_table.cache_clear()
+        t = time.perf_counter()
+        foundation_spectra(profile, g, FREQ)
+        t = time.perf_counter() - t
+        est = solver.estimate_cost(profile, g, FREQ).seconds
+        print(f"  {len(profile.layers) - 1} layer(s), n = {g.n:3d}: estimated {est:7.3f} s, "
+              f"measured {t:7.3f} s, ratio {est / t:5.2f}")
+
+
 if __name__ == "__main__":
-    main()
+    calibrate() if "--calibrate" in sys.argv[1:] else main()

@@ -164,10 +164,11 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
 
 #: The cost model's coefficients on the reference machine (2-core AMD EPYC, one BLAS thread,
 #: idle), fitted by ``python benchmarks/bench_soil.py --calibrate`` (within a factor 1.5
-#: there): table seconds = rows · φ nodes · (table + table_receiver · receivers); quadrature
-#: seconds = nodes · (node + node_receiver · receivers + node_layer · layers).
-COST_COEFFICIENTS = {"table": 2.3e-7, "table_receiver": 4.3e-9, "node": 3.4e-7,
-                     "node_receiver": 3.6e-8, "node_layer": 1.1e-6}
+#: there; a loaded machine is slower by its load factor):
+#: table seconds = rows · φ nodes · (table + table_receiver · receivers);
+#: quadrature seconds = nodes · (node + node_receiver · receivers + node_layer · layers).
+COST_COEFFICIENTS = {"table": 7.7e-8, "table_receiver": 2.1e-9, "node": 2.7e-7,
+                     "node_receiver": 2.3e-8, "node_layer": 7.8e-7}
 
 
 @dataclass(frozen=True)
