@@ -105,17 +105,18 @@ def calibrate():
     """Refit COST_COEFFICIENTS: the geometric table, then the quadrature (table cached)."""
     foundation_spectra(HOMOGENEOUS, FoundationGeometry(n=2), FREQ[:3])  # imports, caches
     rows, times = [], []
-    for n, k_max in [(2, 128), (2, 512), (5, 256), (20, 32), (20, 128), (40, 64), (80, 32),
-                     (200, 8)]:
+    for n, k_max in [(2, 128), (2, 512), (2, 2048), (5, 256), (20, 32), (20, 128), (40, 64),
+                     (80, 32), (200, 8)]:
         g = FoundationGeometry(n=n)
         _shape_table.cache_clear()
         t = time.perf_counter()
         shape_table(g, k_max)
         times.append(time.perf_counter() - t)
         kt, L = table_range(k_max), g.extent_m
-        units = (kt * L / 0.08 + 1) * (0.45 * kt * L + 24)
-        rows.append([units, units * (n + 1)])
-    table, table_receiver = _fit(rows, times)
+        nk, phi_max = kt * L / 0.08 + 1, 0.9 * kt * L + 24
+        units = nk * (0.45 * kt * L + 24)
+        rows.append([units, units * (n + 1), nk / 256 * phi_max**2 / 3])
+    table, table_receiver, table_roots = _fit(rows, times)
     cases = [(HOMOGENEOUS, FoundationGeometry(n=n)) for n in (5, 20, 40)]
     cases += [(layered(c), FoundationGeometry(n=n)) for c in (1, 5) for n in (5, 20)]
     cases += [(SoilProfile.homogeneous(20e6, 1600, 0.3, 4e-4), FoundationGeometry())]
@@ -126,7 +127,8 @@ def calibrate():
         nodes = solver.estimate_cost(profile, g, FREQ).nodes
         rows.append([nodes, nodes * (g.n + 1), nodes * (len(profile.layers) - 1)])
     node, node_receiver, node_layer = _fit(rows, times)
-    fitted = {"table": table, "table_receiver": table_receiver, "node": node,
+    fitted = {"table": table, "table_receiver": table_receiver, "table_roots": table_roots,
+              "node": node,
               "node_receiver": node_receiver, "node_layer": node_layer}
     print("COST_COEFFICIENTS = {" + ", ".join(f'"{k}": {v:.2g}' for k, v in fitted.items())
           + "}")

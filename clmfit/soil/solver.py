@@ -165,10 +165,12 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
 #: The cost model's coefficients on the reference machine (2-core AMD EPYC, one BLAS thread,
 #: idle), fitted by ``python benchmarks/bench_soil.py --calibrate`` (within a factor 1.5
 #: there; a loaded machine is slower by its load factor):
-#: table seconds = rows · φ nodes · (table + table_receiver · receivers);
+#: table seconds = rows · φ nodes · (table + table_receiver · receivers)
+#: + table_roots · Σ (φ nodes)² over the table's blocks of 256 rows (each block computes its
+#: own Gauss–Legendre rule, whose cost grows as its size squared);
 #: quadrature seconds = nodes · (node + node_receiver · receivers + node_layer · layers).
-COST_COEFFICIENTS = {"table": 7.7e-8, "table_receiver": 2.1e-9, "node": 2.7e-7,
-                     "node_receiver": 2.3e-8, "node_layer": 7.8e-7}
+COST_COEFFICIENTS = {"table": 7.7e-8, "table_receiver": 2.1e-9, "table_roots": 2.5e-8,
+                     "node": 2.7e-7, "node_receiver": 2.3e-8, "node_layer": 7.8e-7}
 
 
 @dataclass(frozen=True)
@@ -275,6 +277,7 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
     layers = len(profile.layers) - 1
     a = COST_COEFFICIENTS
     seconds = (rows * phi_mean * (a["table"] + a["table_receiver"] * receivers)
+               + a["table_roots"] * rows / 256 * phi_max**2 / 3
                + nodes * (a["node"] + a["node_receiver"] * receivers + a["node_layer"] * layers))
     chunk_nodes = 15.0 * float(np.max(panels)) * min(settings.chunk, omega.size)
     memory = max(48.0 * rows * receivers,              # H, its spline's coefficients, a copy
