@@ -78,6 +78,8 @@ def test_too_many_layers_are_refused_naming_the_file(tmp_path, capsys):
     (["--patch-x", "1e6"], ("--patch-x = 1e+06 m",)),
     (["--patch-y", "inf"], ("--patch-y",)),
     (["--df", "1e-12"], ("--df 1e-12", "9e+12 frequencies", "at most 10000")),
+    (["--df", "1e-320"], ("--df 9.99989e-321", "inf frequencies")),
+    (["--df", "0.0009"], ("--df 0.0009", "10001 frequencies", "at most 10000")),
     (["--fmax", "1e300"], ("--fmax 1e+300",)),
     (["--fmin", "1e-300", "--fmax", "1e-300"], ("--fmin 1e-300",)),
 ])

@@ -171,17 +171,19 @@ def frequencies_from_args(args) -> np.ndarray:
         raise InputError(f"--df {args.df:g}: expected a frequency step > 0 [Hz]")
     if args.fmin > args.fmax:
         raise InputError(f"--fmin {args.fmin:g} must not be above --fmax {args.fmax:g} [Hz]")
-    count = math.floor((args.fmax - args.fmin) / args.df * (1 + 1e-12)) + 1
+    steps = (args.fmax - args.fmin) / args.df * (1 + 1e-12)
+    if steps >= MAX_FREQUENCIES:  # also inf, from a subnormal --df
+        shown = f"{math.floor(steps) + 1}" if steps < 1e12 else f"{steps + 1:.3g}"
+        raise InputError(f"--df {args.df:g}: {shown} frequencies from --fmin "
+                         f"{args.fmin:g} to --fmax {args.fmax:g} Hz; at most {MAX_FREQUENCIES} "
+                         "are accepted (the cost grows with their number): give a larger --df")
+    count = math.floor(steps) + 1
     if count < MIN_FREQUENCIES:
         raise InputError(
             f"--fmin {args.fmin:g} --fmax {args.fmax:g} --df {args.df:g} gives {count} "
             f"frequenc{'y' if count == 1 else 'ies'}; a spectra CSV needs at least "
             f"{MIN_FREQUENCIES} (every clmfit command that reads it fits the five CLM parameters "
             "from it): widen the band or lower --df")
-    if count > MAX_FREQUENCIES:
-        raise InputError(f"--df {args.df:g}: {count:.3g} frequencies from --fmin {args.fmin:g} "
-                         f"to --fmax {args.fmax:g} Hz; at most {MAX_FREQUENCIES} are accepted "
-                         "(the cost grows with their number): give a larger --df")
     return args.fmin + args.df * np.arange(count)
 
 
