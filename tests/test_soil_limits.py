@@ -103,6 +103,12 @@ def test_a_1_mm_top_layer_is_refused_with_the_estimate_naming_the_layer(tmp_path
     refused(tmp_path, capsys, ["--profile", str(prof)], "would take ~", "0.001 m top layer")
 
 
+def test_a_vanishing_top_layer_is_refused_with_an_unbounded_estimate(tmp_path, capsys):
+    prof = tmp_path / "layers.csv"
+    prof.write_text(f"{HEADER}1e-300,60e6,1800,0.35,4e-4\n,160e6,1900,0.3,4e-4\n")
+    refused(tmp_path, capsys, ["--profile", str(prof)], "would take an unbounded time")
+
+
 def test_the_cost_model_puts_the_default_run_well_inside_the_limit():
     default = estimate_cost(SoilProfile.homogeneous(160e6, 1600, 0.3, 4e-4),
                             FoundationGeometry(), np.arange(1.0, 101.0))
@@ -115,9 +121,9 @@ def test_a_long_run_prints_its_estimate_first_unless_quiet(tmp_path, capsys, mon
     out = tmp_path / "s.csv"
     assert main(["soil", *SOIL, *FAST, "-o", str(out)]) == 0
     err = capsys.readouterr().err
-    assert err.startswith("clmfit soil: estimated ~") and "quadrature nodes" in err
+    assert err.startswith("clmfit soil: this run will take ~") and "quadrature nodes" in err
     assert main(["soil", *SOIL, *FAST, "-q", "-o", str(out)]) == 0
-    assert "estimated" not in capsys.readouterr().err
+    assert "will take" not in capsys.readouterr().err
 
 
 def test_nu_zero_is_accepted_with_a_warning_and_solved_exactly(tmp_path, capsys):

@@ -195,7 +195,7 @@ def run(args) -> int:
     freq = frequencies_from_args(args)
     cost = check_cost(estimate_cost(profile, geometry, freq))
     if cost.seconds > NOTICE_SECONDS and not args.quiet:
-        print(f"clmfit soil: estimated {cost.describe()}", file=sys.stderr)
+        print(f"clmfit soil: this run will take {cost.describe()}", file=sys.stderr)
     start = time.perf_counter()
     with Progress(freq.size, label="clmfit soil", delay=1.5) as bar:
         spectra = foundation_spectra(profile, geometry, freq, progress=bar)

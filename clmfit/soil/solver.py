@@ -202,21 +202,22 @@ class CostEstimate:
 
     def describe(self) -> str:
         """One phrase: time, memory and why, e.g. ``~2.3 s, ~0.1 GiB (k up to 32 1/m …)``."""
-        return (f"~{_duration(self.seconds)}, ~{self.memory_bytes / 2**30:.2g} GiB "
+        return (f"{_duration(self.seconds)}, ~{self.memory_bytes / 2**30:.2g} GiB "
                 f"({self.nodes:.3g} quadrature nodes, a table of {self.table_rows:.3g} rows; "
                 f"wavenumbers up to {self.k_max:.3g} 1/m, set by {self.driver})")
 
 
 def _duration(seconds: float) -> str:
+    """``~2.3 s``, ``~4.1 min``, ``~70 h``, ``~3e+05 years``, or ``an unbounded time``."""
     if not math.isfinite(seconds):
-        return "forever"
+        return "an unbounded time"
     if seconds < 120:
-        return f"{seconds:.2g} s"
+        return f"~{seconds:.2g} s"
     if seconds < 7200:
-        return f"{seconds / 60:.3g} min"
+        return f"~{seconds / 60:.3g} min"
     if seconds < 2 * 86400 * 365:
-        return f"{seconds / 3600:.3g} h"
-    return f"{seconds / (86400 * 365):.3g} years"
+        return f"~{seconds / 3600:.3g} h"
+    return f"~{seconds / (86400 * 365):.3g} years"
 
 
 def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
@@ -277,7 +278,7 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
     layers = len(profile.layers) - 1
     a = COST_COEFFICIENTS
     seconds = (rows * phi_mean * (a["table"] + a["table_receiver"] * receivers)
-               + a["table_roots"] * rows / 256 * phi_max**2 / 3
+               + a["table_roots"] * rows / 256 * phi_max * phi_max / 3
                + nodes * (a["node"] + a["node_receiver"] * receivers + a["node_layer"] * layers))
     chunk_nodes = 15.0 * float(np.max(panels)) * min(settings.chunk, omega.size)
     memory = max(48.0 * rows * receivers,              # H, its spline's coefficients, a copy
@@ -302,7 +303,8 @@ def check_cost(cost: CostEstimate, max_seconds: float = MAX_SECONDS,
     if not (cost.seconds <= max_seconds and cost.memory_bytes <= max_memory_bytes):
         raise InputError(
             f"this soil solve would take {cost.describe()}; the limits are "
-            f"{_duration(max_seconds)} and {max_memory_bytes / 2**30:.3g} GiB; fewer receivers, "
+            f"{_duration(max_seconds).lstrip('~')} and {max_memory_bytes / 2**30:.3g} GiB; "
+            "fewer receivers, "
             "a lower highest frequency, fewer frequencies, a thicker top layer or a stiffer soil "
             "cost less"
         )
