@@ -224,3 +224,28 @@ def test_a_quadrature_that_cannot_converge_is_a_solver_error_within_seconds(tmp_
     prof.write_text(f"{HEADER}1,5e9,2500,0.2,1e-5\n,5e6,1800,0.45,1e-5\n")
     refused(tmp_path, capsys, ["--profile", str(prof), "--n", "3", "--fmin", "0.001",
                                "--fmax", "0.003", "--df", "0.001"], "did not converge")
+
+
+def test_the_progress_bar_covers_the_geometric_table_then_the_frequencies(tmp_path,
+                                                                          monkeypatch):
+    calls = []
+
+    class Recorder:
+        def __init__(self, total, **kwargs):
+            self.total = total
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def update(self, steps):
+            calls.append(steps)
+
+    monkeypatch.setattr(cli_soil, "Progress", Recorder)
+    # A pitch no other test uses, so that the table is built (not cached) here.
+    argv = ["soil", *SOIL, *FAST, "--spacing", "0.713", "-o", str(tmp_path / "s.csv")]
+    assert main(argv) == 0
+    assert sum(calls) == cli_soil.PROGRESS_STEPS and len(calls) >= 2
+    assert all(c > 0 for c in calls)

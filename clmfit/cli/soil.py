@@ -16,7 +16,7 @@ from clmfit.io.atomic import STDOUT
 from clmfit.io.spectra_csv import MIN_FREQUENCIES
 from clmfit.progress import Progress
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
-from clmfit.soil.geometry import LENGTH_LIMITS_M, MAX_N
+from clmfit.soil.geometry import LENGTH_LIMITS_M, MAX_N, table_progress
 from clmfit.soil.profile import MAX_LAYERS
 from clmfit.soil.properties import RANGES
 from clmfit.soil.solver import (
@@ -187,6 +187,42 @@ def frequencies_from_args(args) -> np.ndarray:
     return args.fmin + args.df * np.arange(count)
 
 
+#: Steps of the progress bar: the geometric table and the frequencies share them by their
+#: estimated cost.
+PROGRESS_STEPS = 1000
+
+
+class _SoilProgress:
+    """One bar through the geometric table's rows, then the frequencies, by estimated cost."""
+
+    def __init__(self, bar, cost, n_freq):
+        share = cost.table_seconds / cost.seconds if cost.seconds > 0 else 0.0
+        self.bar = bar
+        self.table_steps = PROGRESS_STEPS * share
+        self.per_row = self.table_steps / max(cost.table_rows, 1.0)
+        self.per_freq = (PROGRESS_STEPS - self.table_steps) / n_freq
+        self.table_done = self.solve_done = 0.0
+        self.shown = 0
+
+    def table(self, rows: int) -> None:
+        """``rows`` more rows of the geometric table built."""
+        self.table_done = min(self.table_done + rows * self.per_row, self.table_steps)
+        self._show()
+
+    def solve(self, count: int) -> None:
+        """``count`` more frequencies solved (the table is ready, built or cached)."""
+        self.table_done = self.table_steps
+        self.solve_done = min(self.solve_done + count * self.per_freq,
+                              PROGRESS_STEPS - self.table_steps)
+        self._show()
+
+    def _show(self):
+        target = int(round(self.table_done + self.solve_done, 6))
+        if target > self.shown:
+            self.bar.update(target - self.shown)
+            self.shown = target
+
+
 def run(args) -> int:
     check_outputs(args, {"output": "-o"}, inputs=[args.profile] if args.profile else [])
     profile = profile_from_args(args)
@@ -197,8 +233,10 @@ def run(args) -> int:
     if cost.seconds > NOTICE_SECONDS and not args.quiet:
         print(f"clmfit soil: this run will take {cost.describe()}", file=sys.stderr)
     start = time.perf_counter()
-    with Progress(freq.size, label="clmfit soil", delay=1.5) as bar:
-        spectra = foundation_spectra(profile, geometry, freq, progress=bar)
+    with Progress(PROGRESS_STEPS, label="clmfit soil", delay=1.5) as bar:
+        steps = _SoilProgress(bar, cost, freq.size)
+        with table_progress(steps.table):
+            spectra = foundation_spectra(profile, geometry, freq, progress=steps.solve)
     elapsed = time.perf_counter() - start
     write_spectra(args.output, spectra)
     layers = len(profile.layers) - 1

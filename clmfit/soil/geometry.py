@@ -20,6 +20,8 @@ that the 1/r singularity of the static field is integrated exactly.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import functools
 import math
 from dataclasses import dataclass
@@ -215,6 +217,23 @@ def table_range(k_max: float) -> float:
     return step * math.ceil(max(k_max, 1.0) / step)
 
 
+#: Called with the number of rows done while a table is built (see :func:`table_progress`).
+_TABLE_PROGRESS = contextvars.ContextVar("clmfit_table_progress", default=None)
+
+
+@contextlib.contextmanager
+def table_progress(callback):
+    """Within the block, a geometric table being built calls ``callback(rows_done)`` per block.
+
+    Kept out of :func:`shape_table`'s arguments so that the cache ignores it.
+    """
+    token = _TABLE_PROGRESS.set(callback)
+    try:
+        yield
+    finally:
+        _TABLE_PROGRESS.reset(token)
+
+
 @functools.lru_cache(maxsize=8)
 def _shape_table(spacing, n, a, b, k_max, refine):
     from scipy.interpolate import CubicSpline
@@ -232,6 +251,8 @@ def _shape_table(spacing, n, a, b, k_max, refine):
         # variable; Gauss–Legendre needs a little more nodes than that.
         n_phi = 8 * math.ceil((0.9 * kk[-1] * extent + 24) / 8)
         H[start:start + block] = shape_factors(kk, spacing, n, a, b, n_phi)
+        if (report := _TABLE_PROGRESS.get()) is not None:
+            report(kk.size)
     return ShapeTable(float(k_max), float(dk), CubicSpline(k, H, axis=0))
 
 

@@ -191,6 +191,8 @@ class CostEstimate:
         Largest wavenumber integrated [1/m].
     driver : str
         What sets ``k_max`` (for messages).
+    table_seconds : float
+        The part of ``seconds`` spent building the geometric table (when not cached) [s].
     """
 
     seconds: float
@@ -199,6 +201,7 @@ class CostEstimate:
     table_rows: float
     k_max: float
     driver: str
+    table_seconds: float = 0.0
 
     def describe(self) -> str:
         """One phrase: time, memory and why, e.g. ``~2.3 s, ~0.1 GiB (k up to 32 1/m …)``."""
@@ -277,14 +280,15 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
     nodes = 15.0 * float(panels.sum())
     layers = len(profile.layers) - 1
     a = COST_COEFFICIENTS
-    seconds = (rows * phi_mean * (a["table"] + a["table_receiver"] * receivers)
-               + a["table_roots"] * rows / 256 * phi_max * phi_max / 3
-               + nodes * (a["node"] + a["node_receiver"] * receivers + a["node_layer"] * layers))
+    table_seconds = (rows * phi_mean * (a["table"] + a["table_receiver"] * receivers)
+                     + a["table_roots"] * rows / 256 * phi_max * phi_max / 3)
+    seconds = table_seconds + nodes * (a["node"] + a["node_receiver"] * receivers
+                                       + a["node_layer"] * layers)
     chunk_nodes = 15.0 * float(np.max(panels)) * min(settings.chunk, omega.size)
     memory = max(48.0 * rows * receivers,              # H, its spline's coefficients, a copy
                  8 * 8.0 * 256 * phi_max,              # one block of shape_factors
                  6 * 16.0 * chunk_nodes * receivers)   # integrand, table values, products
-    return CostEstimate(seconds, memory, nodes, rows, K, driver)
+    return CostEstimate(seconds, memory, nodes, rows, K, driver, table_seconds)
 
 
 def check_cost(cost: CostEstimate, max_seconds: float = MAX_SECONDS,
