@@ -3,16 +3,64 @@
 from __future__ import annotations
 
 import math
+import sys
+import textwrap
 import time
 
 import numpy as np
 
+from clmfit.cli._output import check_outputs
 from clmfit.errors import InputError
 from clmfit.io import read_profile, write_spectra
+from clmfit.io.atomic import STDOUT
+from clmfit.io.spectra_csv import MIN_FREQUENCIES
 from clmfit.progress import Progress
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
+from clmfit.soil.geometry import LENGTH_LIMITS_M, MAX_N, table_progress
+from clmfit.soil.profile import MAX_LAYERS
+from clmfit.soil.properties import RANGES
+from clmfit.soil.solver import (
+    FREQ_LIMITS_HZ,
+    MAX_FREQUENCIES,
+    MAX_MEMORY_BYTES,
+    MAX_SECONDS,
+    check_cost,
+    estimate_cost,
+)
 
 _G = FoundationGeometry()
+
+#: The options as the user types them, by field.
+SOIL_OPTIONS = {"E_pa": "--E", "rho_kgm3": "--rho", "nu": "--nu", "beta_s": "--beta",
+                "xi": "--xi"}
+GEOMETRY_OPTIONS = {"spacing_m": "--spacing", "n": "--n", "patch_x_m": "--patch-x",
+                    "patch_y_m": "--patch-y"}
+
+#: A run estimated to take longer than this announces its estimate on stderr first [s].
+NOTICE_SECONDS = 10.0
+
+def _limits_help() -> str:
+    """The documented limits, as the help shows them."""
+    ranges = ", ".join(f"{SOIL_OPTIONS[f]} {r.interval()}{'' if r.unit == '-' else ' ' + r.unit}"
+                       for f, r in RANGES.items())
+    lo, hi = LENGTH_LIMITS_M
+    paragraphs = [
+        f"soil, in SI units: {ranges} (--E 160 is refused with \"did you mean 1.6e+08?\"); a "
+        f"warning outside the typical range of soils. At most {MAX_LAYERS} layers over the "
+        "half-space.",
+        f"--spacing, --patch-x, --patch-y: {lo:g} to {hi:g} m; --n: 1 to {MAX_N}; --fmin, "
+        f"--fmax: {FREQ_LIMITS_HZ[0]:g} to {FREQ_LIMITS_HZ[1]:g} Hz; {MIN_FREQUENCIES} to "
+        f"{MAX_FREQUENCIES} frequencies (calibrate needs {MIN_FREQUENCIES}).",
+        "cost: the run time is estimated first (work ~ frequencies x receivers x quadrature "
+        "nodes, the nodes set by the largest wavenumber: 10x the shear wavenumber of the "
+        "softest layer at --fmax, and 7/h1 for a top layer h1). A run estimated above "
+        f"{MAX_SECONDS:g} s or {MAX_MEMORY_BYTES / 2**30:g} GiB is refused with the estimate; one "
+        f"above {NOTICE_SECONDS:g} s prints its estimate and shows a progress bar on a terminal. "
+        "The default run takes < 1 s.",
+    ]
+    return "\n".join(textwrap.fill(p, 94, initial_indent="  ", subsequent_indent="      ")
+                     for p in paragraphs)
+
 
 HELP = "compute foundation spectra X_j(f) of a (layered) viscoelastic half-space"
 DESCRIPTION = f"""\
@@ -37,11 +85,15 @@ geometry defaults (and why):
 layers.csv: one row per layer, top down: thickness_m,E_pa,rho_kgm3,nu,beta_s (or xi); the last
 row, with an empty thickness, is the half-space.
 
+limits (checked before any work; see docs/soil.md):
+{_limits_help()}
+
 examples:
   clmfit soil --E 160e6 --rho 1600 --nu 0.30 --beta 4e-4 -o spectra.csv
   clmfit soil --profile layers.csv -o spectra.csv
   clmfit soil --E 160e6 --rho 1600 --nu 0.3 --beta 4e-4 --spacing 0.6 --n 20 \\
       --patch-x 0.25 --patch-y 0.40 --fmin 1 --fmax 100 --df 1 -o spectra.csv
+  clmfit soil ... -o - | head       # the CSV on standard output
   clmfit soil ... -o spectra.csv && clmfit calibrate spectra.csv
 """
 
@@ -50,7 +102,7 @@ def add_args(p):
     soil = p.add_argument_group("soil (a homogeneous half-space, or --profile)")
     soil.add_argument("--E", type=float, metavar="PA", help="Young's modulus [Pa]")
     soil.add_argument("--rho", type=float, metavar="KGM3", help="density [kg/m^3]")
-    soil.add_argument("--nu", type=float, help="Poisson's ratio, in (0, 0.5)")
+    soil.add_argument("--nu", type=float, help="Poisson's ratio, in [0, 0.495]")
     soil.add_argument("--beta", type=float, metavar="S",
                       help="stiffness-proportional damping beta [s] (E* = E(1 + i omega beta))")
     soil.add_argument("--xi", type=float,
@@ -63,7 +115,8 @@ def add_args(p):
                      help="pitch of the foundations along the track [m] "
                           f"(default {_G.spacing_m:g})")
     geo.add_argument("--n", type=int, default=_G.n,
-                     help=f"receivers each side of the loaded one (default {_G.n})")
+                     help=f"receivers each side of the loaded one, 1 to {MAX_N} "
+                          f"(default {_G.n})")
     geo.add_argument("--patch-x", type=float, default=_G.patch_x_m, metavar="M",
                      help=f"foundation length along the track [m] (default {_G.patch_x_m:g})")
     geo.add_argument("--patch-y", type=float, default=_G.patch_y_m, metavar="M",
@@ -72,8 +125,11 @@ def add_args(p):
     fr.add_argument("--fmin", type=float, default=1.0, metavar="HZ", help="first [Hz] (default 1)")
     fr.add_argument("--fmax", type=float, default=100.0, metavar="HZ",
                     help="last [Hz] (default 100)")
-    fr.add_argument("--df", type=float, default=1.0, metavar="HZ", help="step [Hz] (default 1)")
-    p.add_argument("-o", "--output", required=True, metavar="CSV", help="spectra CSV to write")
+    fr.add_argument("--df", type=float, default=1.0, metavar="HZ",
+                    help=f"step [Hz] (default 1; {MIN_FREQUENCIES} to {MAX_FREQUENCIES} "
+                         "frequencies)")
+    p.add_argument("-o", "--output", required=True, metavar="CSV",
+                   help="spectra CSV to write ('-': standard output)")
 
 
 def profile_from_args(args) -> SoilProfile:
@@ -96,49 +152,98 @@ def profile_from_args(args) -> SoilProfile:
     damping = "stiffness" if args.xi is None else "hysteretic"
     layer = Layer(math.inf, args.E, args.rho, args.nu, beta_s=args.beta or 0.0,
                   xi=args.xi or 0.0)
-    options = {"E_pa": "--E", "rho_kgm3": "--rho", "nu": "--nu", "beta_s": "--beta", "xi": "--xi"}
-    try:
-        layer.validate("soil")
-    except InputError as exc:
-        text = str(exc)
-        for field, opt in options.items():
-            text = text.replace(f"soil: {field} =", f"{opt}")
-        raise InputError(text) from None
+    layer.validate("", damping, SOIL_OPTIONS)
     return SoilProfile((layer,), damping)
 
 
 def frequencies_from_args(args) -> np.ndarray:
-    """fmin, fmin + df, …, up to fmax (included when on the grid) [Hz]."""
-    for name in ("fmin", "fmax", "df"):
+    """fmin, fmin + df, …, up to fmax (included when on the grid) [Hz].
+
+    At least :data:`clmfit.io.spectra_csv.MIN_FREQUENCIES` (the spectra CSV's readers need
+    them), at most :data:`clmfit.soil.solver.MAX_FREQUENCIES`.
+    """
+    lo, hi = FREQ_LIMITS_HZ
+    for name in ("fmin", "fmax"):
         v = getattr(args, name)
-        if not math.isfinite(v) or v <= 0:
-            raise InputError(f"--{name} {v:g}: expected a frequency > 0 [Hz]")
-    if args.fmin >= args.fmax:
-        raise InputError(f"--fmin {args.fmin:g} must be below --fmax {args.fmax:g} [Hz]")
-    count = math.floor((args.fmax - args.fmin) / args.df * (1 + 1e-12)) + 1
+        if not (math.isfinite(v) and lo <= v <= hi):
+            raise InputError(f"--{name} {v:g}: expected a frequency from {lo:g} to {hi:g} Hz")
+    if not (math.isfinite(args.df) and args.df > 0):
+        raise InputError(f"--df {args.df:g}: expected a frequency step > 0 [Hz]")
+    if args.fmin > args.fmax:
+        raise InputError(f"--fmin {args.fmin:g} must not be above --fmax {args.fmax:g} [Hz]")
+    steps = (args.fmax - args.fmin) / args.df * (1 + 1e-12)
+    if steps >= MAX_FREQUENCIES:  # also inf, from a subnormal --df
+        shown = f"{math.floor(steps) + 1}" if steps < 1e12 else f"{steps + 1:.3g}"
+        raise InputError(f"--df {args.df:g}: {shown} frequencies from --fmin "
+                         f"{args.fmin:g} to --fmax {args.fmax:g} Hz; at most {MAX_FREQUENCIES} "
+                         "are accepted (the cost grows with their number): give a larger --df")
+    count = math.floor(steps) + 1
+    if count < MIN_FREQUENCIES:
+        raise InputError(
+            f"--fmin {args.fmin:g} --fmax {args.fmax:g} --df {args.df:g} gives {count} "
+            f"frequenc{'y' if count == 1 else 'ies'}; a spectra CSV needs at least "
+            f"{MIN_FREQUENCIES} (every clmfit command that reads it fits the five CLM parameters "
+            "from it): widen the band or lower --df")
     return args.fmin + args.df * np.arange(count)
 
 
+#: Steps of the progress bar: the geometric table and the frequencies share them by their
+#: estimated cost.
+PROGRESS_STEPS = 1000
+
+
+class _SoilProgress:
+    """One bar through the geometric table's rows, then the frequencies, by estimated cost."""
+
+    def __init__(self, bar, cost, n_freq):
+        share = cost.table_seconds / cost.seconds if cost.seconds > 0 else 0.0
+        self.bar = bar
+        self.table_steps = PROGRESS_STEPS * share
+        self.per_row = self.table_steps / max(cost.table_rows, 1.0)
+        self.per_freq = (PROGRESS_STEPS - self.table_steps) / n_freq
+        self.table_done = self.solve_done = 0.0
+        self.shown = 0
+
+    def table(self, rows: int) -> None:
+        """``rows`` more rows of the geometric table built."""
+        self.table_done = min(self.table_done + rows * self.per_row, self.table_steps)
+        self._show()
+
+    def solve(self, count: int) -> None:
+        """``count`` more frequencies solved (the table is ready, built or cached)."""
+        self.table_done = self.table_steps
+        self.solve_done = min(self.solve_done + count * self.per_freq,
+                              PROGRESS_STEPS - self.table_steps)
+        self._show()
+
+    def _show(self):
+        target = int(round(self.table_done + self.solve_done, 6))
+        if target > self.shown:
+            self.bar.update(target - self.shown)
+            self.shown = target
+
+
 def run(args) -> int:
+    check_outputs(args, {"output": "-o"}, inputs=[args.profile] if args.profile else [])
     profile = profile_from_args(args)
     geometry = FoundationGeometry(args.spacing, args.n, args.patch_x, args.patch_y)
-    option = {"spacing_m": "--spacing", "n": "--n", "patch_x_m": "--patch-x",
-              "patch_y_m": "--patch-y"}
-    try:
-        geometry.validate("foundations")
-    except InputError as exc:
-        text = str(exc)
-        for field, opt in option.items():
-            text = text.replace(f" {field} =", f" {opt} =").replace(f" {field} ", f" {opt} ")
-        raise InputError(text) from None
+    geometry.validate("", GEOMETRY_OPTIONS)
     freq = frequencies_from_args(args)
+    cost = check_cost(estimate_cost(profile, geometry, freq))
+    if cost.seconds > NOTICE_SECONDS and not args.quiet:
+        print(f"clmfit soil: this run will take {cost.describe()}", file=sys.stderr)
     start = time.perf_counter()
-    with Progress(freq.size, label="clmfit soil", delay=1.5) as bar:
-        spectra = foundation_spectra(profile, geometry, freq, progress=bar)
+    with Progress(PROGRESS_STEPS, label="clmfit soil", delay=1.5) as bar:
+        steps = _SoilProgress(bar, cost, freq.size)
+        with table_progress(steps.table):
+            spectra = foundation_spectra(profile, geometry, freq, progress=steps.solve)
     elapsed = time.perf_counter() - start
     write_spectra(args.output, spectra)
     layers = len(profile.layers) - 1
     soil = "homogeneous half-space" if layers == 0 else f"{layers} layer(s) over a half-space"
-    print(f"{args.output}: {freq.size} frequencies {freq[0]:g}-{freq[-1]:g} Hz x "
-          f"{2 * geometry.n + 1} foundations, {soil}, {elapsed:.2f} s")
+    to_stdout = args.output == STDOUT
+    print(f"{'standard output' if to_stdout else args.output}: {freq.size} frequencies "
+          f"{freq[0]:g}-{freq[-1]:g} Hz x "
+          f"{2 * geometry.n + 1} foundations, {soil}, {elapsed:.2f} s",
+          file=sys.stderr if to_stdout else sys.stdout)
     return 0
