@@ -17,8 +17,9 @@ from timing import case
 
 from clmfit.surrogate.dataset import sweep
 
-#: Soils timed by default (two per worker at least a dozen times over).
-SOILS = 24
+#: Soils timed by default: enough that a Dask sweep's fixed cost (connecting, a first soil in
+#: each worker) is a small part, as it is in a sweep of hundreds.
+SOILS = 64
 
 
 def _sweep_seconds(n, **kwargs):
@@ -35,7 +36,7 @@ def _dask_seconds(n):
         return None
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, Client(cluster):
-        _sweep_seconds(2, scheduler=cluster.scheduler_address)  # warm both workers
+        _sweep_seconds(8, scheduler=cluster.scheduler_address)  # warm both workers
         return _sweep_seconds(n, scheduler=cluster.scheduler_address)
 
 

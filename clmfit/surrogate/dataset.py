@@ -642,6 +642,15 @@ def _exit_when_orphaned(parent: int) -> None:
     os._exit(1)
 
 
+def _run_task_one_blas_thread(task) -> dict:
+    """:func:`run_one` with BLAS held to one thread: a Dask worker is one core's process, as a
+    local worker is (its soil matrices are small; more BLAS threads only contend)."""
+    from clmfit.surrogate.mlp import single_threaded_blas
+
+    with single_threaded_blas():
+        return run_one(*task)
+
+
 def _dask_rows(tasks, settings, compute, scheduler, timeout_s):
     try:
         from distributed import Client, as_completed
@@ -657,8 +666,8 @@ def _dask_rows(tasks, settings, compute, scheduler, timeout_s):
             f"--scheduler {scheduler}: cannot reach the Dask scheduler ({msg})"
         ) from None
     try:
-        futures = [client.submit(run_one, i, soil, settings, compute, pure=False)
-                   for i, soil in tasks]
+        futures = [client.submit(_run_task_one_blas_thread, (i, soil, settings, compute),
+                                 pure=False) for i, soil in tasks]
         for fut in as_completed(futures):
             yield fut.result()
     finally:
