@@ -83,9 +83,11 @@ class CalibrationResult:
     active_constraints : tuple of str
         Constraints active at the optimum.
     solver : str
-        The cvxpy solver that answered.
+        The solver that answered: ``"exact active set"`` (:data:`clmfit.lsq.EXACT_SOLVER`) or
+        the cvxpy solver (``"CLARABEL"``, …) when the exact solver did not apply.
     status : str
-        Its status (``+polished`` when the active-set polish was accepted).
+        Its status (``optimal``; for cvxpy ``+polished`` when the active-set polish was
+        accepted).
     solver_failures : tuple of str
         Solvers tried first that did not answer, with their messages.
     fmin_hz, fmax_hz : float
@@ -383,7 +385,8 @@ def fit_clm(
     n : int, optional
         Sum only the 2n+1 central foundations (default: all in the spectra).
     solvers : sequence of str, optional
-        cvxpy solvers to try in order (default Clarabel, then OSQP, then SCS).
+        Solvers to try in order (default the exact active-set solver, then cvxpy with
+        Clarabel, OSQP, SCS; see :func:`clmfit.lsq.solve_constrained_lstsq`).
     mass_nonnegative : bool
         Keep the constraint m_f ≥ 0 (default). False drops it (every other constraint and
         bound is kept): the *released* fit, whose m_f may be negative. The problem is a

@@ -12,6 +12,7 @@ from scipy.optimize import lsq_linear, minimize
 
 from clmfit.errors import InputError
 from clmfit.fit import fit_clm, fit_lysmer
+from clmfit.lsq import DEFAULT_SOLVERS, EXACT_SOLVER
 from clmfit.model import CLMParameters, infinite_chain_compliance, p1, p2
 from clmfit.spectra import Spectra, spectra_impedances
 
@@ -41,7 +42,7 @@ def test_exact_spectra_recover_parameters(params):
     np.testing.assert_allclose(r.parameters.as_array(), params.as_array(), rtol=1e-6)
     assert r.parameters.d_c < 0
     assert r.active_constraints == ()
-    assert r.solver == "CLARABEL"
+    assert r.solver == EXACT_SOLVER
     assert r.rel_rms_p1 < 1e-8 and r.rel_rms_p2 < 1e-8
     assert r.n == 60 and r.fmax_hz == 100.0
 
@@ -150,7 +151,7 @@ def test_fallback_when_clarabel_fails(monkeypatch, table1_spectra):
         return original(self, *args, solver=solver, **kw)
 
     monkeypatch.setattr(cp.Problem, "solve", failing)
-    r = fit_clm(table1_spectra)
+    r = fit_clm(table1_spectra, solvers=DEFAULT_SOLVERS)  # the cvxpy path alone
     assert r.solver != "CLARABEL"
     assert r.solver_failures and "CLARABEL" in r.solver_failures[0]
     np.testing.assert_allclose(r.parameters.as_array(), TABLE1.as_array(), rtol=1e-5)

@@ -29,6 +29,7 @@ from clmfit.fit import (
 from clmfit.io import atomic_write
 from clmfit.io.atomic import STDOUT
 from clmfit.io.spectra_csv import MAX_RECEIVERS_EACH_SIDE
+from clmfit.lsq import DEFAULT_SOLVERS, EXACT_SOLVER
 from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS
 
 HELP = "fit the five CLM parameters (m_f, k_f, d_f, k_c, d_c) to soil spectra"
@@ -37,7 +38,9 @@ Fit the CLM foundation to the surface spectra of a loaded foundation.
 
 The spectra X_j(f) are summed into the impedances P1 = F/sum X_j and P2 = F/sum (-1)^j X_j
 (the paper's Eqs. 2-3), and the five parameters are fitted to both by constrained linear least
-squares (cvxpy with Clarabel): m_f, k_f, d_f >= 0, k_f + 4 k_c >= 0, d_f + 4 d_c >= 0.
+squares: m_f, k_f, d_f >= 0, k_f + 4 k_c >= 0, d_f + 4 d_c >= 0. The fit is exact: every set of
+constraints that could be active is solved as equalities and the feasible, KKT-certified one
+kept ("exact active set"); cvxpy with Clarabel answers only when that does not apply.
 
 Every fit gets a verdict from its largest misfit (relative RMS of P1 or P2): good up to
 {good:g} %, fair up to {poor:g} %, poor above. A poor fit says so: a warning line goes to stderr,
@@ -195,7 +198,10 @@ def format_result(r: CalibrationResult) -> str:
     lines[-1] += ": " + verdict_text(max(r.rel_rms.values()))
     active = ", ".join(r.active_constraints) if r.active_constraints else "none"
     lines.append(f"  active          {active}")
-    lines.append(f"  solver          {r.solver} ({r.status})")
+    solver = f"  solver          {r.solver} ({r.status})"
+    if r.solver == EXACT_SOLVER:
+        solver += f"; fallback cvxpy with {', '.join(DEFAULT_SOLVERS)}, not needed"
+    lines.append(solver)
     for failure in r.solver_failures:
         lines.append(f"  (failed first:  {failure})")
     return "\n".join(lines)
