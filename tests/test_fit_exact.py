@@ -15,6 +15,8 @@ minimiser is unique. Tolerances, in the solver's scaled units (columns of A of u
   relative 1e-8 or so (1e-7 allowed).
 """
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -200,3 +202,14 @@ def test_polish_of_an_answer_without_nearly_active_rows_keeps_it_interior():
     y, active, polished = lsq._polish(A, b, np.eye(3), np.zeros(3), np.array([1.0, 2, 3]))
     assert polished and active.size == 0
     np.testing.assert_allclose(y, [1, 2, 3], rtol=1e-12)
+def test_calibrate_imports_no_cvxpy_plotting_or_unrelated_commands():
+    """The standard calibration never loads cvxpy, matplotlib, pandas, the report modules or the
+    other subcommands (a structural check, not a timing)."""
+    code = ("import sys; from clmfit.cli import main; "
+            "code = main(['calibrate', 'datasets/table1_soil.csv', '-q']); "
+            "heavy = [m for m in ('cvxpy', 'matplotlib', 'pandas', 'clmfit.report', "
+            "'clmfit.cli.soil', 'clmfit.cli.simulate', 'clmfit.soil') if m in sys.modules]; "
+            "print(code, heavy)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                         text=True, check=True).stdout.splitlines()[-1]
+    assert out == "0 []"

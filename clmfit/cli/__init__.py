@@ -57,8 +57,12 @@ class _UsageError(Exception):
     pass
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full argument parser with every subcommand."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser: with every subcommand, or with the subcommand ``only``.
+
+    Each subcommand's module is imported to add its arguments; a run of one subcommand builds
+    the parser of that one alone, so that it does not import the others (and what they import).
+    """
     parser = _Parser(
         prog="clmfit",
         description="Coupled Lumped Mass (CLM) soil models for railway track dynamics.",
@@ -66,6 +70,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"clmfit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, module_name in SUBCOMMANDS.items():
+        if only is not None and name != only:
+            continue
         module = importlib.import_module(f"clmfit.cli.{module_name}")
         p = sub.add_parser(
             name, help=module.HELP, description=getattr(module, "DESCRIPTION", module.HELP),
@@ -138,7 +144,10 @@ def _run(args) -> int:
 
 def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 success, 2 bad input, 1 failure)."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # the top level has no option but --version/--help, so a first word that names a
+    # subcommand is that subcommand, which alone needs its module imported
+    parser = build_parser(argv[0] if argv and argv[0] in SUBCOMMANDS else None)
     try:
         args = parser.parse_args(argv)
     except _UsageError as exc:

@@ -3,28 +3,40 @@
 Readers map the columns of a file to the standard names and SI units and return the same objects
 the numerics use; writers write atomically so an interrupted run leaves no half-written file.
 :func:`load_spectra` picks the reader (spectra CSV v1, ABAQUS XY report, generic table).
+
+The names below are imported from their modules on first use, so that ``import clmfit.io``
+does not load every reader (the soil-profile reader loads the soil solver).
 """
 
-from clmfit.io.abaqus import read_abaqus_report, write_abaqus_report
-from clmfit.io.atomic import atomic_write
-from clmfit.io.load import detect_format, load_spectra
-from clmfit.io.nodes import NodeTable, read_node_table
-from clmfit.io.profile_csv import read_profile
-from clmfit.io.spectra_csv import read_spectra, spectra_from_records, write_spectra
-from clmfit.io.table import parse_columns, read_table
+import importlib
 
-__all__ = [
-    "NodeTable",
-    "atomic_write",
-    "detect_format",
-    "load_spectra",
-    "parse_columns",
-    "read_abaqus_report",
-    "read_node_table",
-    "read_profile",
-    "read_spectra",
-    "read_table",
-    "spectra_from_records",
-    "write_abaqus_report",
-    "write_spectra",
-]
+#: Public name → module under clmfit.io that defines it.
+_HOME = {
+    "NodeTable": "nodes",
+    "atomic_write": "atomic",
+    "detect_format": "load",
+    "load_spectra": "load",
+    "parse_columns": "table",
+    "read_abaqus_report": "abaqus",
+    "read_node_table": "nodes",
+    "read_profile": "profile_csv",
+    "read_spectra": "spectra_csv",
+    "read_table": "table",
+    "spectra_from_records": "spectra_csv",
+    "write_abaqus_report": "abaqus",
+    "write_spectra": "spectra_csv",
+}
+
+__all__ = sorted(_HOME)
+
+
+def __getattr__(name):
+    if name not in _HOME:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_HOME[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_HOME))
