@@ -24,13 +24,17 @@ from pathlib import Path
 import numpy as np
 from timing import best_of
 
-from clmfit.fit import _weighted_system, fit_clm
-from clmfit.io import read_spectra, write_spectra
-from clmfit.lsq import DEFAULT_SOLVERS
-from clmfit.model import CLMParameters, infinite_chain_compliance
-from clmfit.spectra import Spectra, spectra_impedances
-
 ROOT = Path(__file__).resolve().parents[1]
+# time this checkout's clmfit, as the whole-process case does (python -m clmfit from ROOT),
+# not whichever one is installed
+sys.path.insert(0, str(ROOT))
+
+from clmfit.fit import _weighted_system, fit_clm  # noqa: E402
+from clmfit.io import read_spectra, write_spectra  # noqa: E402
+from clmfit.lsq import DEFAULT_SOLVERS  # noqa: E402
+from clmfit.model import CLMParameters, infinite_chain_compliance  # noqa: E402
+from clmfit.spectra import Spectra, spectra_impedances  # noqa: E402
+
 TABLE1 = CLMParameters(146.78, 36.24e6, 73.56e3, 12.43e6, -8.25e3)
 IMPORT_BASELINE = [sys.executable, "-c", "import numpy, scipy.linalg"]
 CALIBRATE = [sys.executable, "-m", "clmfit", "calibrate", "datasets/table1_soil.csv"]
