@@ -14,10 +14,10 @@ rows always suffices (conic Carathéodory). With q constraints on p unknowns the
 as one batch of small KKT systems on the QR factor of A, keeps the feasible one of least cost,
 and answers only if its KKT multipliers have the right sign (a certificate of optimality);
 otherwise cvxpy answers. cvxpy (Clarabel, then OSQP, then SCS) is also the reference the
-tests compare the exact solver against; its problem is built once per shape with
-``Parameter`` objects and re-solved, and its answer is polished by the same active-set solves over
-its nearly active constraints, so that exact data are fitted to round-off rather than to the
-interior-point tolerance.
+tests compare the exact solver against; it is imported only when used, its problem is built
+once per shape with ``Parameter`` objects and re-solved, and its answer is polished by the same
+active-set solves over its nearly active constraints, so that exact data are fitted to
+round-off rather than to the interior-point tolerance.
 """
 
 from __future__ import annotations

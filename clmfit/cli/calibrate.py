@@ -200,7 +200,7 @@ def format_result(r: CalibrationResult) -> str:
     lines.append(f"  active          {active}")
     solver = f"  solver          {r.solver} ({r.status})"
     if r.solver == EXACT_SOLVER:
-        solver += f"; fallback cvxpy with {', '.join(DEFAULT_SOLVERS)}, not needed"
+        solver += f", the fallback (cvxpy: {', '.join(DEFAULT_SOLVERS)}) not used"
     lines.append(solver)
     for failure in r.solver_failures:
         lines.append(f"  (failed first:  {failure})")
