@@ -13,6 +13,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+# Benchmarks time this checkout's clmfit (as the whole-process cases do), not an installed one.
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
 #: The import every whole-process figure is compared with: a Python that can do linear algebra.
 IMPORT_BASELINE = ["-c", "import numpy, scipy.linalg"]
 
