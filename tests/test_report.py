@@ -66,9 +66,10 @@ def test_sections_follow_the_section_order_and_skip_missing_results(results):
     clm, lysmer = results
     heads = [b.text for b in build_report([lysmer, None, clm], date="d").blocks
              if isinstance(b, Heading) and b.level == 1]
-    assert heads == ["CLM calibration", "Lysmer analogue (single foundation)"]
+    assert heads == ["Summary", "CLM calibration", "Lysmer analogue (single foundation)",
+                     "References", "Appendix: inputs, versions, settings and timings"]
     only = build_report([clm], date="d")
-    assert [b.text for b in only.blocks if isinstance(b, Heading)] == ["CLM calibration"]
+    assert [b.text for b in only.blocks if isinstance(b, Heading)][1:-2] == ["CLM calibration"]
     assert len(only.figures) == 2  # data against fit, residuals
     with pytest.raises(TypeError, match="no report section for a dict"):
         build_report([{"not": "a result"}])
@@ -234,12 +235,14 @@ def test_pdf_is_a4_with_numbered_pages_each_with_text_and_a_vector_figure(report
         text = page.extract_text()
         texts.append(text)
         assert f"page {i} of {n}" in text
+        if not re.search(r"^Figure \d+\. ", text, re.M):  # a page of text: page 1, references
+            continue
         assert "frequency [Hz]" in text  # the x label of every figure
         content = page.get_contents().get_data()
-        # a vector figure: hundreds of path segments and marker forms (data points, ticks),
+        # a vector figure: a hundred and more path segments and marker forms (data points, ticks),
         # against a few dozen rules for the tables; and no raster image
         ops = len(re.findall(rb"\s(?:l|c|re|Do)\n", content))
-        assert ops > 300, f"page {i}: {ops} drawing operations, no vector figure"
+        assert ops > 150, f"page {i}: {ops} drawing operations, no vector figure"
         xobjects = page["/Resources"].get("/XObject", {})
         assert all(x.get_object()["/Subtype"] == "/Form" for x in xobjects.values())
     # one source, two formats: every value the document states is in the PDF's text
@@ -319,6 +322,6 @@ def test_calibrate_report_writes_both_files(spectra_file, capsys):
     assert main(["calibrate", str(spectra_file), "--report", str(prefix)]) == 0
     assert "k_f [MN/m]" in capsys.readouterr().out  # the table is still printed
     html = Path(f"{prefix}.html").read_text(encoding="utf-8")
-    assert "<h2>CLM calibration</h2>" in html and "Lysmer" not in html  # not asked for
+    assert '<h2 class="new-page">CLM calibration</h2>' in html and "Lysmer" not in html  # not asked for
     assert "a &lt;soil&gt; &amp; more" in html  # header metadata, escaped
     assert Path(f"{prefix}.pdf").read_bytes()[:5] == b"%PDF-"

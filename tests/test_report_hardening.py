@@ -366,7 +366,8 @@ def test_calibration_warnings_are_boxed_on_page_one(tmp_path, clm_json, capsys):
     box = box[:box.index("</div>")]
     for w in POOR:
         assert escape(w) in box
-    assert page.index('<div class="notice"') < page.index("<h2>")  # before every section
+    # on page 1, before every section of the evidence
+    assert page.index('<div class="notice"') < page.index('<h2 class="new-page">')
     assert "conditional on the model" in page
     assert f'content="{CSP}"' in page and "http" not in page.replace("http-equiv", "")
     import pypdf
@@ -385,7 +386,7 @@ def test_result_warnings_attribute_is_reported(spectra):
                                          bases=(type(result),), frozen=True)
         warned = cls(**{f.name: getattr(result, f.name) for f in dataclasses.fields(result)},
                      warnings=POOR)
-    notice = build_report([warned], date="d").blocks[0]
+    notice = next(b for b in build_report([warned], date="d").blocks if isinstance(b, Notice))
     assert isinstance(notice, Notice)
     assert notice.items == tuple(f"CLM calibration: {w}" for w in POOR)
     assert not any(isinstance(b, Notice) for b in build_report([result], date="d").blocks)
@@ -412,5 +413,5 @@ def test_poor_fit_spectra_file_gives_the_warnings_box(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "poor fit" in err  # the warning line on stderr too
     page = Path(f"{out}.html").read_text(encoding="utf-8")
-    box = page[page.index('<div class="notice"'):page.index("<h2>")]
+    box = page[page.index('<div class="notice"'):page.index('<h2 class="new-page">')]
     assert "CLM calibration:" in box and "poor fit" in box

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 import unicodedata
 import warnings
 from pathlib import Path
@@ -45,6 +46,10 @@ examples:
   clmfit report --soil datasets/table1_soil.csv -o reports/table1_soil
   clmfit report --soil spectra.csv -o out/ --no-simulation --title 'Site 4, 2026'
   clmfit report --params clm.json --lysmer-params lysmer.json -o out/params
+  clmfit report --soil spectra.csv -o out/site4 --info site4.toml --checked-by 'J. Doe'
+
+--info FILE (.json or .toml) holds any of the page-1 fields project, author, checked_by
+(or checked-by) and note as strings; an option given on the command line wins over the file.
 """
 
 #: Vehicle speeds the report runs [km/h]: below, the run grows as 1/speed; above, no railway
@@ -65,8 +70,15 @@ RECEPTANCE_S_PER_FREQ = 0.012
 SLEEPERS_WHY = (
     "quick to run; the reference sleeper (the middle one) is {half:.3g} m or more from either "
     "end, the run stops {c:g} m from them: doubling a 30-sleeper track changes the history "
-    "there by < 5e-5 of its peak (docs/simulate.md)"
+    "there by < 5e-5 of its peak"
 )
+#: Fields of page 1 (``--info`` keys and options): key → option.
+INFO_OPTIONS = {"project": "--project", "author": "--author", "checked_by": "--checked-by",
+                "note": "--note"}
+#: Longest page-1 field [characters] (a note may be a few sentences).
+MAX_INFO_CHARS = {"project": 200, "author": 200, "checked_by": 200, "note": 1000}
+#: Largest --info file [bytes]: four short fields.
+MAX_INFO_BYTES = 64 * 1024
 
 
 def add_args(p):
@@ -104,6 +116,15 @@ def add_args(p):
     p.add_argument("--title", default=None,
                    help="title of the report, drawn as plain text (default: 'clmfit report: "
                         f"<input file name>'; at most {MAX_TITLE_CHARS} characters)")
+    p.add_argument("--project", metavar="TEXT", help="project, on page 1")
+    p.add_argument("--author", metavar="TEXT", help="author, on page 1")
+    p.add_argument("--checked-by", metavar="TEXT", help="who checked the report, on page 1")
+    p.add_argument("--note", metavar="TEXT",
+                   help=f"a note on page 1 (one line, at most {MAX_INFO_CHARS['note']} "
+                        "characters)")
+    p.add_argument("--info", metavar="FILE",
+                   help="JSON or TOML file of the page-1 fields project, author, checked_by, "
+                        "note (the options win over it)")
     add_input_args(p)
 
 
@@ -177,6 +198,69 @@ def _check_options(args) -> None:
                              "one line of text")
 
 
+def _check_line(text: str, where: str, limit: int) -> str:
+    """``text`` if it is one non-empty line of at most ``limit`` characters."""
+    if not text.strip():
+        raise InputError(f"{where}: expected a non-empty text")
+    if len(text) > limit:
+        raise InputError(f"{where}: {len(text)} characters, expected at most {limit}")
+    if any(unicodedata.category(c) in ("Cc", "Cf", "Zl", "Zp") for c in text):
+        raise InputError(f"{where}: contains a line break or control character, expected one "
+                         "line of text")
+    return text
+
+
+def _read_info_file(path: str) -> dict:
+    """The page-1 fields of an --info file (.json or .toml)."""
+    import os
+    import tomllib
+
+    from clmfit.io.text import parse_json, read_text
+
+    suffix = Path(path).suffix.lower()
+    if suffix not in (".json", ".toml"):
+        raise InputError(f"--info {path}: expected a .json or .toml file")
+    try:
+        size = os.stat(path).st_size
+    except OSError:
+        size = 0  # read_text says why it cannot be read
+    if size > MAX_INFO_BYTES:
+        raise InputError(f"--info {path}: {size} bytes, expected at most {MAX_INFO_BYTES} (four "
+                         "short fields)")
+    text = read_text(path, "the report's page-1 fields (JSON or TOML)")
+    if suffix == ".json":
+        doc = parse_json(text, path)
+    else:
+        try:
+            doc = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError(f"{path}: not TOML ({exc})") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: expected an object of the fields "
+                         f"{', '.join(INFO_OPTIONS)}")
+    info = {}
+    for key, value in doc.items():
+        name = str(key).replace("-", "_")
+        if name not in INFO_OPTIONS:
+            raise InputError(f"{path}: unknown field {key!r}, expected some of "
+                             f"{', '.join(INFO_OPTIONS)}")
+        if not isinstance(value, str):
+            raise InputError(f"{path}: {key}: expected a string, got a "
+                             f"{type(value).__name__}")
+        info[name] = _check_line(value, f"{path}: {key}", MAX_INFO_CHARS[name])
+    return info
+
+
+def report_info(args) -> dict:
+    """The page-1 fields: those of ``--info`` overridden by the options given."""
+    info = _read_info_file(args.info) if args.info else {}
+    for key, option in INFO_OPTIONS.items():
+        value = getattr(args, key)
+        if value is not None:
+            info[key] = _check_line(value, option, MAX_INFO_CHARS[key])
+    return info
+
+
 def _check_sources(args) -> None:
     if args.soil and (args.params or args.lysmer_params):
         raise InputError("--soil and --params/--lysmer-params: give the spectra or the "
@@ -229,9 +313,19 @@ def run(args) -> int:
 
     _check_sources(args)
     inputs = [*(args.soil or ()), *(args.params or ()), args.lysmer_params, args.track,
-              args.weights, args.nodes]
+              args.weights, args.nodes, args.info]
     check_writable(args.output, "-o", inputs=[p for p in inputs if p])
     _check_options(args)
+    info = report_info(args)
+    timings = {}
+    clock = time.perf_counter()
+
+    def lap(stage: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        timings[stage] = timings.get(stage, 0.0) + now - clock
+        clock = now
+
     track = load_track(args.track)
     model = None
     weights = args.weights or "clmfit/data/weights.json"
@@ -271,6 +365,7 @@ def run(args) -> int:
             for text in getattr(fit, "warnings", None) or ():
                 warnings.warn(text, ClmfitWarning, stacklevel=2)
         params = {k: f.parameters for k, f in fits.items()}
+        lap("calibration")
         band = fits["clm"].freq_hz
         origin = (f"calibrated on {band.min():g}–{band.max():g} Hz of {spectra.source} "
                   "(the calibration sections)")
@@ -294,6 +389,7 @@ def run(args) -> int:
                 results.append(network_study(model, spectra, weights))
         _stage("networks: sensitivities over the training range")
         results.append(sensitivity_study(model, weights))
+        lap("networks")
 
     if freq is not None:
         _stage(f"receptance: {freq.size} frequencies {freq[0]:g}–{freq[-1]:g} Hz")
@@ -302,6 +398,7 @@ def run(args) -> int:
         if spectra is not None:
             foundations.append(Foundation("halfspace", spectra=spectra))
         results.append(receptance_study(track, foundations, freq, origin=origin))
+        lap("receptance")
 
     if not args.no_simulation:
         soils = {}
@@ -326,12 +423,16 @@ def run(args) -> int:
                                  why=why, progress=lambda k: _stage(
                                      f"simulation: {k} foundation at {args.speed:g} km/h"))
         results.append(study)
+        lap("vehicle runs")
+        for c in study.cases:
+            timings[f"of which {c.foundation}"] = c.wall_s
 
     skipped = [label for label, off in (("networks", args.no_networks),
                                         ("receptance", args.no_receptance),
                                         ("simulation", args.no_simulation)) if off]
     meta = {"left out on request": ", ".join(skipped)} if skipped else {}
     _stage("writing the report")
-    doc = build_report(results, metadata=meta, title=args.title or f"clmfit report: {name}")
+    doc = build_report(results, metadata=meta, title=args.title or f"clmfit report: {name}",
+                       info=info, timings=timings)
     write_report(doc, args.output)
     return 0

@@ -9,6 +9,7 @@ are complete.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import datetime as _dt
 import os
 from pathlib import Path
@@ -16,7 +17,7 @@ from pathlib import Path
 from clmfit import __version__
 from clmfit.errors import InputError
 from clmfit.io.atomic import STDOUT, atomic_write, check_output_path, signals_held
-from clmfit.report.document import Document, KeyValues, Notice
+from clmfit.report.document import Document, Heading, KeyValues
 from clmfit.report.sections import SECTIONS
 
 DEFAULT_TITLE = "clmfit report"
@@ -37,11 +38,15 @@ def report_date(now: _dt.datetime | None = None) -> str:
 
 
 def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TITLE,
-                 date: str | None = None) -> Document:
-    """The report of some results: warnings and provenance first, then one section per result.
+                 date: str | None = None, info: dict | None = None,
+                 timings: dict | None = None) -> Document:
+    """The report of some results: the answer on page 1, the evidence, references, appendix.
 
-    Every warning a result carries (its ``warnings`` attribute, e.g. a poor calibration fit) is
-    listed in one box at the top of page 1.
+    Page 1 (:mod:`clmfit.report.summary`) holds ``info``, every warning the results carry
+    (their ``warnings`` attribute, e.g. a poor calibration fit) in one box, the soil, the
+    parameters with the fit's verdict and the one-line finding of each later section. Then one
+    section per result, the works cited, and an appendix with the provenance (versions, the
+    input files' headers, ``metadata``, ``timings``).
 
     Parameters
     ----------
@@ -50,11 +55,15 @@ def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TIT
         :data:`~clmfit.report.sections.SECTIONS` that accepts it; sections appear in that
         list's order whatever the order given here.
     metadata : dict, optional
-        Extra provenance shown under the title (label → text).
+        Extra provenance shown in the appendix (label → text).
     title : str
         Title of the report.
     date : str, optional
         The date line (default: now, see :func:`report_date`).
+    info : dict, optional
+        ``project``, ``author``, ``checked_by``, ``note`` for page 1 (any may be missing).
+    timings : dict, optional
+        Stage → wall time [s], shown in the appendix on one line.
 
     Returns
     -------
@@ -65,6 +74,9 @@ def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TIT
     TypeError
         When no section reports one of the results.
     """
+    from clmfit.report.refs import reference_rows, resolve
+    from clmfit.report.summary import summary_blocks
+
     results = [r for r in results if r is not None]
     placed: list[list] = [[] for _ in SECTIONS]
     for r in results:
@@ -74,10 +86,21 @@ def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TIT
                 break
         else:
             raise TypeError(f"no report section for a {type(r).__name__}")
-    blocks = [*_warnings(results), *_provenance(results, metadata)]
+    findings, evidence = [], []
     for section, items in zip(SECTIONS, placed, strict=True):
         for r in items:
-            blocks.extend(section.blocks(r))
+            evidence.extend(section.blocks(r))
+            line = section.headline(r) if section.headline else None
+            if line:
+                findings.append((section.name, line))
+    if evidence and isinstance(evidence[0], Heading):  # page 1 is the answer alone
+        evidence[0] = dataclasses.replace(evidence[0], new_page=True)
+    blocks = [*summary_blocks(results, info or {}, findings, _warnings(results)), *evidence]
+    blocks, cited = resolve(blocks)
+    if cited:
+        blocks += (Heading("References"), KeyValues(rows=reference_rows(cited)))
+    blocks += (Heading("Appendix: inputs, versions, settings and timings"),
+               *_provenance(results, metadata, timings))
     return Document(title=title, date=date or report_date(), blocks=tuple(blocks))
 
 
@@ -91,15 +114,18 @@ def _where(result) -> str:
     return type(result).__name__.removesuffix("Study").lower() or "result"
 
 
-def _warnings(results):
-    """Every warning the results carry, in one box at the top of the report."""
-    items = tuple(f"{_where(r)}: {w}" for r in results
-                  for w in (getattr(r, "warnings", None) or ()))
-    if items:
-        yield Notice("Warnings", items)
+def _warnings(results) -> tuple:
+    """Every warning the results carry, each naming the part of the report it belongs to."""
+    return tuple(f"{_where(r)}: {w}" for r in results
+                 for w in (getattr(r, "warnings", None) or ()))
 
 
-def _provenance(results, metadata):
+#: Label of the appendix row of wall times (the one line that changes from run to run besides
+#: the date).
+TIMINGS_LABEL = "wall time [s]"
+
+
+def _provenance(results, metadata, timings=None):
     from importlib.metadata import version
 
     rows = [
@@ -107,6 +133,8 @@ def _provenance(results, metadata):
         ("figures drawn with", f"matplotlib {version('matplotlib')}"),
     ]
     rows += [(str(k), str(v)) for k, v in (metadata or {}).items()]
+    if timings:
+        rows.append((TIMINGS_LABEL, "; ".join(f"{k} {v:.2f}" for k, v in timings.items())))
     yield KeyValues(rows=tuple(rows), caption="Report")
     seen = set()
     for r in results:

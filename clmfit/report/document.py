@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 @dataclass(frozen=True)
 class Heading:
-    """A heading; level 1 opens a section (and a new page in the PDF).
+    """A heading; level 1 opens a section (on a new page in the PDF when it does not fit).
 
     Attributes
     ----------
@@ -31,10 +31,14 @@ class Heading:
         The heading.
     level : int
         1 for a section, 2 for a subsection.
+    new_page : bool
+        Start a new page in print whatever is left of the current one (the first section after
+        page 1, which is the answer alone).
     """
 
     text: str
     level: int = 1
+    new_page: bool = False
 
 
 @dataclass(frozen=True)
@@ -121,6 +125,9 @@ class Figure:
         Preferred size [in]; the HTML image has this size and aspect.
     min_height_in : float
         Smallest height the PDF may shrink it to in order to keep it on the page [in].
+    key : str
+        Name by which the text cites it (:func:`clmfit.report.refs.fig`); the report numbers
+        figures in reading order.
     """
 
     draw: Callable
@@ -128,6 +135,7 @@ class Figure:
     width_in: float = 7.0
     height_in: float = 6.0
     min_height_in: float = 4.5
+    key: str = ""
 
 
 @dataclass(frozen=True)

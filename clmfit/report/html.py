@@ -2,8 +2,9 @@
 
 Figures are inline SVG images (``data:`` URLs), the style sheet is inline, there are no scripts
 and no external references (a Content-Security-Policy forbids them too); the page reflows on a
-phone and prints one section per page. All text is escaped. Equal documents give equal files,
-and the date is on a line of its own.
+phone and prints on A4 (sections flow on; figures, table rows and the warnings box are not
+split, and a table's headings repeat on every page it covers). All text is escaped. Equal
+documents give equal files, and the date is on a line of its own.
 """
 
 from __future__ import annotations
@@ -46,8 +47,11 @@ figcaption{font-size:.92rem;color:#444;margin-top:.3rem}
 .notice{border:2px solid #b35900;background:#fff4e5;padding:.5rem .9rem;margin:1rem 0}
 .notice h3{margin:.1rem 0 .3rem;color:#8a4500}
 .notice ul{margin:.2rem 0;padding-left:1.2rem}
-@media print{body{max-width:none;padding:0}h2~h2{break-before:page}
-figure,table{break-inside:avoid}.scroll{overflow:visible}}
+@page{size:A4;margin:18mm 16mm 20mm}
+@media print{body{max-width:none;padding:0;font-size:10pt}h2{margin-top:1.4rem}
+h2,h3,caption{break-after:avoid}.new-page{break-before:page}figure,tr,.notice{break-inside:avoid}
+thead{display:table-header-group}figure img{max-height:160mm;width:auto}
+.scroll{overflow:visible}}
 """
 
 
@@ -73,7 +77,8 @@ def render_html(doc: Document) -> str:
 def _block(block) -> str:
     if isinstance(block, Heading):
         level = min(block.level + 1, 6)
-        return f"<h{level}>{escape(block.text)}</h{level}>\n"
+        cls = ' class="new-page"' if block.new_page else ""
+        return f"<h{level}{cls}>{escape(block.text)}</h{level}>\n"
     if isinstance(block, Paragraph):
         return f"<p>{escape(block.text)}</p>\n"
     if isinstance(block, KeyValues):

@@ -2,11 +2,12 @@
 
 matplotlib's PDF backend draws every page: text and tables as text (Type 3 fonts with glyph
 names, so the text can be searched and copied), figures as vectors in a subfigure of the page.
-Layout is a single top-to-bottom flow: each section (level-1 heading) starts a new page (the
-first shares page 1 with the title and provenance), a block that does not fit moves to the next
-page (tables split between rows, repeating their headings), and a figure shrinks down to its
-``min_height_in`` to stay on the page. Every page has the report title and date at the top and
-"page i of N" at the bottom.
+Layout is a single top-to-bottom flow: a section (level-1 heading) starts a new page only when
+it does not fit on the current one (see :func:`paginate`), a block that does not fit moves to
+the next page (tables split between rows, repeating their headings), a figure shrinks down to
+its ``min_height_in`` to stay on the page, and when it still does not fit the text after it
+fills the page first. Every page has the report title and date at the top and "page i of N" at
+the bottom.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ MARGIN_IN = {"left": 0.75, "right": 0.75, "top": 0.75, "bottom": 0.8}
 BODY_PT = 9.0
 SMALL_PT = 8.0
 LINE = 1.4  # line height / font size
-CHAR_EM = 0.56  # mean advance of a character of DejaVu Sans [em], for wrapping
+CHAR_EM = 0.53  # mean advance of a character of DejaVu Sans [em], for wrapping
 GAP_IN = 0.14
 
 
@@ -55,6 +56,7 @@ class _Item:
     keep_with_next: bool = False
     min_height: float | None = None  # shrinkable (figures)
     section_start: bool = False
+    new_page: bool = False
     repeat_head: list | None = None  # rows repeated when a table continues on a new page
 
 
@@ -115,8 +117,10 @@ def _heading_items(block: Heading):
     _, width, _ = _content()
     pt = 14.0 if block.level == 1 else 11.0
     lines = _wrap(block.text, width, pt)
-    return [_lines_item(lines, pt, weight="bold", gap=0.08, keep=True,
-                        section_start=block.level == 1)]
+    item = _lines_item(lines, pt, weight="bold", gap=0.08, keep=True,
+                       section_start=block.level == 1)
+    item.new_page = block.new_page
+    return [item]
 
 
 def _paragraph_items(block: Paragraph):
@@ -270,34 +274,92 @@ def _items(doc: Document):
     return items
 
 
+def _need(items, i) -> float:
+    """Height [in] of item ``i`` and of the items it must stay with, figures at their least."""
+    need = 0.0
+    j = i
+    while True:
+        it = items[j]
+        need += it.min_height if it.min_height is not None else it.height
+        if not (it.keep_with_next and j + 1 < len(items)):
+            return need
+        j += 1
+
+
+def _chain_end(items, i) -> int:
+    j = i
+    while items[j].keep_with_next and j + 1 < len(items):
+        j += 1
+    return j
+
+
+def _section_height(items, i) -> float:
+    """Height [in] of the section starting at item ``i``, figures at their least."""
+    total = 0.0
+    for j in range(i, len(items)):
+        if j > i and items[j].section_start:
+            break
+        it = items[j]
+        total += it.min_height if it.min_height is not None else it.height
+    return total
+
+
+#: A section that does not fit in what is left of the page still starts there when at least
+#: this share of the page is left (rather than leave the page half empty).
+SECTION_START_ROOM = 0.5
+
+
+def _pull_forward(items, i, room) -> None:
+    """Move the text and tables after the figure ``items[i]`` that fit in ``room`` [in] in front
+    of it (the figure then opens the next page instead of leaving this one half empty)."""
+    k = i + 1
+    moved = []
+    while k < len(items) and not items[k].section_start and items[k].min_height is None:
+        end = _chain_end(items, k)
+        if any(items[m].min_height is not None for m in range(k, end + 1)):
+            break
+        need = _need(items, k)
+        if need > room:
+            break
+        moved += items[k:end + 1]
+        room -= need
+        k = end + 1
+    if moved:
+        items[i:k] = [*moved, items[i]]
+
+
 def paginate(items) -> list[list[tuple]]:
-    """Place items on pages: a list per page of (item, y_top [in], height [in])."""
+    """Place items on pages: a list per page of (item, y_top [in], height [in]).
+
+    A section starts on a new page only when it does not fit in what is left of the current
+    one and less than :data:`SECTION_START_ROOM` of the page is left; a figure that does not
+    fit lets the text and tables after it fill the page first.
+    """
     _, _, height = _content()
     top = MARGIN_IN["top"]
+    items = list(items)
     pages: list[list[tuple]] = [[]]
     y = 0.0
-    has_section = False  # the page holds part of a section
-    in_section = False  # a section has begun
 
     def new_page():
-        nonlocal y, has_section
+        nonlocal y
         pages.append([])
         y = 0.0
-        has_section = False
 
     i = 0
     while i < len(items):
         it = items[i]
-        if it.section_start and has_section:
-            new_page()
-        # the item and the chain of items it must stay with
-        need = it.min_height if it.min_height is not None else it.height
-        j = i
-        while items[j].keep_with_next and j + 1 < len(items):
-            j += 1
-            nxt = items[j]
-            need += nxt.min_height if nxt.min_height is not None else nxt.height
+        if it.section_start and pages[-1]:
+            section = _section_height(items, i)
+            left = height - y
+            if it.new_page or (section > left and left < SECTION_START_ROOM * height):
+                new_page()
+        need = _need(items, i)
         if y + need > height and pages[-1]:
+            if it.min_height is not None:
+                _pull_forward(items, i, height - y)
+                if items[i] is not it:
+                    continue
             new_page()
             if it.repeat_head:
                 for h in it.repeat_head:
@@ -308,10 +370,15 @@ def paginate(items) -> list[list[tuple]]:
             h = max(min(it.height, height - y), min(it.min_height, height - y))
         pages[-1].append((it, top + y, h))
         y += h
-        in_section = in_section or it.section_start
-        has_section = in_section
         i += 1
     return pages
+
+
+def page_fill(pages) -> list[float]:
+    """How much of each page's text area the placed items use [-], from 0 to 1."""
+    _, _, height = _content()
+    top = MARGIN_IN["top"]
+    return [max((y + h - top for _, y, h in placed), default=0.0) / height for placed in pages]
 
 
 def render_pdf(doc: Document, fh) -> int:

@@ -21,9 +21,20 @@ from clmfit.chain import (
 )
 from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS
 from clmfit.report.document import Figure, Heading, KeyValues, Paragraph, Table
-from clmfit.report.surrogate_sections import sensitivity_blocks, surrogate_blocks
+from clmfit.report.refs import cite, fig
+from clmfit.report.surrogate_sections import (
+    sensitivity_blocks,
+    sensitivity_headline,
+    surrogate_blocks,
+    surrogate_headline,
+)
 from clmfit.report.text import fmt
-from clmfit.report.track_sections import receptance_blocks, simulation_blocks
+from clmfit.report.track_sections import (
+    receptance_blocks,
+    receptance_headline,
+    simulation_blocks,
+    simulation_headline,
+)
 
 
 @dataclass(frozen=True)
@@ -38,11 +49,14 @@ class Section:
         ``accepts(result) -> bool``: whether this section reports ``result``.
     blocks : callable
         ``blocks(result) -> list`` of document blocks, starting with a level-1 heading.
+    headline : callable
+        ``headline(result) -> str or None``: the section's finding in one line, for page 1.
     """
 
     name: str
     accepts: Callable
     blocks: Callable
+    headline: Callable | None = None
 
 
 def _is_fit(model: str):
@@ -134,13 +148,22 @@ def _fit_blocks(result, heading: str, intro: str, what: str) -> list:
         _settings(result),
         Figure(partial(figures.impedance_fit_figure, result),
                f"Real and imaginary parts of {what}: data against the fitted model.",
-               fit_w, fit_h, min_height_in=0.75 * fit_h),
+               fit_w, fit_h, min_height_in=0.75 * fit_h, key=f"fit-{result.model}"),
         parameter_table(result),
         _quality(result),
         Figure(partial(figures.residuals_figure, result),
                f"Relative residuals (P_fit − P) / |P| of {what}.",
-               res_w, res_h, min_height_in=0.8 * res_h),
+               res_w, res_h, min_height_in=0.8 * res_h, key=f"residuals-{result.model}"),
     ]
+
+
+def _spectra_method(result) -> str:
+    """How the spectra were computed, as their header states it, with its citation."""
+    method = str((getattr(result, "metadata", None) or {}).get("method", ""))
+    if "kausel" in method.lower():
+        return (" The spectra were computed by the direct stiffness method of Kausel and "
+                f"Roësset {cite('kausel')} for the soil on the first page.")
+    return ""
 
 
 def calibration_blocks(result) -> list:
@@ -148,10 +171,13 @@ def calibration_blocks(result) -> list:
     return _fit_blocks(
         result,
         "CLM calibration",
-        "The five CLM parameters fitted to the in-phase impedance P1 = F / Σ X_j and the "
-        "alternating impedance P2 = F / Σ (−1)^j X_j of the foundations (the paper's Eqs. 2–3) "
-        "by linear least squares on their real and imaginary parts, under m_f, k_f, d_f ≥ 0, "
-        "k_f + 4 k_c ≥ 0 and d_f + 4 d_c ≥ 0.",
+        "How well the five CLM parameters reproduce the soil: the in-phase impedance "
+        "P1 = F / Σ X_j and the alternating impedance P2 = F / Σ (−1)^j X_j of the foundations "
+        f"{cite('clm-paper', 'clm-2011')}, data against fit in {fig('fit-clm')} (the layout of "
+        f"the paper's Figure 4) and the residuals in {fig('residuals-clm')}. The parameters are "
+        "fitted by linear least squares on the real and imaginary parts of both impedances "
+        "together, under m_f, k_f, d_f ≥ 0, k_f + 4 k_c ≥ 0 and d_f + 4 d_c ≥ 0."
+        + _spectra_method(result),
         "P1 and P2",
     )
 
@@ -161,11 +187,21 @@ def lysmer_blocks(result) -> list:
     return _fit_blocks(
         result,
         "Lysmer analogue (single foundation)",
-        "Lysmer's analogue m_f, k_f, d_f fitted to the impedance P0 = F / X_0 of the loaded "
-        "foundation alone, ignoring the coupling through the soil (k_c = d_c = 0), under "
-        "m_f, k_f, d_f ≥ 0.",
+        f"Lysmer's analogue {cite('lysmer')}: one mass, spring and dashpot per foundation, with "
+        "no coupling through the soil (k_c = d_c = 0), the model the CLM extends. Its m_f, "
+        "k_f, d_f are fitted the same way to the impedance P0 = F / X_0 of the loaded "
+        f"foundation alone, under m_f, k_f, d_f ≥ 0: data against fit in {fig('fit-lysmer')}, "
+        f"residuals in {fig('residuals-lysmer')}.",
         "P0",
     )
+
+
+def fit_headline(result) -> str:
+    """The misfit of each impedance and the verdict."""
+    from clmfit.fit import misfit_verdict
+
+    rel = ", ".join(f"{k} {fmt(100 * v, 3)} %" for k, v in result.rel_rms.items())
+    return f"{misfit_verdict(max(result.rel_rms.values()))} fit, relative RMS misfit {rel}"
 
 
 _FIT_LABELS = {"fmin_hz": "lowest frequency [Hz]", "fmax_hz": "highest frequency [Hz]",
@@ -219,11 +255,11 @@ def _is(kind):
 
 #: The sections of a report, in reading order.
 SECTIONS: list[Section] = [
-    Section("calibration", _is_fit("clm"), calibration_blocks),
-    Section("lysmer", _is_fit("lysmer"), lysmer_blocks),
+    Section("CLM calibration", _is_fit("clm"), calibration_blocks, fit_headline),
+    Section("Lysmer analogue", _is_fit("lysmer"), lysmer_blocks, fit_headline),
     Section("calibration file", _is(CalibrationFile), calibration_file_blocks),
-    Section("network", _is(NetworkStudy), surrogate_blocks),
-    Section("sensitivity", _is(SensitivityStudy), sensitivity_blocks),
-    Section("receptance", _is(ReceptanceStudy), receptance_blocks),
-    Section("simulation", _is(SimulationStudy), simulation_blocks),
+    Section("networks", _is(NetworkStudy), surrogate_blocks, surrogate_headline),
+    Section("sensitivity", _is(SensitivityStudy), sensitivity_blocks, sensitivity_headline),
+    Section("receptance", _is(ReceptanceStudy), receptance_blocks, receptance_headline),
+    Section("vehicle run", _is(SimulationStudy), simulation_blocks, simulation_headline),
 ]

@@ -7,6 +7,7 @@ from functools import partial
 
 from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS
 from clmfit.report.document import Figure, Heading, KeyValues, Paragraph, Table
+from clmfit.report.refs import cite, fig
 from clmfit.report.text import fixed, fmt
 
 _INPUTS = (("E", 1e-6, "MPa"), ("ρ", 1.0, "kg/m³"), ("ν", 1.0, ""), ("β", 1.0, "s"))
@@ -75,11 +76,13 @@ def surrogate_blocks(study) -> list:
     blocks = [
         Heading("Networks against direct calibration (the paper's Table 1)"),
         Paragraph(
-            f"The soil of {study.source} as its header states it: {_soil_text(cmp.soil)}. The "
-            "five networks of the weights predict the CLM parameters from these four numbers "
-            "alone; the direct calibration fits this file's spectra over the band the weights "
-            f"were trained on (fit status {cmp.fit_status or '—'}). Where the direct value is "
-            "0 (held at its constraint) the difference is given in the parameter's unit."
+            "Whether the neural networks of the CLM paper's method "
+            f"{cite('clm-paper')} give the same five parameters as the direct calibration of "
+            f"this soil ({_soil_text(cmp.soil)}, as the header of {study.source} states it). "
+            "The networks predict the parameters from these four numbers alone; the direct "
+            "calibration fits this file's spectra over the band the weights were trained on "
+            f"(fit status {cmp.fit_status or '—'}). Where the direct value is 0 (held at its "
+            "constraint) the difference is given in the parameter's unit."
         ),
     ]
     blocks += [Paragraph(f"Warning: {w}.") for w in study.warnings]
@@ -104,7 +107,9 @@ def sensitivity_blocks(study) -> list:
     return [
         Heading("Sensitivity of the CLM parameters to the soil (the paper's Figure 9)"),
         Paragraph(
-            "From the networks' analytic gradients on a Latin-hypercube sample of "
+            f"How strongly each soil property drives each CLM parameter ({fig('sensitivity')}, "
+            f"the layout of the CLM paper's Figure 9 {cite('clm-paper')}), "
+            "from the networks' analytic gradients on a Latin-hypercube sample of "
             f"{s.n_soils} soils (seed {s.seed}) of the training range "
             f"({_range_text(study.training_range)}): R = (∂p/∂s)·Δs/Δp, how far the soil "
             "property s alone, across its training range Δs, moves the parameter p across its "
@@ -112,7 +117,33 @@ def sensitivity_blocks(study) -> list:
         ),
         Figure(partial(sensitivity_figure, s, title="", rows=2),
                "Mean normalised sensitivity R of each CLM parameter to each soil property.",
-               *SENSITIVITY_SIZE_IN, min_height_in=3.6),
+               *SENSITIVITY_SIZE_IN, min_height_in=3.6, key="sensitivity"),
         Table(columns=("", *symbols), rows=rows,
               caption="Mean R and, in brackets, each property's share of mean |R|"),
     ]
+
+
+def surrogate_headline(study) -> str:
+    """The largest relative difference between the networks and the direct calibration."""
+    rel = {k: abs(v) for k, v in study.comparison.relative_difference.items()
+           if math.isfinite(v)}
+    if not rel:
+        return "no parameter to compare with the direct calibration"
+    k = max(rel, key=rel.get)
+    return (f"within {fixed(100 * rel[k], 1)} % of the direct calibration (the largest "
+            f"difference, on {k})")
+
+
+def sensitivity_headline(study) -> str:
+    """For each CLM parameter, the soil property with the largest share of mean |R|."""
+    s = study.sensitivity
+    symbols = [name for name, _, _ in _INPUTS]
+    top = {p: symbols[int(s.share[i].argmax())] for i, p in enumerate(PARAMETER_NAMES)
+           if s.share[i].max() > 0}
+    if not top:
+        return "every parameter constant over the training range"
+    if len(set(top.values())) == 1 and len(top) == len(PARAMETER_NAMES):
+        return (f"{next(iter(top.values()))} moves every parameter most (largest share of "
+                "mean |R|)")
+    return ("largest share of mean |R|: "
+            + ", ".join(f"{s_} on {p}" for p, s_ in top.items()))

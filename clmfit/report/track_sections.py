@@ -8,6 +8,7 @@ import numpy as np
 
 from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS
 from clmfit.report.document import Figure, Heading, KeyValues, Paragraph, Table
+from clmfit.report.refs import cite, fig
 from clmfit.report.text import fixed, fmt
 
 #: Track parameters in the units a reader expects: key → (label, factor from SI, unit).
@@ -94,17 +95,20 @@ def receptance_blocks(study) -> list:
     blocks = [
         Heading("Track receptance on the foundations"),
         Paragraph(
-            "Rail receptance α (displacement per unit force at the loaded point, above a sleeper "
-            "and at mid-span) of an infinite ballasted track, one rail, on "
+            "How the soil model changes what the track feels: the rail receptance α "
+            "(displacement per unit force at the loaded point, above a sleeper and at mid-span) "
+            f"of an infinite ballasted track, one rail (the track of the CLM paper "
+            f"{cite('clm-paper')}), on "
             + ", ".join(FOUNDATION_LABELS.get(n, n) for n in names)
-            + f"; {f.size} frequencies {fmt(f[0])}–{fmt(f[-1])} Hz in steps of {fmt(step)} Hz, "
-            f"Floquet (periodic-cell) solution with up to {phases} phases. Foundation "
-            f"parameters: {study.origin or 'as given'}."
+            + f" ({fig('receptance')}). It is computed at {f.size} frequencies "
+            f"{fmt(f[0])}–{fmt(f[-1])} Hz in steps of {fmt(step)} Hz by a Floquet "
+            f"(periodic-cell) solution with up to {phases} phases; foundation parameters "
+            f"{study.origin or 'as given'}."
         ),
         Figure(partial(receptance_figure, study.results),
                "Magnitude and phase of the rail point receptance on every foundation: solid above "
                "a sleeper, dashed at mid-span; the half-space reference broad and pale.",
-               *RECEPTANCE_SIZE_IN, min_height_in=4.4),
+               *RECEPTANCE_SIZE_IN, min_height_in=4.4, key="receptance"),
     ]
     if study.summary is not None:
         blocks.append(deviation_table(study.summary))
@@ -142,9 +146,8 @@ def _lysmer_paragraph(study, clm, lys) -> Paragraph:
     if study.lysmer_set == LYSMER_FITTED:
         meaning = ("Each set has the static stiffness of its own fit, so this compares two "
                    "calibrated models of the soil, not the coupling alone; against the CLM's own "
-                   "set without coupling (k_c = d_c = 0: clmfit simulate --compare lysmer,clm "
-                   "without --lysmer-params) the difference measures the coupling instead and is "
-                   "smaller.")
+                   "set without its coupling (k_c = d_c = 0) the difference would measure the "
+                   "coupling instead, and be smaller.")
     else:
         meaning = ("Both runs have the same m_f, k_f, d_f, so the difference is the effect of "
                    "the coupling k_c, d_c alone (not a comparison with a Lysmer set fitted to "
@@ -177,17 +180,21 @@ def simulation_blocks(study) -> list:
     blocks = [
         Heading(f"Vehicle run at {fmt(speed, 4)} km/h (the paper's Figure 11)"),
         Paragraph(
-            "The paper's single-axle half-bogie (Figure 10) runs at constant speed over a finite "
-            "track of beam elements on " + " and ".join(columns) + " foundations; nonlinear "
-            f"Hertz contact (C_H = {fmt(first.c_h, 3)} N/m^1.5), implicit Newmark (average "
-            "acceleration). One rail carries half the axle: static wheel load "
-            f"{fixed(first.static_wheel_load / 1e3)} kN. Deflections are positive down. "
-            f"Foundation parameters: {study.origin or 'as given'}."
+            "What a vehicle feels on each foundation: the CLM paper's single-axle half-bogie "
+            f"(its Figure 10 {cite('clm-paper')}; the track of the Mévergnies high-speed line "
+            f"{cite('mevergnies')}) runs at constant speed over a finite track of beam elements "
+            "on " + " and ".join(columns) + f" foundations ({fig('passage')}, the layout of "
+            "the paper's Figure 11). The wheel meets the rail through nonlinear Hertz contact "
+            f"{cite('hertz')} (C_H = {fmt(first.c_h, 3)} N/m^1.5) and the equations of motion "
+            f"are integrated by Newmark's implicit average-acceleration scheme {cite('newmark')}. "
+            "One rail carries half the axle: static wheel load "
+            f"{fixed(first.static_wheel_load / 1e3)} kN; deflections are positive down; "
+            f"foundation parameters {study.origin or 'as given'}."
         ),
         Figure(partial(passage_figure, cases, labels=columns),
                "Rail deflection at the reference sleeper (positive down) and wheel–rail contact "
                "force while the wheel passes it (±4 m).",
-               *PASSAGE_SIZE_IN, min_height_in=3.2),
+               *PASSAGE_SIZE_IN, min_height_in=3.2, key="passage"),
     ]
     rows = [
         ("max rail deflection [mm]",
@@ -201,12 +208,11 @@ def simulation_blocks(study) -> list:
         ("time step dt [s]", [fmt(c.dt) for c in cases]),
         ("steps without contact", [str(c.contact_loss_steps) for c in cases]),
         ("Newton iterations per step (most)", [str(c.newton_max_iter) for c in cases]),
-        ("wall time [s]", [fixed(c.wall_s) for c in cases]),
     ]
     blocks.append(Table(
         columns=("", *columns), rows=tuple((label, *vals) for label, vals in rows),
         caption="Maxima at the reference sleeper, deflections positive down (contact force once "
-                "the start transient is over); the wall time varies from run to run",
+                "the start transient is over)",
     ))
     run = KeyValues(rows=(
         ("track", f"{study.n_sleepers} sleepers ({fmt(length, 4)} m), "
@@ -222,3 +228,28 @@ def simulation_blocks(study) -> list:
         blocks.append(_lysmer_paragraph(study, by["clm"], by["lysmer"]))
     blocks.append(run)
     return blocks
+
+
+def receptance_headline(study) -> str:
+    """RMS deviation of |α| from the half-space over the first band, above a sleeper."""
+    if study.summary is None:
+        return ("receptance on " + ", ".join(r.foundation for r in study.results)
+                + "; no half-space reference (no spectra)")
+    rows = [r for r in study.summary.rows if r.position == "sleeper"] or list(study.summary.rows)
+    band = rows[0].band_hz
+    parts = [f"{FOUNDATION_LABELS.get(r.foundation, r.foundation).split(' (')[0]} "
+             f"{fixed(100 * r.rms_rel, 1)} %" for r in rows if r.band_hz == band]
+    ref = FOUNDATION_LABELS.get(study.summary.reference, study.summary.reference).split(" (")[0]
+    return (f"RMS deviation of |α| from the {ref} over {_band(*band)} Hz, "
+            f"above a sleeper: " + ", ".join(parts))
+
+
+def simulation_headline(study) -> str:
+    """The maximum rail deflection and contact force of each run."""
+    first = study.cases[0]
+    defl = ", ".join(f"{_column(study, c.foundation)} {fixed(1e3 * c.max_rail_deflection, 4)} mm"
+                     for c in study.cases)
+    force = ", ".join(f"{_column(study, c.foundation)} {fixed(1e-3 * c.max_contact_force)} kN"
+                      for c in study.cases)
+    return (f"at {fmt(first.speed * 3.6, 4)} km/h, maximum rail deflection {defl}; maximum "
+            f"contact force {force}")
