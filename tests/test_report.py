@@ -322,6 +322,7 @@ def test_calibrate_report_writes_both_files(spectra_file, capsys):
     assert main(["calibrate", str(spectra_file), "--report", str(prefix)]) == 0
     assert "k_f [MN/m]" in capsys.readouterr().out  # the table is still printed
     html = Path(f"{prefix}.html").read_text(encoding="utf-8")
-    assert '<h2 class="new-page">CLM calibration</h2>' in html and "Lysmer" not in html  # not asked for
+    # the Lysmer fit was not asked for
+    assert '<h2 class="new-page">CLM calibration</h2>' in html and "Lysmer" not in html
     assert "a &lt;soil&gt; &amp; more" in html  # header metadata, escaped
     assert Path(f"{prefix}.pdf").read_bytes()[:5] == b"%PDF-"

@@ -162,7 +162,7 @@ def _spectra_method(result) -> str:
     method = str((getattr(result, "metadata", None) or {}).get("method", ""))
     if "kausel" in method.lower():
         return (" The spectra were computed by the direct stiffness method of Kausel and "
-                f"Roësset {cite('kausel')} for the soil on the first page.")
+                f"Roësset {cite('kausel')} for the soil of the summary.")
     return ""
 
 
