@@ -77,7 +77,8 @@ def _tables(html: str) -> dict:
 
 def test_script_covers_the_shipped_datasets_and_nothing_else_is_in_reports():
     shipped = {argv[argv.index("-o") + 1] for argv in _script_commands()}
-    assert shipped == {"reports/table1_soil", "reports/clm_chain_table1"}
+    assert shipped == {"reports/table1_soil", "reports/layered_soft_over_stiff",
+                       "reports/clm_chain_table1"}
     on_disk = {f"reports/{p.stem}" for p in (ROOT / "reports").iterdir()
                if p.suffix in (".html", ".pdf")}
     assert on_disk == shipped  # no stale report left behind
@@ -114,13 +115,14 @@ def full_html(regenerated):
 
 
 def test_full_report_has_every_section_in_the_issue_order(full_html):
-    heads = re.findall(r"<h2>(.*?)</h2>", full_html)
+    heads = re.findall(r"<h2[^>]*>(.*?)</h2>", full_html)
     assert heads == [
-        "CLM calibration", "Lysmer analogue (single foundation)",
+        "Summary", "CLM calibration", "Lysmer analogue (single foundation)",
         "Networks against direct calibration (the paper&#x27;s Table 1)",
         "Sensitivity of the CLM parameters to the soil (the paper&#x27;s Figure 9)",
         "Track receptance on the foundations",
         "Vehicle run at 300 km/h (the paper&#x27;s Figure 11)",
+        "References", "Appendix: inputs, versions, settings and timings",
     ]
     assert full_html.count("<img ") == 7  # fit, residuals ×2, Figure 9, receptance, Figure 11
 
@@ -212,7 +214,8 @@ def test_params_report_states_the_file_parameters_without_halfspace(calibration_
     assert f"clmfit report: wrote {out}.pdf" in printed.err
     assert "clmfit report: receptance: 40 frequencies 1–40 Hz" in printed.err
     page = Path(f"{out}.html").read_text(encoding="utf-8")
-    assert f"<h2>CLM calibration (from {calibration_json})</h2>" in page
+    assert re.search(f"<h2[^>]*>CLM calibration \\(from {re.escape(str(calibration_json))}\\)"
+                     "</h2>", page)
     assert "No half-space reference" in page and "half-space (the soil" not in page
     # Reference: the chain the spectra were computed from (quadrature, not the fit's model);
     # the file's fit recovers it, and the table prints 5 significant digits.
