@@ -35,6 +35,7 @@ import scipy.sparse as sp
 from scipy.linalg import lapack
 
 from clmfit.errors import InputError, SolverError
+from clmfit.track import stepping
 from clmfit.track.contact import hertz_constant, linearised_stiffness, solve_contact
 from clmfit.track.fe import FETrack, hermite
 from clmfit.track.vehicle import VehicleParameters
@@ -313,6 +314,7 @@ class BandedCholesky:
             )
         self.factor = cb
         self.bandwidth = bw
+        self.matrix = sp.csr_matrix(a)
         self._solve = lapack.dpbtrs
 
     def solve(self, b: np.ndarray) -> np.ndarray:
@@ -321,6 +323,148 @@ class BandedCholesky:
         if info != 0:  # pragma: no cover - only for malformed input
             raise SolverError(f"banded back-substitution failed (LAPACK info {info})")
         return x
+
+
+@dataclass(frozen=True)
+class _Marching:
+    """What the time stepping of one run needs, shared by the reference and compiled paths.
+
+    ``x``, ``r``: wheel position and irregularity at every step [m]; ``u_s``: the static start;
+    ``du_back``: Δu at the step before the start; ``past``: the contact (dofs, shape functions,
+    force [N]) at steps −1 and 0; ``M``, ``K``, ``C``: the global matrices; ``lu``: the
+    factorised A; ``f_const``: −4 times the static contact pair;
+    ``frame_dofs``: rail deflections and the chain (foundation or sleeper) of a snapshot.
+    """
+
+    fe: FETrack
+    n: int
+    iw: int
+    dt: float
+    x: np.ndarray
+    r: np.ndarray
+    u_s: np.ndarray
+    c_h: float
+    delta0: float
+    lu: BandedCholesky
+    M: sp.csr_matrix
+    K: sp.csr_matrix
+    C: sp.csr_matrix
+    f_const: np.ndarray
+    du_back: np.ndarray
+    past: tuple
+    rec: np.ndarray
+    last_element: int
+    frame_every: int
+    frame_dofs: tuple
+    progress: Callable[[int], None] | None
+
+    @property
+    def n_steps(self) -> int:
+        """Number of time steps."""
+        return len(self.x) - 1
+
+    def frame_times(self) -> np.ndarray:
+        """Step indices of the snapshots."""
+        if not self.frame_every:
+            return np.zeros(0, dtype=int)
+        return np.arange(0, self.n_steps + 1, self.frame_every)
+
+    def frames(self, du: np.ndarray, steps: np.ndarray) -> tuple:
+        """Snapshots (times, rail, chain) from Δu at the frame dofs, shape (n_frames, n)."""
+        du = du.reshape(len(steps), self.n)
+        rail, chain = (self.u_s[d] + du[:, d] for d in self.frame_dofs)
+        return steps * self.dt, rail, chain
+
+
+def _march_reference(run: _Marching):
+    """The reference time stepping (numpy and LAPACK, one Python iteration per step).
+
+    Returns
+    -------
+    (hist, w_wheel, force, frames, max_it, lost)
+        Δu at the recorded dofs, rail deflection under the wheel [m], contact force [N] at
+        every step, the snapshots (see :meth:`_Marching.frames`), most Newton iterations and
+        steps without contact.
+    """
+    fe, n, iw, x, r, u_s, c_h, lu = run.fe, run.n, run.iw, run.x, run.r, run.u_s, run.c_h, run.lu
+    nt = fe.n_dof
+    le = fe.element_length
+    n_steps = run.n_steps
+    dt, M, K, C = run.dt, run.M, run.K, run.C
+    b_mat = ((8 / dt**2) * M - 2 * K).tocsr()
+    d_mat = (-(K - (2 / dt) * C + (4 / dt**2) * M)).tocsr()
+    # Δu_n and Δu_{n-1} live in one buffer whose halves swap roles every step, so the
+    # right-hand side is one sparse product with [B D] or [D B]
+    rhs_mat = (sp.hstack([b_mat, d_mat], format="csr"), sp.hstack([d_mat, b_mat], format="csr"))
+    unit_w = np.zeros(n)
+    unit_w[iw] = 1.0
+    g_w = lu.solve(unit_w)
+    h_w = float(g_w[iw])
+    hist = np.empty((n_steps + 1, len(run.rec)))  # Δu at the recorded dofs
+    w_wheel = np.empty(n_steps + 1)
+    force = np.empty(n_steps + 1)
+    frame_steps = run.frame_times()
+    frame_du = []
+    buf = np.zeros(2 * n)
+    buf[n:] = run.du_back
+    halves = (buf[:n], buf[n:])
+    hist[0] = 0.0
+    w_wheel[0] = fe.rail_deflection(u_s[:nt], x[0])
+    force[0] = run.past[1][2]
+    if run.frame_every:
+        frame_du.append(halves[0].copy())
+    e_cur = -1
+    g_e = h_e = dofs = None
+    past = list(run.past)  # (dofs, N, F) at n−1, n
+    delta = run.delta0
+    z_ws = u_s[iw]
+    max_it = 0
+    lost = 0
+    since = 0
+    progress = run.progress
+    for i in range(1, n_steps + 1):
+        e = min(max(int(x[i] // le), 0), run.last_element)
+        if e != e_cur:
+            dofs = fe.element_dofs(e)
+            unit = np.zeros((n, 4))
+            unit[dofs, np.arange(4)] = 1.0
+            g_e = lu.solve(unit)
+            h_e = g_e[dofs, :]
+            us_e = u_s[dofs]
+            e_cur = e
+        nvec = hermite((x[i] - e * le) / le, le)
+        # step i: Δu_{i-1} is in half (i - 1) % 2, Δu_{i-2} in half i % 2 (overwritten)
+        rhs = rhs_mat[(i - 1) % 2] @ buf
+        rhs += run.f_const
+        (d1, n1, f1), (d0, n0, f0) = past
+        rhs[d0] += (2 * f0) * n0
+        rhs[d1] += f1 * n1
+        rhs[iw] -= 2 * f0 + f1
+        du_star = lu.solve(rhs)
+        d_star = z_ws + du_star[iw] - nvec @ (us_e + du_star[dofs]) + r[i]
+        h = float(nvec @ h_e @ nvec) + h_w
+        delta, f, it = solve_contact(c_h, d_star, h, delta)
+        max_it = max(max_it, it)
+        du_now = halves[i % 2]
+        if f > 0.0:
+            np.subtract(du_star, f * (g_w - g_e @ nvec), out=du_now)
+        else:
+            lost += 1
+            du_now[:] = du_star
+        past = [past[1], (dofs, nvec, f)]
+        hist[i] = du_now[run.rec]
+        w_wheel[i] = nvec @ (us_e + du_now[dofs])
+        force[i] = f
+        if run.frame_every and i % run.frame_every == 0:
+            frame_du.append(du_now.copy())
+        since += 1
+        if progress is not None and since >= 500:
+            progress(since)
+            since = 0
+    if progress is not None and since:
+        progress(since)
+    frames = run.frames(np.array(frame_du), frame_steps)
+    return hist, w_wheel, force, frames, max_it, lost
 
 
 def simulate(
@@ -336,6 +480,7 @@ def simulate(
     n_frames: int = 0,
     run_in: float = 4.0,
     progress: Callable[[int], None] | None = None,
+    method: str = "auto",
 ) -> SimulationResult:
     """Run the vehicle from ``x_start`` to ``x_end`` at constant ``speed``.
 
@@ -364,12 +509,22 @@ def simulate(
         ``run_in`` past the start, or over the reference sleeper if that comes first.
     progress : callable, optional
         Called with the number of steps done since the last call.
+    method : str
+        ``numpy``: the reference loop, one Python iteration per step; ``compiled``: the same
+        scheme compiled by numba (:mod:`clmfit.track.stepping`), equal to round-off;
+        ``auto``: compiled when numba is installed.
 
     Returns
     -------
     SimulationResult
     """
     wall0 = time.perf_counter()
+    if method == "auto":
+        method = "compiled" if stepping.available() else "numpy"
+    if method not in ("compiled", "numpy"):
+        raise InputError(f"method {method!r}: expected auto, compiled or numpy")
+    if method == "compiled" and not stepping.available():
+        raise InputError("method 'compiled' needs numba, which is not installed")
     if not (speed > 0 and math.isfinite(speed)):
         raise InputError(f"speed {speed!r} m/s: expected a positive speed")
     if c_h is None:
@@ -405,11 +560,6 @@ def simulate(
     # A − B − D = 4K removes it): the large static offsets of the vehicle (~0.4 m) would
     # otherwise bring round-off of order eps·|u|/(ω dt)² into the slow car-body mode.
     lu = BandedCholesky(K + (2 / dt) * C + (4 / dt**2) * M)
-    b_mat = ((8 / dt**2) * M - 2 * K).tocsr()
-    d_mat = (-(K - (2 / dt) * C + (4 / dt**2) * M)).tocsr()
-    # Δu_n and Δu_{n-1} live in one buffer whose halves swap roles every step, so the
-    # right-hand side is one sparse product with [B D] or [D B]
-    rhs_mat = (sp.hstack([b_mat, d_mat], format="csr"), sp.hstack([d_mat, b_mat], format="csr"))
 
     # static start (gravity is balanced by the static contact force; only contact changes)
     w_load = vehicle.static_wheel_load
@@ -424,11 +574,6 @@ def simulate(
     f_const[static_contact[0]] -= 4 * w_load * static_contact[1]
     f_const[iw] += 4 * w_load
 
-    unit_w = np.zeros(n)
-    unit_w[iw] = 1.0
-    g_w = lu.solve(unit_w)
-    h_w = float(g_w[iw])
-
     last_element = len(fe.x_nodes) - 2
     rec = [fe.rail_w[fe.elements_per_bay * ref], fe.sleeper_dof[ref]]
     has_f = len(fe.foundation_dof) > 0
@@ -436,82 +581,25 @@ def simulate(
         rec.append(fe.foundation_dof[ref])
     rec = np.array([*rec, nt, nt + 1, nt + 2])
     rec_s = u_s[rec]
-    hist = np.empty((n_steps + 1, len(rec)))  # Δu at the recorded dofs
-    w_wheel = np.empty(n_steps + 1)
-    force = np.empty(n_steps + 1)
-    frame_every = max(n_steps // n_frames, 1) if n_frames > 0 else 0
-    frames_t, frames_rail, frames_found = [], [], []
     chain_dofs = fe.foundation_dof if has_f else fe.sleeper_dof
-
-    def snapshot(i, du):
-        frames_t.append(t[i])
-        frames_rail.append(u_s[fe.rail_w] + du[fe.rail_w])
-        frames_found.append(u_s[chain_dofs] + du[chain_dofs])
 
     # the step before the start is the static state with the wheel one step back: the static
     # deflection bowl already moves with the wheel, which shortens the start transient
     x_back = max(x[0] - speed * dt, 0.0)
     r_back = float(irregularity(np.array([x_back]))[0]) if irregularity is not None else 0.0
-    buf = np.zeros(2 * n)
-    buf[n:] = _static_state(fe, vehicle, x_back, r_back, c_h) - u_s  # Δu_{-1}; Δu_0 = 0
-    halves = (buf[:n], buf[n:])
+    du_back = _static_state(fe, vehicle, x_back, r_back, c_h) - u_s  # Δu_{-1}; Δu_0 = 0
     e_back, xi_back = fe.locate(x_back)
     back_contact = (fe.element_dofs(e_back), hermite(xi_back, le), w_load)
-    hist[0] = 0.0
-    w_wheel[0] = fe.rail_deflection(u_s[:nt], x[0])
-    force[0] = w_load
-    if frame_every:
-        snapshot(0, halves[0])
-    e_cur = -1
-    g_e = h_e = dofs = None
-    past = [back_contact, static_contact]  # (dofs, N, F) at n−1, n
-    delta = delta0
-    z_ws = u_s[iw]
-    max_it = 0
-    lost = 0
-    since = 0
-    for i in range(1, n_steps + 1):
-        e = min(max(int(x[i] // le), 0), last_element)
-        if e != e_cur:
-            dofs = fe.element_dofs(e)
-            unit = np.zeros((n, 4))
-            unit[dofs, np.arange(4)] = 1.0
-            g_e = lu.solve(unit)
-            h_e = g_e[dofs, :]
-            us_e = u_s[dofs]
-            e_cur = e
-        nvec = hermite((x[i] - e * le) / le, le)
-        # step i: Δu_{i-1} is in half (i - 1) % 2, Δu_{i-2} in half i % 2 (overwritten)
-        rhs = rhs_mat[(i - 1) % 2] @ buf
-        rhs += f_const
-        (d1, n1, f1), (d0, n0, f0) = past
-        rhs[d0] += (2 * f0) * n0
-        rhs[d1] += f1 * n1
-        rhs[iw] -= 2 * f0 + f1
-        du_star = lu.solve(rhs)
-        d_star = z_ws + du_star[iw] - nvec @ (us_e + du_star[dofs]) + r[i]
-        h = float(nvec @ h_e @ nvec) + h_w
-        delta, f, it = solve_contact(c_h, d_star, h, delta)
-        max_it = max(max_it, it)
-        du_now = halves[i % 2]
-        if f > 0.0:
-            np.subtract(du_star, f * (g_w - g_e @ nvec), out=du_now)
-        else:
-            lost += 1
-            du_now[:] = du_star
-        past = [past[1], (dofs, nvec, f)]
-        hist[i] = du_now[rec]
-        w_wheel[i] = nvec @ (us_e + du_now[dofs])
-        force[i] = f
-        if frame_every and i % frame_every == 0:
-            snapshot(i, du_now)
-        since += 1
-        if progress is not None and since >= 500:
-            progress(since)
-            since = 0
-    if progress is not None and since:
-        progress(since)
-
+    run = _Marching(
+        fe=fe, n=n, iw=iw, dt=dt, x=x, r=r, u_s=u_s, c_h=float(c_h), delta0=delta0, lu=lu,
+        M=M, K=K, C=C, f_const=f_const, du_back=du_back,
+        past=(back_contact, static_contact), rec=rec, last_element=last_element,
+        frame_every=max(n_steps // n_frames, 1) if n_frames > 0 else 0,
+        frame_dofs=(fe.rail_w, chain_dofs), progress=progress,
+    )
+    march = stepping.march if method == "compiled" else _march_reference
+    hist, w_wheel, force, frames, max_it, lost = march(run)
+    frames_t, frames_rail, frames_found = frames
     u_rec = hist + rec_s
     return SimulationResult(
         foundation=fe.foundation, speed=float(speed), dt=float(dt), t=t, x_wheel=x,
@@ -521,8 +609,7 @@ def simulate(
         irregularity=r, x_ref=x_ref, reference_sleeper=ref, static_wheel_load=w_load,
         static_deflection=float(static_defl), c_h=float(c_h), newton_max_iter=max_it,
         contact_loss_steps=lost, n_dof=n, wall_s=time.perf_counter() - wall0,
-        frames_t=np.array(frames_t), frames_rail=np.array(frames_rail).reshape(-1, len(fe.x_nodes)),
-        frames_foundation=np.array(frames_found).reshape(-1, fe.n_sleepers),
+        frames_t=frames_t, frames_rail=frames_rail, frames_foundation=frames_found,
         x_nodes=fe.x_nodes, x_sleepers=fe.x_sleepers,
         x_settled=min(x_start + max(run_in, 0.0), x_ref),
     )

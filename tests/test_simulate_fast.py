@@ -1,0 +1,104 @@
+"""The compiled time stepping (:mod:`clmfit.track.stepping`) against the reference loop.
+
+Both run the same Newmark scheme and contact solve; they differ only in the order of floating
+point operations (block elimination instead of banded Cholesky, the step written as a second
+difference, fused products), so they agree to round-off. Over the few hundred steps here the
+differences stay below 1e-12 of each history's peak (measured: ~1e-13); the tolerance leaves a
+decade of margin for other BLAS kernels and processors.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from clmfit.errors import InputError
+from clmfit.track import stepping
+from clmfit.track.fe import assemble_track
+from clmfit.track.irregularity import Irregularity
+from clmfit.track.parameters import TrackParameters
+from clmfit.track.simulate import BandedCholesky, simulate
+from clmfit.track.soil_scaling import TABLE1_MANUAL
+from clmfit.track.vehicle import VehicleParameters
+
+pytest.importorskip("numba")
+
+ROUND_OFF = 1e-11
+HISTORIES = ("rail_ref", "sleeper_ref", "foundation_ref", "rail_wheel", "contact_force",
+             "z_vehicle", "frames_rail", "frames_foundation")
+
+
+def _both(foundation, ne, n_sleepers=24, speed=300 / 3.6, **kw):
+    fe = assemble_track(TrackParameters(), foundation, TABLE1_MANUAL, n_sleepers, ne)
+    xr = fe.x_sleepers[n_sleepers // 2]
+    runs = [simulate(fe, VehicleParameters(), speed, 1e-4, xr - 2.5, xr + 2.5, method=m, **kw)
+            for m in ("numpy", "compiled")]
+    return runs
+
+
+def _assert_same(ref, fast):
+    for name in HISTORIES:
+        a, b = getattr(ref, name), getattr(fast, name)
+        assert a.shape == b.shape, name
+        if a.size == 0:
+            continue
+        scale = max(np.abs(a).max(), 1e-300)
+        assert np.abs(a - b).max() <= ROUND_OFF * scale, (name, np.abs(a - b).max() / scale)
+    assert np.array_equal(ref.frames_t, fast.frames_t)
+    assert ref.contact_loss_steps == fast.contact_loss_steps
+    assert abs(ref.newton_max_iter - fast.newton_max_iter) <= 1
+
+
+@pytest.mark.parametrize("foundation, ne", [("clm", 4), ("clm", 1), ("lysmer", 2),
+                                            ("winkler", 3)])
+def test_compiled_equals_reference(foundation, ne):
+    ref, fast = _both(foundation, ne, n_frames=4)
+    _assert_same(ref, fast)
+    assert len(fast.frames_t) == 5
+
+
+def test_compiled_equals_reference_with_loss_of_contact():
+    # a 2 mm bump throws the wheel off the rail: zero force while it flies, in both paths alike
+    xb = np.arange(0.0, 0.1001, 0.002)
+    bump = Irregularity(x=6.6 + xb, z=1e-3 * (1 - np.cos(2 * np.pi * xb / 0.1)), source="bump")
+    ref, fast = _both("clm", 4, irregularity=bump)
+    assert ref.contact_loss_steps > 0
+    _assert_same(ref, fast)
+
+
+def test_compiled_reports_progress_in_chunks():
+    calls = []
+    fe = assemble_track(TrackParameters(), "clm", TABLE1_MANUAL, 30, 2)
+    fast = simulate(fe, VehicleParameters(), 50 / 3.6, 1e-4, 6.0, 11.0, progress=calls.append,
+                    method="compiled")
+    assert sum(calls) == fast.steps
+    assert max(calls) <= stepping.CHUNK
+
+
+def test_block_solve_equals_banded_cholesky():
+    fe = assemble_track(TrackParameters(), "clm", TABLE1_MANUAL, 40, 4)
+    dt = 1e-4
+    a = (fe.K + (2 / dt) * fe.C + (4 / dt**2) * fe.M).tocsr()
+    blocks = stepping.BlockTridiagonal(a, fe.sleeper_dof[1] - fe.sleeper_dof[0])
+    factor = stepping.block_factor(blocks)
+    b = np.random.default_rng(1).standard_normal(a.shape[0])
+    where = blocks.index(np.arange(a.shape[0]))
+    rhs = np.zeros(blocks.nb * blocks.m)
+    rhs[where] = b
+    x = np.zeros_like(rhs)
+    stepping._block_solve(factor, rhs.reshape(blocks.m, blocks.nb),
+                          x.reshape(blocks.m, blocks.nb))
+    ref = BandedCholesky(a).solve(b)
+    assert np.abs(x[where] - ref).max() <= 1e-13 * np.abs(ref).max()
+    # and the product with K, against scipy's
+    op = stepping._matrix_pairs(stepping.BlockTridiagonal(fe.K, blocks.m, pad=0.0))
+    out = np.zeros_like(rhs)
+    stepping._apply(op, rhs.reshape(blocks.m, blocks.nb), out.reshape(blocks.m, blocks.nb))
+    ref = fe.K @ b
+    assert np.abs(out[where] - ref).max() <= 1e-13 * np.abs(ref).max()
+
+
+def test_unknown_method_is_refused():
+    fe = assemble_track(TrackParameters(), "winkler", None, 10, 1)
+    with pytest.raises(InputError, match="method 'fast'"):
+        simulate(fe, VehicleParameters(), 20.0, 1e-4, 1.0, 2.0, method="fast")
