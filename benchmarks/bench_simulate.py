@@ -1,12 +1,15 @@
-"""Benchmark of ``clmfit simulate``: a 300 km/h run over the CLM track.
+"""Benchmark of ``clmfit simulate --speed 300``: the run over the CLM track, 100 and 400 sleepers.
 
-Prints, for tracks of 50 to 400 sleepers, the time per step and the ratio of simulated to wall
-time (target ≥ 1 at 100 sleepers, one core), and each figure as a ratio to the 100-sleeper run
-measured in the same process (the machine is shared, so absolute times are noisy). Also prints
-the baseline of a plain sparse LU (scipy.sparse.linalg.splu) back-substitution on the same
-effective matrix, which the banded Cholesky replaces.
+For each track: the wall time per time step of the compiled stepping (the default with numba)
+and of the numpy reference loop, the real-time factor (simulated over wall seconds of the time
+stepping, set-up and factorisation included), and, as a baseline timed in the same process,
+one banded Cholesky back-substitution (LAPACK ``dpbtrs``) of the same effective matrix: the
+machine is shared, so a ratio to it is what compares across runs. Targets (issue 15): at
+least 10 × real time at 100 sleepers and 5 × at 400, i.e. at most 10 µs and 20 µs per 100 µs
+step.
 
-Run: ``python benchmarks/bench_simulate.py`` (about 20 s).
+Run: ``python benchmarks/bench_simulate.py`` (about 30 s; the first run in a fresh checkout
+also compiles the kernels, ~10 s, cached afterwards).
 """
 
 from __future__ import annotations
@@ -14,7 +17,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from scipy.sparse.linalg import splu
 
 from clmfit.track.contact import hertz_constant
 from clmfit.track.fe import assemble_track
@@ -24,59 +26,96 @@ from clmfit.track.soil_scaling import TABLE1_MANUAL
 from clmfit.track.vehicle import VehicleParameters
 
 SPEED = 300 / 3.6
+#: Real-time factor to reach per number of sleepers.
+TARGETS = {100: 10.0, 400: 5.0}
 
 
-def run(n_sleepers: int, elements_per_bay: int = 4, clearance: float = 6.0):
-    """One run over the whole track but ``clearance`` [m] at each end; best of two."""
-    track, veh = TrackParameters(), VehicleParameters()
-    fe = assemble_track(track, "clm", TABLE1_MANUAL, n_sleepers, elements_per_bay)
-    dt = choose_time_step(local_modes(fe, veh, hertz_constant()))
+def _track(n_sleepers: int, elements_per_bay: int = 4):
+    veh = VehicleParameters()
+    fe = assemble_track(TrackParameters(), "clm", TABLE1_MANUAL, n_sleepers, elements_per_bay)
+    return fe, veh, choose_time_step(local_modes(fe, veh, hertz_constant()))
+
+
+def run(n_sleepers: int, method: str = "auto", repeat: int = 3, clearance: float = 6.0):
+    """Best of ``repeat`` runs over the whole track but ``clearance`` [m] at each end."""
+    fe, veh, dt = _track(n_sleepers)
     best = None
-    for _ in range(2):
-        res = simulate(fe, veh, SPEED, dt, clearance, fe.length - clearance)
+    for _ in range(repeat):
+        res = simulate(fe, veh, SPEED, dt, clearance, fe.length - clearance, method=method)
         if best is None or res.wall_s < best.wall_s:
             best = res
-    return fe, best
+    return best
+
+
+def banded_solve_seconds(n_sleepers: int, reps: int = 300, repeat: int = 5) -> float:
+    """Best time of one banded Cholesky back-substitution of the run's effective matrix [s]."""
+    fe, _, dt = _track(n_sleepers)
+    chol = BandedCholesky(fe.K + (2 / dt) * fe.C + (4 / dt**2) * fe.M)
+    b = np.random.default_rng(0).standard_normal(fe.n_dof)
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            chol.solve(b)
+        best = min(best, (time.perf_counter() - t0) / reps)
+    return best
+
+
+def measure(n_sleepers: int, reference: bool = True) -> dict:
+    """Per-step times [s] of both paths, the baseline solve [s] and the real-time factors,
+    interleaved (baseline, compiled, baseline, ...) so that both see the same load."""
+    run(30, repeat=1)  # compiles, or loads the cache
+    base, fast = [], None
+    for _ in range(2):
+        base.append(banded_solve_seconds(n_sleepers))
+        res = run(n_sleepers, "compiled", repeat=2)
+        fast = res if fast is None or res.wall_s < fast.wall_s else fast
+    out = {"sleepers": n_sleepers, "n_dof": fast.n_dof, "steps": fast.steps,
+           "compiled_step_s": fast.wall_s / fast.steps,
+           "compiled_rtf": fast.simulated_s / fast.wall_s, "simulated_s": fast.simulated_s,
+           "wall_s": fast.wall_s, "solve_s": min(base)}
+    if reference:
+        ref = run(n_sleepers, "numpy", repeat=1)
+        out.update(numpy_step_s=ref.wall_s / ref.steps, numpy_rtf=ref.simulated_s / ref.wall_s)
+    return out
+
+
+def cases() -> list[dict]:
+    """The benchmark's figures for ``benchmarks/run_all.py`` (measured when called).
+
+    Per track: the compiled run's wall time against the simulated time (the ratio is the
+    inverse real-time factor; target 1/10 at 100 sleepers, 1/5 at 400), and its time per step
+    against one banded Cholesky back-substitution of the same matrix, timed in the same process.
+    """
+    rows = []
+    for n, rtf in TARGETS.items():
+        m = measure(n, reference=False)
+        rows.append({
+            "case": f"simulate --speed 300, {n} sleepers: time stepping",
+            "seconds": m["wall_s"], "baseline": f"simulated time ({m['steps']} steps of 100 µs)",
+            "baseline_seconds": m["simulated_s"], "target_ratio": 1.0 / rtf,
+            "target": f">= {rtf:g} x real time",
+        })
+        rows.append({
+            "case": f"simulate --speed 300, {n} sleepers: one time step",
+            "seconds": m["compiled_step_s"],
+            "baseline": f"one banded Cholesky solve (dpbtrs), {m['n_dof']} dof",
+            "baseline_seconds": m["solve_s"], "target_ratio": None,
+            "target": f"<= {100 / rtf:g} µs per step",
+        })
+    return rows
 
 
 def main() -> None:
-    rows = []
-    for n in (50, 100, 200, 400):
-        fe, res = run(n)
-        rows.append((n, fe, res))
-    base = next(r for n, _, r in rows if n == 100)
-    base_step = base.wall_s / base.steps
-    print(f"300 km/h, CLM (Table 1), dt = {base.dt:g} s, 4 elements per bay")
-    print("sleepers  dof   steps  us/step  (ratio to 100)  simulated/wall")
-    for n, _fe, res in rows:
-        per = res.wall_s / res.steps
-        print(f"{n:8d} {res.n_dof:5d} {res.steps:6d} {1e6 * per:8.1f}  ({per / base_step:5.2f})"
-              f"          {res.simulated_s / res.wall_s:6.2f}")
-    _, res2 = run(100, elements_per_bay=2)
-    per2 = res2.wall_s / res2.steps
-    print(f"100 sleepers, 2 elements per bay: {res2.n_dof} dof, {1e6 * per2:.1f} us/step "
-          f"({per2 / base_step:.2f}), {res2.simulated_s / res2.wall_s:.2f} x real time; max "
-          f"deflection differs from 4 per bay by "
-          f"{100 * (res2.max_rail_deflection / base.max_rail_deflection - 1):+.3f} %")
-    # baseline in the same process: one back-substitution, banded Cholesky vs sparse LU
-    fe = rows[1][1]
-    dt = base.dt
-    a = (fe.K + (2 / dt) * fe.C + (4 / dt**2) * fe.M).tocsc()
-    b = np.random.default_rng(0).standard_normal(a.shape[0])
-    chol = BandedCholesky(a)
-    lu = splu(a)
-    reps = 2000
-    t0 = time.perf_counter()
-    for _ in range(reps):
-        chol.solve(b)
-    t_chol = (time.perf_counter() - t0) / reps
-    t0 = time.perf_counter()
-    for _ in range(reps):
-        lu.solve(b)
-    t_lu = (time.perf_counter() - t0) / reps
-    print(f"one solve at 100 sleepers: banded Cholesky {1e6 * t_chol:.1f} us, sparse LU "
-          f"{1e6 * t_lu:.1f} us (ratio {t_lu / t_chol:.2f})")
-    print(f"time per step relative to one banded solve: {base_step / t_chol:.1f}")
+    print("300 km/h, CLM (Table 1), dt = 1e-4 s, 4 elements per bay, 6 m clear of each end")
+    print("sleepers   dof  steps | compiled us/step  x real time | numpy us/step  x real time |"
+          " banded solve us | step / solve | target")
+    for n, rtf in TARGETS.items():
+        m = measure(n)
+        print(f"{n:8d} {m['n_dof']:5d} {m['steps']:6d} | {1e6 * m['compiled_step_s']:16.2f} "
+              f"{m['compiled_rtf']:12.1f} | {1e6 * m['numpy_step_s']:13.1f} "
+              f"{m['numpy_rtf']:12.2f} | {1e6 * m['solve_s']:15.1f} | "
+              f"{m['compiled_step_s'] / m['solve_s']:12.3f} | >= {rtf:g} x real time")
 
 
 if __name__ == "__main__":

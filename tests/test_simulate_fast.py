@@ -76,6 +76,7 @@ def test_compiled_reports_progress_in_chunks():
 
 
 def test_block_solve_equals_banded_cholesky():
+    stepping.jit()
     fe = assemble_track(TrackParameters(), "clm", TABLE1_MANUAL, 40, 4)
     dt = 1e-4
     a = (fe.K + (2 / dt) * fe.C + (4 / dt**2) * fe.M).tocsr()

@@ -1,24 +1,31 @@
 """Compiled time stepping of :func:`clmfit.track.simulate.simulate` (numba, when installed).
 
 The same implicit Newmark scheme as the reference loop in :mod:`clmfit.track.simulate`, with the
-same contact treatment, written as one compiled loop so that no Python runs per step. Two
-reformulations cut the arithmetic of a step, both exact in exact arithmetic:
+same contact treatment, written as one compiled loop, so that no Python runs per step, and
+reformulated so that a step is a few passes along the track that vectorise:
 
 - the three-level recurrence A Δu₊ = B Δu + D Δu₋ + F is stepped as
   Δu₊ = 2Δu − Δu₋ + A⁻¹(−4K Δu − (4/dt) C (Δu − Δu₋) + F), using B = 2A − 4K − 4C/dt and
-  D = −A + 4C/dt: one product with K and one with the (much sparser) C instead of two products
+  D = −A + 4C/dt: one product with K and one with the much sparser C instead of two products
   with the denser B and D;
-- the Cholesky factor U (A = UᵀU) is stored by its envelope (column j from its first nonzero
-  row) rather than by its band: the band is as wide as one sleeper bay because of the
-  foundation chain, but most columns are much shorter, so a solve does about a third of the
-  banded work. U is LAPACK's ``dpbtrf`` factor; the entries dropped are exact zeros (fill-in
-  stays inside the envelope).
+- A (symmetric positive definite) is block tridiagonal with one block per sleeper bay, and only
+  three unknowns of a block couple to the next one. Its block LDLᵀ elimination
+  (:func:`block_factor`) turns a solve into products with the inverted Schur complements for
+  all blocks at once, plus two short recurrences on the coupled unknowns: a banded Cholesky
+  back-substitution is instead one long chain of dependent scalar operations;
+- vectors are stored block-major (entry p of every block contiguous), so every product is a
+  loop along the track, and the interior blocks, identical to a few ulps, share one set of
+  coefficients.
 
 The results agree with the reference loop to round-off (``tests/test_simulate_fast.py``).
-Without numba, :func:`available` is False and the reference loop runs.
+numba is imported, and the kernels compiled (or loaded from numba's on-disk cache), only when
+a compiled run starts (:func:`jit`); without numba, :func:`available` is False and the
+reference loop runs.
 """
 
 from __future__ import annotations
+
+import importlib.util
 
 import numpy as np
 import scipy.sparse as sp
@@ -27,32 +34,37 @@ from clmfit.errors import SolverError
 from clmfit.track.contact import solve_contact
 from clmfit.track.fe import hermite
 
-try:  # numba is optional: without it the reference loop runs
-    import numba
-except ImportError:  # pragma: no cover - exercised only without numba
-    numba = None
-
-
-def _jit(fn=None, *, fma=False):
-    """``fn`` compiled by numba (cached on disk), or ``fn`` itself without numba.
-
-    ``fma``: let a product and a sum fuse into one rounding (LLVM's ``contract``, nothing
-    else of fast-math): the kernels' loops of products and sums then take half the operations.
-    """
-    if fn is None:
-        return lambda f: _jit(f, fma=fma)
-    if numba is None:
-        return fn
-    return numba.njit(cache=True, fastmath={"contract"} if fma else False)(fn)
-
-
-_hermite = _jit(hermite)
-_contact = _jit(solve_contact)
+#: The kernels, compiled by :func:`jit`: name → whether products and sums may fuse (LLVM's
+#: ``contract``, nothing else of fast-math; half the operations in the long loops).
+_KERNELS = {"_hermite": False, "_contact": False, "_apply": True, "_chain": True,
+            "_block_solve": False, "_steps": False}
+_hermite = hermite
+_contact = solve_contact
+_compiled = False
 
 
 def available() -> bool:
-    """True when the compiled stepping can run (numba is importable)."""
-    return numba is not None
+    """True when the compiled stepping can run (numba is installed)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def jit() -> None:
+    """Compile the kernels (or load them from numba's cache) and bind them in this module.
+
+    Raises
+    ------
+    ImportError
+        numba is not installed.
+    """
+    global _compiled
+    if _compiled:
+        return
+    import numba
+
+    g = globals()
+    for name, fma in _KERNELS.items():
+        g[name] = numba.njit(cache=True, fastmath={"contract"} if fma else False)(g[name])
+    _compiled = True
 
 
 class BlockTridiagonal:
@@ -263,7 +275,6 @@ def _three(coef: np.ndarray, rows: np.ndarray, rest: np.ndarray) -> tuple[np.nda
     return out, np.concatenate([rows, rest[: 3 - n]]).astype(np.int64)
 
 
-@_jit(fma=True)
 def _apply(op, v, out):
     """out[i, k] += c(k) v[j, k + shift] for every pair of ``op`` (see :func:`_operator_pairs`).
 
@@ -294,7 +305,6 @@ def _apply(op, v, out):
             out[i, k] += tail[p, k - k_t] * v[j, k + sp_]
 
 
-@_jit(fma=True)
 def _chain(coef, rows, x, k0, k1, step):
     """The recurrence x[rows, k] −= coef[k] x[rows, k − step] for k from k0 to k1 (exclusive).
 
@@ -312,7 +322,6 @@ def _chain(coef, rows, x, k0, k1, step):
         p0, p1, p2 = q0, q1, q2
 
 
-@_jit
 def _block_solve(factor, b, x):
     """x = A⁻¹ b for the factor of :func:`block_factor`; b, x block-major (m, nb), distinct."""
     dense, fwd_rest, bwd_rest, fwd_chain, bwd_chain, r3, c3 = factor
@@ -325,7 +334,6 @@ def _block_solve(factor, b, x):
     _apply(bwd_rest, x, x)
 
 
-@_jit
 def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, stiff, damp, factor,
            veh, rail_w, rail_t, le, last_element, x, r, u_s, iw, static_dofs, static_load, c_h,
            rec, hist, w_wheel, force, frame_every, frame_dofs, frames, counters, fstate):
@@ -474,6 +482,7 @@ def march(run):
     SolverError
         The effective matrix is not positive definite.
     """
+    jit()
     fe, dt = run.fe, run.dt
     nt = fe.n_dof
     m = int(fe.sleeper_dof[1] - fe.sleeper_dof[0])  # degrees of freedom per bay
