@@ -118,11 +118,18 @@ class FETrack:
 
     def static_response(self, x: float, force: float) -> np.ndarray:
         """Static displacements under a point force ``force`` [N] at ``x`` [m]."""
-        from scipy.sparse.linalg import spsolve
+        return self.static_responses([x], force)[0]
 
-        if self.foundation == "winkler" or self.soil.k_f > 0:
-            return spsolve(self.K.tocsc(), self.load_vector(x, force))
-        raise InputError("static response: the foundation has no stiffness to ground (k_f = 0)")
+    def static_responses(self, xs, force: float) -> np.ndarray:
+        """Static displacements under a point force ``force`` [N] at each of ``xs`` [m], one
+        factorisation of K for all, shape (len(xs), n_dof)."""
+        from scipy.sparse.linalg import splu
+
+        if not (self.foundation == "winkler" or self.soil.k_f > 0):
+            raise InputError("static response: the foundation has no stiffness to ground "
+                             "(k_f = 0)")
+        loads = np.stack([self.load_vector(x, force) for x in xs], axis=1)
+        return splu(self.K.tocsc()).solve(loads).T
 
 
 def hermite(xi: float, le: float) -> np.ndarray:

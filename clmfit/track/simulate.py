@@ -283,12 +283,13 @@ def step_count(x_start: float, x_end: float, speed: float, dt: float) -> int:
     return n
 
 
-def _static_state(fe: FETrack, vehicle: VehicleParameters, x: float, r: float,
-                  c_h: float) -> np.ndarray:
-    """Track and vehicle (z_c, z_b, z_w) at rest under gravity, wheel at ``x`` [m]."""
+def _static_state(fe: FETrack, vehicle: VehicleParameters, track: np.ndarray, x: float,
+                  r: float, c_h: float) -> np.ndarray:
+    """Track and vehicle (z_c, z_b, z_w) at rest under gravity, wheel at ``x`` [m], given the
+    track's static response ``track`` to the static wheel load there."""
     w_load = vehicle.static_wheel_load
     u = np.zeros(fe.n_dof + 3)
-    u[: fe.n_dof] = fe.static_response(x, w_load)
+    u[: fe.n_dof] = track
     z_w = fe.rail_deflection(u[: fe.n_dof], x) + (w_load / c_h) ** (2.0 / 3.0) - r
     u[fe.n_dof:] = z_w + vehicle.static_offsets()
     return u
@@ -314,7 +315,6 @@ class BandedCholesky:
             )
         self.factor = cb
         self.bandwidth = bw
-        self.matrix = sp.csr_matrix(a)
         self._solve = lapack.dpbtrs
 
     def solve(self, b: np.ndarray) -> np.ndarray:
@@ -331,8 +331,9 @@ class _Marching:
 
     ``x``, ``r``: wheel position and irregularity at every step [m]; ``u_s``: the static start;
     ``du_back``: Δu at the step before the start; ``past``: the contact (dofs, shape functions,
-    force [N]) at steps −1 and 0; ``M``, ``K``, ``C``: the global matrices; ``lu``: the
-    factorised A; ``f_const``: −4 times the static contact pair;
+    force [N]) at steps −1 and 0; ``M``, ``K``, ``C``: the global matrices; ``solver``: A
+    factorised for the path that runs (a :class:`BandedCholesky`, or
+    :func:`clmfit.track.stepping.prepare`'s); ``f_const``: −4 times the static contact pair;
     ``frame_dofs``: rail deflections and the chain (foundation or sleeper) of a snapshot.
     """
 
@@ -345,7 +346,7 @@ class _Marching:
     u_s: np.ndarray
     c_h: float
     delta0: float
-    lu: BandedCholesky
+    solver: object
     M: sp.csr_matrix
     K: sp.csr_matrix
     C: sp.csr_matrix
@@ -386,7 +387,8 @@ def _march_reference(run: _Marching):
         every step, the snapshots (see :meth:`_Marching.frames`), most Newton iterations and
         steps without contact.
     """
-    fe, n, iw, x, r, u_s, c_h, lu = run.fe, run.n, run.iw, run.x, run.r, run.u_s, run.c_h, run.lu
+    fe, n, iw, x, r, u_s, c_h = run.fe, run.n, run.iw, run.x, run.r, run.u_s, run.c_h
+    lu = run.solver
     nt = fe.n_dof
     le = fe.element_length
     n_steps = run.n_steps
@@ -559,14 +561,23 @@ def simulate(
     # written for the departure Δu = u − u_s from the static start u_s (K u_s = f_s, so
     # A − B − D = 4K removes it): the large static offsets of the vehicle (~0.4 m) would
     # otherwise bring round-off of order eps·|u|/(ω dt)² into the slow car-body mode.
-    lu = BandedCholesky(K + (2 / dt) * C + (4 / dt**2) * M)
+    a_mat = K + (2 / dt) * C + (4 / dt**2) * M
+    if method == "compiled":
+        bay = int(fe.sleeper_dof[1] - fe.sleeper_dof[0])
+        solver = stepping.prepare(a_mat, K, C, nt, bay, dt)
+    else:
+        solver = BandedCholesky(a_mat)
 
-    # static start (gravity is balanced by the static contact force; only contact changes)
+    # static start (gravity is balanced by the static contact force; only contact changes); the
+    # step before the start is the static state with the wheel one step back: the static
+    # deflection bowl already moves with the wheel, which shortens the start transient
     w_load = vehicle.static_wheel_load
-    u_s = _static_state(fe, vehicle, x[0], r[0], c_h)
-    delta0 = (w_load / c_h) ** (2.0 / 3.0)
     x_ref = float(fe.x_sleepers[ref])
-    static_defl = fe.rail_deflection(fe.static_response(x_ref, w_load), x_ref)
+    x_back = max(x[0] - speed * dt, 0.0)
+    statics = fe.static_responses([x[0], x_back, x_ref], w_load)
+    u_s = _static_state(fe, vehicle, statics[0], x[0], r[0], c_h)
+    delta0 = (w_load / c_h) ** (2.0 / 3.0)
+    static_defl = fe.rail_deflection(statics[2], x_ref)
     le = fe.element_length
     e0, xi0 = fe.locate(x[0])
     static_contact = (fe.element_dofs(e0), hermite(xi0, le), w_load)
@@ -583,15 +594,12 @@ def simulate(
     rec_s = u_s[rec]
     chain_dofs = fe.foundation_dof if has_f else fe.sleeper_dof
 
-    # the step before the start is the static state with the wheel one step back: the static
-    # deflection bowl already moves with the wheel, which shortens the start transient
-    x_back = max(x[0] - speed * dt, 0.0)
     r_back = float(irregularity(np.array([x_back]))[0]) if irregularity is not None else 0.0
-    du_back = _static_state(fe, vehicle, x_back, r_back, c_h) - u_s  # Δu_{-1}; Δu_0 = 0
+    du_back = _static_state(fe, vehicle, statics[1], x_back, r_back, c_h) - u_s  # Δu_{-1}
     e_back, xi_back = fe.locate(x_back)
     back_contact = (fe.element_dofs(e_back), hermite(xi_back, le), w_load)
     run = _Marching(
-        fe=fe, n=n, iw=iw, dt=dt, x=x, r=r, u_s=u_s, c_h=float(c_h), delta0=delta0, lu=lu,
+        fe=fe, n=n, iw=iw, dt=dt, x=x, r=r, u_s=u_s, c_h=float(c_h), delta0=delta0, solver=solver,
         M=M, K=K, C=C, f_const=f_const, du_back=du_back,
         past=(back_contact, static_contact), rec=rec, last_element=last_element,
         frame_every=max(n_steps // n_frames, 1) if n_frames > 0 else 0,

@@ -37,7 +37,7 @@ from clmfit.track.fe import hermite
 #: The kernels, compiled by :func:`jit`: name → whether products and sums may fuse (LLVM's
 #: ``contract``, nothing else of fast-math; half the operations in the long loops).
 _KERNELS = {"_hermite": False, "_contact": False, "_apply": True, "_chain": True,
-            "_block_solve": False, "_steps": False}
+            "_block_solve": False, "_unit_column": False, "_steps": False}
 _hermite = hermite
 _contact = solve_contact
 _compiled = False
@@ -275,8 +275,9 @@ def _three(coef: np.ndarray, rows: np.ndarray, rest: np.ndarray) -> tuple[np.nda
     return out, np.concatenate([rows, rest[: 3 - n]]).astype(np.int64)
 
 
-def _apply(op, v, out):
-    """out[i, k] += c(k) v[j, k + shift] for every pair of ``op`` (see :func:`_operator_pairs`).
+def _apply(op, v, out, k0, k1):
+    """out[i, k] += c(k) v[j, k + shift] for every pair of ``op`` (see :func:`_operator_pairs`)
+    and the out blocks k0 ≤ k < k1.
 
     Vectors are block-major, shape (m, nb): entry p of every block in one contiguous row, so
     over the interior, where the coefficients do not change, each group of pairs is one loop
@@ -284,21 +285,21 @@ def _apply(op, v, out):
     """
     (k_u, k_t, g_out, g_src, g_shift, g_coef), (e_src, e_out, e_shift, head, tail) = op
     nb = v.shape[1]
-    n = k_t - k_u
+    a, b = max(k_u, k0), min(k_t, k1)
     for g in range(len(g_out)):
         # slices indexed from 0: the loop vectorises (no index checks)
-        o = out[g_out[g], k_u:k_t]
+        o = out[g_out[g], a:b]
         s0, s1, s2, s3 = g_shift[g, 0], g_shift[g, 1], g_shift[g, 2], g_shift[g, 3]
-        w0 = v[g_src[g, 0], k_u + s0:k_t + s0]
-        w1 = v[g_src[g, 1], k_u + s1:k_t + s1]
-        w2 = v[g_src[g, 2], k_u + s2:k_t + s2]
-        w3 = v[g_src[g, 3], k_u + s3:k_t + s3]
+        w0 = v[g_src[g, 0], a + s0:b + s0]
+        w1 = v[g_src[g, 1], a + s1:b + s1]
+        w2 = v[g_src[g, 2], a + s2:b + s2]
+        w3 = v[g_src[g, 3], a + s3:b + s3]
         c0, c1, c2, c3 = g_coef[g, 0], g_coef[g, 1], g_coef[g, 2], g_coef[g, 3]
-        for k in range(n):
+        for k in range(b - a):
             o[k] += c0 * w0[k] + c1 * w1[k] + c2 * w2[k] + c3 * w3[k]
     for p in range(len(e_src)):
         sp_, i, j = e_shift[p], e_out[p], e_src[p]
-        lo, hi = max(0, -sp_), min(nb, nb - sp_)
+        lo, hi = max(0, -sp_, k0), min(nb, nb - sp_, k1)
         for k in range(lo, min(k_u, hi)):
             out[i, k] += head[p, k] * v[j, k + sp_]
         for k in range(max(k_t, lo), hi):
@@ -322,19 +323,64 @@ def _chain(coef, rows, x, k0, k1, step):
         p0, p1, p2 = q0, q1, q2
 
 
-def _block_solve(factor, b, x):
-    """x = A⁻¹ b for the factor of :func:`block_factor`; b, x block-major (m, nb), distinct."""
+def _block_solve(factor, b, x, k0, k1):
+    """x = A⁻¹ b for the factor of :func:`block_factor`; b, x block-major (m, nb), distinct.
+
+    Only the blocks k0 ≤ k < k1 are computed (all of them: k0 = 0, k1 = nb), x being zero
+    outside: exact when b vanishes outside and x is negligible there.
+    """
     dense, fwd_rest, bwd_rest, fwd_chain, bwd_chain, r3, c3 = factor
-    nb = x.shape[1]
-    x[:, :] = 0.0
-    _apply(dense, b, x)
-    _chain(fwd_chain, r3, x, 1, nb, 1)
-    _apply(fwd_rest, x, x)  # rows outside R read only rows in R, already final
-    _chain(bwd_chain, c3, x, nb - 2, -1, -1)
-    _apply(bwd_rest, x, x)
+    x[:, k0:k1] = 0.0
+    _apply(dense, b, x, k0, k1)
+    _chain(fwd_chain, r3, x, k0 + 1, k1, 1)
+    _apply(fwd_rest, x, x, k0, k1)  # rows outside R read only rows in R, already final
+    _chain(bwd_chain, c3, x, k1 - 2, k0 - 1, -1)
+    _apply(bwd_rest, x, x, k0, k1)
 
 
-def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, stiff, damp, factor,
+#: Blocks either side of a unit load's own in the first try of :func:`_unit_column`.
+UNIT_HALF_WIDTH = 16
+#: Relative size under which a column of A⁻¹ counts as vanished (below its rounding).
+UNIT_TAIL = 1e-18
+
+
+def _unit_column(factor, dof, unit, col, m, nb):
+    """Column ``dof`` of A⁻¹ into ``col`` (block-major, zero outside the returned window).
+
+    A⁻¹'s columns decay fast along the track (the inertia term 4M/dt² dominates A), so the
+    solve runs over a window of blocks around the load, widened until the column has fallen
+    below :data:`UNIT_TAIL` of its peak at both ends of the window: what is left out is below
+    the column's own rounding.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The window (first block, last block + 1).
+    """
+    kj = dof % nb
+    unit[dof] = 1.0
+    u2, c2 = unit.reshape((m, nb)), col.reshape((m, nb))
+    half = UNIT_HALF_WIDTH
+    while True:
+        k0, k1 = max(kj - half, 0), min(kj + half + 1, nb)
+        c2[:, :] = 0.0
+        _block_solve(factor, u2, c2, k0, k1)
+        peak = np.abs(c2[:, k0:k1]).max()
+        ends = 0.0
+        if k0 > 0:
+            ends = max(ends, np.abs(c2[:, k0]).max())
+        if k1 < nb:
+            ends = max(ends, np.abs(c2[:, k1 - 1]).max())
+        if ends <= UNIT_TAIL * peak or (k0 == 0 and k1 == nb):
+            break
+        half *= 2
+    unit[dof] = 0.0
+    out = np.empty(2, dtype=np.int64)
+    out[0], out[1] = k0, k1
+    return out
+
+
+def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, win, stiff, damp, factor,
            veh, rail_w, rail_t, le, last_element, x, r, u_s, iw, static_dofs, static_load, c_h,
            rec, hist, w_wheel, force, frame_every, frame_dofs, frames, counters, fstate):
     """Steps i0 to i1 − 1 of the run (see the module docstring); every array is updated in place.
@@ -347,8 +393,9 @@ def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, stiff, damp
     ``state[(i − 1) % 2]`` holds Δu_{i−1} and ``state[i % 2]`` Δu_{i−2}, overwritten by Δu_i.
     ``past_*`` hold the contact (dofs, shape functions, force) at the two previous steps, row 1
     the latest. ``cols[k]`` is column ``col_dofs[k]`` of A⁻¹ for the current element's four
-    dofs. ``counters`` = (current element, most Newton iterations, steps without contact,
-    frames stored); ``fstate[0]`` is the last penetration, Newton's first guess.
+    dofs, zero outside the blocks ``win[k, 0]`` to ``win[k, 1]``. ``counters`` = (current
+    element, most Newton iterations, steps without contact, frames stored); ``fstate[0]`` is
+    the last penetration, Newton's first guess.
     """
     nb = factor[3].shape[0]
     m = (len(u_s) - 3) // nb
@@ -361,6 +408,8 @@ def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, stiff, damp
     unit = np.zeros(ntp)
     dofs = np.empty(4, dtype=np.int64)
     h_e = np.empty((4, 4))
+    w_lo = min(win[0, 0], win[1, 0], win[2, 0], win[3, 0])
+    w_hi = max(win[0, 1], win[1, 1], win[2, 1], win[3, 1])
     e_cur = counters[0]
     if e_cur >= 0:
         dofs[:] = col_dofs
@@ -373,15 +422,17 @@ def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, stiff, damp
             if e_cur >= 0 and e == e_cur + 1:  # the shared node's two columns are kept
                 cols[0, :] = cols[2]
                 cols[1, :] = cols[3]
+                win[0, :] = win[2]
+                win[1, :] = win[3]
                 k0 = 2
             else:
                 k0 = 0
             col_dofs[0], col_dofs[1] = rail_w[e], rail_t[e]
             col_dofs[2], col_dofs[3] = rail_w[e + 1], rail_t[e + 1]
             for k in range(k0, 4):
-                unit[col_dofs[k]] = 1.0
-                _block_solve(factor, unit.reshape((m, nb)), cols[k].reshape((m, nb)))
-                unit[col_dofs[k]] = 0.0
+                win[k] = _unit_column(factor, col_dofs[k], unit, cols[k], m, nb)
+            w_lo = min(win[0, 0], win[1, 0], win[2, 0], win[3, 0])
+            w_hi = max(win[0, 1], win[1, 1], win[2, 1], win[3, 1])
             dofs[:] = col_dofs
             for a in range(4):
                 for b in range(4):
@@ -394,8 +445,8 @@ def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, stiff, damp
         for j in range(n):
             work[j] = 0.0
             dw[j] = now[j] - old[j]
-        _apply(stiff, now[:ntp].reshape((m, nb)), work[:ntp].reshape((m, nb)))
-        _apply(damp, dw[:ntp].reshape((m, nb)), work[:ntp].reshape((m, nb)))
+        _apply(stiff, now[:ntp].reshape((m, nb)), work[:ntp].reshape((m, nb)), 0, nb)
+        _apply(damp, dw[:ntp].reshape((m, nb)), work[:ntp].reshape((m, nb)), 0, nb)
         for a in range(3):
             for b in range(3):
                 work[ntp + a] += kv[a, b] * now[ntp + b] + cv[a, b] * dw[ntp + b]
@@ -404,7 +455,7 @@ def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, stiff, damp
             work[past_dofs[1, k]] += 2.0 * past_f[1] * past_n[1, k]
             work[past_dofs[0, k]] += past_f[0] * past_n[0, k]
         work[iw] += 4.0 * static_load[4] - 2.0 * past_f[1] - past_f[0]
-        _block_solve(factor, work[:ntp].reshape((m, nb)), sol[:ntp].reshape((m, nb)))
+        _block_solve(factor, work[:ntp].reshape((m, nb)), sol[:ntp].reshape((m, nb)), 0, nb)
         for a in range(3):
             s = 0.0
             for b in range(3):
@@ -424,10 +475,12 @@ def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, stiff, damp
             counters[2] += 1
             f = 0.0
         # Δu_i = Δu* − f (g_w − Σ N_k A⁻¹e_k), written over Δu_{i−2}
-        c0, c1, c2, c3 = f * nvec[0], f * nvec[1], f * nvec[2], f * nvec[3]
         for j in range(ntp):
-            old[j] = (2.0 * now[j] - old[j] + sol[j] + c0 * cols[0, j] + c1 * cols[1, j]
-                      + c2 * cols[2, j] + c3 * cols[3, j])
+            old[j] = 2.0 * now[j] - old[j] + sol[j]
+        c0, c1, c2, c3 = f * nvec[0], f * nvec[1], f * nvec[2], f * nvec[3]
+        for p in range(m):  # the columns vanish outside their window (see _unit_column)
+            for j in range(p * nb + w_lo, p * nb + w_hi):
+                old[j] += c0 * cols[0, j] + c1 * cols[1, j] + c2 * cols[2, j] + c3 * cols[3, j]
         for a in range(3):
             old[ntp + a] = 2.0 * now[ntp + a] - old[ntp + a] + sol[ntp + a] - f * av_inv[a, 2]
         past_dofs[0, :] = past_dofs[1]
@@ -465,6 +518,46 @@ def _to_blocks(v: np.ndarray, blocks: BlockTridiagonal) -> np.ndarray:
     return out
 
 
+def prepare(a, k, c, nt: int, m: int, dt: float) -> tuple:
+    """What :func:`march` needs of the matrices: A = K + 2C/dt + 4M/dt² eliminated by blocks,
+    −4K and −(4/dt) C as products, the vehicle's own blocks.
+
+    Parameters
+    ----------
+    a, k, c : scipy.sparse matrix
+        A, K and C of the track (the first ``nt`` dofs, numbered along the track, ``m`` per
+        sleeper bay) and the vehicle (the last three, coupled to the track only by contact).
+    nt, m : int
+        Degrees of freedom of the track and of one bay.
+    dt : float
+        Time step [s].
+
+    Returns
+    -------
+    tuple
+        (blocks, factor, stiffness, damping, vehicle): the :class:`BlockTridiagonal` of A, its
+        :func:`block_factor`, −4K and −(4/dt) C as :func:`_apply` takes them, and
+        (−4K_v, −(4/dt) C_v, A_v⁻¹) of the vehicle.
+
+    Raises
+    ------
+    SolverError
+        A is not positive definite.
+    """
+    a, k, c = (sp.csr_matrix(v) for v in (a, k, c))
+    blocks = BlockTridiagonal(a[:nt, :nt], m)
+    try:
+        factor = block_factor(blocks)
+    except np.linalg.LinAlgError as err:
+        raise SolverError("the effective Newmark matrix is not positive definite: check masses, "
+                          "stiffnesses and the passivity of the foundation damping") from err
+    stiff = _matrix_pairs(BlockTridiagonal(-4.0 * k[:nt, :nt], m, pad=0.0))
+    damp = _matrix_pairs(BlockTridiagonal((-4.0 / dt) * c[:nt, :nt], m, pad=0.0))
+    veh = (-4.0 * k[nt:, nt:].toarray(), (-4.0 / dt) * c[nt:, nt:].toarray(),
+           np.linalg.inv(a[nt:, nt:].toarray()))
+    return blocks, factor, stiff, damp, veh
+
+
 def march(run):
     """The compiled time stepping of a run set up by :func:`clmfit.track.simulate.simulate`.
 
@@ -476,30 +569,14 @@ def march(run):
     -------
     (hist, w_wheel, force, frames, max_it, lost)
         As :func:`clmfit.track.simulate._march_reference`.
-
-    Raises
-    ------
-    SolverError
-        The effective matrix is not positive definite.
     """
     jit()
-    fe, dt = run.fe, run.dt
+    fe = run.fe
     nt = fe.n_dof
-    m = int(fe.sleeper_dof[1] - fe.sleeper_dof[0])  # degrees of freedom per bay
     n_steps = run.n_steps
-    a_mat = run.lu.matrix
-    blocks = BlockTridiagonal(a_mat[:nt, :nt], m)
-    try:
-        factor = block_factor(blocks)
-    except np.linalg.LinAlgError as err:
-        raise SolverError("the effective Newmark matrix is not positive definite: check masses, "
-                          "stiffnesses and the passivity of the foundation damping") from err
+    blocks, factor, stiff, damp, veh = run.solver
+    m = blocks.m
     ntp = blocks.nb * m
-    stiff = _matrix_pairs(BlockTridiagonal(-4.0 * run.K[:nt, :nt], m, pad=0.0))
-    damp = _matrix_pairs(BlockTridiagonal((-4.0 / dt) * run.C[:nt, :nt], m, pad=0.0))
-    kv = run.K[nt:, nt:].toarray()
-    cv = run.C[nt:, nt:].toarray()
-    veh = (-4.0 * kv, (-4.0 / dt) * cv, np.linalg.inv(a_mat[nt:, nt:].toarray()))
 
     def dof(d):  # a global dof number into the block-major vector
         d = np.asarray(d, dtype=np.int64)
@@ -524,13 +601,14 @@ def march(run):
     fstate = np.array([run.delta0])
     cols = np.zeros((4, ntp))
     col_dofs = np.zeros(4, dtype=np.int64)
+    win = np.zeros((4, 2), dtype=np.int64)
     fixed = (stiff, damp, factor, veh, dof(fe.rail_w), dof(fe.rail_theta), fe.element_length,
              run.last_element, run.x, run.r, _to_blocks(run.u_s, blocks), ntp + 2, dof(d_s),
              static_load, run.c_h, dof(run.rec), hist, w_wheel, force, run.frame_every,
              dof(frame_dofs), frames, counters, fstate)
     for i0 in range(1, n_steps + 1, CHUNK):
         i1 = min(i0 + CHUNK, n_steps + 1)
-        _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, *fixed)
+        _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, win, *fixed)
         if run.progress is not None:
             run.progress(i1 - i0)
     du = np.zeros((len(frame_steps), run.n))
