@@ -237,7 +237,8 @@ def block_factor(a: BlockTridiagonal) -> tuple:
     fwd = np.zeros((nb, m, len(rr)))  # S_k⁻¹[:, Cs] E_kᵀ
     bwd = np.zeros((nb, m, len(cc)))  # S_k⁻¹[:, R] E_{k+1}
     s_prev = None
-    for k in range(nb):
+    k = 0
+    while k < nb:
         s = a.diag[k].copy()
         if k > 0:
             e = a.coupling[k]
@@ -248,7 +249,17 @@ def block_factor(a: BlockTridiagonal) -> tuple:
         if k > 0:
             fwd[k] = s_inv[:, cc] @ a.coupling[k].T
             bwd[k - 1] = s_prev[:, rr] @ a.coupling[k]
+        end = k + 1
+        if k > 0 and np.all(np.abs(s_inv - s_prev) <= SAME_BLOCK_RTOL * np.abs(s_inv).max()):
+            # the recursion has converged: the following blocks with the same entries share it
+            while (end < nb and np.array_equal(a.diag[end], a.diag[k])
+                   and np.array_equal(a.coupling[end], a.coupling[k])):
+                end += 1
+            inv[k + 1:end] = s_inv
+            fwd[k + 1:end] = fwd[k]
+            bwd[k:end - 1] = s_inv[:, rr] @ a.coupling[k]
         s_prev = s_inv
+        k = end
     i, j = np.nonzero(np.ones((m, m)))
     dense = _operator_pairs(j, i, np.zeros(m * m), inv[:, i, j].T)
     rest_r = np.setdiff1d(np.arange(m), rr)
