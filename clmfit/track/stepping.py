@@ -36,7 +36,7 @@ from clmfit.track.fe import hermite
 
 #: The kernels, compiled by :func:`jit`: name → whether products and sums may fuse (LLVM's
 #: ``contract``, nothing else of fast-math; half the operations in the long loops).
-_KERNELS = {"_hermite": False, "_contact": False, "_apply": True, "_chain": True,
+_KERNELS = {"_hermite": False, "_contact": False, "_apply": True, "_sweep": True,
             "_block_solve": False, "_unit_column": False, "_steps": False}
 _hermite = hermite
 _contact = solve_contact
@@ -222,9 +222,9 @@ def block_factor(a: BlockTridiagonal) -> tuple:
     Returns
     -------
     tuple
-        (S⁻¹, forward rest, backward rest, forward chain, backward chain, R3, Cs3): the products
-        with S⁻¹ and the recurrences' terms on the rows outside R (Cs) as
-        :func:`_operator_pairs`; the recurrences on R and Cs as :func:`_chain` takes them.
+        (S⁻¹, forward, backward, R, Cs): the products with S⁻¹ as :func:`_operator_pairs`, the
+        two recurrences as :func:`_sweep` takes them (``forward[k]`` = S_k⁻¹[:, Cs] E_kᵀ,
+        ``backward[k]`` = S_k⁻¹[:, R] E_{k+1}), R and Cs padded to three rows.
 
     Raises
     ------
@@ -264,26 +264,22 @@ def block_factor(a: BlockTridiagonal) -> tuple:
     dense = _operator_pairs(j, i, np.zeros(m * m), inv[:, i, j].T)
     rest_r = np.setdiff1d(np.arange(m), rr)
     rest_c = np.setdiff1d(np.arange(m), cc)
-    ir, qr = np.meshgrid(rest_r, np.arange(len(rr)), indexing="ij")
-    fwd_rest = _operator_pairs(rr[qr.ravel()], ir.ravel(), -np.ones(ir.size),
-                               -fwd[:, ir.ravel(), qr.ravel()].T)
-    ic, pc = np.meshgrid(rest_c, np.arange(len(cc)), indexing="ij")
-    bwd_rest = _operator_pairs(cc[pc.ravel()], ic.ravel(), np.ones(ic.size),
-                               -bwd[:, ic.ravel(), pc.ravel()].T)
-    fwd_chain, r3 = _three(fwd[:, rr, :], rr, rest_r)
-    bwd_chain, c3 = _three(bwd[:, cc, :], cc, rest_c)
-    return dense, fwd_rest, bwd_rest, fwd_chain, bwd_chain, r3, c3
+    return dense, _three(fwd), _three(bwd), _padded(rr, rest_r), _padded(cc, rest_c)
 
 
-def _three(coef: np.ndarray, rows: np.ndarray, rest: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A recurrence x[rows, k] −= coef[k] x[rows, k ∓ 1] as :func:`_chain` takes it: padded to
-    three rows with rows of ``rest`` and zero coefficients, which leave those rows unchanged."""
-    n = len(rows)
+def _three(coef: np.ndarray) -> np.ndarray:
+    """A sweep's coefficients (nb, m, n ≤ 3) padded with zeros to three coupled unknowns."""
+    n = coef.shape[2]
     if n > 3:
         raise ValueError(f"{n} coupled unknowns per block; at most 3 are supported")
-    out = np.zeros((coef.shape[0], 3, 3))
-    out[:, :n, :n] = coef
-    return out, np.concatenate([rows, rest[: 3 - n]]).astype(np.int64)
+    out = np.zeros((*coef.shape[:2], 3))
+    out[:, :, :n] = coef
+    return out
+
+
+def _padded(rows: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """The coupled rows padded to three with rows of ``rest`` (whose coefficients are zero)."""
+    return np.concatenate([rows, rest[: 3 - len(rows)]]).astype(np.int64)
 
 
 def _apply(op, v, out, k0, k1):
@@ -317,21 +313,20 @@ def _apply(op, v, out, k0, k1):
             out[i, k] += tail[p, k - k_t] * v[j, k + sp_]
 
 
-def _chain(coef, rows, x, k0, k1, step):
-    """The recurrence x[rows, k] −= coef[k] x[rows, k − step] for k from k0 to k1 (exclusive).
+def _sweep(coef, rows, x, k0, k1, step):
+    """x[:, k] −= coef[k] x[rows, k − step] for k from k0 to k1 (exclusive), in this order.
 
-    ``rows`` has three entries, held in registers from one block to the next: this is the one
-    sequential part of a solve.
+    The three coupled values of the previous block are carried in registers: this recurrence is
+    the one sequential part of a solve, and the other rows' updates fill the time it waits.
     """
+    m = x.shape[0]
     r0, r1, r2 = rows[0], rows[1], rows[2]
     p0, p1, p2 = x[r0, k0 - step], x[r1, k0 - step], x[r2, k0 - step]
     for k in range(k0, k1, step):
         c = coef[k]
-        q0 = x[r0, k] - (c[0, 0] * p0 + c[0, 1] * p1 + c[0, 2] * p2)
-        q1 = x[r1, k] - (c[1, 0] * p0 + c[1, 1] * p1 + c[1, 2] * p2)
-        q2 = x[r2, k] - (c[2, 0] * p0 + c[2, 1] * p1 + c[2, 2] * p2)
-        x[r0, k], x[r1, k], x[r2, k] = q0, q1, q2
-        p0, p1, p2 = q0, q1, q2
+        for i in range(m):
+            x[i, k] -= c[i, 0] * p0 + c[i, 1] * p1 + c[i, 2] * p2
+        p0, p1, p2 = x[r0, k], x[r1, k], x[r2, k]
 
 
 def _block_solve(factor, b, x, k0, k1):
@@ -340,13 +335,11 @@ def _block_solve(factor, b, x, k0, k1):
     Only the blocks k0 ≤ k < k1 are computed (all of them: k0 = 0, k1 = nb), x being zero
     outside: exact when b vanishes outside and x is negligible there.
     """
-    dense, fwd_rest, bwd_rest, fwd_chain, bwd_chain, r3, c3 = factor
+    dense, fwd, bwd, rows, cols = factor
     x[:, k0:k1] = 0.0
     _apply(dense, b, x, k0, k1)
-    _chain(fwd_chain, r3, x, k0 + 1, k1, 1)
-    _apply(fwd_rest, x, x, k0, k1)  # rows outside R read only rows in R, already final
-    _chain(bwd_chain, c3, x, k1 - 2, k0 - 1, -1)
-    _apply(bwd_rest, x, x, k0, k1)
+    _sweep(fwd, rows, x, k0 + 1, k1, 1)
+    _sweep(bwd, cols, x, k1 - 2, k0 - 1, -1)
 
 
 #: Blocks either side of a unit load's own in the first try of :func:`_unit_column`.
@@ -408,7 +401,7 @@ def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, win, stiff,
     element, most Newton iterations, steps without contact, frames stored); ``fstate[0]`` is
     the last penetration, Newton's first guess.
     """
-    nb = factor[3].shape[0]
+    nb = factor[1].shape[0]
     m = (len(u_s) - 3) // nb
     kv, cv, av_inv = veh
     n = state.shape[1]
