@@ -58,9 +58,12 @@ MAX_STEPS = 2_000_000
 #: Most animation frames (each is a GIF frame: ~0.1 s to encode).
 MAX_FRAMES = 1000
 #: Cost model of a step [s]: a fixed part plus a part per degree of freedom, the slow end of
-#: ``benchmarks/bench_simulate.py`` on a loaded 2-core machine.
+#: ``benchmarks/bench_simulate.py`` on a loaded 2-core machine, for the numpy reference loop
+#: and (with numba) the compiled stepping.
 STEP_FIXED_S = 40e-6
 STEP_PER_DOF_S = 0.1e-6
+STEP_FIXED_S_COMPILED = 4e-6
+STEP_PER_DOF_S_COMPILED = 8e-9
 #: Memory of the recorded histories per step [bytes] (11 columns of float64).
 BYTES_PER_STEP = 11 * 8
 #: Highest speed [km/h] the quasi-static start and the Hertz contact model are meant for.
@@ -200,7 +203,12 @@ def _check_track_size(track: TrackParameters, n_sleepers: int, elements_per_bay:
 
 
 def step_seconds(n_dof: int) -> float:
-    """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom."""
+    """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom (compiled
+    stepping when numba is installed, else the reference loop)."""
+    from clmfit.track import stepping
+
+    if stepping.available():
+        return STEP_FIXED_S_COMPILED + STEP_PER_DOF_S_COMPILED * n_dof
     return STEP_FIXED_S + STEP_PER_DOF_S * n_dof
 
 

@@ -171,7 +171,11 @@ class SimulationResult:
     n_dof : int
         Degrees of freedom of track and vehicle.
     wall_s : float
-        Wall time of the time stepping [s] (factorisation included).
+        Wall time of the time stepping [s] (set-up and factorisation included; not ``load_s``).
+    load_s : float
+        Wall time of loading the compiled stepping's kernels [s]: once per process (from
+        numba's on-disk cache, a fraction of a second; compiling them, after an install or a
+        change of the code, ~10 s); 0 for the reference loop and later runs.
     frames_t : numpy.ndarray
         Times of the stored snapshots [s].
     frames_rail, frames_foundation : numpy.ndarray, shape (n_frames, n_nodes or n_sleepers)
@@ -205,6 +209,7 @@ class SimulationResult:
     contact_loss_steps: int
     n_dof: int
     wall_s: float
+    load_s: float
     frames_t: np.ndarray
     frames_rail: np.ndarray
     frames_foundation: np.ndarray
@@ -605,8 +610,11 @@ def simulate(
         frame_every=max(n_steps // n_frames, 1) if n_frames > 0 else 0,
         frame_dofs=(fe.rail_w, chain_dofs), progress=progress,
     )
-    march = stepping.march if method == "compiled" else _march_reference
-    hist, w_wheel, force, frames, max_it, lost = march(run)
+    load_s = 0.0
+    if method == "compiled":
+        hist, w_wheel, force, frames, max_it, lost, load_s = stepping.march(run)
+    else:
+        hist, w_wheel, force, frames, max_it, lost = _march_reference(run)
     frames_t, frames_rail, frames_found = frames
     u_rec = hist + rec_s
     return SimulationResult(
@@ -616,7 +624,8 @@ def simulate(
         rail_wheel=w_wheel, contact_force=force, z_vehicle=u_rec[:, -3:].copy(),
         irregularity=r, x_ref=x_ref, reference_sleeper=ref, static_wheel_load=w_load,
         static_deflection=float(static_defl), c_h=float(c_h), newton_max_iter=max_it,
-        contact_loss_steps=lost, n_dof=n, wall_s=time.perf_counter() - wall0,
+        contact_loss_steps=lost, n_dof=n, wall_s=time.perf_counter() - wall0 - load_s,
+        load_s=load_s,
         frames_t=frames_t, frames_rail=frames_rail, frames_foundation=frames_found,
         x_nodes=fe.x_nodes, x_sleepers=fe.x_sleepers,
         x_settled=min(x_start + max(run_in, 0.0), x_ref),

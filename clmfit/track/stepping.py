@@ -26,6 +26,7 @@ reference loop runs.
 from __future__ import annotations
 
 import importlib.util
+import time
 
 import numpy as np
 import scipy.sparse as sp
@@ -571,10 +572,13 @@ def march(run):
 
     Returns
     -------
-    (hist, w_wheel, force, frames, max_it, lost)
-        As :func:`clmfit.track.simulate._march_reference`.
+    (hist, w_wheel, force, frames, max_it, lost, load_s)
+        As :func:`clmfit.track.simulate._march_reference`, and the wall time of loading (or
+        compiling) the kernels in this call [s].
     """
+    t_load = time.perf_counter()
     jit()
+    load_s = time.perf_counter() - t_load
     fe = run.fe
     nt = fe.n_dof
     n_steps = run.n_steps
@@ -610,6 +614,9 @@ def march(run):
              run.last_element, run.x, run.r, _to_blocks(run.u_s, blocks), ntp + 2, dof(d_s),
              static_load, run.c_h, dof(run.rec), hist, w_wheel, force, run.frame_every,
              dof(frame_dofs), frames, counters, fstate)
+    t_load = time.perf_counter()
+    _steps(1, 1, state, past_dofs, past_n, past_f, cols, col_dofs, win, *fixed)  # no step: loads
+    load_s += time.perf_counter() - t_load
     for i0 in range(1, n_steps + 1, CHUNK):
         i1 = min(i0 + CHUNK, n_steps + 1)
         _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, win, *fixed)
@@ -617,4 +624,5 @@ def march(run):
             run.progress(i1 - i0)
     du = np.zeros((len(frame_steps), run.n))
     du[:, frame_dofs] = frames
-    return hist, w_wheel, force, run.frames(du, frame_steps), int(counters[1]), int(counters[2])
+    return (hist, w_wheel, force, run.frames(du, frame_steps), int(counters[1]),
+            int(counters[2]), load_s)
