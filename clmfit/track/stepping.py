@@ -177,14 +177,19 @@ def _operator_pairs(j, i, shift, vals) -> tuple:
             rows.append(row)
             srcs.append(np.concatenate([j[take], np.full(pad, j[take[0]])]))
             shifts.append(np.concatenate([shift[take], np.zeros(pad, dtype=np.int64)]))
-            coefs.append(np.concatenate([vals[take, mid], np.zeros(pad)]))
+            c = np.zeros((GROUP, nb))
+            c[: len(take)] = vals[take]
+            c[: len(take)][(shift[take] == -1), 0] = 0.0  # no source block there
+            c[: len(take)][(shift[take] == 1), nb - 1] = 0.0
+            coefs.append(c)
     g = len(rows)
+    c = np.array(coefs, dtype=float).reshape(g, GROUP, nb)
     interior = (k_u, k_t, np.array(rows, dtype=np.int64),
                 np.array(srcs, dtype=np.int64).reshape(g, GROUP),
-                np.array(shifts, dtype=np.int64).reshape(g, GROUP),
-                np.array(coefs, dtype=float).reshape(g, GROUP))
-    edges = (j, i, shift, np.ascontiguousarray(vals[:, :min(k_u, nb)]),
-             np.ascontiguousarray(vals[:, k_t:]))
+                np.array(shifts, dtype=np.int64).reshape(g, GROUP), c[:, :, mid].copy())
+    edges = (np.concatenate([np.arange(min(k_u, nb)), np.arange(k_t, nb)]).astype(np.int64),
+             np.ascontiguousarray(np.concatenate([c[:, :, :min(k_u, nb)], c[:, :, k_t:]],
+                                                 axis=2).transpose(2, 0, 1)))
     return interior, edges
 
 
@@ -291,7 +296,7 @@ def _apply(op, v, out, k0, k1):
     over the interior, where the coefficients do not change, each group of pairs is one loop
     along the track.
     """
-    (k_u, k_t, g_out, g_src, g_shift, g_coef), (e_src, e_out, e_shift, head, tail) = op
+    (k_u, k_t, g_out, g_src, g_shift, g_coef), (blocks, e_coef) = op
     nb = v.shape[1]
     a, b = max(k_u, k0), min(k_t, k1)
     for g in range(len(g_out)):
@@ -305,13 +310,17 @@ def _apply(op, v, out, k0, k1):
         c0, c1, c2, c3 = g_coef[g, 0], g_coef[g, 1], g_coef[g, 2], g_coef[g, 3]
         for k in range(b - a):
             o[k] += c0 * w0[k] + c1 * w1[k] + c2 * w2[k] + c3 * w3[k]
-    for p in range(len(e_src)):
-        sp_, i, j = e_shift[p], e_out[p], e_src[p]
-        lo, hi = max(0, -sp_, k0), min(nb, nb - sp_, k1)
-        for k in range(lo, min(k_u, hi)):
-            out[i, k] += head[p, k] * v[j, k + sp_]
-        for k in range(max(k_t, lo), hi):
-            out[i, k] += tail[p, k - k_t] * v[j, k + sp_]
+    for b in range(len(blocks)):
+        k = blocks[b]
+        if k < k0 or k >= k1:
+            continue
+        c = e_coef[b]
+        for g in range(len(g_out)):
+            acc = 0.0
+            for q in range(4):  # a source outside the track has a zero coefficient
+                kk = min(max(k + g_shift[g, q], 0), nb - 1)
+                acc += c[g, q] * v[g_src[g, q], kk]
+            out[g_out[g], k] += acc
 
 
 def _sweep(coef, rows, x, k0, k1, step):
