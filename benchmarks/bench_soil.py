@@ -26,7 +26,7 @@ import numpy as np
 from timing import best_of
 
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra, solver
-from clmfit.soil.geometry import _shape_table, shape_table, table_range
+from clmfit.soil.geometry import TABLE_MARGIN, TABLE_STEP, _shape_table, shape_table, table_range
 from clmfit.soil.kernel import surface_compliance
 
 FREQ = np.arange(1.0, 101.0)
@@ -113,10 +113,9 @@ def calibrate():
         shape_table(g, k_max)
         times.append(time.perf_counter() - t)
         kt, L = table_range(k_max), g.extent_m
-        nk, phi_max = kt * L / 0.08 + 1, 0.9 * kt * L + 24
-        units = nk * (0.45 * kt * L + 24)
-        rows.append([units, units * (n + 1), nk / 256 * phi_max**2 / 3])
-    table, table_receiver, table_roots = _fit(rows, times)
+        units = (kt * L / TABLE_STEP + 1 + TABLE_MARGIN) * solver._phi_nodes(0.5 * kt * L)
+        rows.append([units, units * (n + 1)])
+    table, table_receiver = _fit(rows, times)
     cases = [(HOMOGENEOUS, FoundationGeometry(n=n)) for n in (5, 20, 40)]
     cases += [(layered(c), FoundationGeometry(n=n)) for c in (1, 5) for n in (5, 20)]
     cases += [(SoilProfile.homogeneous(20e6, 1600, 0.3, 4e-4), FoundationGeometry())]
@@ -127,8 +126,7 @@ def calibrate():
         nodes = solver.estimate_cost(profile, g, FREQ).nodes
         rows.append([nodes, nodes * (g.n + 1), nodes * (len(profile.layers) - 1)])
     node, node_receiver, node_layer = _fit(rows, times)
-    fitted = {"table": table, "table_receiver": table_receiver, "table_roots": table_roots,
-              "node": node,
+    fitted = {"table": table, "table_receiver": table_receiver, "node": node,
               "node_receiver": node_receiver, "node_layer": node_layer}
     print("COST_COEFFICIENTS = {" + ", ".join(f'"{k}": {v:.2g}' for k, v in fitted.items())
           + "}")

@@ -118,19 +118,31 @@ class FoundationGeometry:
 @functools.lru_cache(maxsize=128)
 def gauss_legendre(n: int):
     """Gauss–Legendre nodes and weights on [−1, 1] (cached, read-only)."""
-    from scipy.special import roots_legendre
-
-    t, w = roots_legendre(n)
+    t, w = np.polynomial.legendre.leggauss(n)
     t.setflags(write=False)
     w.setflags(write=False)
     return t, w
 
 
-def shape_factors(k, spacing, n, a, b, n_phi):
-    """H_j(k), j = 0…n, by Gauss–Legendre quadrature over φ (see the module docstring).
+def phi_nodes(k_max: float, extent: float) -> int:
+    """Nodes on the quarter circle for :func:`shape_factors` up to ``k_max`` [1/m].
 
-    cos(j θ), θ = k·spacing·cos φ, comes from the Chebyshev recurrence
-    cos((j+1)θ) = 2 cos θ cos(jθ) − cos((j−1)θ), so one cosine serves every receiver.
+    The integrand of H_j is a sum of plane waves e^{ik(ξ cos φ + η sin φ)} with
+    |(ξ, η)| ≤ L = x_n + a + b, whose Fourier coefficients in φ, J_m(kL), die out beyond
+    m ≈ kL + 8 (kL/2)^{1/3} (the Airy transition region; 1e-13 relative with the + 16).
+    """
+    z = k_max * extent
+    return max(4, math.ceil((z + 8.0 * (0.5 * z) ** (1.0 / 3.0) + 16.0) / 4.0))
+
+
+def shape_factors(k, spacing, n, a, b, n_phi):
+    """H_j(k), j = 0…n, by the trapezoidal rule over φ (see the module docstring).
+
+    The integrand is periodic and analytic in φ, so the trapezoidal rule on the full circle
+    converges geometrically once its 4·n_phi nodes exceed the integrand's bandwidth k·L (see
+    :func:`phi_nodes`); its symmetries (even in cos φ and in sin φ) fold it onto the n_phi
+    midpoints of the quarter circle. cos(j θ), θ = k·spacing·cos φ, comes from the Chebyshev
+    recurrence cos((j+1)θ) = 2 cos θ cos(jθ) − cos((j−1)θ), so one cosine serves every receiver.
 
     Parameters
     ----------
@@ -143,19 +155,18 @@ def shape_factors(k, spacing, n, a, b, n_phi):
     a, b : float
         Patch sizes along and across the track [m].
     n_phi : int
-        Gauss nodes on the quarter circle.
+        Nodes on the quarter circle.
 
     Returns
     -------
     numpy.ndarray, shape (nk, n+1)
         H_j(k) [-].
     """
-    t, w = gauss_legendre(n_phi)
-    phi = 0.25 * np.pi * (t + 1.0)
-    w = w * np.pi  # quarter circle (π/4), times 4 by symmetry
+    phi = (np.arange(n_phi) + 0.5) * (0.5 * np.pi / n_phi)
     kx = np.outer(k, np.cos(phi))
     ky = np.outer(k, np.sin(phi))
-    weight = (np.sinc(kx * (a / (2 * np.pi))) * np.sinc(ky * (b / (2 * np.pi)))) ** 2 * w
+    weight = (np.sinc(kx * (a / (2 * np.pi))) * np.sinc(ky * (b / (2 * np.pi)))) ** 2
+    weight *= 2.0 * np.pi / n_phi
     H = np.empty((k.size, n + 1))
     H[:, 0] = weight.sum(axis=1)
     if n == 0:
@@ -173,23 +184,36 @@ def shape_factors(k, spacing, n, a, b, n_phi):
 class ShapeTable:
     """H_j(k) tabulated on a uniform grid and its cubic spline.
 
+    The spline is the uniform cubic B-spline interpolant, kept as the polynomial coefficients of
+    each table interval, so that evaluating it is one gather and a Horner step.
+
     Attributes
     ----------
     k_max : float
         Last wavenumber of the table [1/m].
     dk : float
         Table step [1/m].
-    spline : scipy.interpolate.CubicSpline
-        H_j(k), j = 0…n, as a function of k.
+    coefficients : numpy.ndarray, shape (intervals, 4, n+1)
+        H_j on [i·dk, (i+1)·dk] is Σ_p coefficients[i, p, j] t^p, t = k/dk − i.
     """
 
     k_max: float
     dk: float
-    spline: object
+    coefficients: np.ndarray
 
     def __call__(self, k) -> np.ndarray:
-        """H_j at the wavenumbers ``k`` [1/m], shape (len(k), n+1)."""
-        return self.spline(k)
+        """H_j at the wavenumbers ``k`` (0 ≤ k ≤ k_max) [1/m], shape (len(k), n+1)."""
+        x = np.asarray(k, dtype=float) / self.dk
+        i = np.minimum(x.astype(np.intp), self.coefficients.shape[0] - 1)
+        t = (x - i)[:, None]
+        c = self.coefficients.take(i, axis=0)
+        h = c[:, 3] * t  # Horner, in place
+        h += c[:, 2]
+        h *= t
+        h += c[:, 1]
+        h *= t
+        h += c[:, 0]
+        return h
 
 
 def shape_table(geometry: FoundationGeometry, k_max: float, refine: float = 1.0) -> ShapeTable:
@@ -234,26 +258,83 @@ def table_progress(callback):
         _TABLE_PROGRESS.reset(token)
 
 
+#: Table step times L = x_n + a + b. The B-spline's error on H_j is about 3e-8 of H_0 at 0.08
+#: (measured; the not-a-knot spline of the same step, used before, about 3e-7), 1.5e-7 at
+#: 0.12, but the far receivers' X_j at 100 Hz, small, feel it: 1.3e-6 relative at 0.08,
+#: 5e-6 at 0.12.
+TABLE_STEP = 0.08
+
+#: Rows computed beyond k_max, so that the spline's end condition (zero samples beyond)
+#: disturbs [0, k_max] by less than |z₁|^16 ≈ 1e-9 of H (z₁ = √3 − 2, see
+#: :func:`bspline_coefficients`).
+TABLE_MARGIN = 16
+
+#: Rows computed per call of :func:`shape_factors` (and per progress report).
+TABLE_BLOCK = 256
+
+
 @functools.lru_cache(maxsize=8)
 def _shape_table(spacing, n, a, b, k_max, refine):
-    from scipy.interpolate import CubicSpline
-
     extent = n * spacing + a + b
-    # Cubic-spline error ≈ (5/384)(dk·L)^4 relative for oscillations e^{ikL}: dk·L = 0.08 → 5e-7.
-    dk = 0.08 / extent / refine
+    dk = TABLE_STEP / extent / refine
     nk = math.ceil(k_max / dk) + 1
-    k = np.linspace(0.0, k_max, nk)
-    H = np.empty((nk, n + 1))
-    block = 256
-    for start in range(0, nk, block):
-        kk = k[start:start + block]
-        # Phase k·L·cos φ on the quarter circle: about kL·π/4 radians per unit Gauss
-        # variable; Gauss–Legendre needs a little more nodes than that.
-        n_phi = 8 * math.ceil((0.9 * kk[-1] * extent + 24) / 8)
-        H[start:start + block] = shape_factors(kk, spacing, n, a, b, n_phi)
+    k = np.arange(nk + TABLE_MARGIN) * dk
+    H = np.empty((k.size, n + 1))
+    for start in range(0, k.size, TABLE_BLOCK):
+        kk = k[start:start + TABLE_BLOCK]
+        H[start:start + TABLE_BLOCK] = shape_factors(kk, spacing, n, a, b,
+                                                     phi_nodes(kk[-1], extent))
         if (report := _TABLE_PROGRESS.get()) is not None:
-            report(kk.size)
-    return ShapeTable(float(k_max), float(dk), CubicSpline(k, H, axis=0))
+            report(min(kk.size, max(nk - start, 0)))
+    c = bspline_coefficients(H)
+    del H  # peak memory: the coefficients' four arrays and one more
+    return ShapeTable(float(k_max), float(dk), _interval_polynomials(c[:nk + 3]))
+
+
+def bspline_coefficients(y, terms: int = 32) -> np.ndarray:
+    """Coefficients c of the uniform cubic B-spline through the samples y (rows = k_i = i·dk).
+
+    Solves (c_{i−1} + 4c_i + c_{i+1})/6 = y_i with the mirror condition c_{−i} = c_i at k = 0
+    (H_j is even in k) and y = 0 beyond the last row, by the exact inverse filter
+    c_i = √3 Σ_m z₁^{|m|} y_{i+m}, z₁ = √3 − 2, truncated after ``terms`` taps each side
+    (|z₁|^32 ≈ 5e-19); each one-sided sum is built by doubling its length per step.
+
+    Parameters
+    ----------
+    y : numpy.ndarray, shape (nk, nc)
+        Samples at k = 0, dk, 2dk, …
+
+    Returns
+    -------
+    numpy.ndarray, shape (nk + 2, nc)
+        c_{−1}, c_0, …, c_nk (the first and last rows for the end intervals).
+    """
+    z1 = math.sqrt(3.0) - 2.0
+    m = terms
+    # y_{−m}…y_{−1} mirror y_m…y_1; m zeros after the last row.
+    pad = np.concatenate([y[m:0:-1], y, np.zeros((m, y.shape[1]))])
+    forward, backward = pad.copy(), pad.copy()
+    step, z = 1, z1
+    while step < m:
+        forward[step:] += z * forward[:-step]      # Σ_{0≤j<2·step} z₁^j y_{i−j}
+        backward[:-step] += z * backward[step:]    # Σ_{0≤j<2·step} z₁^j y_{i+j}
+        step, z = 2 * step, z * z
+    forward += backward
+    forward -= pad
+    forward *= math.sqrt(3.0)
+    return forward[m - 1:m + y.shape[0] + 1]
+
+
+def _interval_polynomials(c) -> np.ndarray:
+    """Power-basis coefficients (rows − 3, 4, nc) of each interval of the B-spline with
+    coefficients c (rows c_{−1}, c_0, …): H on [k_i, k_{i+1}] = Σ_p P[i, p] t^p."""
+    cm, c0, c1, c2 = c[:-3], c[1:-2], c[2:-1], c[3:]
+    P = np.empty((cm.shape[0], 4, c.shape[1]))
+    P[:, 0] = (cm + 4.0 * c0 + c1) / 6.0
+    P[:, 1] = 0.5 * (c1 - cm)
+    P[:, 2] = 0.5 * (cm + c1) - c0
+    P[:, 3] = (c2 - cm) / 6.0 + 0.5 * (c0 - c1)
+    return P
 
 
 def patch_mean(radial, x, a, b, n_quad=24):

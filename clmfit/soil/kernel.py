@@ -76,9 +76,30 @@ def _stack_impedance(profile, k, omega):
     mats = materials(profile, omega)
     Z = _halfspace_impedance(k, *mats[-1])
     for (mu, ks2, kp2), layer in zip(mats[-2::-1], profile.layers[-2::-1], strict=True):
-        K11, K12, K21, K22 = _layer_stiffness(k, mu, ks2, kp2, layer.thickness_m)
-        Z = _sub(K11, _mul(K12, _mul(_inv(_add(K22, Z)), K21)))
+        K11, K12 = _layer_stiffness(k, mu, ks2, kp2, layer.thickness_m)
+        Z = _condense(K11, K12, Z)
     return Z
+
+
+def _condense(K11, K12, Z):
+    """Surface impedance K11 − K12 (K22 + Z)⁻¹ K21 of a layer on a stack of impedance Z.
+
+    Uses the layer's symmetry K22 = J K11 J, K21 = J K12 J (J = diag(1, −1), the reflection
+    z → h − z) and the structure of its blocks: K12 is symmetric, K11, K22 and every surface
+    impedance have opposite off-diagonal terms (reciprocity), so three entries of each are
+    computed.
+    """
+    a11, b11, _, d11 = K11
+    p, q, _, s = K12
+    # M = K22 + Z = [[a, b], [−b, d]], M⁻¹ = [[d, −b], [b, a]] / (ad + b²).
+    a, b, d = a11 + Z[0], Z[1] - b11, d11 + Z[3]
+    r = 1.0 / (a * d + b * b)
+    al, be, de = d * r, -b * r, a * r
+    # T = K12 M⁻¹, then T K21 with K21 = [[p, −q], [−q, s]].
+    t00, t01 = p * al - q * be, p * be + q * de
+    t10, t11 = q * al - s * be, q * be + s * de
+    r01 = t01 * s - t00 * q
+    return (a11 - (t00 * p - t01 * q), b11 - r01, r01 - b11, d11 - (t11 * s - t10 * q))
 
 
 def second_asymptote(ks2, kp2):
@@ -177,61 +198,68 @@ def _inv(A):
     return (d / det, -b / det, -c / det, a / det)
 
 
-def _diag_scale(A, e0, e1):
-    """A · diag(e0, e1)."""
-    a, b, c, d = A
-    return (a * e0, b * e1, c * e0, d * e1)
-
-
 def _eye_minus(A):
     a, b, c, d = A
     return (1.0 - a, -b, -c, 1.0 - d)
 
 
-def _wave_matrices(k, mu, ks2, kp2):
-    """Displacement and traction (τ_xz, σ_zz) of unit P and SV waves going down and up.
+def _wave_terms(k, mu, ks2, kp2):
+    """ν_p, ν_s, k², 1/det M_d and the traction-per-displacement matrix Y_d = S_d M_d⁻¹ of the
+    down-going P and SV waves (tractions (τ_xz, σ_zz) per displacements (u_x, u_z) at the face
+    the waves leave).
 
-    Columns are (P, SV); rows (u_x, u_z) for displacements and (τ_xz, σ_zz) for stresses,
-    each wave taken at the depth it is referred to, x dependence e^{−ikx}.
+    M_d = [[−ik, ν_s], [−ν_p, −ik]] holds the displacements of unit P and SV waves (columns),
+    S_d = [[2ikG*ν_p, −g], [g, 2ikG*ν_s]] their tractions, g = G*(2k² − k_s²), x dependence
+    e^{−ikx}; the up-going waves are M_u = J M_d J, S_u = −J S_d J (J = diag(1, −1)).
+    Y_d = [[G*k_s²ν_p, c], [−c, G*k_s²ν_s]] / det M_d, c = ik(g − 2G*ν_pν_s).
     """
     k2 = k * k
     nup, nus = _nu(k2, kp2), _nu(k2, ks2)
-    ik = 1j * k
-    g = mu * (2.0 * k2 - ks2)
-    Md = (-ik, nus, -nup, -ik)
-    Mu = (-ik, -nus, nup, -ik)
-    Sd = (2.0 * ik * mu * nup, -g, g, 2.0 * ik * mu * nus)
-    Su = (-2.0 * ik * mu * nup, -g, g, -2.0 * ik * mu * nus)
-    return nup, nus, Md, Mu, Sd, Su
+    pq = nup * nus
+    # det M_d = ν_pν_s − k² loses (k_s/k)² of its digits at large k: rationalised there.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rational = (kp2 * ks2 - k2 * (kp2 + ks2)) / (pq + k2)
+    det = np.where(k2 > 4.0 * np.abs(ks2), rational, pq - k2)
+    r = 1.0 / det
+    muks2r = mu * ks2 * r
+    c = -1j * k * mu * (2.0 + ks2 * r)  # ik(g − 2G*ν_pν_s)/det, g − 2G*ν_pν_s = −G*(2 det + k_s²)
+    return nup, nus, k2, r, (muks2r * nup, c, -c, muks2r * nus)
 
 
 def _halfspace_impedance(k, mu, ks2, kp2):
-    """2×2 force/displacement relation of the half-space's surface, f = Z u."""
-    _, _, Md, _, Sd, _ = _wave_matrices(k, mu, ks2, kp2)
-    return _neg(_mul(Sd, _inv(Md)))
+    """2×2 force/displacement relation of the half-space's surface, f = Z u = −Y_d u."""
+    *_, Yd = _wave_terms(k, mu, ks2, kp2)
+    return _neg(Yd)
+
+
+def _J(A):
+    """J A J, J = diag(1, −1): the off-diagonal terms change sign."""
+    a, b, c, d = A
+    return (a, -b, -c, d)
 
 
 def _layer_stiffness(k, mu, ks2, kp2, h):
-    """Blocks (K11, K12, K21, K22) of a layer's stiffness: face forces from face displacements.
+    """Blocks (K11, K12) of a layer's stiffness: face forces from face displacements.
 
     The waves going down are referred to the top face, those going up to the bottom face, so
-    only e^{−νh} (|·| ≤ 1) appears.
+    only e^{−νh} (|·| ≤ 1) appears. The other blocks follow by symmetry: K22 = J K11 J,
+    K21 = J K12 J (J = diag(1, −1)).
+
+    With Q = M_d E M_d⁻¹ (E = diag(e^{−ν_p h}, e^{−ν_s h}); the up-going waves seen at the top
+    face are P = J Q J) and the wave amplitudes [[I, P], [Q, I]]⁻¹ (u_top, u_bot), whose blocks
+    are A22 = (I − Q P)⁻¹, A11 = J A22 J, A12 = −A11 P, A21 = −A22 Q:
+    K11 = −Y_d A11 − (J Y_d Q J) A22 Q and K12 = Y_d J (A22 Q) J + (J Y_d Q J) A22.
     """
-    nup, nus, Md, Mu, Sd, Su = _wave_matrices(k, mu, ks2, kp2)
+    nup, nus, k2, r, Yd = _wave_terms(k, mu, ks2, kp2)
     ep, es = np.exp(-nup * h), np.exp(-nus * h)
-    Md_inv, Mu_inv = _inv(Md), _inv(Mu)
-    P = _mul(_diag_scale(Mu, ep, es), Mu_inv)  # up-going waves seen at the top face
-    Q = _mul(_diag_scale(Md, ep, es), Md_inv)  # down-going waves seen at the bottom face
-    Yd, Yu = _mul(Sd, Md_inv), _mul(Su, Mu_inv)
-    # [a; b] = [[I, P], [Q, I]]^{-1} [u_top; u_bot], with a, b the two wave groups' displacements.
-    A11 = _inv(_eye_minus(_mul(P, Q)))
-    A22 = _inv(_eye_minus(_mul(Q, P)))
-    A12 = _neg(_mul(A11, P))
-    A21 = _neg(_mul(A22, Q))
-    YuP, YdQ = _mul(Yu, P), _mul(Yd, Q)
-    # Forces on the layer: −traction at the top face, +traction at the bottom face.
-    K11 = _neg(_add(_mul(Yd, A11), _mul(YuP, A21)))
-    K12 = _neg(_add(_mul(Yd, A12), _mul(YuP, A22)))
-    K21 = _add(_mul(YdQ, A11), _mul(Yu, A21))
-    K22 = _add(_mul(YdQ, A12), _mul(Yu, A22))
-    return K11, K12, K21, K22
+    # e^{−ν_p h} − e^{−ν_s h} without cancellation when ν_p ≈ ν_s (large k):
+    # ν_s − ν_p = (k_p² − k_s²)/(ν_s + ν_p).
+    dr = -ep * np.expm1((ks2 - kp2) / (nus + nup) * h) * r
+    k2dr = k2 * dr
+    Q = (es - k2dr, 1j * k * nus * dr, 1j * k * nup * dr, ep + k2dr)
+    A22 = _inv(_eye_minus(_mul(Q, _J(Q))))
+    YdQ_J = _J(_mul(Yd, Q))
+    R = _mul(YdQ_J, A22)
+    K11 = _neg(_add(_mul(Yd, _J(A22)), _mul(R, Q)))
+    K12 = _add(_mul(Yd, _J(_mul(A22, Q))), R)
+    return K11, K12

@@ -70,7 +70,9 @@ def integrate_panels(fun, lo, hi, owner, n_integrals, scale, tol, max_levels=60,
     ----------
     fun : callable
         ``fun(x, owner) -> array (len(x), nc)``: the integrand at nodes ``x`` of integral
-        ``owner`` (an int array of the same length).
+        ``owner`` (an int array of the same length). Or a pair ``(v, basis)``, v of shape
+        (len(x),) and a real ``basis`` of shape (len(x), nc), for the separable integrand
+        v[:, None] · basis (summed without forming it).
     lo, hi : numpy.ndarray, shape (p,)
         Initial panels.
     owner : numpy.ndarray of int, shape (p,)
@@ -102,13 +104,11 @@ def integrate_panels(fun, lo, hi, owner, n_integrals, scale, tol, max_levels=60,
         x = (mid[:, None] + half[:, None] * NODES[None, :]).ravel()
         f = fun(x, np.repeat(owner, NODES.size))
         evaluations += x.size
-        f = f.reshape(lo.size, NODES.size, -1)
-        ik = np.einsum("pnc,n->pc", f, W_KRONROD) * half[:, None]
-        ig = np.einsum("pnc,n->pc", f, W_GAUSS) * half[:, None]
+        ik, ig = _panel_sums(f, lo.size, half)
         err = np.abs(ik - ig)
         if value is None:
-            value = np.zeros((n_integrals, f.shape[2]), dtype=f.dtype)
-            error = np.zeros((n_integrals, f.shape[2]))
+            value = np.zeros((n_integrals, ik.shape[1]), dtype=ik.dtype)
+            error = np.zeros((n_integrals, ik.shape[1]))
         ok = np.all(err <= tol * scale[owner], axis=1) | (half <= 1e-14 * np.abs(mid))
         np.add.at(value, owner[ok], ik[ok])
         np.add.at(error, owner[ok], err[ok])
@@ -128,3 +128,23 @@ def integrate_panels(fun, lo, hi, owner, n_integrals, scale, tol, max_levels=60,
         f"after {level + 1} levels and {evaluations} evaluations); the damping may be too small "
         "or the layers' contrast too large for a converged answer"
     )
+
+
+_WEIGHTS = np.stack([W_KRONROD, W_GAUSS])
+
+
+def _panel_sums(f, panels, half):
+    """Kronrod and Gauss estimates (panels, nc) of each panel from the integrand's values."""
+    if isinstance(f, tuple):
+        v, basis = f
+        a = v.reshape(panels, 1, NODES.size) * (_WEIGHTS * half[:, None, None])
+        if np.iscomplexobj(a):
+            # One real product (panels, 4, n) @ (panels, n, nc) instead of complex f.
+            r = np.concatenate([a.real, a.imag], axis=1) @ basis.reshape(panels, NODES.size, -1)
+            return r[:, 0] + 1j * r[:, 2], r[:, 1] + 1j * r[:, 3]
+        r = a @ basis.reshape(panels, NODES.size, -1)
+        return r[:, 0], r[:, 1]
+    f = f.reshape(panels, NODES.size, -1)
+    ik = np.einsum("pnc,n->pc", f, W_KRONROD) * half[:, None]
+    ig = np.einsum("pnc,n->pc", f, W_GAUSS) * half[:, None]
+    return ik, ig

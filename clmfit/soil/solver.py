@@ -25,7 +25,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from clmfit.errors import InputError, SolverError
-from clmfit.soil.geometry import FoundationGeometry, patch_mean, shape_table, table_range
+from clmfit.soil.geometry import (
+    TABLE_BLOCK,
+    TABLE_MARGIN,
+    TABLE_STEP,
+    FoundationGeometry,
+    patch_mean,
+    shape_table,
+    table_range,
+)
 from clmfit.soil.kernel import asymptote, materials, second_asymptote, surface_compliance
 from clmfit.soil.profile import SoilProfile
 from clmfit.soil.quadrature import NODES, integrate_panels
@@ -165,12 +173,10 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
 #: The cost model's coefficients on the reference machine (2-core AMD EPYC, one BLAS thread,
 #: idle), fitted by ``python benchmarks/bench_soil.py --calibrate`` (within a factor 1.5
 #: there; a loaded machine is slower by its load factor):
-#: table seconds = rows · φ nodes · (table + table_receiver · receivers)
-#: + table_roots · Σ (φ nodes)² over the table's blocks of 256 rows (each block computes its
-#: own Gauss–Legendre rule, whose cost grows as its size squared);
+#: table seconds = rows · mean φ nodes · (table + table_receiver · receivers);
 #: quadrature seconds = nodes · (node + node_receiver · receivers + node_layer · layers).
-COST_COEFFICIENTS = {"table": 7.7e-8, "table_receiver": 2.1e-9, "table_roots": 2.5e-8,
-                     "node": 2.7e-7, "node_receiver": 2.3e-8, "node_layer": 7.8e-7}
+COST_COEFFICIENTS = {"table": 5e-08, "table_receiver": 2e-09, "node": 2.1e-07,
+                     "node_receiver": 3.3e-08, "node_layer": 3.7e-07}
 
 
 @dataclass(frozen=True)
@@ -230,7 +236,7 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
     Work ~ (geometric table rows × its φ nodes × receivers) + (quadrature nodes × (receivers +
     kernel cost per layer)). The table runs to the largest wavenumber k_max (10|k_s| of the
     softest layer at the highest frequency, and ≥ 7/h₁ for a top layer h₁) in steps of
-    0.08/L (L = x_n + a + b), each row with ~0.9 k L φ nodes; the quadrature has 15 nodes per
+    0.08/L (L = x_n + a + b), each row with ~k L / 4 φ nodes; the quadrature has 15 nodes per
     panel of width 2π/L up to k_max, plus the graded panels at each pole (the adaptive rule
     rarely refines further). Profile, geometry and frequencies must be valid.
 
@@ -263,10 +269,10 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
         driver = f"the shear wavelength of the softest layer at {omega[-1] / (2 * np.pi):g} Hz"
     # Geometric table (shape_table's rounding of k_max, _shape_table's step and φ nodes).
     k_top = table_range(K)
-    dk = 0.08 / L / settings.table_refine
+    dk = TABLE_STEP / L / settings.table_refine
     rows = k_top / dk + 1
-    phi_mean = 0.45 * k_top * L + 24
-    phi_max = 0.9 * k_top * L + 24
+    phi_mean = _phi_nodes(0.5 * k_top * L)
+    phi_max = _phi_nodes(k_top * L)
     # Quadrature: uniform panels plus about 2 log2(c/w) graded ones at each seed.
     width = settings.panel_periods * 2 * np.pi / L
     panels = k_end / width
@@ -280,15 +286,20 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
     nodes = 15.0 * float(panels.sum())
     layers = len(profile.layers) - 1
     a = COST_COEFFICIENTS
-    table_seconds = (rows * phi_mean * (a["table"] + a["table_receiver"] * receivers)
-                     + a["table_roots"] * rows / 256 * phi_max * phi_max / 3)
+    table_seconds = (rows + TABLE_MARGIN) * phi_mean * (a["table"]
+                                                       + a["table_receiver"] * receivers)
     seconds = table_seconds + nodes * (a["node"] + a["node_receiver"] * receivers
                                        + a["node_layer"] * layers)
     chunk_nodes = 15.0 * float(np.max(panels)) * min(settings.chunk, omega.size)
     memory = max(48.0 * rows * receivers,              # H, its spline's coefficients, a copy
-                 8 * 8.0 * 256 * phi_max,              # one block of shape_factors
+                 8 * 8.0 * TABLE_BLOCK * phi_max,      # one block of shape_factors
                  6 * 16.0 * chunk_nodes * receivers)   # integrand, table values, products
     return CostEstimate(seconds, memory, nodes, rows, K, driver, table_seconds)
+
+
+def _phi_nodes(z):
+    """:func:`clmfit.soil.geometry.phi_nodes` for k·L = z, without rounding (z may be inf)."""
+    return (z + 8.0 * (0.5 * z) ** (1.0 / 3.0) + 16.0) / 4.0
 
 
 def check_cost(cost: CostEstimate, max_seconds: float = MAX_SECONDS,
@@ -447,7 +458,7 @@ def _chunk(profile, geometry, omega, k_end, table, static, settings):
     def integrand(k, f):
         G = surface_compliance(profile, k, omega[f])
         rem = k * G - c[f] * (1.0 + c2ks2[f] * k / (k * k + kappa[f] ** 2) ** 1.5)
-        return rem[:, None] * table(k) / (4 * np.pi**2)
+        return rem * (1.0 / (4 * np.pi**2)), table(k)
 
     scale = np.abs(c)[:, None] * static[None, :]
     # Bounded work: the rule rarely refines beyond its initial panels (the cost model counts
