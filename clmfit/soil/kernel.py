@@ -72,13 +72,49 @@ def surface_impedance(profile: SoilProfile, k, omega) -> np.ndarray:
     return np.stack([np.stack(Z[:2], -1), np.stack(Z[2:], -1)], -2)
 
 
+#: One-way decay, Σ Re ν h from the surface, beyond which the rest of the stack is invisible:
+#: its effect on the surface impedance is of order e^{−2·30} ≈ 1e-26.
+OPAQUE = 30.0
+
+
 def _stack_impedance(profile, k, omega):
-    mats = materials(profile, omega)
-    Z = _halfspace_impedance(k, *mats[-1])
-    for (mu, ks2, kp2), layer in zip(mats[-2::-1], profile.layers[-2::-1], strict=True):
-        K11, K12 = _layer_stiffness(k, mu, ks2, kp2, layer.thickness_m)
-        Z = _condense(K11, K12, Z)
-    return Z
+    """Surface impedance entries (Z00, Z01, Z10, Z11), condensed from the bottom up.
+
+    Where the layers above a depth already hide everything below it (decay beyond
+    :data:`OPAQUE`, at large k), the layer reaching that depth is taken as the half-space and
+    the stack below it is not computed. The nodes are sorted by how many layers they need, so
+    each layer works on a leading slice of them.
+    """
+    mats = [tuple(np.ravel(m) for m in layer) for layer in materials(profile, omega)]
+    k = np.ravel(k)
+    n = len(mats) - 1
+    # Index of the layer that acts as the half-space at each node (n: the real one).
+    bottom = np.full(k.shape, n)
+    decay = np.zeros(k.shape)
+    k2 = k * k
+    for i, ((_, ks2, _), layer) in enumerate(zip(mats[:-1], profile.layers[:-1], strict=True)):
+        # Re ν ≥ √(k² − Re k_s²) ≥ Re ν_s for both waves.
+        decay += np.sqrt(np.maximum(k2 - ks2.real, 0.0)) * layer.thickness_m
+        bottom = np.where((bottom == n) & (decay > OPAQUE), i, bottom)
+    order = np.argsort(-bottom, kind="stable")
+    counts = np.bincount(bottom, minlength=n + 1)
+    below = np.concatenate([np.cumsum(counts[::-1])[::-1][1:], [0]])  # nodes with bottom > i
+    Z = np.empty((4, k.size), dtype=complex)
+    for i in range(n, -1, -1):
+        deep, start = below[i], below[i] + counts[i]
+        idx = order[:start]
+        ks = k[idx]
+        mu, ks2, kp2 = (m[idx] for m in mats[i])
+        if deep:
+            K11, K12 = _layer_stiffness(ks[:deep], mu[:deep], ks2[:deep], kp2[:deep],
+                                        profile.layers[i].thickness_m)
+            Z[:, :deep] = _condense(K11, K12, tuple(Z[:, :deep]))
+        if start > deep:
+            sl = slice(deep, start)
+            Z[:, sl] = _halfspace_impedance(ks[sl], mu[sl], ks2[sl], kp2[sl])
+    out = np.empty_like(Z)
+    out[:, order] = Z
+    return tuple(z.reshape(omega.shape) for z in out)
 
 
 def _condense(K11, K12, Z):
