@@ -208,35 +208,8 @@ def _homogeneous(k, mu, ks2, kp2):
     return -ks2 * nup / (mu * F)
 
 
-# 2×2 matrices as tuples (a00, a01, a10, a11) of arrays: explicit formulas beat batched LAPACK
-# calls on millions of tiny systems.
-def _mul(A, B):
-    a, b, c, d = A
-    e, f, g, h = B
-    return (a * e + b * g, a * f + b * h, c * e + d * g, c * f + d * h)
-
-
-def _add(A, B):
-    return tuple(x + y for x, y in zip(A, B, strict=True))
-
-
-def _sub(A, B):
-    return tuple(x - y for x, y in zip(A, B, strict=True))
-
-
-def _neg(A):
-    return tuple(-x for x in A)
-
-
-def _inv(A):
-    a, b, c, d = A
-    det = a * d - b * c
-    return (d / det, -b / det, -c / det, a / det)
-
-
-def _eye_minus(A):
-    a, b, c, d = A
-    return (1.0 - a, -b, -c, 1.0 - d)
+# 2×2 matrices are tuples (a00, a01, a10, a11) of arrays: explicit formulas beat batched
+# LAPACK calls on millions of tiny systems.
 
 
 def _wave_terms(k, mu, ks2, kp2):
@@ -265,13 +238,7 @@ def _wave_terms(k, mu, ks2, kp2):
 def _halfspace_impedance(k, mu, ks2, kp2):
     """2×2 force/displacement relation of the half-space's surface, f = Z u = −Y_d u."""
     *_, Yd = _wave_terms(k, mu, ks2, kp2)
-    return _neg(Yd)
-
-
-def _J(A):
-    """J A J, J = diag(1, −1): the off-diagonal terms change sign."""
-    a, b, c, d = A
-    return (a, -b, -c, d)
+    return tuple(-y for y in Yd)
 
 
 def _layer_stiffness(k, mu, ks2, kp2, h):
@@ -284,18 +251,36 @@ def _layer_stiffness(k, mu, ks2, kp2, h):
     With Q = M_d E M_d⁻¹ (E = diag(e^{−ν_p h}, e^{−ν_s h}); the up-going waves seen at the top
     face are P = J Q J) and the wave amplitudes [[I, P], [Q, I]]⁻¹ (u_top, u_bot), whose blocks
     are A22 = (I − Q P)⁻¹, A11 = J A22 J, A12 = −A11 P, A21 = −A22 Q:
-    K11 = −Y_d A11 − (J Y_d Q J) A22 Q and K12 = Y_d J (A22 Q) J + (J Y_d Q J) A22.
+    K11 = −Y_d A11 − R Q and K12 = Y_d J (A22 Q) J + R, R = (J Y_d Q J) A22. K11 has opposite
+    off-diagonal terms and K12 is symmetric, so three entries of each are computed (the
+    products below are those formulas written out).
     """
-    nup, nus, k2, r, Yd = _wave_terms(k, mu, ks2, kp2)
+    nup, nus, k2, r, (y0, c, _, y1) = _wave_terms(k, mu, ks2, kp2)
     ep, es = np.exp(-nup * h), np.exp(-nus * h)
     # e^{−ν_p h} − e^{−ν_s h} without cancellation when ν_p ≈ ν_s (large k):
     # ν_s − ν_p = (k_p² − k_s²)/(ν_s + ν_p).
     dr = -ep * np.expm1((ks2 - kp2) / (nus + nup) * h) * r
     k2dr = k2 * dr
-    Q = (es - k2dr, 1j * k * nus * dr, 1j * k * nup * dr, ep + k2dr)
-    A22 = _inv(_eye_minus(_mul(Q, _J(Q))))
-    YdQ_J = _J(_mul(Yd, Q))
-    R = _mul(YdQ_J, A22)
-    K11 = _neg(_add(_mul(Yd, _J(A22)), _mul(R, Q)))
-    K12 = _add(_mul(Yd, _J(_mul(A22, Q))), R)
-    return K11, K12
+    ikdr = 1j * k * dr
+    q00, q01, q10, q11 = es - k2dr, ikdr * nus, ikdr * nup, ep + k2dr
+    # A22 = (I − Q J Q J)⁻¹.
+    e = q01 * q10
+    m0, m1, dq = 1.0 - q00 * q00 + e, 1.0 - q11 * q11 + e, q11 - q00
+    rm = 1.0 / (m0 * m1 + e * dq * dq)
+    a00, a01, a10, a11 = m1 * rm, q01 * dq * rm, -q10 * dq * rm, m0 * rm
+    # J Y_d Q J, Y_d = [[y0, c], [−c, y1]].
+    t00, t01 = y0 * q00 + c * q10, -(y0 * q01 + c * q11)
+    t10, t11 = c * q00 - y1 * q10, y1 * q11 - c * q01
+    r00, r01 = t00 * a00 + t01 * a10, t00 * a01 + t01 * a11
+    r10, r11 = t10 * a00 + t11 * a10, t10 * a01 + t11 * a11
+    # K11 = −(Y_d J A22 J + R Q); J A22 J = [[a00, −a01], [−a10, a11]].
+    k00 = -(y0 * a00 - c * a10 + r00 * q00 + r01 * q10)
+    k01 = -(c * a11 - y0 * a01 + r00 * q01 + r01 * q11)
+    k11 = -(c * a01 + y1 * a11 + r10 * q01 + r11 * q11)
+    # K12 = Y_d J (A22 Q) J + R.
+    s00, s01 = a00 * q00 + a01 * q10, a00 * q01 + a01 * q11
+    s10, s11 = a10 * q00 + a11 * q10, a10 * q01 + a11 * q11
+    p00 = y0 * s00 - c * s10 + r00
+    p01 = c * s11 - y0 * s01 + r01
+    p11 = c * s01 + y1 * s11 + r11
+    return (k00, k01, -k01, k11), (p00, p01, p01, p11)
