@@ -4,6 +4,12 @@ Baseline, in the same process: one evaluation of the closed-form homogeneous ker
 10⁵ (k, ω) pairs, the unit of work of the wavenumber integral. Every figure is printed with its
 ratio to that baseline, since absolute times on a shared machine are noisy.
 
+``cases()`` (for ``benchmarks/run_all.py``) gives the figures of issue 15: ``clmfit soil`` with
+its defaults (41 foundations × 100 frequencies) as a whole process (``python -m clmfit`` from
+the repository root) against ``python -c "import numpy, scipy.linalg"``, interleaved, for the
+homogeneous soil (target ≤ 1.5×) and for five layers over a half-space (≤ 2.5×); and the warm
+in-process solves with 21 receivers (≤ 0.05 s homogeneous, ≤ 0.3 s five layers).
+
 "cold" includes building the geometric table H_j(k) (once per geometry and process, cached);
 "warm" is the cost of every further soil with the same foundations (a dataset sweep).
 
@@ -20,13 +26,15 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import math
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
-from timing import best_of
+from timing import best_of, case, whole_process_vs_import
 
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra, solver
-from clmfit.soil.geometry import TABLE_MARGIN, TABLE_STEP, _shape_table, shape_table, table_range
+from clmfit.soil.geometry import TABLE_STEP, _shape_table, shape_table, table_range
 from clmfit.soil.kernel import surface_compliance
 
 FREQ = np.arange(1.0, 101.0)
@@ -40,12 +48,55 @@ LAYERS = [  # top down; the five-layer profile is all of them over the half-spac
 ]
 HALFSPACE = Layer(math.inf, 500e6, 2100, 0.28, 4e-4)
 FE_HOURS = 3.0  # "several hours per soil" for the paper's ABAQUS route
-
-
+SOIL = ["-m", "clmfit", "soil", "--E", "160e6", "--rho", "1600", "--nu", "0.3", "--beta", "4e-4"]
+PROCESS_RUNS = 5
+IMPORT_BASELINE = 'python -c "import numpy, scipy.linalg"'
+KERNEL_BASELINE = "homogeneous kernel G(k, w) at 1e5 (k, w) pairs"
 
 
 def layered(count):
     return SoilProfile((*LAYERS[:count], HALFSPACE)) if count else HOMOGENEOUS
+
+
+def profile_csv(profile, path):
+    """Write ``profile`` as a layers.csv for ``clmfit soil --profile`` (stiffness damping)."""
+    rows = ["thickness_m,E_pa,rho_kgm3,nu,beta_s"]
+    rows += [f"{'' if la.is_halfspace else repr(la.thickness_m)},{la.E_pa!r},{la.rho_kgm3!r},"
+             f"{la.nu!r},{la.beta_s!r}" for la in profile.layers]
+    Path(path).write_text("\n".join(rows) + "\n")
+
+
+def kernel_baseline():
+    """Best time of the closed-form homogeneous kernel at 10⁵ (k, ω) pairs [s]."""
+    k = np.linspace(0.0, 30.0, 1000)
+    w = 2 * np.pi * FREQ[:, None]
+    return best_of(lambda: surface_compliance(HOMOGENEOUS, k[None, :], w), 5)
+
+
+def cases():
+    """The soil figures of issue 15, measured now, in the table format of ``run_all.py``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out, prof = str(Path(tmp) / "x.csv"), Path(tmp) / "layers.csv"
+        profile_csv(layered(5), prof)
+        hom, base_h = whole_process_vs_import([*SOIL, "-o", out], PROCESS_RUNS)
+        five, base_5 = whole_process_vs_import(
+            ["-m", "clmfit", "soil", "--profile", str(prof), "-o", out], PROCESS_RUNS)
+    g10 = FoundationGeometry(n=10)
+    foundation_spectra(HOMOGENEOUS, g10, FREQ)  # builds the table
+    warm = best_of(lambda: foundation_spectra(HOMOGENEOUS, g10, FREQ), 5)
+    foundation_spectra(layered(5), g10, FREQ)
+    warm5 = best_of(lambda: foundation_spectra(layered(5), g10, FREQ), 3)
+    base = kernel_baseline()
+    return [
+        case("clmfit soil, homogeneous, 41 foundations × 100 f, whole process", hom,
+             IMPORT_BASELINE, base_h, 1.5, "≤ 1.5×"),
+        case("clmfit soil, 5 layers over a half-space, 41 × 100, whole process", five,
+             IMPORT_BASELINE, base_5, 2.5, "≤ 2.5×"),
+        case("soil, homogeneous, 21 receivers × 100 f, warm (table cached)", warm,
+             KERNEL_BASELINE, base, None, "≤ 0.05 s", target_seconds=0.05),
+        case("soil, 5 layers, 21 receivers × 100 f, warm (table cached)", warm5,
+             KERNEL_BASELINE, base, None, "≤ 0.3 s", target_seconds=0.3),
+    ]
 
 
 def line(label, seconds, base, extra=""):
@@ -53,11 +104,13 @@ def line(label, seconds, base, extra=""):
 
 
 def main():
-    k = np.linspace(0.0, 30.0, 1000)
-    w = 2 * np.pi * FREQ[:, None]
-    base = best_of(lambda: surface_compliance(HOMOGENEOUS, k[None, :], w), 5)
-    print(f"{'baseline: homogeneous kernel at 1e5 (k, w) pairs':<52s} {base:8.3f} s "
-          f"{1.0:8.1f}x")
+    for c in cases():
+        ratio = c["seconds"] / c["baseline_seconds"]
+        print(f"{c['case']:<66s} {c['seconds']:8.3f} s = {ratio:6.2f}x {c['baseline']} "
+              f"({c['baseline_seconds']:.3f} s); target {c['target']}")
+    print()
+    base = kernel_baseline()
+    print(f"{'baseline: ' + KERNEL_BASELINE:<52s} {base:8.3f} s {1.0:8.1f}x")
 
     g10 = FoundationGeometry(n=10)
     _shape_table.cache_clear()
@@ -106,39 +159,44 @@ def calibrate():
     foundation_spectra(HOMOGENEOUS, FoundationGeometry(n=2), FREQ[:3])  # imports, caches
     rows, times = [], []
     for n, k_max in [(2, 128), (2, 512), (2, 2048), (5, 256), (20, 32), (20, 128), (40, 64),
-                     (80, 32), (200, 8)]:
+                     (80, 32), (200, 8), (10, 1024), (40, 256)]:
         g = FoundationGeometry(n=n)
         _shape_table.cache_clear()
         t = time.perf_counter()
         shape_table(g, k_max)
         times.append(time.perf_counter() - t)
         kt, L = table_range(k_max), g.extent_m
-        units = (kt * L / TABLE_STEP + 1 + TABLE_MARGIN) * solver._phi_nodes(0.5 * kt * L)
-        rows.append([units, units * (n + 1)])
-    table, table_receiver = _fit(rows, times)
-    cases = [(HOMOGENEOUS, FoundationGeometry(n=n)) for n in (5, 20, 40)]
-    cases += [(layered(c), FoundationGeometry(n=n)) for c in (1, 5) for n in (5, 20)]
-    cases += [(SoilProfile.homogeneous(20e6, 1600, 0.3, 4e-4), FoundationGeometry())]
+        terms = solver.cost_terms(0.0, kt * L / TABLE_STEP + 1, solver._phi_nodes(0.5 * kt * L),
+                                  solver._phi_nodes(kt * L), n + 1, 0)
+        rows.append([terms[name] for name in solver.TABLE_TERMS])
+    fitted = dict(zip(solver.TABLE_TERMS, _fit(rows, times), strict=True))
+    cases = [(HOMOGENEOUS, FoundationGeometry(n=n), FREQ) for n in (5, 20, 40)]
+    cases += [(layered(c), FoundationGeometry(n=n), FREQ) for c in (1, 5) for n in (5, 20)]
+    cases += [(SoilProfile.homogeneous(20e6, 1600, 0.3, 4e-4), FoundationGeometry(), FREQ)]
+    # A large table read by the quadrature (k up to ~800 1/m, 20 MiB of coefficients).
+    cases += [(SoilProfile.homogeneous(5e6, 2800, 0.3, 4e-4), FoundationGeometry(n=10),
+               np.arange(286.0, 301.0))]
     rows, times = [], []
-    for profile, g in cases:
-        foundation_spectra(profile, g, FREQ)  # builds the table
-        times.append(best_of(lambda p=profile, g=g: foundation_spectra(p, g, FREQ), 2))
-        nodes = solver.estimate_cost(profile, g, FREQ).nodes
-        rows.append([nodes, nodes * (g.n + 1), nodes * (len(profile.layers) - 1)])
-    node, node_receiver, node_layer = _fit(rows, times)
-    fitted = {"table": table, "table_receiver": table_receiver, "node": node,
-              "node_receiver": node_receiver, "node_layer": node_layer}
+    for profile, g, freq in cases:
+        foundation_spectra(profile, g, freq)  # builds the table
+        times.append(best_of(lambda p=profile, g=g, f=freq: foundation_spectra(p, g, f), 2))
+        est = solver.estimate_cost(profile, g, freq)
+        terms = solver.cost_terms(est.nodes, est.table_rows, 0.0, 0.0, g.n + 1,
+                                  len(profile.layers) - 1)
+        rows.append([terms[name] for name in solver.NODE_TERMS])
+    fitted.update(zip(solver.NODE_TERMS, _fit(rows, times), strict=True))
     print("COST_COEFFICIENTS = {" + ", ".join(f'"{k}": {v:.2g}' for k, v in fitted.items())
           + "}")
     print(f"(in use: {solver.COST_COEFFICIENTS})\n\nestimated (coefficients in use) and "
           "measured, table built each time:")
-    for profile, g in cases:
+    for profile, g, freq in cases:
         _shape_table.cache_clear()
         t = time.perf_counter()
-        foundation_spectra(profile, g, FREQ)
+        foundation_spectra(profile, g, freq)
         t = time.perf_counter() - t
-        est = solver.estimate_cost(profile, g, FREQ).seconds
-        print(f"  {len(profile.layers) - 1} layer(s), n = {g.n:3d}: estimated {est:7.3f} s, "
+        est = solver.estimate_cost(profile, g, freq).seconds
+        print(f"  {len(profile.layers) - 1} layer(s), n = {g.n:3d}, {freq[0]:g}-{freq[-1]:g} Hz: "
+              f"estimated {est:7.3f} s, "
               f"measured {t:7.3f} s, ratio {est / t:5.2f}")
 
 

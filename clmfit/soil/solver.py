@@ -173,10 +173,14 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
 #: The cost model's coefficients on the reference machine (2-core AMD EPYC, one BLAS thread,
 #: idle), fitted by ``python benchmarks/bench_soil.py --calibrate`` (within a factor 1.5
 #: there; a loaded machine is slower by its load factor):
-#: table seconds = rows · mean φ nodes · (table + table_receiver · receivers);
-#: quadrature seconds = nodes · (node + node_receiver · receivers + node_layer · layers).
-COST_COEFFICIENTS = {"table": 5e-08, "table_receiver": 2e-09, "node": 2.1e-07,
-                     "node_receiver": 3.3e-08, "node_layer": 3.7e-07}
+#: table seconds = rows · (mean φ nodes · (table + table_receiver · receivers)
+#: + mean (φ nodes)² · table_cache · receivers) (a block of rows outgrows the cache as its φ
+#: nodes grow: the per-receiver recurrence gets slower);
+#: quadrature seconds = nodes · (node + receivers · (node_receiver + node_lookup · log₂(table
+#: size / 4 MiB, or 0 below)) + node_layer · layers) (reading a table beyond the cache).
+COST_COEFFICIENTS = {"table": 7.2e-08, "table_receiver": 2.4e-09, "table_cache": 2.2e-14,
+                     "node": 2.7e-07, "node_receiver": 9.7e-09, "node_lookup": 3.1e-09,
+                     "node_layer": 3e-07}
 
 
 @dataclass(frozen=True)
@@ -285,16 +289,46 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
             panels = panels + np.where(inside, graded, 0.0)
     nodes = 15.0 * float(panels.sum())
     layers = len(profile.layers) - 1
-    a = COST_COEFFICIENTS
-    table_seconds = (rows + TABLE_MARGIN) * phi_mean * (a["table"]
-                                                       + a["table_receiver"] * receivers)
-    seconds = table_seconds + nodes * (a["node"] + a["node_receiver"] * receivers
-                                       + a["node_layer"] * layers)
+    t = cost_terms(nodes, rows, phi_mean, phi_max, receivers, layers)
+    table_seconds = sum(t[name] * COST_COEFFICIENTS[name] for name in TABLE_TERMS)
+    seconds = table_seconds + sum(t[name] * COST_COEFFICIENTS[name] for name in NODE_TERMS)
     chunk_nodes = 15.0 * float(np.max(panels)) * min(settings.chunk, omega.size)
     memory = max(48.0 * rows * receivers,              # H, its spline's coefficients, a copy
                  8 * 8.0 * TABLE_BLOCK * phi_max,      # one block of shape_factors
                  6 * 16.0 * chunk_nodes * receivers)   # integrand, table values, products
     return CostEstimate(seconds, memory, nodes, rows, K, driver, table_seconds)
+
+
+#: The terms of the cost model (see :data:`COST_COEFFICIENTS`).
+TABLE_TERMS = ("table", "table_receiver", "table_cache")
+NODE_TERMS = ("node", "node_receiver", "node_lookup", "node_layer")
+
+
+def cost_terms(nodes, rows, phi_mean, phi_max, receivers, layers) -> dict:
+    """The work of each cost-model term (multiplied by its coefficient, seconds).
+
+    Parameters
+    ----------
+    nodes : float
+        Quadrature nodes.
+    rows : float
+        Rows of the geometric table.
+    phi_mean, phi_max : float
+        Mean and largest φ nodes of its rows.
+    receivers : int
+        n + 1.
+    layers : int
+        Layers over the half-space.
+    """
+    rows = rows + TABLE_MARGIN
+    units = rows * phi_mean
+    table_mib = 32.0 * rows * receivers / 2**20  # the spline's coefficients
+    lookup = math.log2(table_mib / 4) if table_mib > 4 else 0.0
+    return {"table": units, "table_receiver": units * receivers,
+            "table_cache": rows * phi_max * phi_max / 3 * receivers,
+            "node": nodes, "node_receiver": nodes * receivers,
+            "node_lookup": nodes * receivers * lookup if lookup else 0.0,
+            "node_layer": nodes * layers if layers else 0.0}
 
 
 def _phi_nodes(z):
