@@ -24,7 +24,7 @@ DAMPING_MODELS = ("stiffness", "hysteretic")
 #: The damping field each damping model uses.
 DAMPING_FIELDS = {"stiffness": "beta_s", "hysteretic": "xi"}
 
-#: Most layers above the half-space: each layer adds about 2.6 µs per quadrature node, and
+#: Most layers above the half-space: each layer adds about 0.3 µs per quadrature node, and
 #: deeper layers are hidden by the upper ones; 50 layers is ten times the benchmark's profile.
 MAX_LAYERS = 50
 
