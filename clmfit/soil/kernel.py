@@ -77,16 +77,31 @@ def surface_impedance(profile: SoilProfile, k, omega) -> np.ndarray:
 OPAQUE = 30.0
 
 
+#: Nodes condensed at once: the fifty or so temporaries of a layer then stay in the cache
+#: (twice as fast per node as 30 000 at once; Python's overhead per operation is still small).
+KERNEL_BLOCK = 4096
+
+
 def _stack_impedance(profile, k, omega):
-    """Surface impedance entries (Z00, Z01, Z10, Z11), condensed from the bottom up.
+    """Surface impedance entries (Z00, Z01, Z10, Z11), condensed from the bottom up, in blocks
+    of :data:`KERNEL_BLOCK` nodes."""
+    kf, wf = np.ravel(k), np.ravel(omega)
+    Z = np.empty((4, kf.size), dtype=complex)
+    for start in range(0, kf.size, KERNEL_BLOCK):
+        sl = slice(start, start + KERNEL_BLOCK)
+        Z[:, sl] = _stack_block(profile, kf[sl], wf[sl])
+    return tuple(z.reshape(np.shape(omega)) for z in Z)
+
+
+def _stack_block(profile, k, omega):
+    """:func:`_stack_impedance` of 1-D arrays k, omega, shape (4, len(k)).
 
     Where the layers above a depth already hide everything below it (decay beyond
     :data:`OPAQUE`, at large k), the layer reaching that depth is taken as the half-space and
     the stack below it is not computed. The nodes are sorted by how many layers they need, so
     each layer works on a leading slice of them.
     """
-    mats = [tuple(np.ravel(m) for m in layer) for layer in materials(profile, omega)]
-    k = np.ravel(k)
+    mats = materials(profile, omega)
     n = len(mats) - 1
     # Index of the layer that acts as the half-space at each node (n: the real one).
     bottom = np.full(k.shape, n)
@@ -114,7 +129,7 @@ def _stack_impedance(profile, k, omega):
             Z[:, sl] = _halfspace_impedance(ks[sl], mu[sl], ks2[sl], kp2[sl])
     out = np.empty_like(Z)
     out[:, order] = Z
-    return tuple(z.reshape(omega.shape) for z in out)
+    return out
 
 
 def _condense(K11, K12, Z):
