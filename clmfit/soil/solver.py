@@ -178,9 +178,12 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
 #: nodes grow: the per-receiver recurrence gets slower);
 #: quadrature seconds = nodes · (node + receivers · (node_receiver + node_lookup · log₂(table
 #: size / 4 MiB, or 0 below)) + node_layer · layers) (reading a table beyond the cache).
-COST_COEFFICIENTS = {"table": 7.2e-08, "table_receiver": 2.4e-09, "table_cache": 2.2e-14,
-                     "node": 2.7e-07, "node_receiver": 9.7e-09, "node_lookup": 3.1e-09,
-                     "node_layer": 3e-07}
+#: node_lookup is set by the largest case measured (5 MPa, 1–2000 Hz, 41 foundations: a
+#: 260 MiB table, 1.2e8 nodes, 156 s of quadrature): the calibration's 20 MiB table fits it
+#: poorly (7.6e-10 to 3.1e-9 from run to run).
+COST_COEFFICIENTS = {"table": 5.2e-08, "table_receiver": 1.6e-09, "table_cache": 5.3e-14,
+                     "node": 2.5e-07, "node_receiver": 9.9e-09, "node_lookup": 6.6e-09,
+                     "node_layer": 2.5e-07}
 
 
 @dataclass(frozen=True)
