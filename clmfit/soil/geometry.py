@@ -117,8 +117,15 @@ class FoundationGeometry:
 
 @functools.lru_cache(maxsize=128)
 def gauss_legendre(n: int):
-    """Gauss–Legendre nodes and weights on [−1, 1] (cached, read-only)."""
-    t, w = np.polynomial.legendre.leggauss(n)
+    """Gauss–Legendre nodes and weights on [−1, 1] (cached, read-only).
+
+    Golub–Welsch: the nodes are the eigenvalues of the Jacobi matrix of the Legendre
+    recurrence, the weights twice the squared first components of its eigenvectors.
+    """
+    j = np.arange(1.0, n)
+    off = j / np.sqrt(4.0 * j * j - 1.0)
+    t, v = np.linalg.eigh(np.diag(off, 1) + np.diag(off, -1))
+    w = 2.0 * v[0] ** 2
     t.setflags(write=False)
     w.setflags(write=False)
     return t, w

@@ -462,8 +462,8 @@ def _breakpoints(seeds, k_end, width):
         steps = w * 2.0 ** np.arange(0, math.ceil(math.log2(max(c, width) / w)) + 1)
         edges += [[c], c - steps, c + steps]
     e = np.concatenate(edges)
-    e = np.unique(e[(e >= 0) & (e <= k_end)])
-    return e
+    e = np.sort(e[(e >= 0) & (e <= k_end)])
+    return e[np.diff(e, prepend=-1.0) > 0]  # np.unique, without its overhead
 
 
 #: Most integrand evaluations of the adaptive rule, in units of its initial nodes.
