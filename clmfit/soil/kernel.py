@@ -72,13 +72,85 @@ def surface_impedance(profile: SoilProfile, k, omega) -> np.ndarray:
     return np.stack([np.stack(Z[:2], -1), np.stack(Z[2:], -1)], -2)
 
 
+#: One-way decay, Σ Re ν h from the surface, beyond which the rest of the stack is invisible:
+#: its effect on the surface impedance is of order e^{−2·30} ≈ 1e-26.
+OPAQUE = 30.0
+
+
+#: Nodes condensed at once: the fifty or so temporaries of a layer then stay in the cache
+#: (twice as fast per node as 30 000 at once; Python's overhead per operation is still small).
+KERNEL_BLOCK = 4096
+
+
 def _stack_impedance(profile, k, omega):
+    """Surface impedance entries (Z00, Z01, Z10, Z11), condensed from the bottom up, in blocks
+    of :data:`KERNEL_BLOCK` nodes."""
+    kf, wf = np.ravel(k), np.ravel(omega)
+    Z = np.empty((4, kf.size), dtype=complex)
+    for start in range(0, kf.size, KERNEL_BLOCK):
+        sl = slice(start, start + KERNEL_BLOCK)
+        Z[:, sl] = _stack_block(profile, kf[sl], wf[sl])
+    return tuple(z.reshape(np.shape(omega)) for z in Z)
+
+
+def _stack_block(profile, k, omega):
+    """:func:`_stack_impedance` of 1-D arrays k, omega, shape (4, len(k)).
+
+    Where the layers above a depth already hide everything below it (decay beyond
+    :data:`OPAQUE`, at large k), the layer reaching that depth is taken as the half-space and
+    the stack below it is not computed. The nodes are sorted by how many layers they need, so
+    each layer works on a leading slice of them.
+    """
     mats = materials(profile, omega)
-    Z = _halfspace_impedance(k, *mats[-1])
-    for (mu, ks2, kp2), layer in zip(mats[-2::-1], profile.layers[-2::-1], strict=True):
-        K11, K12, K21, K22 = _layer_stiffness(k, mu, ks2, kp2, layer.thickness_m)
-        Z = _sub(K11, _mul(K12, _mul(_inv(_add(K22, Z)), K21)))
-    return Z
+    n = len(mats) - 1
+    # Index of the layer that acts as the half-space at each node (n: the real one).
+    bottom = np.full(k.shape, n)
+    decay = np.zeros(k.shape)
+    k2 = k * k
+    for i, ((_, ks2, _), layer) in enumerate(zip(mats[:-1], profile.layers[:-1], strict=True)):
+        # Re ν ≥ √(k² − Re k_s²) ≥ Re ν_s for both waves.
+        decay += np.sqrt(np.maximum(k2 - ks2.real, 0.0)) * layer.thickness_m
+        bottom = np.where((bottom == n) & (decay > OPAQUE), i, bottom)
+    order = np.argsort(-bottom, kind="stable")
+    counts = np.bincount(bottom, minlength=n + 1)
+    below = np.concatenate([np.cumsum(counts[::-1])[::-1][1:], [0]])  # nodes with bottom > i
+    Z = np.empty((4, k.size), dtype=complex)
+    for i in range(n, -1, -1):
+        deep, start = below[i], below[i] + counts[i]
+        idx = order[:start]
+        ks = k[idx]
+        mu, ks2, kp2 = (m[idx] for m in mats[i])
+        if deep:
+            K11, K12 = _layer_stiffness(ks[:deep], mu[:deep], ks2[:deep], kp2[:deep],
+                                        profile.layers[i].thickness_m)
+            Z[:, :deep] = _condense(K11, K12, tuple(Z[:, :deep]))
+        if start > deep:
+            sl = slice(deep, start)
+            Z[:, sl] = _halfspace_impedance(ks[sl], mu[sl], ks2[sl], kp2[sl])
+    out = np.empty_like(Z)
+    out[:, order] = Z
+    return out
+
+
+def _condense(K11, K12, Z):
+    """Surface impedance K11 − K12 (K22 + Z)⁻¹ K21 of a layer on a stack of impedance Z.
+
+    Uses the layer's symmetry K22 = J K11 J, K21 = J K12 J (J = diag(1, −1), the reflection
+    z → h − z) and the structure of its blocks: K12 is symmetric, K11, K22 and every surface
+    impedance have opposite off-diagonal terms (reciprocity), so three entries of each are
+    computed.
+    """
+    a11, b11, _, d11 = K11
+    p, q, _, s = K12
+    # M = K22 + Z = [[a, b], [−b, d]], M⁻¹ = [[d, −b], [b, a]] / (ad + b²).
+    a, b, d = a11 + Z[0], Z[1] - b11, d11 + Z[3]
+    r = 1.0 / (a * d + b * b)
+    al, be, de = d * r, -b * r, a * r
+    # T = K12 M⁻¹, then T K21 with K21 = [[p, −q], [−q, s]].
+    t00, t01 = p * al - q * be, p * be + q * de
+    t10, t11 = q * al - s * be, q * be + s * de
+    r01 = t01 * s - t00 * q
+    return (a11 - (t00 * p - t01 * q), b11 - r01, r01 - b11, d11 - (t11 * s - t10 * q))
 
 
 def second_asymptote(ks2, kp2):
@@ -151,87 +223,79 @@ def _homogeneous(k, mu, ks2, kp2):
     return -ks2 * nup / (mu * F)
 
 
-# 2×2 matrices as tuples (a00, a01, a10, a11) of arrays: explicit formulas beat batched LAPACK
-# calls on millions of tiny systems.
-def _mul(A, B):
-    a, b, c, d = A
-    e, f, g, h = B
-    return (a * e + b * g, a * f + b * h, c * e + d * g, c * f + d * h)
+# 2×2 matrices are tuples (a00, a01, a10, a11) of arrays: explicit formulas beat batched
+# LAPACK calls on millions of tiny systems.
 
 
-def _add(A, B):
-    return tuple(x + y for x, y in zip(A, B, strict=True))
+def _wave_terms(k, mu, ks2, kp2):
+    """ν_p, ν_s, k², 1/det M_d and the traction-per-displacement matrix Y_d = S_d M_d⁻¹ of the
+    down-going P and SV waves (tractions (τ_xz, σ_zz) per displacements (u_x, u_z) at the face
+    the waves leave).
 
-
-def _sub(A, B):
-    return tuple(x - y for x, y in zip(A, B, strict=True))
-
-
-def _neg(A):
-    return tuple(-x for x in A)
-
-
-def _inv(A):
-    a, b, c, d = A
-    det = a * d - b * c
-    return (d / det, -b / det, -c / det, a / det)
-
-
-def _diag_scale(A, e0, e1):
-    """A · diag(e0, e1)."""
-    a, b, c, d = A
-    return (a * e0, b * e1, c * e0, d * e1)
-
-
-def _eye_minus(A):
-    a, b, c, d = A
-    return (1.0 - a, -b, -c, 1.0 - d)
-
-
-def _wave_matrices(k, mu, ks2, kp2):
-    """Displacement and traction (τ_xz, σ_zz) of unit P and SV waves going down and up.
-
-    Columns are (P, SV); rows (u_x, u_z) for displacements and (τ_xz, σ_zz) for stresses,
-    each wave taken at the depth it is referred to, x dependence e^{−ikx}.
+    M_d = [[−ik, ν_s], [−ν_p, −ik]] holds the displacements of unit P and SV waves (columns),
+    S_d = [[2ikG*ν_p, −g], [g, 2ikG*ν_s]] their tractions, g = G*(2k² − k_s²), x dependence
+    e^{−ikx}; the up-going waves are M_u = J M_d J, S_u = −J S_d J (J = diag(1, −1)).
+    Y_d = [[G*k_s²ν_p, c], [−c, G*k_s²ν_s]] / det M_d, c = ik(g − 2G*ν_pν_s).
     """
     k2 = k * k
     nup, nus = _nu(k2, kp2), _nu(k2, ks2)
-    ik = 1j * k
-    g = mu * (2.0 * k2 - ks2)
-    Md = (-ik, nus, -nup, -ik)
-    Mu = (-ik, -nus, nup, -ik)
-    Sd = (2.0 * ik * mu * nup, -g, g, 2.0 * ik * mu * nus)
-    Su = (-2.0 * ik * mu * nup, -g, g, -2.0 * ik * mu * nus)
-    return nup, nus, Md, Mu, Sd, Su
+    pq = nup * nus
+    # det M_d = ν_pν_s − k² loses (k_s/k)² of its digits at large k: rationalised there.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rational = (kp2 * ks2 - k2 * (kp2 + ks2)) / (pq + k2)
+    det = np.where(k2 > 4.0 * np.abs(ks2), rational, pq - k2)
+    r = 1.0 / det
+    muks2r = mu * ks2 * r
+    c = -1j * k * mu * (2.0 + ks2 * r)  # ik(g − 2G*ν_pν_s)/det, g − 2G*ν_pν_s = −G*(2 det + k_s²)
+    return nup, nus, k2, r, (muks2r * nup, c, -c, muks2r * nus)
 
 
 def _halfspace_impedance(k, mu, ks2, kp2):
-    """2×2 force/displacement relation of the half-space's surface, f = Z u."""
-    _, _, Md, _, Sd, _ = _wave_matrices(k, mu, ks2, kp2)
-    return _neg(_mul(Sd, _inv(Md)))
+    """2×2 force/displacement relation of the half-space's surface, f = Z u = −Y_d u."""
+    *_, Yd = _wave_terms(k, mu, ks2, kp2)
+    return tuple(-y for y in Yd)
 
 
 def _layer_stiffness(k, mu, ks2, kp2, h):
-    """Blocks (K11, K12, K21, K22) of a layer's stiffness: face forces from face displacements.
+    """Blocks (K11, K12) of a layer's stiffness: face forces from face displacements.
 
     The waves going down are referred to the top face, those going up to the bottom face, so
-    only e^{−νh} (|·| ≤ 1) appears.
+    only e^{−νh} (|·| ≤ 1) appears. The other blocks follow by symmetry: K22 = J K11 J,
+    K21 = J K12 J (J = diag(1, −1)).
+
+    With Q = M_d E M_d⁻¹ (E = diag(e^{−ν_p h}, e^{−ν_s h}); the up-going waves seen at the top
+    face are P = J Q J) and the wave amplitudes [[I, P], [Q, I]]⁻¹ (u_top, u_bot), whose blocks
+    are A22 = (I − Q P)⁻¹, A11 = J A22 J, A12 = −A11 P, A21 = −A22 Q:
+    K11 = −Y_d A11 − R Q and K12 = Y_d J (A22 Q) J + R, R = (J Y_d Q J) A22. K11 has opposite
+    off-diagonal terms and K12 is symmetric, so three entries of each are computed (the
+    products below are those formulas written out).
     """
-    nup, nus, Md, Mu, Sd, Su = _wave_matrices(k, mu, ks2, kp2)
+    nup, nus, k2, r, (y0, c, _, y1) = _wave_terms(k, mu, ks2, kp2)
     ep, es = np.exp(-nup * h), np.exp(-nus * h)
-    Md_inv, Mu_inv = _inv(Md), _inv(Mu)
-    P = _mul(_diag_scale(Mu, ep, es), Mu_inv)  # up-going waves seen at the top face
-    Q = _mul(_diag_scale(Md, ep, es), Md_inv)  # down-going waves seen at the bottom face
-    Yd, Yu = _mul(Sd, Md_inv), _mul(Su, Mu_inv)
-    # [a; b] = [[I, P], [Q, I]]^{-1} [u_top; u_bot], with a, b the two wave groups' displacements.
-    A11 = _inv(_eye_minus(_mul(P, Q)))
-    A22 = _inv(_eye_minus(_mul(Q, P)))
-    A12 = _neg(_mul(A11, P))
-    A21 = _neg(_mul(A22, Q))
-    YuP, YdQ = _mul(Yu, P), _mul(Yd, Q)
-    # Forces on the layer: −traction at the top face, +traction at the bottom face.
-    K11 = _neg(_add(_mul(Yd, A11), _mul(YuP, A21)))
-    K12 = _neg(_add(_mul(Yd, A12), _mul(YuP, A22)))
-    K21 = _add(_mul(YdQ, A11), _mul(Yu, A21))
-    K22 = _add(_mul(YdQ, A12), _mul(Yu, A22))
-    return K11, K12, K21, K22
+    # e^{−ν_p h} − e^{−ν_s h} without cancellation when ν_p ≈ ν_s (large k):
+    # ν_s − ν_p = (k_p² − k_s²)/(ν_s + ν_p).
+    dr = -ep * np.expm1((ks2 - kp2) / (nus + nup) * h) * r
+    k2dr = k2 * dr
+    ikdr = 1j * k * dr
+    q00, q01, q10, q11 = es - k2dr, ikdr * nus, ikdr * nup, ep + k2dr
+    # A22 = (I − Q J Q J)⁻¹.
+    e = q01 * q10
+    m0, m1, dq = 1.0 - q00 * q00 + e, 1.0 - q11 * q11 + e, q11 - q00
+    rm = 1.0 / (m0 * m1 + e * dq * dq)
+    a00, a01, a10, a11 = m1 * rm, q01 * dq * rm, -q10 * dq * rm, m0 * rm
+    # J Y_d Q J, Y_d = [[y0, c], [−c, y1]].
+    t00, t01 = y0 * q00 + c * q10, -(y0 * q01 + c * q11)
+    t10, t11 = c * q00 - y1 * q10, y1 * q11 - c * q01
+    r00, r01 = t00 * a00 + t01 * a10, t00 * a01 + t01 * a11
+    r10, r11 = t10 * a00 + t11 * a10, t10 * a01 + t11 * a11
+    # K11 = −(Y_d J A22 J + R Q); J A22 J = [[a00, −a01], [−a10, a11]].
+    k00 = -(y0 * a00 - c * a10 + r00 * q00 + r01 * q10)
+    k01 = -(c * a11 - y0 * a01 + r00 * q01 + r01 * q11)
+    k11 = -(c * a01 + y1 * a11 + r10 * q01 + r11 * q11)
+    # K12 = Y_d J (A22 Q) J + R.
+    s00, s01 = a00 * q00 + a01 * q10, a00 * q01 + a01 * q11
+    s10, s11 = a10 * q00 + a11 * q10, a10 * q01 + a11 * q11
+    p00 = y0 * s00 - c * s10 + r00
+    p01 = c * s11 - y0 * s01 + r01
+    p11 = c * s01 + y1 * s11 + r11
+    return (k00, k01, -k01, k11), (p00, p01, p01, p11)

@@ -25,7 +25,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from clmfit.errors import InputError, SolverError
-from clmfit.soil.geometry import FoundationGeometry, patch_mean, shape_table, table_range
+from clmfit.soil.geometry import (
+    TABLE_BLOCK,
+    TABLE_MARGIN,
+    TABLE_STEP,
+    FoundationGeometry,
+    patch_mean,
+    shape_table,
+    table_range,
+)
 from clmfit.soil.kernel import asymptote, materials, second_asymptote, surface_compliance
 from clmfit.soil.profile import SoilProfile
 from clmfit.soil.quadrature import NODES, integrate_panels
@@ -165,12 +173,17 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
 #: The cost model's coefficients on the reference machine (2-core AMD EPYC, one BLAS thread,
 #: idle), fitted by ``python benchmarks/bench_soil.py --calibrate`` (within a factor 1.5
 #: there; a loaded machine is slower by its load factor):
-#: table seconds = rows · φ nodes · (table + table_receiver · receivers)
-#: + table_roots · Σ (φ nodes)² over the table's blocks of 256 rows (each block computes its
-#: own Gauss–Legendre rule, whose cost grows as its size squared);
-#: quadrature seconds = nodes · (node + node_receiver · receivers + node_layer · layers).
-COST_COEFFICIENTS = {"table": 7.7e-8, "table_receiver": 2.1e-9, "table_roots": 2.5e-8,
-                     "node": 2.7e-7, "node_receiver": 2.3e-8, "node_layer": 7.8e-7}
+#: table seconds = rows · (mean φ nodes · (table + table_receiver · receivers)
+#: + mean (φ nodes)² · table_cache · receivers) (a block of rows outgrows the cache as its φ
+#: nodes grow: the per-receiver recurrence gets slower);
+#: quadrature seconds = nodes · (node + receivers · (node_receiver + node_lookup · log₂(table
+#: size / 4 MiB, or 0 below)) + node_layer · layers) (reading a table beyond the cache).
+#: node_lookup is set by the largest case measured (5 MPa, 1–2000 Hz, 41 foundations: a
+#: 260 MiB table, 1.2e8 nodes, 156 s of quadrature): the calibration's 20 MiB table fits it
+#: poorly (7.6e-10 to 3.1e-9 from run to run).
+COST_COEFFICIENTS = {"table": 5.2e-08, "table_receiver": 1.6e-09, "table_cache": 5.3e-14,
+                     "node": 2.5e-07, "node_receiver": 9.9e-09, "node_lookup": 6.6e-09,
+                     "node_layer": 2.5e-07}
 
 
 @dataclass(frozen=True)
@@ -230,7 +243,7 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
     Work ~ (geometric table rows × its φ nodes × receivers) + (quadrature nodes × (receivers +
     kernel cost per layer)). The table runs to the largest wavenumber k_max (10|k_s| of the
     softest layer at the highest frequency, and ≥ 7/h₁ for a top layer h₁) in steps of
-    0.08/L (L = x_n + a + b), each row with ~0.9 k L φ nodes; the quadrature has 15 nodes per
+    0.08/L (L = x_n + a + b), each row with ~k L / 4 φ nodes; the quadrature has 15 nodes per
     panel of width 2π/L up to k_max, plus the graded panels at each pole (the adaptive rule
     rarely refines further). Profile, geometry and frequencies must be valid.
 
@@ -263,10 +276,10 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
         driver = f"the shear wavelength of the softest layer at {omega[-1] / (2 * np.pi):g} Hz"
     # Geometric table (shape_table's rounding of k_max, _shape_table's step and φ nodes).
     k_top = table_range(K)
-    dk = 0.08 / L / settings.table_refine
+    dk = TABLE_STEP / L / settings.table_refine
     rows = k_top / dk + 1
-    phi_mean = 0.45 * k_top * L + 24
-    phi_max = 0.9 * k_top * L + 24
+    phi_mean = _phi_nodes(0.5 * k_top * L)
+    phi_max = _phi_nodes(k_top * L)
     # Quadrature: uniform panels plus about 2 log2(c/w) graded ones at each seed.
     width = settings.panel_periods * 2 * np.pi / L
     panels = k_end / width
@@ -279,16 +292,51 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
             panels = panels + np.where(inside, graded, 0.0)
     nodes = 15.0 * float(panels.sum())
     layers = len(profile.layers) - 1
-    a = COST_COEFFICIENTS
-    table_seconds = (rows * phi_mean * (a["table"] + a["table_receiver"] * receivers)
-                     + a["table_roots"] * rows / 256 * phi_max * phi_max / 3)
-    seconds = table_seconds + nodes * (a["node"] + a["node_receiver"] * receivers
-                                       + a["node_layer"] * layers)
+    t = cost_terms(nodes, rows, phi_mean, phi_max, receivers, layers)
+    table_seconds = sum(t[name] * COST_COEFFICIENTS[name] for name in TABLE_TERMS)
+    seconds = table_seconds + sum(t[name] * COST_COEFFICIENTS[name] for name in NODE_TERMS)
     chunk_nodes = 15.0 * float(np.max(panels)) * min(settings.chunk, omega.size)
     memory = max(48.0 * rows * receivers,              # H, its spline's coefficients, a copy
-                 8 * 8.0 * 256 * phi_max,              # one block of shape_factors
+                 8 * 8.0 * TABLE_BLOCK * phi_max,      # one block of shape_factors
                  6 * 16.0 * chunk_nodes * receivers)   # integrand, table values, products
     return CostEstimate(seconds, memory, nodes, rows, K, driver, table_seconds)
+
+
+#: The terms of the cost model (see :data:`COST_COEFFICIENTS`).
+TABLE_TERMS = ("table", "table_receiver", "table_cache")
+NODE_TERMS = ("node", "node_receiver", "node_lookup", "node_layer")
+
+
+def cost_terms(nodes, rows, phi_mean, phi_max, receivers, layers) -> dict:
+    """The work of each cost-model term (multiplied by its coefficient, seconds).
+
+    Parameters
+    ----------
+    nodes : float
+        Quadrature nodes.
+    rows : float
+        Rows of the geometric table.
+    phi_mean, phi_max : float
+        Mean and largest φ nodes of its rows.
+    receivers : int
+        n + 1.
+    layers : int
+        Layers over the half-space.
+    """
+    rows = rows + TABLE_MARGIN
+    units = rows * phi_mean
+    table_mib = 32.0 * rows * receivers / 2**20  # the spline's coefficients
+    lookup = math.log2(table_mib / 4) if table_mib > 4 else 0.0
+    return {"table": units, "table_receiver": units * receivers,
+            "table_cache": rows * phi_max * phi_max / 3 * receivers,
+            "node": nodes, "node_receiver": nodes * receivers,
+            "node_lookup": nodes * receivers * lookup if lookup else 0.0,
+            "node_layer": nodes * layers if layers else 0.0}
+
+
+def _phi_nodes(z):
+    """:func:`clmfit.soil.geometry.phi_nodes` for k·L = z, without rounding (z may be inf)."""
+    return (z + 8.0 * (0.5 * z) ** (1.0 / 3.0) + 16.0) / 4.0
 
 
 def check_cost(cost: CostEstimate, max_seconds: float = MAX_SECONDS,
@@ -414,8 +462,8 @@ def _breakpoints(seeds, k_end, width):
         steps = w * 2.0 ** np.arange(0, math.ceil(math.log2(max(c, width) / w)) + 1)
         edges += [[c], c - steps, c + steps]
     e = np.concatenate(edges)
-    e = np.unique(e[(e >= 0) & (e <= k_end)])
-    return e
+    e = np.sort(e[(e >= 0) & (e <= k_end)])
+    return e[np.diff(e, prepend=-1.0) > 0]  # np.unique, without its overhead
 
 
 #: Most integrand evaluations of the adaptive rule, in units of its initial nodes.
@@ -447,7 +495,7 @@ def _chunk(profile, geometry, omega, k_end, table, static, settings):
     def integrand(k, f):
         G = surface_compliance(profile, k, omega[f])
         rem = k * G - c[f] * (1.0 + c2ks2[f] * k / (k * k + kappa[f] ** 2) ** 1.5)
-        return rem[:, None] * table(k) / (4 * np.pi**2)
+        return rem * (1.0 / (4 * np.pi**2)), table(k)
 
     scale = np.abs(c)[:, None] * static[None, :]
     # Bounded work: the rule rarely refines beyond its initial panels (the cost model counts
