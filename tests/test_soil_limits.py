@@ -89,7 +89,7 @@ def test_sizes_beyond_their_documented_limit_are_refused(tmp_path, capsys, argv,
 
 @pytest.mark.parametrize("argv", [
     ["--n", "200", "--spacing", "50", "--patch-y", "40"],  # a 10 km row of foundations
-    ["--E", "5e6", "--rho", "2800", "--nu", "0.3", "--beta", "4e-4", "--fmax", "2000"],
+    ["--E", "5e6", "--rho", "2800", "--nu", "0.3", "--beta", "4e-4", "--fmax", "6000"],
 ])
 def test_a_valid_input_far_too_costly_is_refused_with_the_estimate(tmp_path, capsys, argv):
     # Later options win, so the soil of SOIL can be replaced.
