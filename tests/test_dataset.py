@@ -278,3 +278,17 @@ def test_dataset_command_unreachable_scheduler_exit_2(tmp_path, capsys):
                  f"tcp://127.0.0.1:{_free_port()}", "--scheduler-timeout", "1"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "cannot reach the Dask scheduler" in err[0]
+
+
+def test_a_soil_on_a_dask_worker_allocates_as_numpy_expects_and_gives_the_same_row(monkeypatch):
+    """On a worker started by Dask's nanny (MALLOC_TRIM_THRESHOLD_ set) the allocator thresholds
+    are raised for the soil and put back after it; the row is the one a local worker gives."""
+    from clmfit.surrogate.dataset import _run_task_one_blas_thread, run_one, sample_soils
+
+    soil = sample_soils(1, seed=3)[0]
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")
+    on_dask = _run_task_one_blas_thread((0, soil, SETTINGS, COMPUTE))
+    local = run_one(0, soil, SETTINGS, COMPUTE)
+    assert on_dask["status"] == local["status"] == "optimal"
+    assert {k: v for k, v in on_dask.items() if not k.endswith("_s")} == \
+        {k: v for k, v in local.items() if not k.endswith("_s")}

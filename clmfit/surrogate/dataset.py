@@ -643,12 +643,49 @@ def _exit_when_orphaned(parent: int) -> None:
 
 
 def _run_task_one_blas_thread(task) -> dict:
-    """:func:`run_one` with BLAS held to one thread: a Dask worker is one core's process, as a
-    local worker is (its soil matrices are small; more BLAS threads only contend)."""
+    """:func:`run_one` as on a local worker: BLAS held to one thread (the soil's matrices are
+    small; more threads only contend) and glibc's allocator as numpy expects it
+    (:func:`_numpy_friendly_malloc`)."""
     from clmfit.surrogate.mlp import single_threaded_blas
 
-    with single_threaded_blas():
+    with single_threaded_blas(), _numpy_friendly_malloc():
         return run_one(*task)
+
+
+#: glibc's mallopt parameters, and the thresholds used while a soil runs on a Dask worker [bytes].
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_SOIL_MMAP_THRESHOLD, _SOIL_TRIM_THRESHOLD = 32 * 2**20, 256 * 2**20
+
+
+@contextlib.contextmanager
+def _numpy_friendly_malloc():
+    """Undo, while a soil runs, the small trim threshold Dask's nanny gives its workers.
+
+    Dask starts workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which also fixes glibc's mmap
+    threshold at 128 KiB: every numpy temporary above that is then mapped and unmapped afresh,
+    and the soil solver runs about twice as slowly as in a local worker (measured). The
+    thresholds are raised for the soil and the worker's trim threshold is put back after it,
+    with the memory returned to the system.
+    """
+    trim = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    if not trim or not trim.isdigit() or not sys.platform.startswith("linux"):
+        yield
+        return
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None)
+        libc.mallopt(_M_MMAP_THRESHOLD, _SOIL_MMAP_THRESHOLD)
+        libc.mallopt(_M_TRIM_THRESHOLD, _SOIL_TRIM_THRESHOLD)
+    except (OSError, AttributeError):
+        yield
+        return
+    try:
+        yield
+    finally:
+        libc.mallopt(_M_TRIM_THRESHOLD, int(trim))
+        libc.mallopt(_M_MMAP_THRESHOLD, 128 * 1024)
+        libc.malloc_trim(0)
 
 
 def _dask_rows(tasks, settings, compute, scheduler, timeout_s):
