@@ -17,6 +17,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import timing  # noqa: F401  (first: puts this checkout's clmfit on the path)
 
 from clmfit.track.contact import hertz_constant
 from clmfit.track.fe import assemble_track
