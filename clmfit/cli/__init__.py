@@ -97,21 +97,36 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised where the program is so that every clean-up of Ctrl-C runs."""
 
 
+#: The signal that interrupted the run, if one did. A signal that lands while a C extension
+#: initialises (a first import of matplotlib, say) surfaces as that module's ImportError, not
+#: as the exception the handler raised: this says what really happened.
+_signalled: list = []
+
+
 def _on_sigterm(signum, frame):
+    _signalled.append(Terminated)
     raise Terminated()
 
 
+def _on_sigint(signum, frame):
+    _signalled.append(KeyboardInterrupt)
+    raise KeyboardInterrupt()
+
+
 @contextlib.contextmanager
-def _sigterm_as_exception():
+def _signals_as_exceptions():
+    _signalled.clear()
     try:
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+        previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _on_sigterm),
+                    signal.SIGINT: signal.signal(signal.SIGINT, _on_sigint)}
     except ValueError:  # not the main thread: leave signals alone
         yield
         return
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _print_warnings(command: str, caught) -> None:
@@ -159,8 +174,13 @@ def main(argv=None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        with _sigterm_as_exception():
-            return _run(args)
+        try:
+            with _signals_as_exceptions():
+                return _run(args)
+        except Exception:
+            if _signalled:  # the signal's exception was turned into another one on its way
+                raise _signalled[0]() from None
+            raise
     except ClmfitError as exc:
         print(f"clmfit {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
