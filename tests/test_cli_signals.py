@@ -40,3 +40,31 @@ def test_a_real_bug_is_still_an_internal_error(monkeypatch, capsys):
     monkeypatch.setattr(calibrate_cli, "run", run)
     assert main(["calibrate", "x.csv"]) == 1
     assert "internal error: ImportError: a missing module" in capsys.readouterr().err
+
+
+# --- the contract every subcommand shares (clmfit/cli/__init__.py, clmfit/io/atomic.py) ------
+
+CHAIN = os.path.join(os.path.dirname(__file__), "..", "datasets", "clm_chain_table1.csv")
+
+
+def test_every_file_written_is_named_once_and_quiet_names_none(tmp_path, capsys):
+    j, png = tmp_path / "c.json", tmp_path / "f.png"
+    assert main(["calibrate", CHAIN, "-o", str(j), "--plot", str(png)]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert sorted(err) == sorted([f"clmfit calibrate: wrote {j}", f"clmfit calibrate: wrote {png}"])
+    assert main(["calibrate", CHAIN, "-o", str(j), "--plot", str(png), "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_a_run_that_fails_after_writing_one_file_leaves_none(tmp_path, monkeypatch, capsys):
+    """All or nothing: the JSON is complete before the figure fails, and still not written."""
+    import clmfit.report.figures as figures
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("drawing failed")
+
+    monkeypatch.setattr(figures, "calibration_figure", broken)
+    j, png = tmp_path / "c.json", tmp_path / "f.png"
+    assert main(["calibrate", CHAIN, "-o", str(j), "--plot", str(png)]) == 1
+    assert "internal error" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # no c.json, no temporary file
