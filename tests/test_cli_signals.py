@@ -1,6 +1,7 @@
 """A signal that reaches the program while a C extension initialises is still reported as the
 signal: exit 143 for SIGTERM, 130 for Ctrl-C, one line, no "internal error"."""
 
+import gc
 import os
 import signal
 
@@ -68,3 +69,48 @@ def test_a_run_that_fails_after_writing_one_file_leaves_none(tmp_path, monkeypat
     assert main(["calibrate", CHAIN, "-o", str(j), "--plot", str(png)]) == 1
     assert "internal error" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []  # no c.json, no temporary file
+
+
+def test_a_signal_while_held_leaves_no_signal_blocked(monkeypatch, capsys):
+    """SIGTERM while signals are held (a file being created) ends the run with 143, and the
+    thread's signal mask is as before: a blocked SIGTERM would be inherited by every process
+    started afterwards, which could then not be stopped."""
+    from clmfit.io.atomic import signals_held
+
+    def run(args):
+        with signals_held():
+            os.kill(os.getpid(), signal.SIGTERM)  # pending until the block ends
+        raise AssertionError("the held signal was not delivered when the block ended")
+
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    monkeypatch.setattr(calibrate_cli, "run", run)
+    assert main(["calibrate", "x.csv"]) == 143
+    gc.collect()  # nothing left suspended may restore a stale mask when it is collected
+    assert signal.pthread_sigmask(signal.SIG_BLOCK, []) == before
+    assert signal.SIGTERM not in before
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL or callable(
+        signal.getsignal(signal.SIGTERM))
+    assert "terminated" in capsys.readouterr().err
+
+
+def test_a_signal_while_a_file_is_written_in_a_held_block_leaves_nothing(tmp_path, monkeypatch,
+                                                                         capsys):
+    """The report's case: files written inside a held block, SIGTERM meanwhile. Exit 143, no
+    file and no temporary file left, and no signal blocked afterwards (also after collection)."""
+    from clmfit.io.atomic import atomic_write, signals_held
+
+    def run(args):
+        with signals_held():
+            for name in ("a.html", "a.pdf"):
+                with atomic_write(tmp_path / name) as fh:
+                    os.kill(os.getpid(), signal.SIGTERM)
+                    fh.write("x")
+        raise AssertionError("the held signal was not delivered when the block ended")
+
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    monkeypatch.setattr(calibrate_cli, "run", run)
+    assert main(["calibrate", "x.csv"]) == 143
+    gc.collect()
+    assert signal.pthread_sigmask(signal.SIG_BLOCK, []) == before
+    assert list(tmp_path.iterdir()) == []
+    assert "terminated" in capsys.readouterr().err

@@ -224,10 +224,14 @@ def _alive(pid):
 
 
 def _start_sweep(tmp_path):
-    """`clmfit dataset --workers 2` in a subprocess, once its two workers are running."""
+    """`clmfit dataset --workers 2` in a subprocess, once its two workers are running.
+
+    400 soils take about 20 s on two cores, so the sweep is still running when a test signals
+    it, even on a loaded machine.
+    """
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "clmfit", "dataset", "--samples", "40", "--workers", "2",
+        [sys.executable, "-m", "clmfit", "dataset", "--samples", "400", "--workers", "2",
          "-o", str(tmp_path / "d.csv"), "--no-progress"],
         cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60

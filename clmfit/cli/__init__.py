@@ -17,6 +17,7 @@ import os
 import re
 import signal
 import sys
+import threading
 import warnings
 
 from clmfit import __version__, progress
@@ -116,13 +117,13 @@ def _on_sigint(signum, frame):
 @contextlib.contextmanager
 def _signals_as_exceptions():
     _signalled.clear()
-    try:
-        previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _on_sigterm),
-                    signal.SIGINT: signal.signal(signal.SIGINT, _on_sigint)}
-    except ValueError:  # not the main thread: leave signals alone
+    if threading.current_thread() is not threading.main_thread():  # signals are the main's
         yield
         return
-    try:
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGINT)}
+    try:  # installed inside the try: a signal at any point leaves the old handlers back
+        signal.signal(signal.SIGTERM, _on_sigterm)
+        signal.signal(signal.SIGINT, _on_sigint)
         yield
     finally:
         for sig, handler in previous.items():

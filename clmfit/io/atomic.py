@@ -36,23 +36,35 @@ def _umask() -> int:
     return mask
 
 
-@contextlib.contextmanager
-def signals_held():
-    """Hold SIGINT and SIGTERM until the block ends (POSIX; elsewhere a no-op).
+class signals_held:
+    """Hold SIGINT and SIGTERM in this thread until the block ends (POSIX; else a no-op).
 
     A signal that arrives meanwhile is delivered when the block ends, so it cannot fall between
     the creation of a temporary file and the code that removes it on failure, nor between the
-    renames of a batch.
+    renames of a batch. (A signal that another thread receives may still run its Python
+    handler inside the block; every user of this block cleans up on any exception.) A class,
+    not a generator: a generator left suspended by an exception would restore its stale mask
+    whenever it is collected, blocking the signals again.
     """
-    mask = getattr(signal, "pthread_sigmask", None)
-    if mask is None:
-        yield
-        return
-    previous = mask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-    try:
-        yield
-    finally:
-        mask(signal.SIG_SETMASK, previous)
+
+    def __enter__(self):
+        self._mask = getattr(signal, "pthread_sigmask", None)
+        if self._mask is None:
+            return self
+        # Read first, without changing anything; then block, and undo the block if a handler
+        # raises on the way out of here (the with statement would not call __exit__).
+        self._previous = self._mask(signal.SIG_BLOCK, [])
+        try:
+            self._mask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+            return self
+        except BaseException:
+            self._mask(signal.SIG_SETMASK, self._previous)
+            raise
+
+    def __exit__(self, *exc):
+        if self._mask is not None:
+            self._mask(signal.SIG_SETMASK, self._previous)
+        return False
 
 
 class _Batch:
@@ -185,15 +197,13 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediat
     path = Path(path)
     check_output_path(path)
     folder = path.parent if str(path.parent) else Path(".")
-    held = signals_held()
-    held.__enter__()  # a signal now would leak the temporary file: it waits for the try below
+    tmp = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        held.__exit__(None, None, None)
-        raise InputError(f"{path}: cannot write in {folder} ({exc.strerror})") from None
-    try:
-        held.__exit__(None, None, None)
+        with signals_held():  # the temporary file exists only once tmp names it
+            try:
+                fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+            except OSError as exc:
+                raise InputError(f"{path}: cannot write in {folder} ({exc.strerror})") from None
         kwargs = {} if "b" in mode else {"encoding": encoding, "newline": ""}
         with os.fdopen(fd, mode, **kwargs) as fh:
             yield fh
@@ -205,6 +215,7 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediat
         else:
             batch.pending.append((tmp, path))
     except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
         raise
