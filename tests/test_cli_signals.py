@@ -72,9 +72,9 @@ def test_a_run_that_fails_after_writing_one_file_leaves_none(tmp_path, monkeypat
 
 
 def test_a_signal_while_held_leaves_no_signal_blocked(monkeypatch, capsys):
-    """SIGTERM while signals are held (a file being created) ends the run with 143, and the
-    thread's signal mask is as before: a blocked SIGTERM would be inherited by every process
-    started afterwards, which could then not be stopped."""
+    """SIGTERM while signals are held (a file being created) ends the run with 143 when the
+    block ends, and the thread's signal mask is as before: a blocked SIGTERM would be inherited
+    by every process started afterwards, which could then not be stopped."""
     from clmfit.io.atomic import signals_held
 
     def run(args):
@@ -114,3 +114,20 @@ def test_a_signal_while_a_file_is_written_in_a_held_block_leaves_nothing(tmp_pat
     assert signal.pthread_sigmask(signal.SIG_BLOCK, []) == before
     assert list(tmp_path.iterdir()) == []
     assert "terminated" in capsys.readouterr().err
+
+
+def test_held_blocks_nest_and_a_deferred_signal_is_raised_once_at_the_outermost_end():
+    from clmfit.io.atomic import raise_or_defer, signals_held
+
+    order = []
+    with pytest.raises(KeyboardInterrupt):
+        with signals_held():
+            with signals_held():
+                raise_or_defer(KeyboardInterrupt())  # as a handler would
+                order.append("inner body ran on")
+            order.append("outer body ran on")
+    assert order == ["inner body ran on", "outer body ran on"]
+    with signals_held():
+        pass  # nothing pending any more
+    with pytest.raises(KeyboardInterrupt):
+        raise_or_defer(KeyboardInterrupt())  # outside a held block: at once

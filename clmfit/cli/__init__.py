@@ -22,7 +22,7 @@ import warnings
 
 from clmfit import __version__, progress
 from clmfit.errors import ClmfitError, ClmfitWarning
-from clmfit.io.atomic import write_batch
+from clmfit.io.atomic import raise_or_defer, write_batch
 
 #: Subcommand name → module under clmfit.cli; each module has HELP, add_args(parser), run(args).
 SUBCOMMANDS = {
@@ -106,12 +106,12 @@ _signalled: list = []
 
 def _on_sigterm(signum, frame):
     _signalled.append(Terminated)
-    raise Terminated()
+    raise_or_defer(Terminated())
 
 
 def _on_sigint(signum, frame):
     _signalled.append(KeyboardInterrupt)
-    raise KeyboardInterrupt()
+    raise_or_defer(KeyboardInterrupt())
 
 
 @contextlib.contextmanager

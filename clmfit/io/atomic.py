@@ -13,7 +13,6 @@ import contextlib
 import contextvars
 import io
 import os
-import signal
 import sys
 import tempfile
 from pathlib import Path
@@ -36,35 +35,39 @@ def _umask() -> int:
     return mask
 
 
-class signals_held:
-    """Hold SIGINT and SIGTERM in this thread until the block ends (POSIX; else a no-op).
+_HOLD = {"depth": 0, "pending": None}  # held blocks open now; a signal's exception, deferred
 
-    A signal that arrives meanwhile is delivered when the block ends, so it cannot fall between
+
+class signals_held:
+    """Defer SIGINT and SIGTERM until the outermost such block ends.
+
+    A signal that arrives meanwhile is raised when the block ends, so it cannot fall between
     the creation of a temporary file and the code that removes it on failure, nor between the
-    renames of a batch. (A signal that another thread receives may still run its Python
-    handler inside the block; every user of this block cleans up on any exception.) A class,
-    not a generator: a generator left suspended by an exception would restore its stale mask
-    whenever it is collected, blocking the signals again.
+    renames of a batch. It works with signal handlers that call :func:`raise_or_defer` (the
+    command line's do); Python runs every handler in the main thread, whichever thread the
+    signal reached, so a counter is enough and no signal mask is touched.
     """
 
     def __enter__(self):
-        self._mask = getattr(signal, "pthread_sigmask", None)
-        if self._mask is None:
-            return self
-        # Read first, without changing anything; then block, and undo the block if a handler
-        # raises on the way out of here (the with statement would not call __exit__).
-        self._previous = self._mask(signal.SIG_BLOCK, [])
-        try:
-            self._mask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-            return self
-        except BaseException:
-            self._mask(signal.SIG_SETMASK, self._previous)
-            raise
+        _HOLD["depth"] += 1
+        return self
 
-    def __exit__(self, *exc):
-        if self._mask is not None:
-            self._mask(signal.SIG_SETMASK, self._previous)
+    def __exit__(self, exc_type, exc, tb):
+        _HOLD["depth"] -= 1
+        if _HOLD["depth"] == 0 and _HOLD["pending"] is not None:
+            pending, _HOLD["pending"] = _HOLD["pending"], None
+            if exc_type is None:
+                raise pending
         return False
+
+
+def raise_or_defer(exc: BaseException) -> None:
+    """For a signal handler: raise ``exc`` now, or when the outermost held block ends."""
+    if _HOLD["depth"] > 0:
+        if _HOLD["pending"] is None:
+            _HOLD["pending"] = exc
+        return
+    raise exc
 
 
 class _Batch:
