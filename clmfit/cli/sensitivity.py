@@ -48,7 +48,7 @@ def run(args) -> int:
 
 def check_samples(samples: int, seed: int) -> None:
     """Refuse a sample size outside 1..:data:`MAX_SAMPLES` or a negative seed (InputError)."""
-    from clmfit.surrogate.mlp import check_count
+    from clmfit.checks import check_count
 
     if samples > MAX_SAMPLES:
         raise InputError(

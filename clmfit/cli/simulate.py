@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+from clmfit.checks import check_count
 from clmfit.cli._aliases import deprecated_alias
 from clmfit.cli._output import check_outputs
 from clmfit.errors import InputError, SolverError
@@ -94,8 +95,7 @@ def _list(text, option, cast):
 
 def _check_options(args) -> None:
     """Option values that need no file, checked before anything is read."""
-    if args.seed < 0:
-        raise InputError(f"--seed {args.seed}: expected an integer >= 0")
+    check_count(args.seed, "--seed", 0)
     if args.hertz is not None and not (math.isfinite(args.hertz)
                                        and HERTZ_RANGE[0] <= args.hertz <= HERTZ_RANGE[1]):
         raise InputError(f"--hertz {args.hertz:g}: expected a Hertz constant of "

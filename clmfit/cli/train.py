@@ -6,8 +6,9 @@ import math
 import sys
 from pathlib import Path
 
+from clmfit.checks import check_count
 from clmfit.errors import InputError
-from clmfit.surrogate.mlp import LIMITS, check_count
+from clmfit.surrogate.mlp import LIMITS
 
 HELP = "train the five networks on a dataset; write the weights JSON and a validation report"
 DESCRIPTION = """\

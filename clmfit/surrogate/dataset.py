@@ -56,6 +56,7 @@ from pathlib import Path
 import numpy as np
 
 from clmfit import __version__
+from clmfit.checks import check_count
 from clmfit.errors import InputError
 from clmfit.fit import _CLM_CONSTRAINTS, DEFAULT_FMAX_HZ, MIN_BAND_FREQUENCIES, fit_clm
 from clmfit.io.atomic import atomic_write, check_output_path
@@ -152,9 +153,7 @@ def check_samples(n) -> int:
 
 def check_seed(seed) -> int:
     """Return ``seed`` if it is an integer >= 0."""
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise InputError(f"--seed {seed}: expected an integer >= 0")
-    return int(seed)
+    return check_count(seed, "--seed", 0)
 
 
 def check_workers(workers) -> int:

@@ -21,24 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clmfit.checks import check_count
 from clmfit.errors import InputError
 
 OPTIMIZERS = ("lbfgs", "adam")
 #: Accepted ranges of the training settings (inclusive).
 LIMITS = {"hidden": (1, 1000), "max_iter": (1, 1_000_000), "patience": (1, 1_000_000),
           "restarts": (1, 100)}
-
-
-def check_count(value, name: str, lo: int, hi: int | None = None) -> int:
-    """``value`` as an int if it is an integer in [lo, hi]; :class:`InputError` otherwise.
-
-    ``name`` is what the message calls it (an option such as ``--max-iter``).
-    """
-    ok = isinstance(value, int | np.integer) and not isinstance(value, bool)
-    if not ok or value < lo or (hi is not None and value > hi):
-        span = f"from {lo} to {hi}" if hi is not None else f">= {lo}"
-        raise InputError(f"{name} {value}: expected an integer {span}")
-    return int(value)
 
 
 def single_threaded_blas():

@@ -19,9 +19,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from clmfit.checks import check_count
 from clmfit.errors import InputError
 from clmfit.model import PARAMETER_NAMES
-from clmfit.surrogate.mlp import LIMITS, check_count, train_network
+from clmfit.surrogate.mlp import LIMITS, train_network
 from clmfit.surrogate.predictor import (
     INPUT_NAMES,
     PAPER_INPUT_SCALES,

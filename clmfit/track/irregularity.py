@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clmfit.checks import check_count
 from clmfit.errors import InputError
 
 #: Largest rail-top height of a profile [m]: track irregularities are millimetres; beyond
@@ -108,8 +109,7 @@ def random_profile(name: str, length: float, seed: int = 0, wavelengths=(1.0, 50
         raise InputError(
             f"--irregularity {name!r}: expected a CSV file or one of {', '.join(GERMAN_PSD)}"
         )
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise InputError(f"--seed {seed!r}: expected an integer >= 0")
+    check_count(seed, "--seed", 0)
     lo, hi = wavelengths
     if not 0 < lo < hi:
         raise InputError(
