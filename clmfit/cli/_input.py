@@ -26,20 +26,25 @@ INPUT_HELP = (
 )
 
 
-def add_band_args(parser) -> None:
-    """Add the calibration band and weighting: ``--fit-fmin``, ``--fit-fmax``, ``--weighting``.
+def add_fit_band_args(parser, lowest: str = "the lowest in the file") -> None:
+    """Add the calibration band: ``--fit-fmin``, ``--fit-fmax``.
 
     ``--fmin``/``--fmax`` stay one release as deprecated aliases; the values land in
-    ``args.fmin`` and ``args.fmax`` whichever spelling is used.
+    ``args.fmin`` and ``args.fmax`` whichever spelling is used. ``lowest`` says what the band
+    starts at by default.
     """
     parser.add_argument("--fit-fmin", dest="fmin", type=float, default=None, metavar="HZ",
-                        help="calibration band, lowest frequency [Hz] (default: the lowest in "
-                             "the file)")
+                        help=f"calibration band, lowest frequency [Hz] (default: {lowest})")
     parser.add_argument("--fit-fmax", dest="fmax", type=float, default=DEFAULT_FMAX_HZ,
                         metavar="HZ", help="calibration band, highest frequency [Hz] "
                                            f"(default: {DEFAULT_FMAX_HZ:g})")
     deprecated_alias(parser, "--fmin", "--fit-fmin", dest="fmin", type=float, metavar="HZ")
     deprecated_alias(parser, "--fmax", "--fit-fmax", dest="fmax", type=float, metavar="HZ")
+
+
+def add_band_args(parser) -> None:
+    """Add the calibration band (:func:`add_fit_band_args`) and ``--weighting``."""
+    add_fit_band_args(parser)
     parser.add_argument("--weighting", choices=WEIGHTINGS, default="relative",
                         help="relative: each residual divided by |P| (default); absolute: in N/m")
 

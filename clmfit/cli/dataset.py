@@ -7,10 +7,9 @@ import os
 import sys
 import warnings
 
-from clmfit.cli._aliases import deprecated_alias
+from clmfit.cli._input import add_fit_band_args
 from clmfit.cli._output import check_outputs
 from clmfit.errors import ClmfitWarning, InputError
-from clmfit.fit import DEFAULT_FMAX_HZ
 from clmfit.progress import Progress
 
 HELP = "sweep soils (E, rho, nu, beta) through the soil solver and the fit into a training table"
@@ -59,12 +58,7 @@ def add_args(p):
     p.add_argument("--beta-range", nargs=2, type=float, metavar=("LO", "HI"),
                    default=(1e-4, 1.3e-3),
                    help="damping coefficient beta [s] (default 1e-4 1.3e-3)")
-    p.add_argument("--fit-fmin", type=float, default=None, metavar="HZ",
-                   help="calibration band, lowest frequency [Hz] (default: the lowest computed)")
-    p.add_argument("--fit-fmax", type=float, default=DEFAULT_FMAX_HZ, metavar="HZ",
-                   help=f"calibration band, highest frequency [Hz] (default {DEFAULT_FMAX_HZ:g})")
-    deprecated_alias(p, "--fmin", "--fit-fmin", type=float, metavar="HZ")
-    deprecated_alias(p, "--fmax", "--fit-fmax", type=float, metavar="HZ")
+    add_fit_band_args(p, lowest="the lowest computed")
 
 
 def run(args) -> int:
@@ -87,7 +81,7 @@ def run(args) -> int:
     check_seed(args.seed)
     ranges = SoilRanges(tuple(args.E_range), tuple(args.rho_range), tuple(args.nu_range),
                         tuple(args.beta_range)).validate()
-    settings = default_settings(args.fit_fmin, args.fit_fmax).validate()
+    settings = default_settings(args.fmin, args.fmax).validate()
     workers = check_workers(args.workers) if args.workers is not None else (os.cpu_count() or 1)
     bar = {}
 
