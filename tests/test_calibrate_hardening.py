@@ -354,3 +354,10 @@ def test_band_options_are_named_when_refused(argv, words, tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and words in err, err
     assert not list(tmp_path.iterdir())
+
+
+def test_a_figure_to_standard_output_is_refused(capsys):
+    """The figure would land in the printed table's stream: refused, as in every command."""
+    assert main(["calibrate", str(CHAIN), "--plot", "-"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--plot -: a figure cannot be written to standard output" in err

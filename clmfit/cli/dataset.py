@@ -9,7 +9,7 @@ import warnings
 
 from clmfit.cli._input import add_fit_band_args
 from clmfit.cli._output import check_outputs
-from clmfit.errors import ClmfitWarning, InputError
+from clmfit.errors import ClmfitWarning
 from clmfit.progress import Progress
 
 HELP = "sweep soils (E, rho, nu, beta) through the soil solver and the fit into a training table"
@@ -73,10 +73,8 @@ def run(args) -> int:
         sweep,
     )
 
-    check_outputs(args, {"output": "-o"})
-    if args.output == "-":
-        raise InputError("-o -: a dataset is appended to as it is computed, and resumed from; "
-                         "give a file name")
+    check_outputs(args, {"output": "-o"}, no_stdout={
+        "output": "a dataset is appended to as it is computed, and resumed from, so it"})
     check_samples(args.samples)
     check_seed(args.seed)
     ranges = SoilRanges(tuple(args.E_range), tuple(args.rho_range), tuple(args.nu_range),

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from clmfit.errors import InputError
 
 HELP = "normalised sensitivity of the parameters to E, rho, nu, beta from the networks (Figure 9)"
@@ -39,7 +37,6 @@ def run(args) -> int:
     from clmfit.surrogate.weights import load_weights
 
     check_samples(args.samples, args.seed)
-    refuse_stdout(args.plot, "--sensitivity-plot", "a figure")
     check_outputs(args, {"plot": "--sensitivity-plot"}, figures=("plot",),
                   inputs=[args.weights] if args.weights else [])
     report_sensitivity(load_weights(args.weights), args.plot, args.samples, args.seed)
@@ -57,41 +54,6 @@ def check_samples(samples: int, seed: int) -> None:
             "GiB; the mean sensitivities settle within a few thousand)")
     check_count(samples, "--samples", 1, MAX_SAMPLES)
     check_count(seed, "--seed", 0)
-
-
-def refuse_stdout(path, option: str, what: str) -> None:
-    """Refuse ``-`` (standard output) for an output that cannot go there (InputError)."""
-    from clmfit.io.atomic import STDOUT
-
-    if path is not None and str(path) == STDOUT:
-        raise InputError(f"{option} -: {what} cannot be written to standard output; give a "
-                         "file name")
-
-
-def check_folder_output(folder, option: str, inputs=()) -> None:
-    """Refuse an output folder that cannot be used: a file, a missing parent, not writable.
-
-    The folder may exist (its files are replaced) or be created, one level, in an existing
-    writable folder. ``inputs`` are files that must not lie inside it.
-    """
-    import os
-
-    p = Path(folder)
-    if not str(folder).strip():
-        raise InputError(f"{option}: empty folder name")
-    if p.exists() and not p.is_dir():
-        raise InputError(f"{option} {folder}: is a file, expected a folder")
-    parent = p if p.is_dir() else (p.parent if str(p.parent) else Path("."))
-    if not parent.is_dir():
-        raise InputError(f"{option} {folder}: folder {parent} does not exist")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise InputError(f"{option} {folder}: folder {parent} is not writable")
-    for f in inputs:
-        if f and str(f) != "-" and Path(f).resolve().parent == p.resolve():
-            from clmfit.surrogate.export import exported_names
-
-            if Path(f).name in exported_names():
-                raise InputError(f"{option} {folder}: would overwrite {f}")
 
 
 def report_sensitivity(model, plot=None, samples: int = 2000, seed: int = 0) -> dict:

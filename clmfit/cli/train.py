@@ -64,8 +64,7 @@ MAX_SECONDS = 24 * 3600.0
 
 def check_args(args) -> None:
     """Every option and output of ``train``, before any work (:class:`InputError`)."""
-    from clmfit.cli._output import check_outputs
-    from clmfit.cli.sensitivity import check_folder_output, refuse_stdout
+    from clmfit.cli._output import check_folder_output, check_outputs
 
     for dest, option in (("hidden", "--hidden"), ("max_iter", "--max-iter"),
                          ("patience", "--patience"), ("restarts", "--restarts")):
@@ -74,10 +73,9 @@ def check_args(args) -> None:
     if not 0 < args.val_fraction < 1:
         raise InputError(f"--val-fraction {args.val_fraction:g}: expected a number strictly "
                          "between 0 and 1 (default 0.2)")
-    refuse_stdout(args.output, "-o", "the weights JSON (train prints its report there)")
-    refuse_stdout(args.sensitivity_plot, "--sensitivity-plot", "a figure")
     check_outputs(args, {"output": "-o", "sensitivity_plot": "--sensitivity-plot"},
-                  figures=("sensitivity_plot",), inputs=[args.dataset, args.test])
+                  figures=("sensitivity_plot",), inputs=[args.dataset, args.test],
+                  no_stdout={"output": "the weights JSON (train prints its report there)"})
     if args.export_matrices is not None:
         check_folder_output(args.export_matrices, "--export-matrices",
                             inputs=[args.dataset, args.test, args.output])
