@@ -360,11 +360,11 @@ def read_calibration_file(path) -> CalibrationFile:
         Everything :func:`clmfit.io.calibration_json.read_calibration` rejects (a file of
         another version among them).
     """
-    from clmfit.io.calibration_json import read_calibration
+    from clmfit.io.calibration_json import calibration_from_doc
     from clmfit.io.json_params import read_json_object
 
-    params, model = read_calibration(path)
-    doc = read_json_object(path, "calibration results")  # bounded, like read_calibration
+    doc = read_json_object(path, "calibration results")
+    params, model = calibration_from_doc(doc, str(path))
     fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
     origin = doc.get("source") if isinstance(doc.get("source"), dict) else {}
     warnings = doc.get("warnings", [])

@@ -45,10 +45,13 @@ def read_calibration(path, model: str | None = None) -> tuple[CLMParameters, str
         Missing file, invalid JSON, another format or version, a file of the other model,
         missing or unknown keys, values that are not finite JSON numbers.
     """
+    return calibration_from_doc(read_json_object(path, "calibration results"), str(path), model)
+
+
+def calibration_from_doc(doc: dict, name: str, model: str | None = None):
+    """:func:`read_calibration` of a document already read (``name`` for the messages)."""
     if model is not None and model not in MODELS:
         raise ValueError(f"model {model!r}: expected one of {', '.join(MODELS)}")
-    name = str(path)
-    doc = read_json_object(path, "calibration results")
     if "version" in doc and (
         doc.get("format", CALIBRATION_FORMAT) != CALIBRATION_FORMAT
         or doc["version"] != CALIBRATION_VERSION
