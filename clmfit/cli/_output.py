@@ -14,11 +14,7 @@ import os
 from pathlib import Path
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import FIGURE_SUFFIXES, STDOUT, check_output_path
-
-
-def _key(path) -> str:
-    return os.path.normcase(os.path.realpath(Path(path)))
+from clmfit.io.atomic import FIGURE_SUFFIXES, STDOUT, check_output_path, file_key
 
 
 def check_outputs(args, options: dict, figures=(), suffixes: dict | None = None,
@@ -46,7 +42,7 @@ def check_outputs(args, options: dict, figures=(), suffixes: dict | None = None,
     for dest in figures:
         suffixes.setdefault(dest, FIGURE_SUFFIXES)
         no_stdout.setdefault(dest, "a figure")
-    seen = {_key(p): "input" for p in inputs or () if p and str(p) != STDOUT}
+    seen = {file_key(p): "input" for p in inputs or () if p and str(p) != STDOUT}
     stdout_taken = None
     for dest, option in options.items():
         path = getattr(args, dest, None)
@@ -62,7 +58,7 @@ def check_outputs(args, options: dict, figures=(), suffixes: dict | None = None,
                                  "standard output")
             stdout_taken = option
             continue
-        key = _key(path)
+        key = file_key(path)
         if key in seen:
             other = seen[key]
             what = "is an input file" if other == "input" else f"is also the {other} output"

@@ -128,6 +128,11 @@ def write_batch():
         _BATCH.reset(token)
 
 
+def file_key(path) -> str:
+    """One name per file, whatever the spelling (links resolved), to tell outputs from inputs."""
+    return os.path.normcase(os.path.realpath(Path(path)))
+
+
 def check_output_path(path, option: str = "", suffixes=None) -> None:
     """Raise :class:`InputError` now if ``path`` cannot be written as a file.
 

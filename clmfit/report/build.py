@@ -16,7 +16,13 @@ from pathlib import Path
 
 from clmfit import __version__
 from clmfit.errors import InputError
-from clmfit.io.atomic import STDOUT, atomic_write, check_output_path, signals_held
+from clmfit.io.atomic import (
+    STDOUT,
+    atomic_write,
+    check_output_path,
+    file_key,
+    signals_held,
+)
 from clmfit.report.document import Document, Heading, KeyValues
 from clmfit.report.sections import SECTIONS
 
@@ -214,9 +220,9 @@ def check_writable(prefix, option: str = "-o", inputs=()) -> tuple[Path, Path]:
     else:
         for p in (html_path, pdf_path):
             check_output_path(p, option)
-    taken = {os.path.realpath(i) for i in inputs if i and str(i) != STDOUT}
+    taken = {file_key(i) for i in inputs if i and str(i) != STDOUT}
     for p in (html_path, pdf_path):
-        if os.path.realpath(p) in taken:
+        if file_key(p) in taken:
             raise InputError(f"{option} {p}: is an input file; give another prefix")
     return html_path, pdf_path
 
