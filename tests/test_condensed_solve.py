@@ -1,5 +1,5 @@
 """The compiled solve of a ``clm-extended`` track with its internal dofs condensed out
-(:func:`clmfit.track.blocks.condense`), against independent solves.
+(:func:`clmfit.track.condense.condense`), against independent solves.
 
 Reference: scipy's sparse LU (SuperLU) of the same effective Newmark matrix, and the
 reference loop of :func:`clmfit.track.simulate.simulate` (banded LU of the whole matrix), so
@@ -18,7 +18,7 @@ from clmfit.track import kernels, stepping
 from clmfit.track.blocks import sparse_pairs
 from clmfit.track.fe import assemble_track
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.simulate import block_size, simulate
+from clmfit.track.simulate import block_band, block_size, simulate
 from clmfit.track.vehicle import VehicleParameters
 
 pytest.importorskip("numba")
@@ -43,21 +43,51 @@ def _block_major(blocks, v):
     return out
 
 
-def test_condensed_block_solve_equals_sparse_lu(layered):
+@pytest.mark.parametrize("form", ["states", "network"])
+@pytest.mark.parametrize("per_bay", [1, 2, 4])
+def test_condensed_block_solve_equals_sparse_lu(layered, form, per_bay):
+    """The banded elimination (one block per bay, coupled K = 4 blocks apart) of either form,
+    with one to four rail elements per bay (the rail's last node in a bay, or none, among the
+    rows coupled to the next block), against SuperLU."""
     stepping.jit()
-    fe = layered
+    fe = assemble_track(layered.track, "clm-extended", layered.soil, 30, per_bay,
+                        realisation=form)
     a = (fe.K + (2 / DT) * fe.C + (4 / DT**2) * fe.M).tocsc()
     blocks, factor, *_ = stepping.prepare(a, fe.K, fe.C, fe.n_dof, block_size(fe), DT, False,
-                                          fe.internal_dof.ravel())
+                                          fe.internal_dof.ravel(), block_band(fe))
     assert len(factor[6]) < blocks.m  # the internal dofs were eliminated
+    assert factor[8][0].shape[0] == blocks.nb  # by the banded elimination
     b = np.random.default_rng(2).standard_normal(fe.n_dof)
     x = np.zeros(blocks.nb * blocks.m)
     shape = (blocks.m, blocks.nb)
     kernels._block_solve(factor, _block_major(blocks, b).reshape(shape), x.reshape(shape), 0,
                          blocks.nb)
     ref = spla.splu(a).solve(b)
-    # measured 7e-15
+    # measured 4e-15
     assert np.abs(x[blocks.index(np.arange(fe.n_dof))] - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def test_windowed_band_solve_is_the_column_of_the_inverse(layered):
+    """A column of A⁻¹ over a window of blocks (what the contact's flexibility takes, see
+    kernels._unit_column) against SuperLU's: within the rounding of the column's peak,
+    inside the window, the tail left out being below it (the window is widened until so)."""
+    stepping.jit()
+    fe = assemble_track(layered.track, "clm-extended", layered.soil, 100, 2)
+    a = (fe.K + (2 / DT) * fe.C + (4 / DT**2) * fe.M).tocsc()
+    blocks, factor, *_ = stepping.prepare(a, fe.K, fe.C, fe.n_dof, block_size(fe), DT, False,
+                                          fe.internal_dof.ravel(), block_band(fe))
+    m, nb = blocks.m, blocks.nb
+    dof = fe.rail_w[2 * 50]
+    unit, col = np.zeros(m * nb), np.zeros(m * nb)
+    win = kernels._unit_column(factor, blocks.index([dof])[0], unit, col, m, nb,
+                               np.zeros(2, dtype=np.int64))
+    e = np.zeros(fe.n_dof)
+    e[dof] = 1.0
+    ref = spla.splu(a).solve(e)
+    got = col[blocks.index(np.arange(fe.n_dof))]
+    assert not unit.any()  # the unit vector is left as it came
+    assert 0 < win[0] and win[1] < nb  # a window inside the 100 sleepers
+    assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()  # measured 4e-15
 
 
 def test_sparse_pairs_is_the_product_of_a_non_symmetric_matrix():

@@ -8,8 +8,10 @@ References, all independent of the FE assembly:
   .track_receptance`), against the static and the harmonic steady-state response of the
   finite FE track stepped by the Newmark scheme of ``simulate``;
 - the energy identity of the Newmark average-acceleration scheme (ΔE = −dt v̄ᵀ C v̄), for the
-  free decay on the fitted extended chain of the layered soil, with a non-passive chain as the
-  negative control.
+  free decay on the fitted extended chain of the layered soil in its network form (symmetric
+  matrices, a mechanical energy), with a non-passive chain as the negative control;
+- the network form itself, against the default states form (:mod:`clmfit.track.fe_extended`):
+  the same trajectory step by step, so the states form never gains energy either.
 """
 
 from __future__ import annotations
@@ -60,10 +62,13 @@ def _floquet_cell(fe, model, omega, theta, j):
     return cell[0, 0] - cell[0, 1:] @ np.linalg.solve(cell[1:, 1:], cell[1:, 0])
 
 
-def test_fe_cell_is_the_extended_chain(layered):
-    fe = assemble_track(TRACK, "clm-extended", layered, 20, 2)
-    nq = len({d for e in elements(layered) for d in e["joins"] if d.startswith("q")})
-    assert fe.internal_dof.shape == (20, nq) and nq == len(internal_names(layered))
+@pytest.mark.parametrize("form", ["states", "network"])
+def test_fe_cell_is_the_extended_chain(layered, form):
+    fe = assemble_track(TRACK, "clm-extended", layered, 20, 2, realisation=form)
+    # one internal dof per pole (states), or per pole, term and k (network)
+    nq = (len(layered.poles) if form == "states" else
+          len({d for e in elements(layered) for d in e["joins"] if d.startswith("q")}))
+    assert fe.internal_dof.shape == (20, nq) and nq == len(internal_names(layered, form))
     # numbered along the track: each sleeper's internal dofs right after its foundation dof
     assert np.all(fe.internal_dof[:, 0] == fe.foundation_dof + 1)
     worst = 0.0
@@ -78,17 +83,18 @@ def test_fe_cell_is_the_extended_chain(layered):
     assert worst < 1e-10  # measured 1e-15: one network assembled three ways, round-off only
 
 
-def test_track_ends_are_free(layered):
+@pytest.mark.parametrize("form", ["states", "network"])
+def test_track_ends_are_free(layered, form):
     """Under a uniform static displacement of every foundation (internal dofs condensed at
     ω = 0) the couplings, which depend on relative motion only, carry nothing, so each
     foundation feels k_0 alone, the end ones included: the cells at the ends have lost the
     elements to foundations off the track instead of being tied to a fixed ground there."""
-    fe = assemble_track(TRACK, "clm-extended", layered, 12, 1)
+    fe = assemble_track(TRACK, "clm-extended", layered, 12, 1, realisation=form)
     f, q = fe.foundation_dof, fe.internal_dof.ravel()
     k = fe.K.toarray()
     k[f, f] -= TRACK.k_b  # the ballast
-    kff, kfq, kqq = k[np.ix_(f, f)], k[np.ix_(f, q)], k[np.ix_(q, q)]
-    static = kff - kfq @ np.linalg.solve(kqq, kfq.T)
+    kff, kfq, kqf, kqq = (k[np.ix_(r, c)] for r, c in ((f, f), (f, q), (q, f), (q, q)))
+    static = kff - kfq @ np.linalg.solve(kqq, kqf)
     force = static @ np.ones(len(f))
     np.testing.assert_allclose(force, layered.coefficients[0, 0], rtol=1e-9)
 
@@ -163,44 +169,67 @@ def test_quasi_static_run_is_the_static_receptance(table1):
 
 def _free_decay(fe, dt=1e-4, n_steps=2000):
     """Newmark average acceleration (velocity form, the same A) from the track's static shape
-    under 100 kN at the middle sleeper, released at rest; E = ½vᵀMv + ½uᵀKu every step."""
+    under 100 kN at the middle sleeper, released at rest: E = ½vᵀMv + ½uᵀKu and u every step,
+    and the track."""
     M, C, K = fe.M, fe.C, fe.K
     lu = banded_factor(K + (2 / dt) * C + (4 / dt**2) * M, definite=False)
     u = fe.static_response(fe.x_sleepers[fe.n_sleepers // 2], 1e5)
     v = np.zeros(fe.n_dof)
-    energy = [0.5 * u @ (K @ u)]
+    energy, path = [0.5 * u @ (K @ u)], [u]
     for _ in range(n_steps):
         u_new = lu.solve((4 / dt**2) * (M @ u) + (4 / dt) * (M @ v) + (2 / dt) * (C @ u)
                          - K @ u)
         v = 2 * (u_new - u) / dt - v
         u = u_new
         energy.append(0.5 * v @ (M @ v) + 0.5 * u @ (K @ u))
-    return np.array(energy)
+        path.append(u)
+    return np.array(energy), np.array(path), fe
 
 
 def test_free_decay_never_gains_energy(layered):
     """The scheme changes E by −dt v̄ᵀCv̄ exactly; the extended chain has elements of negative
     value, so that is not ≤ 0 term by term, but the passive chain as a whole dissipates: E
     never grows (beyond round-off, 1e-12 E₀) and the run decays. A chain made non-passive
-    (d_0 < 0, 3× the size of its fitted value) gains energy in some steps: the test can fail."""
-    fe = assemble_track(TRACK, "clm-extended", layered, 31, 2)
-    e = _free_decay(fe)
+    (d_0 < 0, 3× the size of its fitted value) gains energy in some steps: the test can fail.
+    In the network form, whose E is the mechanical energy; the next test ties the states form's
+    steps to these."""
+    fe = assemble_track(TRACK, "clm-extended", layered, 31, 2, realisation="network")
+    e = _free_decay(fe)[0]
     assert np.diff(e).max() <= 1e-12 * e[0]  # measured −1e-8 E₀ (every step loses energy)
     assert e[-1] < 1e-3 * e[0]  # measured 3e-5 after 0.2 s
 
     c = layered.coefficients.copy()
     c[0, 1] = -3 * abs(c[0, 1])
     active = ExtendedCLM(layered.m_f, layered.poles, c)
-    e_bad = _free_decay(assemble_track(TRACK, "clm-extended", active, 31, 2))
+    e_bad = _free_decay(assemble_track(TRACK, "clm-extended", active, 31, 2,
+                                       realisation="network"))[0]
     assert np.diff(e_bad).max() > 1e-7 * e_bad[0]
 
 
-def test_indefinite_matrix_refused_when_definite_required(layered):
-    fe = assemble_track(TRACK, "clm-extended", layered, 10, 1)
+def test_states_form_steps_as_the_network(layered):
+    """The two forms realise one P(θ, ω), and the trapezoidal rule of the scheme maps each to
+    the same discrete transfer function: released from the same static shape, the rail,
+    sleepers and foundations follow one trajectory, step by step, to round-off (measured
+    3e-13 of the peak over 2000 steps), so the energy test above holds for the states form."""
+    runs = [_free_decay(assemble_track(TRACK, "clm-extended", layered, 31, 2,
+                                       realisation=form))
+            for form in ("states", "network")]
+    (_, u_s, fe_s), (_, u_n, fe_n) = runs
+    track = np.setdiff1d(np.arange(fe_s.n_dof), fe_s.internal_dof.ravel())
+    same = np.setdiff1d(np.arange(fe_n.n_dof), fe_n.internal_dof.ravel())
+    assert track.size == same.size
+    a, b = u_s[:, track], u_n[:, same]
+    assert np.abs(a - b).max() <= 1e-9 * np.abs(b).max()
+    assert np.abs(b[-1]).max() < 0.1 * np.abs(b[0]).max()  # and the run decays
+
+
+@pytest.mark.parametrize("form", ["states", "network"])
+def test_indefinite_matrix_refused_when_definite_required(layered, form):
+    fe = assemble_track(TRACK, "clm-extended", layered, 10, 1, realisation=form)
     a = fe.K + 1e4 * fe.C + 4e8 * fe.M
     from clmfit.errors import SolverError
 
-    with pytest.raises(SolverError, match="not positive definite"):
+    with pytest.raises(SolverError, match="not positive definite"):  # or not symmetric
         banded_factor(a, definite=True)
     singular = sp.csr_matrix((3, 3))
     with pytest.raises(SolverError, match="singular"):

@@ -14,7 +14,7 @@ import pytest
 
 from clmfit.errors import InputError, SolverError
 from clmfit.track import kernels, stepping
-from clmfit.track.blocks import _matrix_pairs
+from clmfit.track.blocks import sparse_pairs
 from clmfit.track.fe import assemble_track
 from clmfit.track.irregularity import Irregularity
 from clmfit.track.parameters import TrackParameters
@@ -93,7 +93,7 @@ def test_block_solve_equals_banded_cholesky():
     ref = BandedCholesky(a).solve(b)
     assert np.abs(x[where] - ref).max() <= 1e-13 * np.abs(ref).max()
     # and the product with K, against scipy's
-    op = _matrix_pairs(stepping.BlockTridiagonal(fe.K, blocks.m, pad=0.0))
+    op = sparse_pairs(fe.K, blocks.m, blocks.nb)
     out = np.zeros_like(rhs)
     kernels._apply(op, rhs.reshape(blocks.m, blocks.nb), out.reshape(blocks.m, blocks.nb), 0,
                     blocks.nb)
@@ -123,13 +123,27 @@ def test_compiled_equals_reference_on_the_extended_chain(extended_table1):
                           method=m, n_frames=4) for m in ("numpy", "compiled"))
     _assert_same(ref, fast)
     blocks = stepping.prepare(fe.K + 2e4 * fe.C + 4e8 * fe.M, fe.K, fe.C, fe.n_dof,
-                              3 * (fe.sleeper_dof[1] - fe.sleeper_dof[0]), 1e-4, False)[0]
+                              3 * (fe.sleeper_dof[1] - fe.sleeper_dof[0]), 1e-4, False,
+                              fe.internal_dof.ravel())[0]
     assert len(blocks.rows) > 3  # the general sweep ran
 
 
 def test_compiled_refuses_an_indefinite_matrix_unless_allowed(extended_table1):
-    fe = assemble_track(TrackParameters(), "clm-extended", extended_table1, 12, 1)
+    # the network form: symmetric, indefinite (the states form is not symmetric, see below)
+    fe = assemble_track(TrackParameters(), "clm-extended", extended_table1, 12, 1,
+                        realisation="network")
     a = fe.K + 2e4 * fe.C + 4e8 * fe.M
     m = 3 * (fe.sleeper_dof[1] - fe.sleeper_dof[0])
     with pytest.raises(SolverError, match="not positive definite"):
         stepping.prepare(a, fe.K, fe.C, fe.n_dof, m, 1e-4)
+
+
+def test_compiled_refuses_a_non_symmetric_matrix_it_cannot_condense(extended_table1):
+    """The states form is not symmetric: only its internal dofs' elimination makes it so, and
+    the block elimination, which reads one triangle, refuses it without them."""
+    fe = assemble_track(TrackParameters(), "clm-extended", extended_table1, 12, 1)
+    a = fe.K + 2e4 * fe.C + 4e8 * fe.M
+    m = 3 * (fe.sleeper_dof[1] - fe.sleeper_dof[0])
+    with pytest.raises(SolverError, match="not symmetric"):
+        stepping.prepare(a, fe.K, fe.C, fe.n_dof, m, 1e-4, False)
+    stepping.prepare(a, fe.K, fe.C, fe.n_dof, m, 1e-4, False, fe.internal_dof.ravel())

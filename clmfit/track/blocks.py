@@ -4,7 +4,7 @@ elimination, in the form the compiled kernels (:mod:`clmfit.track.kernels`) take
 Numbered along the track, the matrix has one block per sleeper bay and only a few unknowns of
 a block couple to the next one. :class:`BlockTridiagonal` holds the blocks,
 :func:`block_factor` eliminates them (explicit inverses of the Schur complements and two short
-recurrences), and :func:`_operator_pairs` / :func:`_matrix_pairs` write a product with such a
+recurrences), and :func:`_operator_pairs` / :func:`sparse_pairs` write a product with such a
 matrix as a list of (source row, destination row, block shift, coefficients) along the track,
 the interior blocks, identical to a few ulps, sharing one set of coefficients. Plain numpy,
 run once per simulation (:func:`clmfit.track.stepping.prepare`).
@@ -16,7 +16,29 @@ import numpy as np
 import scipy.sparse as sp
 
 
-class BlockTridiagonal:
+class BlockLayout:
+    """Blocks of ``m`` consecutive degrees of freedom along a track of ``nt``: block k holds
+    k m … k m + m − 1, the last one padded to a full block.
+
+    Parameters
+    ----------
+    nt, m : int
+    """
+
+    def __init__(self, nt: int, m: int):
+        self.nt = int(nt)
+        self.m = int(m)
+        self.nb = -(-self.nt // self.m)
+
+    def index(self, dofs) -> np.ndarray:
+        """Positions of track degrees of freedom in a block-major vector (see
+        :func:`clmfit.track.kernels._apply`):
+        dof k m + p is at p nb + k."""
+        dofs = np.asarray(dofs, dtype=np.int64)
+        return (dofs % self.m) * self.nb + dofs // self.m
+
+
+class BlockTridiagonal(BlockLayout):
     """The track part of a banded symmetric matrix as a block-tridiagonal matrix, one block per bay.
 
     Numbered along the track, the degrees of freedom of sleeper bay k are k m … k m + m − 1
@@ -46,9 +68,7 @@ class BlockTridiagonal:
     def __init__(self, a, m: int, pad: float = 1.0):
         a = sp.coo_matrix(a)
         nt = a.shape[0]
-        self.m = m
-        self.nt = nt
-        self.nb = -(-nt // m)
+        super().__init__(nt, m)
         kr, kc = a.row // m, a.col // m
         if np.any(np.abs(kr - kc) > 1):
             raise ValueError("matrix is not block tridiagonal with this block size")
@@ -64,13 +84,6 @@ class BlockTridiagonal:
         self.diag[extra // m, extra % m, extra % m] = pad
         self.coupling = np.zeros((self.nb, len(self.rows), len(self.cols)))
         np.add.at(self.coupling, (kc[up], r_pos, c_pos), a.data[up])
-
-    def index(self, dofs) -> np.ndarray:
-        """Positions of track degrees of freedom in a block-major vector (see
-        :func:`clmfit.track.kernels._apply`):
-        dof k m + p is at p nb + k."""
-        dofs = np.asarray(dofs, dtype=np.int64)
-        return (dofs % self.m) * self.nb + dofs // self.m
 
 
 #: Relative tolerance under which two blocks' coefficients count as equal (a few ulps): the
@@ -89,7 +102,8 @@ def _operator_pairs(j, i, shift, vals) -> tuple:
     Parameters
     ----------
     j, i, shift : sequence of int
-        Source row, destination row and block shift (−1, 0, 1) of each pair.
+        Source row, destination row and block shift (−1, 0, 1 for a block-tridiagonal
+        matrix; up to ± the band of a block-banded one) of each pair.
     vals : numpy.ndarray, shape (n_pairs, nb)
         c(k) of each pair at each destination block k (entries at blocks without a source are
         never read).
@@ -97,26 +111,31 @@ def _operator_pairs(j, i, shift, vals) -> tuple:
     Returns
     -------
     tuple
-        (interior, edges). The blocks k_u ≤ k < k_t around the middle of the track whose
-        coefficients all agree with the middle block's to :data:`SAME_BLOCK_RTOL` share them:
-        ``interior`` = (k_u, k_t, out rows (g,), source rows (g, GROUP), shifts (g, GROUP),
-        coefficients (g, GROUP)), the pairs of one out row taken :data:`GROUP` at a time
-        (padded with zero coefficients). The other blocks keep their own: ``edges`` = (blocks
-        (e,), source rows, out rows, shifts (n_pairs,), coefficients (n_pairs, e)).
+        (interior, varying, edges). The blocks k_u ≤ k < k_t around the middle of the track
+        whose coefficients all agree with the middle block's to :data:`SAME_BLOCK_RTOL` share
+        them: ``interior`` = (k_u, k_t, out rows (g,), source rows (g, GROUP), shifts (g,
+        GROUP), coefficients (g, GROUP)), the pairs of one out row taken :data:`GROUP` at a
+        time (padded with zero coefficients). The other blocks keep their own: those whose
+        sources all lie on the track, on either side of the interior, in ``varying`` =
+        ((v0, v1, v2, v3), coefficients (g, GROUP, v1 − v0), coefficients (g, GROUP,
+        v3 − v2)) for the blocks v0 ≤ k < v1 and v2 ≤ k < v3; the blocks within the largest
+        shift of an end in ``edges`` = (blocks (e,), coefficients (e, g, GROUP)).
     """
     j, i, shift = (np.asarray(v, dtype=np.int64) for v in (j, i, shift))
     vals = np.array(vals, dtype=float)
     nb = vals.shape[1]
     mid = nb // 2
+    reach = max(int(np.abs(shift).max(initial=0)), 1)
     scale = np.abs(vals).max(axis=1, keepdims=True)
     same = np.all(np.abs(vals - vals[:, mid:mid + 1]) <= SAME_BLOCK_RTOL * scale, axis=0)
     k_u = mid
-    while k_u > 1 and same[k_u - 1]:  # blocks 0 and nb − 1 lack a neighbour: always edges
+    # the blocks within ``reach`` of an end lack some neighbour: always edges
+    while k_u > reach and same[k_u - 1]:
         k_u -= 1
     k_t = mid + 1
-    while k_t < nb - 1 and same[k_t]:
+    while k_t < nb - reach and same[k_t]:
         k_t += 1
-    if k_t - k_u < 2:
+    if k_t - k_u < 2 or not reach <= mid < nb - reach:
         k_u = k_t = nb  # too short a track for an interior: every block is an edge
     rows, srcs, shifts, coefs = [], [], [], []
     for row in np.unique(i):
@@ -129,36 +148,26 @@ def _operator_pairs(j, i, shift, vals) -> tuple:
             shifts.append(np.concatenate([shift[take], np.zeros(pad, dtype=np.int64)]))
             c = np.zeros((GROUP, nb))
             c[: len(take)] = vals[take]
-            c[: len(take)][(shift[take] == -1), 0] = 0.0  # no source block there
-            c[: len(take)][(shift[take] == 1), nb - 1] = 0.0
+            for q, sft in enumerate(shift[take]):  # no source block there
+                c[q, :max(-sft, 0)] = 0.0
+                c[q, nb - max(sft, 0):] = 0.0
             coefs.append(c)
     g = len(rows)
     c = np.array(coefs, dtype=float).reshape(g, GROUP, nb)
     interior = (k_u, k_t, np.array(rows, dtype=np.int64),
                 np.array(srcs, dtype=np.int64).reshape(g, GROUP),
-                np.array(shifts, dtype=np.int64).reshape(g, GROUP), c[:, :, mid].copy())
-    edges = (np.concatenate([np.arange(min(k_u, nb)), np.arange(k_t, nb)]).astype(np.int64),
-             np.ascontiguousarray(np.concatenate([c[:, :, :min(k_u, nb)], c[:, :, k_t:]],
-                                                 axis=2).transpose(2, 0, 1)))
-    return interior, edges
-
-
-def _matrix_pairs(a: BlockTridiagonal) -> tuple:
-    """The product with ``a`` (diagonal blocks and couplings) as :func:`_operator_pairs`."""
-    nb = a.nb
-    js, is_, shifts, vals = [], [], [], []
-    nz = np.nonzero(np.any(a.diag != 0.0, axis=0))
-    for i, j in zip(*nz, strict=True):
-        js.append(j), is_.append(i), shifts.append(0), vals.append(a.diag[:, i, j])
-    for q, rq in enumerate(a.rows):
-        for p, cp in enumerate(a.cols):
-            e = a.coupling[:, q, p]
-            if not np.any(e):
-                continue
-            # Eᵀ v_{k−1}[R] into block k, and E v_{k+1}[Cs] into block k
-            js.append(rq), is_.append(cp), shifts.append(-1), vals.append(e)
-            js.append(cp), is_.append(rq), shifts.append(1), vals.append(np.append(e[1:], 0.0))
-    return _operator_pairs(js, is_, shifts, np.array(vals).reshape(len(js), nb))
+                np.array(shifts, dtype=np.int64).reshape(g, GROUP),
+                c[:, :, min(mid, nb - 1)].copy())
+    # the blocks between the ends and the interior: their own coefficients, still loops
+    lo = min(reach, nb)
+    hi = max(nb - reach, lo)
+    v0, v1 = lo, min(k_u, hi)
+    v2, v3 = max(k_t, v1), hi
+    varying = (np.array([v0, v1, v2, v3], dtype=np.int64), c[:, :, v0:v1].copy(),
+               c[:, :, v2:v3].copy())
+    ends = np.concatenate([np.arange(lo), np.arange(hi, nb)]).astype(np.int64)
+    edges = (ends, np.ascontiguousarray(c[:, :, ends].transpose(2, 0, 1)))
+    return interior, varying, edges
 
 
 #: Block size from which a solve multiplies by each block's S⁻¹ as a dense matrix rather than
@@ -190,25 +199,27 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
     definite : bool
     keep : numpy.ndarray of int, optional
         The positions in a block that are solved for (default all). The others carry a unit
-        diagonal and no coupling in ``a`` (the dofs :func:`condense` eliminated): their rows of
-        S⁻¹ are left out of the products, and the solve fills them from ``eliminated``.
+        diagonal and no coupling in ``a`` (the dofs :func:`~clmfit.track.condense.condense`
+        eliminated): their rows of S⁻¹ are left out of the products, and the solve fills them
+        from ``eliminated``.
     eliminated : tuple, optional
-        (−G, A_qq⁻¹, −Gᵀ) of :func:`condense` as :func:`sparse_pairs`, and a work vector of
-        the padded track's length.
+        (−G, A_qq⁻¹, −H) of :func:`~clmfit.track.condense.condense` as :func:`sparse_pairs`,
+        and a one-element array (an empty one: nothing condensed).
 
     Returns
     -------
     tuple
-        (S⁻¹, forward, backward, R, Cs, S⁻¹ by block, keep, eliminated): the products with S⁻¹ as
-        :func:`_operator_pairs` and, for blocks of :data:`DENSE_BLOCK` unknowns or more (the
-        K bays of an extended chain), as the inverses themselves, shape (nb, m, m), which
+        (S⁻¹, forward, backward, R, Cs, S⁻¹ by block, keep, eliminated, band): the products
+        with S⁻¹ as :func:`_operator_pairs` and, for blocks of :data:`DENSE_BLOCK` unknowns or
+        more, as the inverses themselves, shape (nb, m, m), which
         :func:`clmfit.track.kernels._dense_blocks` multiplies block by block (else shape
         (0, 0, 0)); the
         two recurrences as :func:`clmfit.track.kernels._sweep` takes them (``forward[k]`` =
         S_k⁻¹[:, Cs] E_kᵀ, ``backward[k]`` = S_k⁻¹[:, R] E_{k+1}), R and Cs padded to at least
         three rows (the kernel's fast path; more coupled rows take its general loop, whose
         coefficients hold only the ``keep`` rows); without ``eliminated``, three times the
-        first product and an empty work vector in its place.
+        first product and an empty array in its place; ``band`` is :data:`NO_BAND` (see
+        :func:`~clmfit.track.band_blocks.band_factor`).
 
     Raises
     ------
@@ -254,7 +265,19 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
     if eliminated is None:
         eliminated = (dense, dense, dense, np.zeros(0))
     return (dense, _three(fwd, keep), _three(bwd, keep), _padded(rr, rest_r),
-            _padded(cc, rest_c), np.ascontiguousarray(blocks), keep, eliminated)
+            _padded(cc, rest_c), np.ascontiguousarray(blocks), keep, eliminated, NO_BAND)
+
+
+#: The ``band`` entry of a block-tridiagonal factor (those of
+#: :func:`~clmfit.track.band_blocks.band_factor` are not empty).
+NO_BAND = (*(np.zeros((0, 0, 0)) for _ in range(8)), *(np.zeros(0, dtype=np.int64)
+                                                       for _ in range(4)),
+           np.zeros((0, 0)), np.zeros((0, 0)), np.zeros(1, dtype=np.int64))
+
+
+def _close(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two blocks agree to :data:`SAME_BLOCK_RTOL` of the larger entry of ``a``."""
+    return bool(np.all(np.abs(a - b) <= SAME_BLOCK_RTOL * np.abs(a).max()))
 
 
 def _inverse(s: np.ndarray, definite: bool) -> np.ndarray:
@@ -286,79 +309,26 @@ def _padded(rows: np.ndarray, rest: np.ndarray) -> np.ndarray:
     return np.concatenate([rows, rest[: max(3 - len(rows), 0)]]).astype(np.int64)
 
 
+def is_symmetric(a, rtol: float = 1e-13) -> bool:
+    """Whether a sparse matrix equals its transpose to ``rtol`` of its largest entry."""
+    a = sp.csr_matrix(a)
+    if not a.nnz:
+        return True
+    return bool(abs(a - a.T).max() <= rtol * abs(a).max())
 
-def sparse_pairs(mat, m: int, nb: int) -> tuple:
-    """Any block-tridiagonal sparse matrix (``m`` dofs per block, not necessarily symmetric)
-    as the product :func:`_operator_pairs` describes: out[i, k] += c(k) v[j, k + shift]."""
+
+def sparse_pairs(mat, m: int, nb: int, band: int = 1) -> tuple:
+    """Any block-banded sparse matrix (``m`` dofs per block, blocks coupled up to ``band``
+    blocks apart, not necessarily symmetric) as the product :func:`_operator_pairs`
+    describes: out[i, k] += c(k) v[j, k + shift]."""
     a = sp.coo_matrix(mat)
     a.sum_duplicates()
     kr, kc = a.row // m, a.col // m
-    if np.any(np.abs(kr - kc) > 1):
-        raise ValueError("matrix is not block tridiagonal with this block size")
-    key = ((a.row % m) * m + a.col % m) * 3 + (kc - kr + 1)
+    if np.any(np.abs(kr - kc) > band):
+        raise ValueError(f"matrix is not block banded ({band}) with this block size")
+    w = 2 * band + 1
+    key = ((a.row % m) * m + a.col % m) * w + (kc - kr + band)
     uniq, which = np.unique(key, return_inverse=True)
     vals = np.zeros((len(uniq), nb))
     np.add.at(vals, (which, kr), a.data)
-    return _operator_pairs((uniq // 3) % m, uniq // (3 * m), uniq % 3 - 1, vals)
-
-
-def _inverse_by_parts(a) -> sp.csr_matrix:
-    """A⁻¹ of a sparse matrix that falls apart into small independent groups of dofs (its
-    connected components), inverted group by group, the groups of one size at once."""
-    from scipy.sparse.csgraph import connected_components
-
-    a = sp.csr_matrix(a)
-    _, label = connected_components(a, directed=False)
-    order = np.argsort(label, kind="stable")
-    sizes = np.bincount(label)
-    start = np.concatenate([[0], np.cumsum(sizes)])
-    rows, cols, vals = [], [], []
-    for size in np.unique(sizes):
-        groups = np.nonzero(sizes == size)[0]
-        idx = order[start[groups][:, None] + np.arange(size)[None, :]]  # (g, size)
-        r = np.repeat(idx, size, axis=1)
-        c = np.tile(idx, (1, size))
-        blocks = np.asarray(a[r.ravel(), c.ravel()]).reshape(len(idx), size, size)
-        inv = np.linalg.inv(blocks)
-        if not np.all(np.isfinite(inv)):
-            raise np.linalg.LinAlgError("singular block of internal dofs")
-        rows.append(r.ravel())
-        cols.append(c.ravel())
-        vals.append(inv.ravel())
-    n = a.shape[0]
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(n, n))
-
-
-def condense(a, q: np.ndarray) -> tuple:
-    """Eliminate the dofs ``q`` of a symmetric sparse matrix whose q–q part falls apart into
-    small groups (the internal dofs of an extended CLM cell: each Maxwell term's joins only its
-    cell's foundations and the ground).
-
-    With t the other dofs, A x = b is solved as x_t = S⁻¹ (b_t − G b_q) and
-    x_q = A_qq⁻¹ b_q − Gᵀ x_t, where G = A_tq A_qq⁻¹ and S = A_tt − G A_qt (the Schur
-    complement, banded like the track without its internal dofs).
-
-    Returns
-    -------
-    (S, −G, A_qq⁻¹, −Gᵀ) : tuple of scipy.sparse.csr_matrix
-        Each in the numbering of ``a`` (shape of ``a``): S with a unit diagonal on the dofs q,
-        −G from q into t, A_qq⁻¹ from q into q and −Gᵀ from t into q.
-
-    Raises
-    ------
-    numpy.linalg.LinAlgError
-        A group of A_qq is singular.
-    """
-    a = sp.csr_matrix(a)
-    n = a.shape[0]
-    q = np.asarray(q, dtype=np.int64)
-    t = np.setdiff1d(np.arange(n), q)
-    h = _inverse_by_parts(a[q][:, q])
-    atq = a[t][:, q]
-    g = (atq @ h).tocsr()
-    s_tt = (a[t][:, t] - g @ atq.T).tocoo()
-    pt = sp.csr_matrix((np.ones(len(t)), (t, np.arange(len(t)))), shape=(n, len(t)))
-    pq = sp.csr_matrix((np.ones(len(q)), (q, np.arange(len(q)))), shape=(n, len(q)))
-    s = (pt @ s_tt @ pt.T + pq @ pq.T).tocsr()
-    return s, (-(pt @ g @ pq.T)).tocsr(), (pq @ h @ pq.T).tocsr(), (-(pq @ g.T @ pt.T)).tocsr()
+    return _operator_pairs((uniq // w) % m, uniq // (w * m), uniq % w - band, vals)

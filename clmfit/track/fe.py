@@ -12,9 +12,10 @@ sleeper to the foundation, and the foundation itself:
   [2]_);
 - ``clm``: the same masses, neighbours coupled by k_c, d_c (the CLM chain of
   :mod:`clmfit.model`, [1]_);
-- ``clm-extended``: the extended chain (:class:`clmfit.extended.model.ExtendedCLM`): each
-  cell's network of springs, dashpots, masses and inerters joining the foundation, its internal
-  dofs, the ground and the foundations j ± k, k ≤ K (:mod:`clmfit.track.fe_extended`).
+- ``clm-extended``: the extended chain (:class:`clmfit.extended.model.ExtendedCLM`): the
+  foundations coupled to j ± k, k ≤ K, through one internal dof per pole and sleeper (the
+  default states form), or through each cell's network of springs, dashpots, masses and
+  inerters (:mod:`clmfit.track.fe_extended`).
 
 The rail ends are free and lie at the first and last sleeper. Degrees of freedom are numbered
 along the track (rail w, θ, then sleeper, foundation and the foundation's internal dofs at
@@ -40,7 +41,7 @@ import scipy.sparse as sp
 from clmfit.errors import InputError
 from clmfit.extended.model import ExtendedCLM
 from clmfit.model import CLMParameters
-from clmfit.track.fe_extended import extended_links, internal_names
+from clmfit.track.fe_extended import REALISATIONS, extended_links, internal_names, state_links
 from clmfit.track.parameters import TrackParameters
 from clmfit.track.timoshenko import element_matrices, shear_parameter
 
@@ -78,6 +79,9 @@ class FETrack:
     internal_dof : numpy.ndarray of int, shape (n_sleepers, nq)
         The internal dofs of each sleeper's extended cell, in the order of
         :func:`clmfit.track.fe_extended.internal_names` (nq = 0 but for ``clm-extended``).
+    realisation : str
+        The form of an extended chain (:data:`clmfit.track.fe_extended.REALISATIONS`):
+        ``states`` (M, C, K not symmetric) or ``network``; ``states`` for the others.
     """
 
     track: TrackParameters
@@ -94,6 +98,7 @@ class FETrack:
     sleeper_dof: np.ndarray
     foundation_dof: np.ndarray
     internal_dof: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=int))
+    realisation: str = "states"
 
     @property
     def static_stiffness(self) -> float:
@@ -228,7 +233,7 @@ def _beam_matrices(ei: float, mass: float, le: float) -> tuple[np.ndarray, np.nd
 
 def assemble_track(track: TrackParameters, foundation: str = "clm",
                    soil: CLMParameters | None = None, n_sleepers: int = 100,
-                   elements_per_bay: int = 4) -> FETrack:
+                   elements_per_bay: int = 4, realisation: str = "states") -> FETrack:
     """Assemble the finite track.
 
     Parameters
@@ -244,6 +249,10 @@ def assemble_track(track: TrackParameters, foundation: str = "clm",
         Number of sleepers (≥ 3).
     elements_per_bay : int
         Beam elements per sleeper bay (≥ 1).
+    realisation : str
+        How an extended chain enters the matrices (:mod:`clmfit.track.fe_extended`):
+        ``states``, one internal dof per pole and sleeper (the default, fewest dofs), or
+        ``network``, its element network (symmetric matrices with a mechanical energy).
 
     Returns
     -------
@@ -255,6 +264,8 @@ def assemble_track(track: TrackParameters, foundation: str = "clm",
         raise InputError(f"sleepers = {n_sleepers}: expected at least 3")
     if elements_per_bay < 1:
         raise InputError(f"elements per bay = {elements_per_bay}: expected at least 1")
+    if realisation not in REALISATIONS:
+        raise InputError(f"realisation {realisation!r}: expected one of {', '.join(REALISATIONS)}")
     if foundation != "winkler":
         if soil is None:
             raise InputError(f"foundation {foundation}: needs the parameters m_f, k_f, d_f, ...")
@@ -270,7 +281,7 @@ def assemble_track(track: TrackParameters, foundation: str = "clm",
         soil = None
     ne = elements_per_bay
     n_nodes = (n_sleepers - 1) * ne + 1
-    nq = len(internal_names(soil)) if foundation == "clm-extended" else 0
+    nq = len(internal_names(soil, realisation)) if foundation == "clm-extended" else 0
     per_sleeper = (2 + nq) if soil is not None else 1
     # numbering along the track: node i has w, θ, then (sleeper, foundation) at sleeper nodes
     extra = np.zeros(n_nodes, dtype=int)
@@ -317,7 +328,8 @@ def assemble_track(track: TrackParameters, foundation: str = "clm",
     mdiag = np.zeros(n_dof)
     mdiag[sleeper] = track.m_s
     if foundation == "clm-extended":  # m_f is one of the cell's elements
-        net = extended_links(soil, found, internal, track.k_b)
+        net = (state_links(soil, found, internal) if realisation == "states"
+               else extended_links(soil, found, internal, track.k_b))
         K, C, M = (mat + sp.coo_matrix((net[key][2], (net[key][0], net[key][1])),
                                        shape=(n_dof, n_dof))
                    for mat, key in ((K, "K"), (C, "C"), (M, "M")))
@@ -329,6 +341,7 @@ def assemble_track(track: TrackParameters, foundation: str = "clm",
         elements_per_bay=ne, M=M.tocsr(), C=C.tocsr(), K=K.tocsr(),
         x_nodes=np.arange(n_nodes) * le, rail_w=rail_w, rail_theta=rail_t,
         sleeper_dof=sleeper, foundation_dof=found, internal_dof=internal,
+        realisation=realisation,
     )
 
 

@@ -28,7 +28,9 @@ from clmfit.track.fe import hermite
 #: The kernels, compiled by :func:`jit`: name → whether products and sums may fuse (LLVM's
 #: ``contract``, nothing else of fast-math; half the operations in the long loops).
 _KERNELS = {"_hermite": False, "_contact": False, "_contacts": False, "_apply": True,
-            "_sweep_rows": True, "_sweep": True, "_dense_blocks": True, "_block_solve": False,
+            "_apply_varying": True,
+            "_sweep_rows": True, "_sweep": True, "_band_sweeps": True, "_dense_blocks": True,
+            "_block_solve": False,
             "_solve_kept": False,
             "_unit_column": False, "_move_column": False, "_steps": False}
 #: Kernels inlined where they are called (no call boundary: the factor's many arrays are not
@@ -71,9 +73,9 @@ def _apply(op, v, out, k0, k1):
 
     Vectors are block-major, shape (m, nb): entry p of every block in one contiguous row, so
     over the interior, where the coefficients do not change, each group of pairs is one loop
-    along the track.
+    along the track; so it is where they change but every source lies on the track.
     """
-    (k_u, k_t, g_out, g_src, g_shift, g_coef), (blocks, e_coef) = op
+    (k_u, k_t, g_out, g_src, g_shift, g_coef), (vr, c_lo, c_hi), (blocks, e_coef) = op
     nb = v.shape[1]
     a, b = max(k_u, k0), min(k_t, k1)
     for g in range(len(g_out)):
@@ -87,6 +89,8 @@ def _apply(op, v, out, k0, k1):
         c0, c1, c2, c3 = g_coef[g, 0], g_coef[g, 1], g_coef[g, 2], g_coef[g, 3]
         for k in range(b - a):
             o[k] += c0 * w0[k] + c1 * w1[k] + c2 * w2[k] + c3 * w3[k]
+    _apply_varying(g_out, g_src, g_shift, c_lo, vr[0], vr[1], v, out, k0, k1)
+    _apply_varying(g_out, g_src, g_shift, c_hi, vr[2], vr[3], v, out, k0, k1)
     for b in range(len(blocks)):
         k = blocks[b]
         if k < k0 or k >= k1:
@@ -98,6 +102,26 @@ def _apply(op, v, out, k0, k1):
                 kk = min(max(k + g_shift[g, q], 0), nb - 1)
                 acc += c[g, q] * v[g_src[g, q], kk]
             out[g_out[g], k] += acc
+
+
+def _apply_varying(g_out, g_src, g_shift, coef, lo, hi, v, out, k0, k1):
+    """:func:`_apply` over the blocks lo ≤ k < hi (and k0 ≤ k < k1), each with its own
+    coefficients ``coef[:, :, k − lo]``."""
+    a, b = max(lo, k0), min(hi, k1)
+    if b <= a:
+        return
+    for g in range(len(g_out)):
+        o = out[g_out[g], a:b]
+        s0, s1, s2, s3 = g_shift[g, 0], g_shift[g, 1], g_shift[g, 2], g_shift[g, 3]
+        w0 = v[g_src[g, 0], a + s0:b + s0]
+        w1 = v[g_src[g, 1], a + s1:b + s1]
+        w2 = v[g_src[g, 2], a + s2:b + s2]
+        w3 = v[g_src[g, 3], a + s3:b + s3]
+        c = coef[g]
+        c0, c1, c2, c3 = c[0, a - lo:b - lo], c[1, a - lo:b - lo], c[2, a - lo:b - lo], \
+            c[3, a - lo:b - lo]
+        for k in range(b - a):
+            o[k] += c0[k] * w0[k] + c1[k] * w1[k] + c2[k] * w2[k] + c3[k] * w3[k]
 
 
 def _sweep(coef, rows, x, k0, k1, step):
@@ -141,40 +165,131 @@ def _sweep_rows(coef, rows, keep, x, k0, k1, step):
 
 
 def _block_solve(factor, b, x, k0, k1):
-    """x = A⁻¹ b for the factor of :func:`~clmfit.track.blocks.block_factor`; b, x block-major
-    (m, nb), distinct.
+    """x = A⁻¹ b for the factor of :func:`~clmfit.track.blocks.block_factor` (or
+    :func:`~clmfit.track.band_blocks.band_factor`); b, x block-major (m, nb), distinct.
 
     Only the blocks k0 ≤ k < k1 are computed (all of them: k0 = 0, k1 = nb), x being zero
-    outside: exact when b vanishes outside and x is negligible there.
+    outside: exact when b vanishes outside and x is negligible there. With condensed dofs q,
+    b's other rows are overwritten by b_t − G b_q (unchanged where b_q = 0).
     """
-    dense, fwd, bwd, rows, cols, inv, keep, (g_op, h_op, gt_op, work) = factor
-    if not work.shape[0]:
-        _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, b, x, k0, k1)
+    dense, fwd, bwd, rows, cols, inv, keep, (g_op, h_op, gt_op, condensed), band = factor
+    if not condensed.shape[0]:
+        _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1)
         return
-    # condensed (see clmfit.track.blocks.condense): b_t − G b_q first
-    w = work.reshape(b.shape)
-    lo, hi = max(k0 - 1, 0), min(k1 + 1, b.shape[1])
-    w[:, lo:hi] = b[:, lo:hi]
-    _apply(g_op, b, w, lo, hi)
-    _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, w, x, k0, k1)
-    # x_q = A_qq⁻¹ b_q − Gᵀ x_t (the rows q, which the solve left at zero)
+    # condensed (see clmfit.track.condense.condense): b_t − G b_q first, in place (G maps the
+    # rows q into the others, so b_q is still there for x_q below)
+    _apply(g_op, b, b, k0, k1)
+    _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1)
+    # x_q = A_qq⁻¹ b_q − H x_t (the rows q, which the solve left at zero)
     _apply(h_op, b, x, k0, k1)
     _apply(gt_op, x, x, k0, k1)
 
 
-def _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, b, x, k0, k1):
+def _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1):
     """:func:`_block_solve` of the kept rows (all but the condensed ones, left at zero)."""
     x[:, k0:k1] = 0.0
     if inv.shape[0]:
         _dense_blocks(inv, keep, b, x, k0, k1)
     else:
         _apply(dense, b, x, k0, k1)
-    if len(rows) == 3:
+    if band[0].shape[0]:
+        _band_sweeps(band, keep, x, k0, k1)
+    elif len(rows) == 3:
         _sweep(fwd, rows, x, k0 + 1, k1, 1)
         _sweep(bwd, cols, x, k1 - 2, k0 - 1, -1)
     else:
         _sweep_rows(fwd, rows, keep, x, k0 + 1, k1, 1)
         _sweep_rows(bwd, cols, keep, x, k1 - 2, k0 - 1, -1)
+
+
+def _band_sweeps(band, keep, x, k0, k1):
+    """The two recurrences of a :func:`~clmfit.track.band_blocks.band_factor` solve, on x = S⁻¹ b
+    (block-major, the blocks k0 ≤ k < k1, zero outside):
+    forward x_k −= S_k⁻¹[:, P] t_k, t_k = Σ_d W_{k,k−d}[P, R] x_{k−d}[R],
+    backward x_k −= S_k⁻¹[:, R] u_k, u_k = Σ_d W_{k+d,k}[P, R]ᵀ x_{k+d}[P]
+    (see :func:`~clmfit.track.band_blocks._band_sweep_data` for the shapes).
+
+    Only the rows the recurrences read (R forward, P backward) are updated as they run, with
+    t and u held in registers: this is the sequential part of a solve. The other rows follow
+    in one pass along the track for all blocks at once (it vectorises).
+    """
+    near, far, gp_r, sr_p, m_r, n_p, gpv, srv, prow, rcol, rest_f, rest_b, t, u, fr = band
+    nd = far.shape[1] + 1 if near.shape[0] > 0 else 1
+    f = fr[0]
+    q0, q1, q2 = prow[0], prow[1], prow[2]
+    r0, r1, r2, r3, r4 = rcol[0], rcol[1], rcol[2], rcol[3], rcol[4]
+    for k in range(k0, k1):
+        t0 = t1 = t2 = tf = 0.0
+        if k > k0:
+            c = near[k]
+            j = k - 1
+            x0, x1, x2, x3, x4 = x[r0, j], x[r1, j], x[r2, j], x[r3, j], x[r4, j]
+            for d in range(min(nd, k - k0), 1, -1):  # the chain: foundation to foundation
+                e = far[k, d - 2]
+                tf += e[0] * x[q0, k - d] + e[1] * x[q1, k - d] + e[2] * x[q2, k - d]
+            # x_k[R] −= (S⁻¹[R, P] W) x_{k−1}[R] + S⁻¹[R, f] t_f: one product on the path
+            # from block to block (t itself is only for the other rows), summed as a tree
+            # (the parentheses: the chain's latency is the sweep's cost)
+            mk, g = m_r[k], gp_r[k]
+            x[r0, k] -= ((mk[0, 0] * x0 + mk[0, 1] * x1) + (mk[0, 2] * x2 + mk[0, 3] * x3)
+                         + (mk[0, 4] * x4 + g[0, f] * tf))
+            x[r1, k] -= ((mk[1, 0] * x0 + mk[1, 1] * x1) + (mk[1, 2] * x2 + mk[1, 3] * x3)
+                         + (mk[1, 4] * x4 + g[1, f] * tf))
+            x[r2, k] -= ((mk[2, 0] * x0 + mk[2, 1] * x1) + (mk[2, 2] * x2 + mk[2, 3] * x3)
+                         + (mk[2, 4] * x4 + g[2, f] * tf))
+            x[r3, k] -= ((mk[3, 0] * x0 + mk[3, 1] * x1) + (mk[3, 2] * x2 + mk[3, 3] * x3)
+                         + (mk[3, 4] * x4 + g[3, f] * tf))
+            x[r4, k] -= ((mk[4, 0] * x0 + mk[4, 1] * x1) + (mk[4, 2] * x2 + mk[4, 3] * x3)
+                         + (mk[4, 4] * x4 + g[4, f] * tf))
+            t0 = c[0, 0] * x0 + c[0, 1] * x1 + c[0, 2] * x2 + c[0, 3] * x3 + c[0, 4] * x4
+            t1 = c[1, 0] * x0 + c[1, 1] * x1 + c[1, 2] * x2 + c[1, 3] * x3 + c[1, 4] * x4
+            t2 = c[2, 0] * x0 + c[2, 1] * x1 + c[2, 2] * x2 + c[2, 3] * x3 + c[2, 4] * x4
+            if f == 0:
+                t0 += tf
+            elif f == 1:
+                t1 += tf
+            else:
+                t2 += tf
+        t[0, k], t[1, k], t[2, k] = t0, t1, t2
+    for k in range(k1 - 1, k0 - 1, -1):
+        u0 = u1 = u2 = u3 = u4 = 0.0
+        if k < k1 - 1:
+            c = near[k + 1]
+            j = k + 1
+            p0, p1, p2 = x[q0, j], x[q1, j], x[q2, j]
+            uf0 = uf1 = uf2 = 0.0
+            for d in range(min(nd, k1 - 1 - k), 1, -1):
+                e = far[k + d, d - 2]
+                pf = x[prow[f], k + d]
+                uf0 += e[0] * pf
+                uf1 += e[1] * pf
+                uf2 += e[2] * pf
+            # x_k[P] −= (S⁻¹[P, R] Wᵀ) x_{k+1}[P] + S⁻¹[P, :3] u_f, as forward
+            nk, g = n_p[k], sr_p[k]
+            x[q0, k] -= ((nk[0, 0] * p0 + nk[0, 1] * p1)
+                         + (nk[0, 2] * p2 + (g[0, 0] * uf0 + g[0, 1] * uf1 + g[0, 2] * uf2)))
+            x[q1, k] -= ((nk[1, 0] * p0 + nk[1, 1] * p1)
+                         + (nk[1, 2] * p2 + (g[1, 0] * uf0 + g[1, 1] * uf1 + g[1, 2] * uf2)))
+            x[q2, k] -= ((nk[2, 0] * p0 + nk[2, 1] * p1)
+                         + (nk[2, 2] * p2 + (g[2, 0] * uf0 + g[2, 1] * uf1 + g[2, 2] * uf2)))
+            u0 = c[0, 0] * p0 + c[1, 0] * p1 + c[2, 0] * p2 + uf0
+            u1 = c[0, 1] * p0 + c[1, 1] * p1 + c[2, 1] * p2 + uf1
+            u2 = c[0, 2] * p0 + c[1, 2] * p1 + c[2, 2] * p2 + uf2
+            u3 = c[0, 3] * p0 + c[1, 3] * p1 + c[2, 3] * p2
+            u4 = c[0, 4] * p0 + c[1, 4] * p1 + c[2, 4] * p2
+        u[0, k], u[1, k], u[2, k], u[3, k], u[4, k] = u0, u1, u2, u3, u4
+    # the other rows: x[rest_f] −= S⁻¹[rest_f, P] t, x[rest_b] −= S⁻¹[rest_b, R] u
+    for i in range(len(rest_f)):
+        o = x[rest_f[i]]
+        a0, a1, a2 = gpv[0, i], gpv[1, i], gpv[2, i]
+        for k in range(k0, k1):
+            o[k] -= a0[k] * t[0, k] + a1[k] * t[1, k] + a2[k] * t[2, k]
+    for i in range(len(rest_b)):
+        o = x[rest_b[i]]
+        b0, b1, b2, b3, b4 = srv[0, i], srv[1, i], srv[2, i], srv[3, i], srv[4, i]
+        for k in range(k0, k1):
+            o[k] -= (b0[k] * u[0, k] + b1[k] * u[1, k] + b2[k] * u[2, k] + b3[k] * u[3, k]
+                     + b4[k] * u[4, k])
 
 
 def _dense_blocks(inv, keep, b, x, k0, k1):
@@ -204,9 +319,10 @@ def _unit_column(factor, dof, unit, col, m, nb, old):
     """Column ``dof`` of A⁻¹ into ``col`` (block-major, zero outside the returned window).
 
     A⁻¹'s columns decay fast along the track (the inertia term 4M/dt² dominates A), so the
-    solve runs over a window of blocks around the load, widened until the column has fallen
-    below :data:`UNIT_TAIL` of its peak at both ends of the window: what is left out is below
-    the column's own rounding. ``old`` is the window ``col`` held before (zero elsewhere): only
+    solve runs over a window of blocks around the load (first as wide as ``old``, at least
+    :data:`UNIT_HALF_WIDTH` blocks either side), widened until the column has fallen below
+    :data:`UNIT_TAIL` of its peak at both ends of the window: what is left out is below the
+    column's own rounding. ``old`` is the window ``col`` held before (zero elsewhere): only
     it is cleared, so the cost does not grow with the track's length.
 
     Returns
@@ -218,7 +334,7 @@ def _unit_column(factor, dof, unit, col, m, nb, old):
     unit[dof] = 1.0
     u2, c2 = unit.reshape((m, nb)), col.reshape((m, nb))
     c2[:, old[0]:old[1]] = 0.0
-    half = UNIT_HALF_WIDTH
+    half = max(UNIT_HALF_WIDTH, (old[1] - old[0]) // 2)  # the last column's width, a good guess
     while True:
         k0, k1 = max(kj - half, 0), min(kj + half + 1, nb)
         _block_solve(factor, u2, c2, k0, k1)  # clears the window it writes

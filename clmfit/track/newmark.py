@@ -4,7 +4,8 @@ The effective matrix A = K + 2C/dt + 4M/dt² of the Newmark scheme with average 
 [1]_ does not change during a run: it is symmetric positive definite and banded (the numbering runs
 along the track), so :class:`BandedCholesky` factorises it once (LAPACK ``dpbtrf``) and every
 solve is one banded back-substitution (``dpbtrs``); on a ``clm-extended`` track, whose A is
-symmetric but indefinite, :func:`banded_factor` falls back to a banded LU (:class:`BandedLU`).
+not symmetric (the default states form) or symmetric but indefinite (the network form),
+:func:`banded_factor` falls back to a banded LU (:class:`BandedLU`).
 :func:`_march_reference` steps a run set up by :func:`clmfit.track.simulate.simulate` (a
 :class:`_Marching`) one Python iteration per step;
 the compiled stepping (:mod:`clmfit.track.stepping`) runs the same scheme and agrees with it to
@@ -27,6 +28,7 @@ from scipy.linalg import lapack
 
 from clmfit.errors import SolverError
 from clmfit.track import kernels
+from clmfit.track.blocks import is_symmetric
 from clmfit.track.contact import solve_contact
 from clmfit.track.fe import FETrack, hermite
 
@@ -74,9 +76,11 @@ class BandedCholesky:
 class BandedLU:
     """LU factor (partial pivoting, LAPACK ``dgbtrf``) of a sparse banded matrix.
 
-    For the effective Newmark matrix of a ``clm-extended`` track, symmetric but indefinite when
-    the extended chain has elements of negative value (the chain as a whole is passive, its
-    elements need not be): the scheme is the same, only the factorisation differs.
+    For the effective Newmark matrix of a ``clm-extended`` track: not symmetric in the states
+    form, whose internal dofs are driven by the foundations' motion without acting back through
+    themselves, and indefinite in the network form when the chain has elements of negative
+    value (the chain as a whole is passive, its elements need not be): the scheme is the same,
+    only the factorisation differs.
 
     Parameters
     ----------
@@ -107,8 +111,14 @@ class BandedLU:
 
 
 def banded_factor(a, definite: bool = True):
-    """A's :class:`BandedCholesky`; when A is not positive definite and ``definite`` is False,
-    its :class:`BandedLU` instead (else the Cholesky's :class:`SolverError`)."""
+    """A's :class:`BandedCholesky`; when ``definite`` is False and A is not symmetric or not
+    positive definite, its :class:`BandedLU` instead (else the Cholesky's
+    :class:`SolverError`, or one saying A is not symmetric)."""
+    if not is_symmetric(a):
+        if definite:
+            raise SolverError("the effective Newmark matrix is not symmetric, so not positive "
+                              "definite")
+        return BandedLU(a)
     try:
         return BandedCholesky(a)
     except SolverError:

@@ -230,7 +230,7 @@ def simulate(
     definite = fe.foundation != "clm-extended"  # see fe_extended: elements may be negative
     if method == "compiled":
         solver = stepping.prepare(a_mat, K, C, nt, block_size(fe), dt, definite,
-                                  fe.internal_dof.ravel())
+                                  fe.internal_dof.ravel(), block_band(fe))
     else:
         solver = banded_factor(a_mat, definite)
 
@@ -298,10 +298,14 @@ def simulate(
 
 
 def block_size(fe: FETrack) -> int:
-    """Dofs of one block of the compiled solve: K sleeper bays for a chain coupled to K
-    neighbours (then only neighbouring blocks couple), one bay otherwise."""
-    bay = int(fe.sleeper_dof[1] - fe.sleeper_dof[0])
-    return bay * (fe.soil.K if fe.foundation == "clm-extended" else 1)
+    """Dofs of one block of the compiled solve: one sleeper bay (see :func:`block_band`)."""
+    return int(fe.sleeper_dof[1] - fe.sleeper_dof[0])
+
+
+def block_band(fe: FETrack) -> int:
+    """How many blocks (sleeper bays) apart the compiled solve's blocks couple: K for an
+    extended chain coupled to K neighbours, one for every other foundation."""
+    return fe.soil.K if fe.foundation == "clm-extended" else 1
 
 
 def _soil_force_sleepers(fe: FETrack, sleepers) -> np.ndarray:

@@ -16,7 +16,7 @@ reformulated so that a step is a few passes along the track that vectorise:
   a banded Cholesky back-substitution is instead one long chain of dependent scalar operations;
 - on a ``clm-extended`` track the internal dofs of the cells, which only join their own cell's
   foundations and the ground in small groups, are first condensed out of A
-  (:func:`~clmfit.track.blocks.condense`): the blocks are eliminated on the track's own dofs
+  (:func:`~clmfit.track.condense.condense`): the blocks are eliminated on the track's own dofs
   (30 and 40 of 54 and 200 per block on the shipped chains, 5 and 6 coupled to the next block
   instead of 17 and 86), and each solve recovers the internal dofs by two sparse products;
 - vectors are stored block-major (entry p of every block contiguous), so every product is a
@@ -38,13 +38,15 @@ import scipy.sparse as sp
 
 from clmfit.errors import SolverError
 from clmfit.track import kernels
+from clmfit.track.band_blocks import band_factor
 from clmfit.track.blocks import (
+    BlockLayout,
     BlockTridiagonal,
-    _matrix_pairs,
     block_factor,
-    condense,
+    is_symmetric,
     sparse_pairs,
 )
+from clmfit.track.condense import condense
 from clmfit.track.kernels import available, jit
 
 __all__ = ["CHUNK", "BlockTridiagonal", "available", "block_factor", "jit", "march", "prepare"]
@@ -83,7 +85,7 @@ def _same_in_every_block(dofs, nt: int, m: int) -> bool:
 
 
 def prepare(a, k, c, nt: int, m: int, dt: float, definite: bool = True,
-            eliminate=None) -> tuple:
+            eliminate=None, band: int = 1) -> tuple:
     """What :func:`march` needs of the matrices: A = K + 2C/dt + 4M/dt² eliminated by blocks,
     −4K and −(4/dt) C as products, the vehicle's own blocks.
 
@@ -99,41 +101,58 @@ def prepare(a, k, c, nt: int, m: int, dt: float, definite: bool = True,
         Time step [s].
     definite : bool
         Whether A must be positive definite (False: symmetric indefinite is factorised too,
-        see :func:`~clmfit.track.blocks.block_factor`).
+        see :func:`~clmfit.track.blocks.block_factor`). K, C and A need not be symmetric
+        where ``eliminate`` leaves a symmetric A on the other dofs (the states form of a
+        ``clm-extended`` track, :mod:`clmfit.track.fe_extended`).
     eliminate : numpy.ndarray of int, optional
         Track dofs eliminated from A before the block elimination and recovered after it in
-        every solve (:func:`~clmfit.track.blocks.condense`): the internal dofs of a
+        every solve (:func:`~clmfit.track.condense.condense`): the internal dofs of a
         ``clm-extended`` track, the same positions in every bay (if they are not the same in
         every block, nothing is condensed).
+    band : int
+        How many blocks apart the blocks of A couple: 1 (block tridiagonal,
+        :func:`~clmfit.track.blocks.block_factor`), or K for the one-bay blocks of a chain
+        coupled to K neighbours (:func:`~clmfit.track.band_blocks.band_factor`).
 
     Returns
     -------
     tuple
-        (blocks, factor, stiffness, damping, vehicle): the :class:`BlockTridiagonal` of A, its
-        :func:`block_factor`, −4K and −(4/dt) C as :func:`clmfit.track.kernels._apply` takes
-        them, and (−4K_v, −(4/dt) C_v, A_v⁻¹) of the vehicles, each of shape (axles, 3, 3).
+        (blocks, factor, stiffness, damping, vehicle): the :class:`BlockTridiagonal` of A (a
+        :class:`~clmfit.track.blocks.BlockLayout` when ``band`` > 1), its factor, −4K and
+        −(4/dt) C as :func:`clmfit.track.kernels._apply` takes them, and (−4K_v, −(4/dt) C_v,
+        A_v⁻¹) of the vehicles, each of shape (axles, 3, 3).
 
     Raises
     ------
     SolverError
-        A is not positive definite.
+        A is not positive definite (``definite``), not invertible by blocks, or not symmetric
+        on the dofs it keeps.
     """
     a, k, c = (sp.csr_matrix(v) for v in (a, k, c))
     a_t, keep, eliminated = a[:nt, :nt], None, None
     try:
         if _same_in_every_block(eliminate, nt, m):
             a_t, *ops = condense(a_t, eliminate)
+            a_t = 0.5 * (a_t + a_t.T) if is_symmetric(a_t) else a_t  # to the last ulp
             nb = -(-nt // m)
             keep = np.setdiff1d(np.arange(m), np.asarray(eliminate) % m)
-            eliminated = (*(sparse_pairs(o, m, nb) for o in ops), np.zeros(nb * m))
-        blocks = BlockTridiagonal(a_t, m)
-        factor = block_factor(blocks, definite, keep, eliminated)
+            eliminated = (*(sparse_pairs(o, m, nb, band) for o in ops), np.ones(1))
+        if not is_symmetric(a_t):
+            raise SolverError("the effective Newmark matrix of the track is not symmetric on "
+                              "the dofs the compiled stepping eliminates by blocks")
+        if band > 1:
+            blocks = BlockLayout(nt, m)
+            factor = band_factor(a_t, m, band, definite, keep, eliminated)
+        else:
+            blocks = BlockTridiagonal(a_t, m)
+            factor = block_factor(blocks, definite, keep, eliminated)
     except np.linalg.LinAlgError as err:
         what = "positive definite" if definite else "invertible by blocks"
         raise SolverError(f"the effective Newmark matrix is not {what}: check masses, "
                           "stiffnesses and the passivity of the foundation damping") from err
-    stiff = _matrix_pairs(BlockTridiagonal(-4.0 * k[:nt, :nt], m, pad=0.0))
-    damp = _matrix_pairs(BlockTridiagonal((-4.0 / dt) * c[:nt, :nt], m, pad=0.0))
+    nb = -(-nt // m)
+    stiff = sparse_pairs(-4.0 * k[:nt, :nt], m, nb, band)
+    damp = sparse_pairs((-4.0 / dt) * c[:nt, :nt], m, nb, band)
     na = (a.shape[0] - nt) // 3
     veh = tuple(np.array([blk(v) for v in range(na)]) for blk in (
         lambda v: -4.0 * _vehicle_block(k, nt, v),
