@@ -119,7 +119,8 @@ def _operator_pairs(j, i, shift, vals) -> tuple:
         sources all lie on the track, on either side of the interior, in ``varying`` =
         ((v0, v1, v2, v3), coefficients (g, GROUP, v1 − v0), coefficients (g, GROUP,
         v3 − v2)) for the blocks v0 ≤ k < v1 and v2 ≤ k < v3; the blocks within the largest
-        shift of an end in ``edges`` = (blocks (e,), coefficients (e, g, GROUP)).
+        shift of an end in ``edges`` = (blocks (e,), coefficients (e, g, GROUP), each source's
+        index in the flattened vector (e, g, GROUP), clamped to the track).
     """
     j, i, shift = (np.asarray(v, dtype=np.int64) for v in (j, i, shift))
     vals = np.array(vals, dtype=float)
@@ -166,7 +167,12 @@ def _operator_pairs(j, i, shift, vals) -> tuple:
     varying = (np.array([v0, v1, v2, v3], dtype=np.int64), c[:, :, v0:v1].copy(),
                c[:, :, v2:v3].copy())
     ends = np.concatenate([np.arange(lo), np.arange(hi, nb)]).astype(np.int64)
-    edges = (ends, np.ascontiguousarray(c[:, :, ends].transpose(2, 0, 1)))
+    # each source's place in the flattened vector, clamped to the track (its coefficient is
+    # zero where it falls off)
+    src_blocks = np.clip(ends[:, None, None] + interior[4][None], 0, max(nb - 1, 0))
+    flat = interior[3][None] * nb + src_blocks
+    edges = (ends, np.ascontiguousarray(c[:, :, ends].transpose(2, 0, 1)),
+             np.ascontiguousarray(flat, dtype=np.int64))
     return interior, varying, edges
 
 

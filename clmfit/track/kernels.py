@@ -75,7 +75,7 @@ def _apply(op, v, out, k0, k1):
     over the interior, where the coefficients do not change, each group of pairs is one loop
     along the track; so it is where they change but every source lies on the track.
     """
-    (k_u, k_t, g_out, g_src, g_shift, g_coef), (vr, c_lo, c_hi), (blocks, e_coef) = op
+    (k_u, k_t, g_out, g_src, g_shift, g_coef), (vr, c_lo, c_hi), (blocks, e_coef, e_src) = op
     nb = v.shape[1]
     a, b = max(k_u, k0), min(k_t, k1)
     for g in range(len(g_out)):
@@ -91,17 +91,16 @@ def _apply(op, v, out, k0, k1):
             o[k] += c0 * w0[k] + c1 * w1[k] + c2 * w2[k] + c3 * w3[k]
     _apply_varying(g_out, g_src, g_shift, c_lo, vr[0], vr[1], v, out, k0, k1)
     _apply_varying(g_out, g_src, g_shift, c_hi, vr[2], vr[3], v, out, k0, k1)
+    vf, of = v.reshape(v.size), out.reshape(out.size)
     for b in range(len(blocks)):
         k = blocks[b]
         if k < k0 or k >= k1:
             continue
-        c = e_coef[b]
-        for g in range(len(g_out)):
-            acc = 0.0
-            for q in range(4):  # a source outside the track has a zero coefficient
-                kk = min(max(k + g_shift[g, q], 0), nb - 1)
-                acc += c[g, q] * v[g_src[g, q], kk]
-            out[g_out[g], k] += acc
+        for g in range(len(g_out)):  # a source outside the track has a zero coefficient
+            of[g_out[g] * nb + k] += (e_coef[b, g, 0] * vf[e_src[b, g, 0]]
+                                      + e_coef[b, g, 1] * vf[e_src[b, g, 1]]
+                                      + e_coef[b, g, 2] * vf[e_src[b, g, 2]]
+                                      + e_coef[b, g, 3] * vf[e_src[b, g, 3]])
 
 
 def _apply_varying(g_out, g_src, g_shift, coef, lo, hi, v, out, k0, k1):
