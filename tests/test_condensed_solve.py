@@ -18,7 +18,7 @@ from clmfit.track import kernels, stepping
 from clmfit.track.blocks import sparse_pairs
 from clmfit.track.fe import assemble_track
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.simulate import block_band, block_size, simulate
+from clmfit.track.simulate import block_band, block_size, condensed_dofs, simulate
 from clmfit.track.vehicle import VehicleParameters
 
 pytest.importorskip("numba")
@@ -47,15 +47,16 @@ def _block_major(blocks, v):
 @pytest.mark.parametrize("per_bay", [1, 2, 4])
 def test_condensed_block_solve_equals_sparse_lu(layered, form, per_bay):
     """The banded elimination (one block per bay, coupled K = 4 blocks apart) of either form,
-    with one to four rail elements per bay (the rail's last node in a bay, or none, among the
-    rows coupled to the next block), against SuperLU."""
+    with one to four rail elements per bay, against SuperLU."""
     stepping.jit()
     fe = assemble_track(layered.track, "clm-extended", layered.soil, 30, per_bay,
                         realisation=form)
     a = (fe.K + (2 / DT) * fe.C + (4 / DT**2) * fe.M).tocsc()
     blocks, factor, *_ = stepping.prepare(a, fe.K, fe.C, fe.n_dof, block_size(fe), DT, False,
-                                          fe.internal_dof.ravel(), block_band(fe))
-    assert len(factor[6]) < blocks.m  # the internal dofs were eliminated
+                                          condensed_dofs(fe), block_band(fe))
+    # the internal dofs and the rail's nodes between sleepers were eliminated: the rail's
+    # sleeper node, the sleeper and the foundation are left
+    assert len(factor[6]) == 4 and blocks.m == 2 * per_bay + 2 + fe.internal_dof.shape[1]
     assert factor[8][0].shape[0] == blocks.nb  # by the banded elimination
     b = np.random.default_rng(2).standard_normal(fe.n_dof)
     x = np.zeros(blocks.nb * blocks.m)
@@ -67,7 +68,8 @@ def test_condensed_block_solve_equals_sparse_lu(layered, form, per_bay):
     assert np.abs(x[blocks.index(np.arange(fe.n_dof))] - ref).max() <= 1e-12 * np.abs(ref).max()
 
 
-def test_windowed_band_solve_is_the_column_of_the_inverse(layered):
+@pytest.mark.parametrize("node", [50 * 2, 50 * 2 + 1])  # a sleeper's rail node, the next
+def test_windowed_band_solve_is_the_column_of_the_inverse(layered, node):
     """A column of A⁻¹ over a window of blocks (what the contact's flexibility takes, see
     kernels._unit_column) against SuperLU's: within the rounding of the column's peak,
     inside the window, the tail left out being below it (the window is widened until so)."""
@@ -75,9 +77,9 @@ def test_windowed_band_solve_is_the_column_of_the_inverse(layered):
     fe = assemble_track(layered.track, "clm-extended", layered.soil, 100, 2)
     a = (fe.K + (2 / DT) * fe.C + (4 / DT**2) * fe.M).tocsc()
     blocks, factor, *_ = stepping.prepare(a, fe.K, fe.C, fe.n_dof, block_size(fe), DT, False,
-                                          fe.internal_dof.ravel(), block_band(fe))
+                                          condensed_dofs(fe), block_band(fe))
     m, nb = blocks.m, blocks.nb
-    dof = fe.rail_w[2 * 50]
+    dof = fe.rail_w[node]  # kept, or condensed (between sleepers)
     unit, col = np.zeros(m * nb), np.zeros(m * nb)
     win = kernels._unit_column(factor, blocks.index([dof])[0], unit, col, m, nb,
                                np.zeros(2, dtype=np.int64))

@@ -330,13 +330,14 @@ def _unit_column(factor, dof, unit, col, m, nb, old):
         The window (first block, last block + 1).
     """
     kj = dof % nb
-    unit[dof] = 1.0
     u2, c2 = unit.reshape((m, nb)), col.reshape((m, nb))
     c2[:, old[0]:old[1]] = 0.0
     half = max(UNIT_HALF_WIDTH, (old[1] - old[0]) // 2)  # the last column's width, a good guess
     while True:
         k0, k1 = max(kj - half, 0), min(kj + half + 1, nb)
+        unit[dof] = 1.0
         _block_solve(factor, u2, c2, k0, k1)  # clears the window it writes
+        u2[:, k0:k1] = 0.0  # the condensed solve wrote b_t − G b_q over it
         peak = np.abs(c2[:, k0:k1]).max()
         ends = 0.0
         if k0 > 0:
@@ -346,7 +347,6 @@ def _unit_column(factor, dof, unit, col, m, nb, old):
         if ends <= UNIT_TAIL * peak or (k0 == 0 and k1 == nb):
             break
         half *= 2
-    unit[dof] = 0.0
     out = np.empty(2, dtype=np.int64)
     out[0], out[1] = k0, k1
     return out

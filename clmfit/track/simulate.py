@@ -230,7 +230,7 @@ def simulate(
     definite = fe.foundation != "clm-extended"  # see fe_extended: elements may be negative
     if method == "compiled":
         solver = stepping.prepare(a_mat, K, C, nt, block_size(fe), dt, definite,
-                                  fe.internal_dof.ravel(), block_band(fe))
+                                  condensed_dofs(fe), block_band(fe))
     else:
         solver = banded_factor(a_mat, definite)
 
@@ -300,6 +300,20 @@ def simulate(
 def block_size(fe: FETrack) -> int:
     """Dofs of one block of the compiled solve: one sleeper bay (see :func:`block_band`)."""
     return int(fe.sleeper_dof[1] - fe.sleeper_dof[0])
+
+
+def condensed_dofs(fe: FETrack) -> np.ndarray:
+    """The dofs the compiled solve eliminates before its blocks: an extended chain's internal
+    dofs and the rail's nodes between sleepers (then only the rail's sleeper node and the
+    foundation of a bay carry its couplings to the K bays either side: shorter recurrences;
+    with one bay per block, as for the other foundations, this would gain nothing)."""
+    if fe.foundation != "clm-extended":
+        return fe.internal_dof.ravel()
+    ne = fe.elements_per_bay
+    between = np.ones(len(fe.rail_w), dtype=bool)
+    between[::ne] = False
+    return np.sort(np.concatenate([fe.internal_dof.ravel(), fe.rail_w[between],
+                                   fe.rail_theta[between]]))
 
 
 def block_band(fe: FETrack) -> int:
