@@ -93,6 +93,9 @@ SAME_BLOCK_RTOL = 4 * np.finfo(float).eps
 
 #: Source rows summed in one pass over the interior (amortises the loop set-up per row).
 GROUP = 4
+#: Fewest blocks between an end and the interior taken in one loop per group (fewer are taken
+#: one by one, with the blocks at the ends).
+MIN_VARYING = 6
 
 
 def _operator_pairs(j, i, shift, vals) -> tuple:
@@ -116,11 +119,13 @@ def _operator_pairs(j, i, shift, vals) -> tuple:
         them: ``interior`` = (k_u, k_t, out rows (g,), source rows (g, GROUP), shifts (g,
         GROUP), coefficients (g, GROUP)), the pairs of one out row taken :data:`GROUP` at a
         time (padded with zero coefficients). The other blocks keep their own: those whose
-        sources all lie on the track, on either side of the interior, in ``varying`` =
+        sources all lie on the track, on either side of the interior, in ``varying`` (at least
+        :data:`MIN_VARYING` of them) =
         ((v0, v1, v2, v3), coefficients (g, GROUP, v1 − v0), coefficients (g, GROUP,
-        v3 − v2)) for the blocks v0 ≤ k < v1 and v2 ≤ k < v3; the blocks within the largest
-        shift of an end in ``edges`` = (blocks (e,), coefficients (e, g, GROUP), each source's
-        index in the flattened vector (e, g, GROUP), clamped to the track).
+        v3 − v2)) for the blocks v0 ≤ k < v1 and v2 ≤ k < v3; the others (within the largest
+        shift of an end, and any fewer than :data:`MIN_VARYING`) in ``edges`` = (blocks (e,),
+        coefficients (e, g, GROUP), each source's index in the flattened vector (e, g, GROUP),
+        clamped to the track).
     """
     j, i, shift = (np.asarray(v, dtype=np.int64) for v in (j, i, shift))
     vals = np.array(vals, dtype=float)
@@ -164,9 +169,14 @@ def _operator_pairs(j, i, shift, vals) -> tuple:
     hi = max(nb - reach, lo)
     v0, v1 = lo, min(k_u, hi)
     v2, v3 = max(k_t, v1), hi
+    if v1 - v0 < MIN_VARYING:  # a few blocks: cheaper one by one, with the edges
+        v0 = v1
+    if v3 - v2 < MIN_VARYING:
+        v3 = v2
     varying = (np.array([v0, v1, v2, v3], dtype=np.int64), c[:, :, v0:v1].copy(),
                c[:, :, v2:v3].copy())
-    ends = np.concatenate([np.arange(lo), np.arange(hi, nb)]).astype(np.int64)
+    ends = np.concatenate([np.arange(v0), np.arange(v1, v2), np.arange(v3, nb)])
+    ends = ends[(ends < k_u) | (ends >= k_t)].astype(np.int64)
     # each source's place in the flattened vector, clamped to the track (its coefficient is
     # zero where it falls off)
     src_blocks = np.clip(ends[:, None, None] + interior[4][None], 0, max(nb - 1, 0))

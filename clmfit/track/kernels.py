@@ -76,7 +76,6 @@ def _apply(op, v, out, k0, k1):
     along the track; so it is where they change but every source lies on the track.
     """
     (k_u, k_t, g_out, g_src, g_shift, g_coef), (vr, c_lo, c_hi), (blocks, e_coef, e_src) = op
-    nb = v.shape[1]
     a, b = max(k_u, k0), min(k_t, k1)
     for g in range(len(g_out)):
         # slices indexed from 0: the loop vectorises (no index checks)
@@ -89,18 +88,22 @@ def _apply(op, v, out, k0, k1):
         c0, c1, c2, c3 = g_coef[g, 0], g_coef[g, 1], g_coef[g, 2], g_coef[g, 3]
         for k in range(b - a):
             o[k] += c0 * w0[k] + c1 * w1[k] + c2 * w2[k] + c3 * w3[k]
-    _apply_varying(g_out, g_src, g_shift, c_lo, vr[0], vr[1], v, out, k0, k1)
-    _apply_varying(g_out, g_src, g_shift, c_hi, vr[2], vr[3], v, out, k0, k1)
-    vf, of = v.reshape(v.size), out.reshape(out.size)
-    for b in range(len(blocks)):
-        k = blocks[b]
-        if k < k0 or k >= k1:
-            continue
-        for g in range(len(g_out)):  # a source outside the track has a zero coefficient
-            of[g_out[g] * nb + k] += (e_coef[b, g, 0] * vf[e_src[b, g, 0]]
-                                      + e_coef[b, g, 1] * vf[e_src[b, g, 1]]
-                                      + e_coef[b, g, 2] * vf[e_src[b, g, 2]]
-                                      + e_coef[b, g, 3] * vf[e_src[b, g, 3]])
+    # (a call costs reference counts of its arrays: only where there are such blocks)
+    if min(vr[1], k1) > max(vr[0], k0):
+        _apply_varying(g_out, g_src, g_shift, c_lo, vr[0], vr[1], v, out, k0, k1)
+    if min(vr[3], k1) > max(vr[2], k0):
+        _apply_varying(g_out, g_src, g_shift, c_hi, vr[2], vr[3], v, out, k0, k1)
+    if len(blocks):  # the vectors flattened (two views: only where there are such blocks)
+        vf, of, nb = v.reshape(v.size), out.reshape(out.size), v.shape[1]
+        for b in range(len(blocks)):
+            k = blocks[b]
+            if k < k0 or k >= k1:
+                continue
+            for g in range(len(g_out)):  # a source outside the track has a zero coefficient
+                of[g_out[g] * nb + k] += (e_coef[b, g, 0] * vf[e_src[b, g, 0]]
+                                          + e_coef[b, g, 1] * vf[e_src[b, g, 1]]
+                                          + e_coef[b, g, 2] * vf[e_src[b, g, 2]]
+                                          + e_coef[b, g, 3] * vf[e_src[b, g, 3]])
 
 
 def _apply_varying(g_out, g_src, g_shift, coef, lo, hi, v, out, k0, k1):
