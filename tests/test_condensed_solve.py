@@ -28,8 +28,8 @@ DT = 1e-4
 
 @pytest.fixture(scope="module")
 def layered():
-    """The layered soil's chain (K = 4, order 8: 40 internal dofs per sleeper, elements of
-    negative value) under a 30-sleeper track."""
+    """The layered soil's chain (K = 4, order 8: 4 internal dofs per sleeper in the states
+    form, 40 in the network form; elements of negative value) under a 30-sleeper track."""
     import clmfit
 
     model = clmfit.fit_clm_extended(

@@ -18,7 +18,13 @@ from clmfit.track.blocks import sparse_pairs
 from clmfit.track.fe import assemble_track
 from clmfit.track.irregularity import Irregularity
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.simulate import BandedCholesky, simulate
+from clmfit.track.simulate import (
+    BandedCholesky,
+    block_band,
+    block_size,
+    condensed_dofs,
+    simulate,
+)
 from clmfit.track.soil_scaling import TABLE1_MANUAL
 from clmfit.track.vehicle import VehicleParameters
 
@@ -122,10 +128,13 @@ def test_compiled_equals_reference_on_the_extended_chain(extended_table1):
     ref, fast = (simulate(fe, VehicleParameters(), 300 / 3.6, 1e-4, xr - 2.5, xr + 2.5,
                           method=m, n_frames=4) for m in ("numpy", "compiled"))
     _assert_same(ref, fast)
-    blocks = stepping.prepare(fe.K + 2e4 * fe.C + 4e8 * fe.M, fe.K, fe.C, fe.n_dof,
-                              3 * (fe.sleeper_dof[1] - fe.sleeper_dof[0]), 1e-4, False,
-                              fe.internal_dof.ravel())[0]
-    assert len(blocks.rows) > 3  # the general sweep ran
+    factor = stepping.prepare(fe.K + 2e4 * fe.C + 4e8 * fe.M, fe.K, fe.C, fe.n_dof,
+                              block_size(fe), 1e-4, False, condensed_dofs(fe),
+                              block_band(fe))[1]
+    assert factor[8][0].shape[0] > 0  # the banded sweeps ran (the chain couples K = 3 bays)
+    with pytest.raises(ValueError, match="expected at most 3"):  # not as block-tridiagonal
+        stepping.prepare(fe.K + 2e4 * fe.C + 4e8 * fe.M, fe.K, fe.C, fe.n_dof,
+                         3 * block_size(fe), 1e-4, False, condensed_dofs(fe))
 
 
 def test_compiled_refuses_an_indefinite_matrix_unless_allowed(extended_table1):
@@ -143,7 +152,7 @@ def test_compiled_refuses_a_non_symmetric_matrix_it_cannot_condense(extended_tab
     the block elimination, which reads one triangle, refuses it without them."""
     fe = assemble_track(TrackParameters(), "clm-extended", extended_table1, 12, 1)
     a = fe.K + 2e4 * fe.C + 4e8 * fe.M
-    m = 3 * (fe.sleeper_dof[1] - fe.sleeper_dof[0])
+    args = (a, fe.K, fe.C, fe.n_dof, block_size(fe), 1e-4, False)
     with pytest.raises(SolverError, match="not symmetric"):
-        stepping.prepare(a, fe.K, fe.C, fe.n_dof, m, 1e-4, False)
-    stepping.prepare(a, fe.K, fe.C, fe.n_dof, m, 1e-4, False, fe.internal_dof.ravel())
+        stepping.prepare(*args, None, block_band(fe))
+    stepping.prepare(*args, fe.internal_dof.ravel(), block_band(fe))

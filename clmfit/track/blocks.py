@@ -229,18 +229,18 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
         with S⁻¹ as :func:`_operator_pairs` and, for blocks of :data:`DENSE_BLOCK` unknowns or
         more, as the inverses themselves, shape (nb, m, m), which
         :func:`clmfit.track.kernels._dense_blocks` multiplies block by block (else shape
-        (0, 0, 0)); the
-        two recurrences as :func:`clmfit.track.kernels._sweep` takes them (``forward[k]`` =
-        S_k⁻¹[:, Cs] E_kᵀ, ``backward[k]`` = S_k⁻¹[:, R] E_{k+1}), R and Cs padded to at least
-        three rows (the kernel's fast path; more coupled rows take its general loop, whose
-        coefficients hold only the ``keep`` rows); without ``eliminated``, three times the
-        first product and an empty array in its place; ``band`` is :data:`NO_BAND` (see
+        (0, 0, 0)); the two recurrences as :func:`clmfit.track.kernels._sweep` takes them
+        (``forward[k]`` = S_k⁻¹[:, Cs] E_kᵀ, ``backward[k]`` = S_k⁻¹[:, R] E_{k+1}), R and Cs
+        padded to three rows; without ``eliminated``, three times the first product and an
+        empty array in its place; ``band`` is :data:`NO_BAND` (see
         :func:`~clmfit.track.band_blocks.band_factor`).
 
     Raises
     ------
     numpy.linalg.LinAlgError
         A Schur complement is not positive definite (``definite``) or is singular.
+    ValueError
+        More than three unknowns of a block coupled to the next.
     """
     nb, m = a.nb, a.m
     rr, cc = a.rows, a.cols
@@ -280,7 +280,7 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
     blocks = inv[np.ix_(np.arange(nb), keep, keep)] if dense_inv else np.zeros((0, 0, 0))
     if eliminated is None:
         eliminated = (dense, dense, dense, np.zeros(0))
-    return (dense, _three(fwd, keep), _three(bwd, keep), _padded(rr, rest_r),
+    return (dense, _three(fwd), _three(bwd), _padded(rr, rest_r),
             _padded(cc, rest_c), np.ascontiguousarray(blocks), keep, eliminated, NO_BAND)
 
 
@@ -308,13 +308,19 @@ def _inverse(s: np.ndarray, definite: bool) -> np.ndarray:
     return 0.5 * (s_inv + s_inv.T)
 
 
-def _three(coef: np.ndarray, keep: np.ndarray) -> np.ndarray:
-    """A sweep's coefficients (nb, m, n): padded with zeros to three coupled unknowns when
-    n ≤ 3 (the kernel's register path); for more, the ``keep`` rows transposed to
-    (nb, n, len(keep)) (its loop)."""
+def _three(coef: np.ndarray) -> np.ndarray:
+    """A sweep's coefficients (nb, m, n ≤ 3), padded with zeros to three coupled unknowns (the
+    kernel's registers).
+
+    Raises
+    ------
+    ValueError
+        More than three coupled unknowns (blocks coupled through more than the rail's node and
+        one foundation: see :func:`clmfit.track.band_blocks.band_factor`).
+    """
     n = coef.shape[2]
     if n > 3:
-        return np.ascontiguousarray(coef[:, keep, :].transpose(0, 2, 1))
+        raise ValueError(f"{n} unknowns of a block coupled to the next: expected at most 3")
     out = np.zeros((*coef.shape[:2], 3))
     out[:, :, :n] = coef
     return out

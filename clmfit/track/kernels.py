@@ -29,7 +29,7 @@ from clmfit.track.fe import hermite
 #: ``contract``, nothing else of fast-math; half the operations in the long loops).
 _KERNELS = {"_hermite": False, "_contact": False, "_contacts": False, "_apply": True,
             "_apply_varying": True,
-            "_sweep_rows": True, "_sweep": True, "_band_sweeps": True, "_dense_blocks": True,
+            "_sweep": True, "_band_sweeps": True, "_dense_blocks": True,
             "_block_solve": False,
             "_solve_kept": False,
             "_unit_column": False, "_move_column": False, "_steps": False}
@@ -129,9 +129,10 @@ def _apply_varying(g_out, g_src, g_shift, coef, lo, hi, v, out, k0, k1):
 def _sweep(coef, rows, x, k0, k1, step):
     """x[:, k] −= coef[k] x[rows, k − step] for k from k0 to k1 (exclusive), in this order.
 
-    Three coupled rows (every foundation but ``clm-extended``) are carried in registers: this
-    recurrence is the one sequential part of a solve, and the other rows' updates fill the time
-    it waits. More rows take a loop (:func:`_sweep_rows`, which :func:`_solve_kept` calls).
+    The three coupled rows (the rail's node and the foundation, or the rail's node and a
+    padding row) are carried in registers: this recurrence is the one sequential part of a
+    solve, and the other rows' updates fill the time it waits. (A chain coupled to more
+    neighbours takes :func:`_band_sweeps`.)
     """
     m = x.shape[0]
     r0, r1, r2 = rows[0], rows[1], rows[2]
@@ -141,29 +142,6 @@ def _sweep(coef, rows, x, k0, k1, step):
         for i in range(m):
             x[i, k] -= c[i, 0] * p0 + c[i, 1] * p1 + c[i, 2] * p2
         p0, p1, p2 = x[r0, k], x[r1, k], x[r2, k]
-
-
-def _sweep_rows(coef, rows, keep, x, k0, k1, step):
-    """:func:`_sweep` for more than three coupled rows; ``coef`` is then (nb, r, len(keep))
-    (see :func:`clmfit.track.blocks._three`: the other rows' coefficients are zero), so each
-    row's contribution is one contiguous pass."""
-    m, r = len(keep), len(rows)
-    p = np.empty(r)
-    acc = np.empty(m)
-    for q in range(r):
-        p[q] = x[rows[q], k0 - step]
-    for k in range(k0, k1, step):
-        c = coef[k]
-        acc[:] = 0.0
-        for q in range(r):
-            pq = p[q]
-            cq = c[q]
-            for i in range(m):
-                acc[i] += cq[i] * pq
-        for i in range(m):
-            x[keep[i], k] -= acc[i]
-        for q in range(r):
-            p[q] = x[rows[q], k]
 
 
 def _block_solve(factor, b, x, k0, k1):
@@ -196,12 +174,9 @@ def _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1):
         _apply(dense, b, x, k0, k1)
     if band[0].shape[0]:
         _band_sweeps(band, keep, x, k0, k1)
-    elif len(rows) == 3:
+    else:
         _sweep(fwd, rows, x, k0 + 1, k1, 1)
         _sweep(bwd, cols, x, k1 - 2, k0 - 1, -1)
-    else:
-        _sweep_rows(fwd, rows, keep, x, k0 + 1, k1, 1)
-        _sweep_rows(bwd, cols, keep, x, k1 - 2, k0 - 1, -1)
 
 
 def _band_sweeps(band, keep, x, k0, k1):

@@ -8,17 +8,19 @@ reformulated so that a step is a few passes along the track that vectorise:
   Δu₊ = 2Δu − Δu₋ + A⁻¹(−4K Δu − (4/dt) C (Δu − Δu₋) + F), using B = 2A − 4K − 4C/dt and
   D = −A + 4C/dt: one product with K and one with the much sparser C instead of two products
   with the denser B and D;
-- A (symmetric positive definite; symmetric indefinite on a ``clm-extended`` track) is block
-  tridiagonal with one block per sleeper bay (K bays for a chain coupled to K neighbours), and
-  only a few unknowns of a block couple to the next one (three but on ``clm-extended``). Its
-  block LDLᵀ elimination (:func:`block_factor`) turns a solve into products with the inverted
-  Schur complements for all blocks at once, plus two short recurrences on the coupled unknowns:
-  a banded Cholesky back-substitution is instead one long chain of dependent scalar operations;
-- on a ``clm-extended`` track the internal dofs of the cells, which only join their own cell's
-  foundations and the ground in small groups, are first condensed out of A
-  (:func:`~clmfit.track.condense.condense`): the blocks are eliminated on the track's own dofs
-  (30 and 40 of 54 and 200 per block on the shipped chains, 5 and 6 coupled to the next block
-  instead of 17 and 86), and each solve recovers the internal dofs by two sparse products;
+- A (symmetric positive definite) is block tridiagonal with one block per sleeper bay, and
+  only three unknowns of a block couple to the next one. Its block LDLᵀ elimination
+  (:func:`block_factor`) turns a solve into products with the inverted Schur complements for
+  all blocks at once, plus two short recurrences on the coupled unknowns: a banded Cholesky
+  back-substitution is instead one long chain of dependent scalar operations;
+- on a ``clm-extended`` track (:mod:`clmfit.track.fe_extended`), whose matrices are not
+  symmetric (the states form) or indefinite (the network form), the cells' internal dofs and
+  the rail's nodes between sleepers, which join only their own bay's dofs in small groups, are
+  first condensed out of A (:func:`~clmfit.track.condense.condense`). What is left is
+  symmetric, four dofs per bay (the rail's sleeper node, the sleeper, the foundation), and
+  couples bays up to K apart: the blocks stay one bay and are eliminated as a banded matrix
+  (:func:`~clmfit.track.band_blocks.band_factor`), whose recurrences run on the rail's node and
+  the foundation; each solve recovers the condensed dofs by two sparse products;
 - vectors are stored block-major (entry p of every block contiguous), so every product is a
   loop along the track, and the interior blocks, identical to a few ulps, share one set of
   coefficients.
