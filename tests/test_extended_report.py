@@ -78,3 +78,34 @@ def test_the_command_shows_it_unless_asked_not_to(tmp_path):
     assert heading in (tmp_path / "with.html").read_text()
     without = (tmp_path / "without.html").read_text()
     assert heading not in without and "extended CLM" in without  # named as left out
+
+
+def test_the_vehicle_run_takes_the_extended_chain_too():
+    """With the extended section on, the vehicle section runs its chain next to Lysmer and the
+    CLM. Reference: ``clmfit.studies.simulate`` on the same chain and track, run on its own,
+    to round-off; and the paragraph's difference recomputed from the two runs."""
+    from clmfit.report.track_sections import simulation_blocks
+    from clmfit.studies.simulation import SimulationStudy
+
+    spectra = clmfit.load_spectra(ROOT / "datasets" / "table1_soil.csv")
+    track = clmfit.TrackParameters()
+    out = clmfit.report_study(track, spectra=spectra, freq_hz=np.arange(1.0, 101.0, 9.0),
+                              extended=True, n_sleepers=40)
+    study = next(r for r in out.results if isinstance(r, SimulationStudy))
+    chain = next(r for r in out.results if isinstance(r, ExtendedStudy)).fit.model
+    assert [c.foundation for c in study.cases] == ["lysmer", "clm", "clm-extended"]
+    alone = clmfit.studies.simulate(foundations=("clm-extended",), extended=chain,
+                                    track=track, n_sleepers=40, clearance_m=6.0,
+                                    dt=study.cases[0].dt).results[0]
+    ext = study.cases[2]
+    assert np.abs(ext.rail_ref - alone.rail_ref).max() <= 1e-12 * np.abs(alone.rail_ref).max()
+    clm = study.cases[1]
+    text = " ".join(b.text for b in simulation_blocks(study) if hasattr(b, "text"))
+    diff = 100 * (ext.max_rail_deflection - clm.max_rail_deflection) / clm.max_rail_deflection
+    assert "Extended CLM against CLM" in text and f"{diff:+.2f} %" in text
+    assert "lysmer (fitted), clm and clm-extended foundations" in text
+    # left out with the section
+    out = clmfit.report_study(track, spectra=spectra, freq_hz=np.arange(1.0, 101.0, 9.0),
+                              n_sleepers=40)
+    study = next(r for r in out.results if isinstance(r, SimulationStudy))
+    assert [c.foundation for c in study.cases] == ["lysmer", "clm"]

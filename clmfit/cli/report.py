@@ -33,11 +33,13 @@ the band; predict the CLM parameters with the networks and set them next to the 
 when the file's header states a homogeneous soil (E_pa, rho_kgm3, nu, beta_s, as clmfit soil
 writes them); the networks' sensitivities (Figure 9); the rail receptance on the Winkler,
 Lysmer, CLM and half-space foundations over the frequencies of the spectra, with the deviation
-from the half-space; the vehicle at 300 km/h over the track on the Lysmer and CLM foundations
-(Figure 11). With --params (a CLM calibration JSON of clmfit calibrate) and/or
---lysmer-params (a Lysmer one, of clmfit calibrate --lysmer-json): the same from those
-parameters, without the half-space (there are no spectra). --vibration adds the free field
-(clmfit vibration --json): PPV and running RMS against distance, one-third-octave spectra.
+from the half-space; the extended CLM fitted to the spectra, next to the CLM and the
+half-space (--no-extended leaves it out); the vehicle at 300 km/h over the track on the Lysmer,
+CLM and extended CLM foundations (Figure 11). With --params (a CLM calibration JSON of
+clmfit calibrate) and/or --lysmer-params (a Lysmer one, of clmfit calibrate --lysmer-json):
+the same from those parameters, without the half-space (there are no spectra). --vibration
+adds the free field (clmfit vibration --json): PPV and running RMS against distance,
+one-third-octave spectra.
 
 -o PREFIX writes PREFIX.html and PREFIX.pdf; a PREFIX that is a folder or ends with / writes
 PREFIX/report.html and PREFIX/report.pdf (creating that one folder if its parent exists). The

@@ -15,6 +15,7 @@ from __future__ import annotations
 import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import lru_cache
 
 from clmfit.report.document import (
     Document,
@@ -42,8 +43,23 @@ def _chars(width_in: float, pt: float) -> int:
     return max(8, int(width_in * 72.0 / (CHAR_EM * pt)))
 
 
-def _text_width_in(text: str, pt: float) -> float:
-    return len(text) * CHAR_EM * pt / 72.0
+def _text_width_in(text: str, pt: float, weight: str = "normal") -> float:
+    """Width of ``text`` as the page draws it [in]: measured on the font (DejaVu Sans), as the
+    mean advance (:data:`CHAR_EM`) would make bold headings too narrow."""
+    return _measured_in(text, weight) * pt
+
+
+@lru_cache(maxsize=4096)
+def _measured_in(text: str, weight: str) -> float:
+    """Advance of ``text`` at 1 pt [in]."""
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextToPath
+
+    if not text:
+        return 0.0
+    width, _, _ = TextToPath().get_text_width_height_descent(
+        text, FontProperties(family="DejaVu Sans", weight=weight, size=1.0), ismath=False)
+    return width / 72.0
 
 
 @dataclass
@@ -172,7 +188,8 @@ def _table_items(block: Table):
     pad = 0.18
     pt = BODY_PT
     while True:
-        widths = [max(_text_width_in(c, pt) for c in col) + pad for col in cols]
+        widths = [max(_text_width_in(col[0], pt, "bold"),
+                      *(_text_width_in(c, pt) for c in col[1:])) + pad for col in cols]
         if sum(widths) <= width or pt <= 6.0:
             break
         pt -= 0.5

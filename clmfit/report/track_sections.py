@@ -28,6 +28,7 @@ FOUNDATION_LABELS = {
     "winkler": "Winkler (ballast on rigid ground)",
     "lysmer": "Lysmer (independent foundations)",
     "clm": "CLM (coupled chain)",
+    "clm-extended": "extended CLM (K neighbours, frequency-dependent)",
     "halfspace": "half-space (the soil's spectra)",
 }
 #: Size of the receptance figure in the report [in].
@@ -183,7 +184,7 @@ def simulation_blocks(study) -> list:
             "What a vehicle feels on each foundation: the CLM paper's single-axle half-bogie "
             f"(its Figure 10 {cite('clm-paper')}; the track of the Mévergnies high-speed line "
             f"{cite('mevergnies')}) runs at constant speed over a finite track of beam elements "
-            "on " + " and ".join(columns) + f" foundations ({fig('passage')}, the layout of "
+            "on " + _listed(columns) + f" foundations ({fig('passage')}, the layout of "
             "the paper's Figure 11). The wheel meets the rail through nonlinear Hertz contact "
             f"{cite('hertz')} (C_H = {fmt(first.c_h, 3)} N/m^1.5) and the equations of motion "
             f"are integrated by Newmark's implicit average-acceleration scheme {cite('newmark')}. "
@@ -226,8 +227,30 @@ def simulation_blocks(study) -> list:
     by = {c.foundation: c for c in cases}
     if "clm" in by and "lysmer" in by:
         blocks.append(_lysmer_paragraph(study, by["clm"], by["lysmer"]))
+    if "clm" in by and "clm-extended" in by:
+        blocks.append(_extended_paragraph(by["clm"], by["clm-extended"]))
     blocks.append(run)
     return blocks
+
+
+def _listed(names) -> str:
+    """"a", "a and b", "a, b and c"."""
+    names = list(names)
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def _extended_paragraph(clm, ext) -> Paragraph:
+    """The extended CLM's run against the CLM's: what following the half-space changes."""
+    diff = (ext.max_rail_deflection - clm.max_rail_deflection) / clm.max_rail_deflection
+    peak = max(clm.max_rail_deflection, ext.max_rail_deflection)
+    hist = float(np.abs(ext.rail_ref - clm.rail_ref).max()) / peak
+    force = (ext.max_contact_force - clm.max_contact_force) / clm.max_contact_force
+    return Paragraph(
+        "Extended CLM against CLM (the chain of the extended-CLM section, which follows the "
+        "track's receptance on the half-space closer than the five parameters): the maximum "
+        f"rail deflection differs by {100 * diff:+.2f} %, the two deflection histories by at "
+        f"most {100 * hist:.2f} % of the peak, the maximum contact force by {100 * force:+.2f} %."
+    )
 
 
 def receptance_headline(study) -> str:

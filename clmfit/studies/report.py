@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from clmfit.errors import InputError
 from clmfit.studies.calibration import calibration_study
-from clmfit.studies.extended import extended_study
+from clmfit.studies.extended import ExtendedStudy, extended_study
 from clmfit.studies.networks import homogeneous_soil, network_study, sensitivity_study
 from clmfit.studies.receptance import receptance_study
 from clmfit.studies.simulation import (
@@ -99,8 +99,9 @@ def _file_parameters(files) -> dict:
 
 
 def _report_simulation(track, params: dict, origin: str, speed_kmh: float, n_sleepers: int,
-                       stage) -> SimulationStudy:
-    """The report's vehicle runs: Lysmer (fitted, or the CLM set uncoupled) and CLM."""
+                       stage, extended=None) -> SimulationStudy:
+    """The report's vehicle runs: Lysmer (fitted, or the CLM set uncoupled), CLM and, when the
+    report fitted one, the extended CLM (``extended``: its ExtendedCLM)."""
     soils = {}
     if "lysmer" in params or "clm" in params:
         soils["lysmer"] = params.get("lysmer", params.get("clm"))
@@ -110,16 +111,22 @@ def _report_simulation(track, params: dict, origin: str, speed_kmh: float, n_sle
         origin += "; Lysmer: the CLM set with k_c = d_c = 0"
     if any(p.m_f == 0 for p in soils.values()):
         origin += "; m_f = 0 (held by its constraint) leaves the foundation nodes massless"
+    if extended is not None:
+        soils["clm-extended"] = extended
+        origin += "; extended CLM: the chain of the extended-CLM section"
     ref = n_sleepers // 2  # the reference sleeper of clmfit.track.simulate.simulate
     half = min(ref, n_sleepers - 1 - ref) * track.spacing
     why = SLEEPERS_WHY.format(n=n_sleepers, c=SIM_CLEARANCE_M, half=half)
-    cost = simulation_cost_s(speed_kmh, n_sleepers, track.spacing)
+    # the extended chain's step costs up to about twice the CLM's (docs/extended.md)
+    cost = simulation_cost_s(speed_kmh, n_sleepers, track.spacing) * (
+        1.0 if extended is None else 2.0)
     if cost > 10:
-        stage(f"simulation: about {cost:.2g} s for the two runs ({n_sleepers} sleepers at "
-              f"{speed_kmh:g} km/h)")
+        stage(f"simulation: about {cost:.2g} s for the {len(soils)} runs ({n_sleepers} "
+              f"sleepers at {speed_kmh:g} km/h)")
     return simulation_study(track, soils, speed_kmh, n_sleepers, origin=origin, why=why,
                             progress=lambda k: stage(
-                                f"simulation: {k} foundation at {speed_kmh:g} km/h"))
+                                f"simulation: {k} foundation at {speed_kmh:g} km/h"),
+                            extended=extended)
 
 
 def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
@@ -148,7 +155,7 @@ def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
     freq_hz : array_like, optional
         Receptance frequencies [Hz] (None leaves out the receptance).
     simulation : bool
-        Run the vehicle (Lysmer and CLM).
+        Run the vehicle (Lysmer and CLM, and the extended CLM when ``extended`` fitted it).
     speed_kmh : float
         Vehicle speed [km/h].
     n_sleepers : int
@@ -157,8 +164,9 @@ def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
         ``stage(text)`` is called as each stage starts (a progress line).
     extended : bool
         With spectra and ``freq_hz``, also the extended CLM next to the CLM and the half-space
-        (:func:`clmfit.studies.extended.extended_study`, the report's extended-CLM section);
-        off by default, so the reports of ``clmfit report`` stay as they are.
+        (:func:`clmfit.studies.extended.extended_study`, the report's extended-CLM section),
+        and in the vehicle run; off by default here (``clmfit report`` turns it on unless
+        ``--no-extended``).
 
     Returns
     -------
@@ -225,7 +233,8 @@ def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
             lap("extended CLM")
 
     if simulation:
-        study = _report_simulation(track, params, origin, speed_kmh, n_sleepers, stage)
+        chain = next((r.fit.model for r in results if isinstance(r, ExtendedStudy)), None)
+        study = _report_simulation(track, params, origin, speed_kmh, n_sleepers, stage, chain)
         results.append(study)
         lap("vehicle runs")
         for c in study.cases:

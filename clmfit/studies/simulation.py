@@ -56,8 +56,8 @@ class SimulationStudy:
 def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
                      n_sleepers: int = SIM_SLEEPERS, elements_per_bay: int = SIM_ELEMENTS_PER_BAY,
                      clearance_m: float = SIM_CLEARANCE_M, origin: str = "",
-                     why: str = "", progress=None, lysmer_set: str | None = None
-                     ) -> SimulationStudy:
+                     why: str = "", progress=None, lysmer_set: str | None = None,
+                     extended=None) -> SimulationStudy:
     """Run the default vehicle at ``speed_kmh`` over the track on each foundation of ``soils``.
 
     The set-up is :func:`clmfit.track.vehicle_run.run_vehicle`, the one of ``clmfit simulate``:
@@ -68,7 +68,8 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
     ----------
     track : TrackParameters
     soils : dict
-        Foundation name (``winkler``, ``lysmer``, ``clm``) → CLMParameters (None for winkler).
+        Foundation name (``winkler``, ``lysmer``, ``clm``, ``clm-extended``) → CLMParameters
+        (None for winkler; the ExtendedCLM for clm-extended).
     speed_kmh : float
         Vehicle speed [km/h].
     n_sleepers, elements_per_bay : int
@@ -83,6 +84,8 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
         Which set ``soils["lysmer"]`` is (:data:`clmfit.track.run_cases.LYSMER_SETS`); by default
         ``uncoupled`` when it equals ``soils["clm"]`` (the CLM set run without its coupling),
         ``fitted`` otherwise.
+    extended : ExtendedCLM or ExtendedCalibrationResult, optional
+        The chain of ``clm-extended`` (default: ``soils["clm-extended"]``).
 
     Returns
     -------
@@ -97,8 +100,9 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
         lysmer_set = LYSMER_UNCOUPLED if same else LYSMER_FITTED
     fitted = soils.get("lysmer") if lysmer_set == LYSMER_FITTED else None
     base = soils.get("clm", None if fitted is not None else soils.get("lysmer"))
+    chain = _extended(extended if extended is not None else soils.get("clm-extended"))
     cases = comparison_cases(base, list(soils), [], track.k_b, fitted, base_origin=origin,
-                             lysmer_origin=origin)
+                             lysmer_origin=origin, extended=chain, extended_origin=origin)
 
     def announce(n_steps, label):
         progress(label)

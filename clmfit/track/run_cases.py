@@ -77,8 +77,9 @@ def extended_note(model: ExtendedCLM) -> str:
     """What an extended chain is, for the printout and the JSON: its size and dofs."""
     from clmfit.track.fe_extended import internal_names
 
+    n = len(internal_names(model))
     return (f"extended CLM, K = {model.K} neighbours, order {model.order} "
-            f"({len(internal_names(model))} internal dofs per sleeper)")
+            f"({n} internal dof{'' if n == 1 else 's'} per sleeper)")
 
 
 def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float,
