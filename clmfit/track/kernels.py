@@ -108,7 +108,8 @@ def _apply(op, v, out, k0, k1):
 
 def _apply_varying(g_out, g_src, g_shift, coef, lo, hi, v, out, k0, k1):
     """:func:`_apply` over the blocks lo ≤ k < hi (and k0 ≤ k < k1), each with its own
-    coefficients ``coef[:, :, k − lo]``."""
+    coefficients ``coef[:, :, k − lo]`` (the interior's loop with a coefficient per block; the
+    interior keeps its own copy, as a call per group would cost more than its blocks)."""
     a, b = max(lo, k0), min(hi, k1)
     if b <= a:
         return
