@@ -156,3 +156,19 @@ def test_compiled_refuses_a_non_symmetric_matrix_it_cannot_condense(extended_tab
     with pytest.raises(SolverError, match="not symmetric"):
         stepping.prepare(*args, None, block_band(fe))
     stepping.prepare(*args, fe.internal_dof.ravel(), block_band(fe))
+
+
+def test_compiled_equals_reference_with_a_real_pole():
+    """A chain with a Maxwell term (a first-order state, massless) next to a pair: the
+    condensed banded solve takes it as the pairs' states."""
+    from clmfit.extended.model import ExtendedCLM
+
+    chain = ExtendedCLM(20.0, np.array([-400.0 + 0.0j, -90.0 + 260.0j]),
+                        np.array([[1.0e8, 4.0e4, 2.0e7, 1.0e7, 5.0e6],
+                                  [1.5e7, 2.0e3, 3.0e6, 1.0e6, 5.0e5],
+                                  [4.0e6, 1.0e3, 1.0e6, 5.0e5, 2.0e5]]))
+    fe = assemble_track(TrackParameters(), "clm-extended", chain, 24, 2)
+    xr = fe.x_sleepers[12]
+    ref, fast = (simulate(fe, VehicleParameters(), 300 / 3.6, 1e-4, xr - 2.5, xr + 2.5,
+                          method=m, n_frames=4) for m in ("numpy", "compiled"))
+    _assert_same(ref, fast)
