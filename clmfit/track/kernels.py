@@ -289,6 +289,9 @@ def _dense_blocks(inv, keep, b, x, k0, k1):
 
 #: Blocks either side of a unit load's own in the first try of :func:`_unit_column`.
 UNIT_HALF_WIDTH = 16
+#: Blocks added to the last column's half-width for the first try, and at least to each
+#: widening of :func:`_unit_column`.
+UNIT_MARGIN = 4
 #: Relative size under which a column of A⁻¹ counts as vanished (below its rounding).
 UNIT_TAIL = 1e-18
 
@@ -297,10 +300,12 @@ def _unit_column(factor, dof, unit, col, m, nb, old):
     """Column ``dof`` of A⁻¹ into ``col`` (block-major, zero outside the returned window).
 
     A⁻¹'s columns decay fast along the track (the inertia term 4M/dt² dominates A), so the
-    solve runs over a window of blocks around the load (first as wide as ``old``, at least
-    :data:`UNIT_HALF_WIDTH` blocks either side), widened until the column has fallen below
-    :data:`UNIT_TAIL` of its peak at both ends of the window: what is left out is below the
-    column's own rounding. ``old`` is the window ``col`` held before (zero elsewhere): only
+    solve runs over a window of blocks around the load (first as wide as ``old`` and
+    :data:`UNIT_MARGIN` blocks more, at least :data:`UNIT_HALF_WIDTH` blocks either side),
+    widened by half until the column has fallen below :data:`UNIT_TAIL` of its peak at both ends
+    of the window: what is left out is below the column's own rounding. The window returned is
+    then trimmed to the blocks where the column is above that (the products over it, every
+    step, cost in proportion). ``old`` is the window ``col`` held before (zero elsewhere): only
     it is cleared, so the cost does not grow with the track's length.
 
     Returns
@@ -311,7 +316,8 @@ def _unit_column(factor, dof, unit, col, m, nb, old):
     kj = dof % nb
     u2, c2 = unit.reshape((m, nb)), col.reshape((m, nb))
     c2[:, old[0]:old[1]] = 0.0
-    half = max(UNIT_HALF_WIDTH, (old[1] - old[0]) // 2)  # the last column's width, a good guess
+    # the last column's width, a good guess (it was trimmed: a few blocks more)
+    half = max(UNIT_HALF_WIDTH, (old[1] - old[0]) // 2 + UNIT_MARGIN)
     while True:
         k0, k1 = max(kj - half, 0), min(kj + half + 1, nb)
         unit[dof] = 1.0
@@ -325,9 +331,17 @@ def _unit_column(factor, dof, unit, col, m, nb, old):
             ends = max(ends, np.abs(c2[:, k1 - 1]).max())
         if ends <= UNIT_TAIL * peak or (k0 == 0 and k1 == nb):
             break
-        half *= 2
+        half += max(half // 2, UNIT_MARGIN)
+    tail = UNIT_TAIL * peak
+    a, b = k0, k1
+    while a < kj and np.abs(c2[:, a]).max() <= tail:
+        a += 1
+    while b > kj + 1 and np.abs(c2[:, b - 1]).max() <= tail:
+        b -= 1
+    c2[:, k0:a] = 0.0
+    c2[:, b:k1] = 0.0
     out = np.empty(2, dtype=np.int64)
-    out[0], out[1] = k0, k1
+    out[0], out[1] = a, b
     return out
 
 
