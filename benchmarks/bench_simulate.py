@@ -12,7 +12,8 @@ Then a train (26 axles) against one axle on the same track: the cost of the extr
 
 Last, the extended CLM (issue 14: ``--foundation clm-extended``, fitted here to the Table 1 and
 the layered soils) against today's CLM on the same 100-sleeper track, both paths, interleaved:
-the ratio of the real-time factors (the issue's target: within 2 ×).
+the ratio of the real-time factors (the issue's target: within 2 ×), and the same for a
+26-axle train on 400 sleepers.
 
 Run: ``python benchmarks/bench_simulate.py`` (about 30 s; the first run in a fresh checkout
 also compiles the kernels, ~10 s, cached afterwards).
@@ -168,6 +169,27 @@ def extended_ratio(path: str, n_sleepers: int = 100, repeat: int = 2) -> dict:
             "clm_n_dof": tracks["clm"].n_dof, **{f"{n}/{m}": t for (n, m), t in best.items()}}
 
 
+def extended_train_ratio(path: str, n_sleepers: int = 400, repeat: int = 2) -> dict:
+    """Per-step times of a 26-axle train (as :func:`train_ratio`) on the extended CLM fitted
+    to the spectra at ``path`` and on today's CLM (Table 1), same track, compiled [s]."""
+    import clmfit
+
+    model = clmfit.fit_clm_extended(clmfit.load_spectra(path)).model
+    veh = VehicleParameters()
+    tracks = {"clm": assemble_track(TrackParameters(), "clm", TABLE1_MANUAL, n_sleepers, 4),
+              "clm-extended": assemble_track(TrackParameters(), "clm-extended", model,
+                                             n_sleepers, 4)}
+    offsets = np.sort(np.concatenate([np.arange(13) * 15.0, np.arange(13) * 15.0 + 3.0]))
+    dt = min(choose_time_step(local_modes(fe, veh, hertz_constant())) for fe in tracks.values())
+    best = {}
+    for _ in range(repeat):
+        for name, fe in tracks.items():
+            res = simulate(fe, veh, SPEED, dt, 6.0 + offsets[-1], fe.length - 6.0,
+                           vehicles=[veh] * len(offsets), axle_offsets=offsets)
+            best[name] = min(best.get(name, np.inf), res.wall_s / res.steps)
+    return best
+
+
 def main() -> None:
     print("300 km/h, CLM (Table 1), dt = 1e-4 s, 4 elements per bay, 6 m clear of each end")
     print("sleepers   dof  steps | compiled us/step  x real time | numpy us/step  x real time |"
@@ -192,6 +214,10 @@ def main() -> None:
               f"({e['clm-extended/compiled'] / e['clm/compiled']:.1f} x), numpy "
               f"{1e6 * e['clm-extended/numpy']:.1f} against {1e6 * e['clm/numpy']:.1f} us/step "
               f"({e['clm-extended/numpy'] / e['clm/numpy']:.1f} x)")
+    t = extended_train_ratio(EXTENDED_SOILS["layered"])
+    print(f"  a train of 26 axles on the layered soil's chain, 400 sleepers: compiled "
+          f"{1e6 * t['clm-extended']:.1f} against {1e6 * t['clm']:.1f} us/step "
+          f"({t['clm-extended'] / t['clm']:.1f} x)")
 
 
 if __name__ == "__main__":
