@@ -172,3 +172,19 @@ def test_compiled_equals_reference_with_a_real_pole():
     ref, fast = (simulate(fe, VehicleParameters(), 300 / 3.6, 1e-4, xr - 2.5, xr + 2.5,
                           method=m, n_frames=4) for m in ("numpy", "compiled"))
     _assert_same(ref, fast)
+
+
+@pytest.mark.parametrize("n_sleepers", [3, 5, 8])
+def test_compiled_equals_reference_on_a_track_shorter_than_the_chain(n_sleepers):
+    """A chain coupled to K = 6 neighbours on a track of 3 to 8 sleepers: the couplings that
+    fall off the track are left out by both paths alike (measured 3e-13)."""
+    from clmfit.extended.model import ExtendedCLM
+
+    c = np.zeros((7, 2))
+    c[0] = [1e8, 4e4]
+    c[1:] = [1e6, 1e2]
+    fe = assemble_track(TrackParameters(), "clm-extended",
+                        ExtendedCLM(20.0, np.zeros(0, dtype=complex), c), n_sleepers, 2)
+    ref, fast = (simulate(fe, VehicleParameters(), 10.0, 1e-4, 0.2, fe.length - 0.2, method=m)
+                 for m in ("numpy", "compiled"))
+    _assert_same(ref, fast)

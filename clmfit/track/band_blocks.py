@@ -143,7 +143,7 @@ def _band_sweep_data(w: np.ndarray, inv: np.ndarray, keep: np.ndarray) -> tuple:
     near[:, _repeats(prow), :] = 0.0  # the padding rows and columns count once
     near[:, :, _repeats(rcol)] = 0.0
     far = np.zeros((nb, max(band - 1, 1), 3))
-    for d in range(2, band + 1):
+    for d in range(2, min(band, nb - 1) + 1):  # (a coupling farther than the track: none)
         far[d:, d - 2] = w[d, : nb - d][:, prow[f]][:, prow]
     far[:, :, _repeats(prow)] = 0.0
     gp_r = inv[:, rcol][:, :, prow]  # S⁻¹[R, P], S⁻¹[P, R]: the recurrences' own rows
