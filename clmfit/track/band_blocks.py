@@ -123,6 +123,16 @@ def _band_sweep_data(w: np.ndarray, inv: np.ndarray, keep: np.ndarray) -> tuple:
     ones (d ≥ 2) only one row of P, the foundation, to the columns P (the chain). R lists P
     first, then the rest, padded to :data:`BAND_ROWS` (zero coefficients).
 
+    Returns
+    -------
+    tuple
+        ``near`` (nb, 3, 5): W_{k,k−1}[P, R] (zero for k = 0); ``far`` (nb, K − 1, 3): row f
+        of W_{k,k−d}[P, P] for d = 2…K; S⁻¹[R, P] (nb, 5, 3) and S⁻¹[P, R] (nb, 3, 5); their
+        products with ``near``, (nb, 5, 5) and (nb, 3, 3); S⁻¹[rest_f, P] and S⁻¹[rest_b, R]
+        with the block index last, (3, len(rest_f), nb) and (5, len(rest_b), nb); P; R;
+        rest_f (the kept rows not in R) and rest_b (not in P); work arrays (3, nb) and (5, nb)
+        for t and u; [f] (the position in P of the foundation row the farther W hold).
+
     Raises
     ------
     ValueError
