@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from clmfit.track.blocks import BlockLayout, _close, _inverse, _operator_pairs
+from clmfit.track.blocks import BlockLayout, _close, _inverse, kept_inverse_pairs
 
 
 def _dense_blocks_of(a, layout: BlockLayout, band: int) -> tuple:
@@ -52,7 +52,7 @@ def band_factor(a, m: int, band: int, definite: bool = True, keep=None,
     x_k = z_k − S_k⁻¹ Σ_d W_{k+d,k}ᵀ x_{k+d} backward. Only a few rows P and columns R of a
     bay carry the W (rail end nodes and foundations, which is what makes this cheaper than
     eliminating K bays at a time): the products with S_k⁻¹ run along the track for all blocks
-    at once (:func:`_operator_pairs`) and the two recurrences on P and R
+    at once (:func:`~clmfit.track.blocks._operator_pairs`) and the two recurrences on P and R
     (:func:`clmfit.track.kernels._band_sweeps`).
 
     Parameters
@@ -105,10 +105,7 @@ def band_factor(a, m: int, band: int, definite: bool = True, keep=None,
             inv[k + 1:end] = inv[k]
             w[:, k + 1:end] = w[:, k:k + 1]
         k = end
-    i, j = (v.ravel() for v in np.meshgrid(keep, keep, indexing="ij"))
-    dense = _operator_pairs(j, i, np.zeros(len(i)), inv[:, i, j].T)
-    if eliminated is None:
-        eliminated = (dense, dense, dense, np.zeros(0))
+    dense, eliminated = kept_inverse_pairs(inv, keep, eliminated)
     empty = np.zeros((nb, m, 3))
     three = np.arange(3, dtype=np.int64)
     return (dense, empty, empty, three, three, np.zeros((0, 0, 0)), keep, eliminated,

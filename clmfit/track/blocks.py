@@ -272,16 +272,22 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
             bwd[k:end - 1] = s_inv[:, rr] @ a.coupling[k]
         s_prev = s_inv
         k = end
-    i, j = (v.ravel() for v in np.meshgrid(keep, keep, indexing="ij"))
-    dense = _operator_pairs(j, i, np.zeros(len(i)), inv[:, i, j].T)
+    dense, eliminated = kept_inverse_pairs(inv, keep, eliminated)
     rest_r = np.setdiff1d(np.arange(m), rr)
     rest_c = np.setdiff1d(np.arange(m), cc)
     dense_inv = len(keep) >= DENSE_BLOCK
     blocks = inv[np.ix_(np.arange(nb), keep, keep)] if dense_inv else np.zeros((0, 0, 0))
-    if eliminated is None:
-        eliminated = (dense, dense, dense, np.zeros(0))
     return (dense, _three(fwd), _three(bwd), _padded(rr, rest_r),
             _padded(cc, rest_c), np.ascontiguousarray(blocks), keep, eliminated, NO_BAND)
+
+
+def kept_inverse_pairs(inv: np.ndarray, keep: np.ndarray, eliminated=None) -> tuple:
+    """The products with the inverted Schur complements ``inv`` (nb, m, m) on the ``keep``
+    rows as :func:`_operator_pairs`, and ``eliminated`` (the condensed dofs' products), or in
+    its place, when nothing was condensed, three times that product and an empty array."""
+    i, j = (v.ravel() for v in np.meshgrid(keep, keep, indexing="ij"))
+    dense = _operator_pairs(j, i, np.zeros(len(i)), inv[:, i, j].T)
+    return dense, (dense, dense, dense, np.zeros(0)) if eliminated is None else eliminated
 
 
 #: The ``band`` entry of a block-tridiagonal factor (those of

@@ -132,16 +132,18 @@ def prepare(a, k, c, nt: int, m: int, dt: float, definite: bool = True,
     """
     a, k, c = (sp.csr_matrix(v) for v in (a, k, c))
     a_t, keep, eliminated = a[:nt, :nt], None, None
+    nb = BlockLayout(nt, m).nb
     try:
-        if _same_in_every_block(eliminate, nt, m):
+        condensed = _same_in_every_block(eliminate, nt, m)
+        if condensed:
             a_t, *ops = condense(a_t, eliminate)
-            a_t = 0.5 * (a_t + a_t.T) if is_symmetric(a_t) else a_t  # to the last ulp
-            nb = -(-nt // m)
             keep = np.setdiff1d(np.arange(m), np.asarray(eliminate) % m)
             eliminated = (*(sparse_pairs(o, m, nb, band) for o in ops), np.ones(1))
         if not is_symmetric(a_t):
             raise SolverError("the effective Newmark matrix of the track is not symmetric on "
                               "the dofs the compiled stepping eliminates by blocks")
+        if condensed:
+            a_t = 0.5 * (a_t + a_t.T)  # symmetric to the last ulp
         if band > 1:
             blocks = BlockLayout(nt, m)
             factor = band_factor(a_t, m, band, definite, keep, eliminated)
@@ -152,7 +154,6 @@ def prepare(a, k, c, nt: int, m: int, dt: float, definite: bool = True,
         what = "positive definite" if definite else "invertible by blocks"
         raise SolverError(f"the effective Newmark matrix is not {what}: check masses, "
                           "stiffnesses and the passivity of the foundation damping") from err
-    nb = -(-nt // m)
     stiff = sparse_pairs(-4.0 * k[:nt, :nt], m, nb, band)
     damp = sparse_pairs((-4.0 / dt) * c[:nt, :nt], m, nb, band)
     na = (a.shape[0] - nt) // 3
