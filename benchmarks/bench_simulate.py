@@ -124,13 +124,18 @@ def cases() -> list[dict]:
     return rows
 
 
-def train_ratio(n_sleepers: int = 400, n_bogies: int = 13, pitch: float = 15.0,
-                wheelbase: float = 3.0) -> dict:
-    """Per-step time of a train (``n_bogies`` two-axle bogies, 26 axles over ~180 m like a
-    high-speed set) against one axle on the same track, compiled, interleaved."""
+def train_offsets(n_bogies: int = 13, pitch: float = 15.0, wheelbase: float = 3.0):
+    """Axle offsets [m] of ``n_bogies`` two-axle bogies ``pitch`` apart (26 axles over ~180 m
+    like a high-speed set)."""
+    return np.sort(np.concatenate([np.arange(n_bogies) * pitch,
+                                   np.arange(n_bogies) * pitch + wheelbase]))
+
+
+def train_ratio(n_sleepers: int = 400) -> dict:
+    """Per-step time of a train (:func:`train_offsets`) against one axle on the same track,
+    compiled, interleaved."""
     fe, veh, dt = _track(n_sleepers)
-    offsets = np.sort(np.concatenate([np.arange(n_bogies) * pitch,
-                                      np.arange(n_bogies) * pitch + wheelbase]))
+    offsets = train_offsets()
     x0 = 6.0 + offsets[-1]
     single = train = np.inf
     for _ in range(3):
@@ -147,9 +152,9 @@ EXTENDED_SOILS = {"Table 1": "datasets/table1_soil.csv",
                   "layered": "datasets/layered_soft_over_stiff.csv"}
 
 
-def extended_ratio(path: str, n_sleepers: int = 100, repeat: int = 2) -> dict:
-    """Per-step times of the extended CLM fitted to the spectra at ``path`` and of today's CLM
-    (Table 1) on the same track, each path, best of ``repeat`` interleaved runs [s]."""
+def _extended_tracks(path: str, n_sleepers: int) -> tuple:
+    """The extended CLM fitted to the spectra at ``path``, the vehicle, today's CLM (Table 1)
+    and the extended CLM under the same track, and the time step both take."""
     import clmfit
 
     model = clmfit.fit_clm_extended(clmfit.load_spectra(path)).model
@@ -158,6 +163,13 @@ def extended_ratio(path: str, n_sleepers: int = 100, repeat: int = 2) -> dict:
               "clm-extended": assemble_track(TrackParameters(), "clm-extended", model,
                                              n_sleepers, 4)}
     dt = min(choose_time_step(local_modes(fe, veh, hertz_constant())) for fe in tracks.values())
+    return model, veh, tracks, dt
+
+
+def extended_ratio(path: str, n_sleepers: int = 100, repeat: int = 2) -> dict:
+    """Per-step times of the extended CLM fitted to the spectra at ``path`` and of today's CLM
+    (Table 1) on the same track, each path, best of ``repeat`` interleaved runs [s]."""
+    model, veh, tracks, dt = _extended_tracks(path, n_sleepers)
     best = {}
     for _ in range(repeat):
         for method in ("compiled", "numpy"):
@@ -172,15 +184,8 @@ def extended_ratio(path: str, n_sleepers: int = 100, repeat: int = 2) -> dict:
 def extended_train_ratio(path: str, n_sleepers: int = 400, repeat: int = 2) -> dict:
     """Per-step times of a 26-axle train (as :func:`train_ratio`) on the extended CLM fitted
     to the spectra at ``path`` and on today's CLM (Table 1), same track, compiled [s]."""
-    import clmfit
-
-    model = clmfit.fit_clm_extended(clmfit.load_spectra(path)).model
-    veh = VehicleParameters()
-    tracks = {"clm": assemble_track(TrackParameters(), "clm", TABLE1_MANUAL, n_sleepers, 4),
-              "clm-extended": assemble_track(TrackParameters(), "clm-extended", model,
-                                             n_sleepers, 4)}
-    offsets = np.sort(np.concatenate([np.arange(13) * 15.0, np.arange(13) * 15.0 + 3.0]))
-    dt = min(choose_time_step(local_modes(fe, veh, hertz_constant())) for fe in tracks.values())
+    _, veh, tracks, dt = _extended_tracks(path, n_sleepers)
+    offsets = train_offsets()
     best = {}
     for _ in range(repeat):
         for name, fe in tracks.items():
