@@ -112,6 +112,17 @@ def test_a_tampered_extended_file_is_refused(calibrated, tmp_path, capsys):
     assert "Re < 0" in capsys.readouterr().err
 
 
+def test_report_refuses_an_extended_file_as_its_clm_set(calibrated, tmp_path, capsys):
+    """``clmfit report --params`` takes a five-parameter calibration: an extended one is
+    refused in one line naming the file and where it does go, and nothing is written."""
+    prefix = tmp_path / "never"
+    assert main(["report", "--params", str(calibrated[0]), "-o", str(prefix)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(calibrated[0]) in err[0], err
+    assert "not a five-parameter one" in err[0] and "--foundation clm-extended" in err[0]
+    assert not list(tmp_path.iterdir())
+
+
 def test_every_field_the_extended_package_raises_names_an_option():
     raised = set()
     for path in (ROOT / "clmfit" / "extended").glob("*.py"):
