@@ -5,7 +5,6 @@ distance), and a PDF page that holds them.
 """
 
 import json
-import subprocess
 
 import numpy as np
 import pytest
@@ -45,8 +44,9 @@ def test_the_section_shows_the_summarys_numbers_sorted_by_distance(tmp_path):
     drawn = figure.draw(MplFigure(figsize=(7, 3.6)))
     assert len(drawn.axes) == 2 and len(drawn.axes[1].lines) == 2
     _, pdf = write_report(doc, tmp_path / "r")
-    text = subprocess.run(["pdftotext", str(pdf), "-"], capture_output=True, text=True,
-                          check=True).stdout
+    import pypdf
+
+    text = " ".join(p.extract_text() for p in pypdf.PdfReader(pdf).pages)
     assert "Ground vibration in the free field" in text and "two cars" in text
     assert s.to_dict()["receivers"][0]["levels_db"][2] is None  # round trip without -inf
     assert "\n" not in repr(s) and "dominant band" in str(s)
