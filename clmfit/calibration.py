@@ -114,6 +114,9 @@ class CalibrationResult:
     recorded_band : tuple
         For a result read from a file without curves: the band used (lowest and highest
         frequency [Hz], number of frequencies) as the file records it; empty otherwise.
+    recorded_provenance : dict
+        For a result read from a file: the provenance the file records (its inputs, the
+        version that wrote it); empty otherwise.
     """
 
     parameters: CLMParameters
@@ -141,6 +144,7 @@ class CalibrationResult:
     warnings: tuple = ()
     loaded_from: str = ""
     recorded_band: tuple = ()
+    recorded_provenance: dict = field(default_factory=dict)
 
     # --- what the fit says ----------------------------------------------------------------
 
@@ -178,6 +182,26 @@ class CalibrationResult:
         if self.freq_hz.size:
             return float(self.freq_hz.min()), float(self.freq_hz.max()), int(self.freq_hz.size)
         return self.recorded_band or (float("nan"), float("nan"), 0)
+
+    @property
+    def provenance(self):
+        """Where the calibration came from (:class:`clmfit.provenance.Provenance`): the soil of
+        its spectra, the set, the pitch, the band it was fitted on (also the band it holds
+        for, ``valid``), the spectra file."""
+        from clmfit.provenance import Provenance, file_record, soil_from_metadata
+
+        rec = Provenance.from_dict(self.recorded_provenance, "calibration")
+        lo, hi, _ = self.band_hz
+        band = (lo, hi) if math.isfinite(lo) and math.isfinite(hi) else None
+        inputs = rec.inputs or ((file_record(self.source, "spectra"),) if self.source else ())
+        model = {"name": self.model, "values": self.parameters.as_dict(),
+                 "source": self.loaded_from or rec.model.get("source")
+                 or (f"fitted to {self.source}" if self.source else "fitted here")}
+        return Provenance(
+            "calibration", rec.soil or soil_from_metadata(self.metadata), model,
+            self.spacing_m if math.isfinite(self.spacing_m) else None, band, None, {}, inputs,
+            {"band_hz": list(band)} if band else {},
+            rec.clmfit_version or Provenance("calibration").clmfit_version)
 
     @property
     def held(self) -> frozenset:
@@ -353,6 +377,7 @@ class CalibrationResult:
             },
             "source": {"file": self.source, "metadata": dict(self.metadata)},
             "warnings": list(self.warnings),
+            "provenance": self.provenance.to_dict(),
         }
         if curves and self.has_curves:
             doc["curves"] = {

@@ -131,6 +131,10 @@ class CLMParameters:
         """The parameters as an HTML table in Table 1 units (for a notebook)."""
         return self.table(caption="CLM parameters (units of the paper's Table 1)").html()
 
+    def one_line(self) -> str:
+        """``m_f = 7.029 kg, k_f = 6.821 MN/m, …`` in the units of the paper's Table 1."""
+        return values_line(self.as_dict())
+
     def as_array(self) -> np.ndarray:
         """The parameters as an array ordered as :data:`PARAMETER_NAMES`."""
         return np.array([getattr(self, k) for k in PARAMETER_NAMES])
@@ -152,6 +156,13 @@ class CLMParameters:
                 f"{source}: the foundation would be unstable or active: {', '.join(failed)} "
                 "does not hold"
             )
+
+
+def values_line(values: dict) -> str:
+    """Parameters given as a dict (SI) in one line, Table 1 units, 4 significant digits."""
+    return ", ".join(f"{k} = {float(v) * TABLE1_UNITS[k][0]:.4g} {TABLE1_UNITS[k][1]}"
+                     for k, v in values.items() if k in TABLE1_UNITS
+                     and isinstance(v, int | float) and not isinstance(v, bool))
 
 
 def chain_stiffness(params: CLMParameters, omega, theta) -> np.ndarray:

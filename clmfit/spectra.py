@@ -70,6 +70,17 @@ class Spectra:
         return self.j * self.spacing_m
 
     @property
+    def provenance(self):
+        """Where the spectra came from (:class:`clmfit.provenance.Provenance`): the soil of the
+        header, the pitch, the band and the inputs recorded when they were written."""
+        from clmfit.provenance import stored
+
+        band = (float(self.freq_hz.min()), float(self.freq_hz.max())) if self.freq_hz.size \
+            else None
+        return stored(self.metadata, "spectra").with_(spacing_m=float(self.spacing_m),
+                                                      band_hz=band)
+
+    @property
     def omega(self) -> np.ndarray:
         """Circular frequencies [rad/s]."""
         return 2 * np.pi * self.freq_hz

@@ -32,3 +32,8 @@ def chain_spectra_by_quadrature(params, freq_hz, n, spacing=0.6, n_theta=4096):
 @pytest.fixture
 def table1_spectra():
     return chain_spectra_by_quadrature(TABLE1, np.arange(1.0, 101.0), n=40)
+
+
+def table_lines(text):
+    """Lines of a clmfit CSV without its ``#`` comment lines (provenance, the sets that ran)."""
+    return [line for line in text.splitlines() if not line.startswith("#")]

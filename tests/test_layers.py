@@ -17,8 +17,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "clmfit"
 
 #: Layer of each top-level part of the package; a module may import its own layer or lower.
 LAYERS = {"cli": 4, "__main__": 4, "report": 3, "studies": 2}
-#: The bottom layer: files, figures, errors and the shared checks.
-BOTTOM = {"io", "plotting", "errors", "checks", "progress"}
+#: The bottom layer: files, figures, errors, the shared checks and the provenance records.
+BOTTOM = {"io", "plotting", "errors", "checks", "progress", "provenance", "combination"}
 #: The data objects that io reads into and writes from (frozen parameter and result classes).
 DATA = {
     "clmfit", "clmfit.model", "clmfit.spectra", "clmfit.calibration", "clmfit.soil.profile",

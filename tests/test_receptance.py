@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.sparse
 import scipy.sparse.linalg
-from conftest import TABLE1
+from conftest import TABLE1, table_lines
 
 from clmfit.cli import main
 from clmfit.errors import InputError
@@ -373,7 +373,9 @@ def test_cli_all_four_foundations(tmp_path, soil_file, capsys):
     assert code == 0
     text = capsys.readouterr().out
     assert "deviation of |receptance| from halfspace" in text
-    lines = out.read_text().splitlines()
+    text_lines = out.read_text().splitlines()
+    assert text_lines[0].startswith("# provenance: {")
+    lines = table_lines(out.read_text())
     assert lines[0] == "freq_hz,foundation,position,re,im,mag,phase_deg"
     assert len(lines) == 1 + 150 * 4 * 2
     rows = [ln.split(",") for ln in lines[1:]]
@@ -389,7 +391,7 @@ def test_cli_all_four_foundations(tmp_path, soil_file, capsys):
     clm_rows = [r for r in summary["rows"] if r["foundation"] == "clm"]
     assert max(r["max_rel"] for r in clm_rows) < 1e-4
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert tr.read_text().splitlines()[0] == "freq_hz,foundation,position,component,j,x_m,re,im"
+    assert table_lines(tr.read_text())[0] == "freq_hz,foundation,position,component,j,x_m,re,im"
 
 
 def test_cli_params_json_one_foundation(tmp_path, capsys):
@@ -399,7 +401,7 @@ def test_cli_params_json_one_foundation(tmp_path, capsys):
     code = main(["receptance", "--params", str(params), "--foundation", "clm", "--fmax", "300",
                  "-o", str(out)])
     assert code == 0
-    rows = out.read_text().splitlines()[1:]
+    rows = table_lines(out.read_text())[1:]
     assert len(rows) == 600 and all(r.split(",")[1] == "clm" for r in rows)
     # the CSV holds the library's numbers
     direct = track_receptance(TRACK, Foundation("clm", TABLE1), [300.0])
@@ -415,7 +417,7 @@ def test_cli_track_file_overrides(tmp_path):
     out = tmp_path / "r.csv"
     assert main(["receptance", "--track", str(track), "--fmax", "5", "-o", str(out)]) == 0
     direct = track_receptance(load_track(track), Foundation("winkler"), [1.0])
-    first = out.read_text().splitlines()[1].split(",")
+    first = table_lines(out.read_text())[1].split(",")
     assert float(first[5]) == pytest.approx(abs(direct.point["sleeper"][0]), rel=1e-8)
 
 
@@ -487,7 +489,7 @@ def test_cli_params_from_calibrate_json_files(tmp_path, soil_file, capsys):
     out = tmp_path / "r.csv"
     assert main(["receptance", "--params", str(cj), "--params", str(lj), "--fmin", "50",
                  "--fmax", "50", "-o", str(out)]) == 0
-    rows = {tuple(r.split(",")[1:3]): r.split(",") for r in out.read_text().splitlines()[1:]}
+    rows = {tuple(r.split(",")[1:3]): r.split(",") for r in table_lines(out.read_text())[1:]}
     assert {k[0] for k in rows} == {"winkler", "lysmer", "clm"}
     lys = CLMParameters.from_dict(json.loads(lj.read_text())["parameters"])
     direct = track_receptance(TRACK, Foundation("lysmer", lys), [50.0])

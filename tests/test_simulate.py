@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
+from conftest import table_lines
 
 import clmfit.cli as cli
 from clmfit.errors import InputError
@@ -261,7 +262,7 @@ def test_cli_compare_clm_lysmer(run_cli, tmp_path, capsys):
     for key in ("max_rail_deflection_down_m", "max_contact_force_n", "static_wheel_load_n", "dt_s",
                 "simulated_s", "wall_s"):
         assert key in data and key in data["cases"][0]
-    header = csvf.read_text().splitlines()[0].split(",")
+    header = table_lines(csvf.read_text())[0].split(",")
     assert header[:4] == ["case", "t_s", "x_wheel_m", "rail_deflection_down_m"]
     assert png.read_bytes()[:4] == b"\x89PNG"
 
@@ -314,7 +315,7 @@ def test_cli_irregularity_file_and_csv(run_cli, tmp_path):
     out, js = tmp_path / "run.csv", tmp_path / "r.json"
     assert run_cli(["simulate", "--speed", "100", "--sleepers", "30", "--irregularity", str(irr),
                     "-o", str(out), "--json", str(js)]) == 0
-    data = np.genfromtxt(out, delimiter=",", names=True)
+    data = np.genfromtxt(table_lines(out.read_text()), delimiter=",", names=True)
     assert np.allclose(np.diff(data["t_s"]), 1e-4)
     assert np.allclose(np.diff(data["x_wheel_m"]), 100 / 3.6 * 1e-4, rtol=1e-4)
     assert np.allclose(data["irregularity_height_up_m"], np.interp(data["x_wheel_m"], x, z),

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import table_lines
 
 from clmfit.cli import main
 
@@ -58,7 +59,7 @@ def test_vehicle_run_plots_and_saves(tmp_path):
     ax = Figure().subplots()
     assert run.plot(ax=ax) is ax.figure and ax.lines
     run.save(tmp_path / "run.csv")
-    assert (tmp_path / "run.csv").read_text().splitlines()[0].split(",") == list(CSV_COLUMNS)
+    assert table_lines((tmp_path / "run.csv").read_text())[0].split(",") == list(CSV_COLUMNS)
 
 
 def test_simulate_takes_a_calibration_result_and_refuses_an_unknown_foundation():

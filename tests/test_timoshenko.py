@@ -161,13 +161,16 @@ def test_vehicle_run_on_a_timoshenko_rail():
 def test_cli_rail_option(tmp_path):
     import csv
 
+    from conftest import table_lines
+
     from clmfit.cli import main
 
     out = tmp_path / "r.csv"
     assert main(["receptance", "--foundation", "winkler", "--rail", "timoshenko", "--fmin", "1000",
                  "--fmax", "1140", "-q", "-o", str(out)]) == 0
     with open(out) as fh:
-        mid = [(float(r["freq_hz"]), float(r["mag"])) for r in csv.DictReader(fh)
+        rows = csv.DictReader(table_lines(fh.read()))
+        mid = [(float(r["freq_hz"]), float(r["mag"])) for r in rows
                if r["position"] == "midspan"]
     # the default track's pinned–pinned peak at mid-span: 1070 Hz (docs/receptance.md)
     assert max(mid, key=lambda p: p[1])[0] == pytest.approx(1070.0, abs=3.0)

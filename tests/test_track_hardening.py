@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from conftest import table_lines
 
 from clmfit.cli import main
 
@@ -170,7 +171,7 @@ def test_dash_is_standard_output(capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["receptance", "--fmax", "3", "-o", "-"]) == 0
     out = capsys.readouterr().out
-    assert out.splitlines()[0].startswith("freq_hz,foundation,position")
+    assert table_lines(out)[0].startswith("freq_hz,foundation,position")
     assert main(["simulate", *SHORT, "--json", "-", "-q"]) == 0
     assert json.loads(capsys.readouterr().out)["max_rail_deflection_down_m"] > 0
     assert list(tmp_path.iterdir()) == []
@@ -211,7 +212,7 @@ def test_one_sign_positive_down_in_csv_json_and_figures(tmp_path):
 
     out, js = tmp_path / "r.csv", tmp_path / "r.json"
     assert main(["simulate", *SHORT, "-o", str(out), "--json", str(js)]) == 0
-    header = out.read_text().splitlines()[0].split(",")
+    header = table_lines(out.read_text())[0].split(",")
     assert header == list(CSV_COLUMNS)
     deflections = [c for c in header if "deflection" in c or c.startswith("z_")]
     assert deflections and all(c.endswith("_down_m") for c in deflections)

@@ -27,11 +27,13 @@ def test_harmonic_force_gives_the_transfer_function(transfer):
     dt, f0 = 1 / 500, 20.0
     t = np.arange(0, 6, dt)
     F = np.zeros((t.size, 21))
-    F[:, 10] = np.clip(t / 0.5, 0, 1) * np.sin(2 * np.pi * f0 * t)  # foundation at x = 0
+    # ramped on and off: a record that starts and ends near zero (not a cut copy)
+    ramp = np.clip(np.minimum(t, t[-1] - t) / 0.5, 0, 1)
+    F[:, 10] = ramp * np.sin(2 * np.pi * f0 * t)  # foundation at x = 0
     forces = SoilForces(t, -6.0, 0.6, F)
     rec = [(0.0, 8.0), (3.0, 16.0), (-4.2, 8.0)]
     g = ground_vibration(forces, transfer, rec)
-    steady = (g.t_s > 2) & (g.t_s < 5.5)
+    steady = (g.t_s > 2) & (g.t_s < 5.4)
     tt = g.t_s[steady]
     basis = np.column_stack([np.sin(2 * np.pi * f0 * tt), np.cos(2 * np.pi * f0 * tt)])
     i = int(np.flatnonzero(transfer.freq_hz == f0)[0])

@@ -89,3 +89,11 @@ def load_input(args, paths) -> Spectra:
         paths, nodes=args.nodes, spacing_m=args.spacing, freq_unit=args.freq_unit,
         force_n=args.force, columns=args.columns,
     )
+
+
+def add_allow_mismatch(parser) -> None:
+    """Add ``--allow-mismatch``: combine inputs of different soils or sleeper pitches, with a
+    warning (they are refused by default)."""
+    parser.add_argument("--allow-mismatch", action="store_true",
+                        help="combine inputs of different soils or sleeper pitches anyway, "
+                             "with a warning (refused by default)")

@@ -7,9 +7,10 @@ import sys
 import warnings
 from pathlib import Path
 
-from clmfit.cli._input import INPUT_HELP, add_input_args, load_input
+from clmfit.cli._input import INPUT_HELP, add_allow_mismatch, add_input_args, load_input
 from clmfit.cli._output import check_outputs
 from clmfit.cli._track import add_track_args, track_from_args
+from clmfit.combination import extrapolated
 from clmfit.errors import ClmfitWarning, InputError
 from clmfit.fit import DEFAULT_FMAX_HZ
 from clmfit.io.atomic import STDOUT, check_output_path
@@ -22,8 +23,8 @@ from clmfit.track.foundations import (
     FOUNDATIONS,
     Foundation,
     check_pitch,
-    read_extended_set,
-    read_foundation_set,
+    read_calibration_set,
+    read_extended_calibration,
 )
 from clmfit.track.frequencies import frequency_count, frequency_grid, receptance_band
 from clmfit.track.receptance import DEFAULT_N_TRANSFER, POSITIONS
@@ -77,6 +78,7 @@ def add_args(p):
     p.add_argument("--lysmer-params", metavar="JSON",
                    help="Lysmer calibration JSON (clmfit calibrate --lysmer)")
     add_track_args(p)
+    add_allow_mismatch(p)
     p.add_argument("--foundation", action="append", default=[], metavar="NAME[,NAME]",
                    help=f"one or more of {', '.join(FOUNDATIONS)} (default: all the inputs allow)")
     p.add_argument("--fmin", type=float, default=None, metavar="HZ",
@@ -135,18 +137,21 @@ def _frequencies(args, spectra):
     return frequency_grid(fmin, fmax, args.df), int(count)
 
 
-def _read_sets(args) -> dict:
-    """The CLM and Lysmer sets of --params and --lysmer-params, by model."""
+def _read_sets(args, files: dict) -> dict:
+    """The CLM and Lysmer sets of --params and --lysmer-params, by model; ``files`` gets each
+    model's calibration (for its provenance)."""
     params = {}
     for path in args.params:
-        extended = read_extended_set(path, "--params")
+        extended = read_extended_calibration(path, "--params")
         if extended is not None:
             if EXTENDED in params:
                 raise InputError(f"--params {path}: a second extended calibration (give at "
                                  "most one)")
-            params[EXTENDED] = extended
+            params[EXTENDED], files[EXTENDED] = extended.model, extended
             continue
-        p, model = read_foundation_set(path, "--params", "clm", also="lysmer")
+        calibration = read_calibration_set(path, "--params", "clm", also="lysmer")
+        p, model = calibration.parameters, calibration.model
+        files[model] = calibration
         if model == "lysmer":
             warnings.warn(f"--params {path}: a Lysmer calibration; give it as --lysmer-params "
                           "(--params takes a CLM one only in the next release)", ClmfitWarning,
@@ -159,8 +164,8 @@ def _read_sets(args) -> dict:
         if "lysmer" in params:
             raise InputError(f"--lysmer-params {args.lysmer_params}: a Lysmer set is already "
                              "given by --params")
-        params["lysmer"] = read_foundation_set(args.lysmer_params, "--lysmer-params",
-                                               "lysmer")[0]
+        files["lysmer"] = read_calibration_set(args.lysmer_params, "--lysmer-params", "lysmer")
+        params["lysmer"] = files["lysmer"].parameters
     return params
 
 
@@ -201,12 +206,13 @@ def _foundations(args, track, params, wanted) -> tuple:
     return spectra, wanted
 
 
-def _calibrate(args, spectra, wanted, params, info, track) -> None:
-    """Calibrate on --soil the sets not read from files (into ``params``) and say so."""
+def _calibrate(args, spectra, wanted, params, info, track, files) -> None:
+    """Calibrate on --soil the sets not read from files (into ``params``, their results into
+    ``files``) and say so."""
     if EXTENDED in wanted and EXTENDED not in params:
         fit = extended_calibration_study(spectra, fmin_hz=args.fit_fmin, fmax_hz=args.fit_fmax,
                                          track=track)
-        params[EXTENDED] = fit.model
+        params[EXTENDED], files[EXTENDED] = fit.model, fit
         print(f"extended CLM fitted on {spectra.source}: {fit.headline}", file=info)
     if not any(k in wanted and k not in params for k in ("clm", "lysmer")):
         return
@@ -215,6 +221,7 @@ def _calibrate(args, spectra, wanted, params, info, track) -> None:
     print(f"calibrated on {lo:g}–{hi:g} Hz of {spectra.source}:", file=info)
     for name in ("clm", "lysmer"):
         params.setdefault(name, cal.parameters[name])
+        files.setdefault(name, cal.fits[name])
         print(f"  {name:<7}" + _params_text(params[name], name), file=info)
 
 
@@ -237,35 +244,54 @@ def run(args) -> int:
         raise InputError(f"--n {args.n}: expected n >= 0")
     track = track_from_args(args)
     wanted = _requested(args.foundation)
-    params = _read_sets(args)
+    files = {}
+    params = _read_sets(args, files)
     spectra, wanted = _foundations(args, track, params, wanted)
     summary_path = _summary_path(args, wanted)
     freq, n_freq = _frequencies(args, spectra if "halfspace" in wanted else None)
     seconds, _ = check_receptance_size(n_freq, args.n_theta, args.transfer_n, len(wanted),
                                        len(POSITIONS))
     if spectra is not None:
-        _calibrate(args, spectra, wanted, params, info, track)
+        _calibrate(args, spectra, wanted, params, info, track, files)
     foundations = _build(wanted, params, spectra, args.n)
+    provenance = receptance_provenance(args, wanted, files, spectra, track, freq)
     if seconds > ANNOUNCE_S:
         print(f"receptance: about {seconds:.0f} s for {freq.size} frequencies on "
               f"{len(foundations)} foundation(s)", file=sys.stderr)
     study = receptance_study(track, foundations, freq, n_theta=args.n_theta,
-                             n_transfer=args.transfer_n)
+                             n_transfer=args.transfer_n, provenance=provenance)
     for r in study.results:
         for note in r.notes:
             print(f"{r.foundation}: {note}", file=sys.stderr)
     print(study, file=info)
     if args.output:
-        write_receptance(args.output, study.results)
+        write_receptance(args.output, study.results, provenance)
     if args.transfer:
-        write_transfer(args.transfer, study.results)
+        write_transfer(args.transfer, study.results, provenance)
     if summary_path is not None:
         write_receptance_summary(summary_path, track, {k: v for k, v in params.items()
                                                        if k in wanted},
-                                 study.results, study.summary)
+                                 study.results, study.summary, provenance)
     if args.plot:
         save_figure(study.plot(), args.plot)
     return 0
+
+
+def receptance_provenance(args, wanted, files, spectra, track, freq):
+    """The receptance's provenance, after checking that its sets and spectra are of one soil
+    and pitch; each set used beyond the band it was fitted on is warned about (extrapolated)."""
+    from clmfit.studies.simulation import sets_provenance
+
+    sets = [(name, getattr(files.get(name), "loaded_from", "") or "", files.get(name))
+            for name in ("lysmer", "clm", EXTENDED) if name in wanted]
+    if spectra is not None:
+        sets.append(("halfspace", spectra.source, spectra))
+    lo, hi = float(freq[0]), float(freq[-1])
+    provenance = sets_provenance("receptance", sets, track, args.allow_mismatch,
+                                 band_hz=(lo, hi))
+    provenance = provenance.with_(valid={**provenance.valid, **extrapolated(
+        [(n, files.get(n)) for n in ("lysmer", "clm", EXTENDED) if n in wanted], lo, hi)})
+    return provenance
 
 
 def _params_text(p, name):

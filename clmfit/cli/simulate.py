@@ -9,12 +9,14 @@ from pathlib import Path
 
 from clmfit.checks import check_count
 from clmfit.cli._aliases import deprecated_alias
+from clmfit.cli._input import add_allow_mismatch
 from clmfit.cli._output import check_outputs
 from clmfit.cli._track import add_track_args, track_from_args
 from clmfit.errors import InputError
 from clmfit.io.atomic import STDOUT
 from clmfit.io.simulation_files import CSV_COLUMNS  # noqa: F401 (the columns, named here too)
 from clmfit.progress import Progress
+from clmfit.provenance import TABLE1_SET
 from clmfit.studies import FOUNDATION_NAMES
 from clmfit.track.pass_window import FORCES_LENGTH_M
 
@@ -71,6 +73,7 @@ def add_args(p) -> None:
                    help="Lysmer calibration JSON (clmfit calibrate --lysmer); without it the "
                         "lysmer foundation is the CLM set with k_c = d_c = 0")
     add_track_args(p)
+    add_allow_mismatch(p)
     p.add_argument("--vehicle", metavar="FILE",
                    help="JSON of the axle: m_c, m_b, m_w, k_1, d_1, k_2, d_2 (SI, per axle)")
     p.add_argument("--sleepers", type=int,
@@ -152,25 +155,25 @@ def _foundations(args) -> list:
 
 def _sets(args) -> dict:
     """The foundations, soil ratios and sets of the options, as :func:`simulate` takes them."""
-    from clmfit.track.foundations import read_extended_set, read_foundation_set
+    from clmfit.track.foundations import read_calibration_set, read_extended_calibration
 
     foundations = _foundations(args)
     ratios = _list(args.soil_ratio, "--soil-ratio", float) if args.soil_ratio else []
     base = extended = None
     origin = extended_origin = ""
     for path in args.params:
-        model = read_extended_set(path, "--params")
+        model = read_extended_calibration(path, "--params")
         if (base if model is None else extended) is not None:
             raise InputError(f"--params {path}: a second {'CLM' if model is None else 'extended'}"
                              " calibration; expected at most one of each")
         if model is None:
-            base, origin = read_foundation_set(path, "--params", "clm")[0], path
+            base, origin = read_calibration_set(path, "--params", "clm"), path
         else:
             extended, extended_origin = model, path
-    lysmer = (read_foundation_set(args.lysmer_params, "--lysmer-params", "lysmer")[0]
+    lysmer = (read_calibration_set(args.lysmer_params, "--lysmer-params", "lysmer")
               if args.lysmer_params else None)
     return {"params": base, "foundations": foundations, "soil_ratios": ratios,
-            "lysmer_params": lysmer, "origin": origin or "the paper's Table 1",
+            "lysmer_params": lysmer, "origin": origin or TABLE1_SET,
             "lysmer_origin": args.lysmer_params or "", "extended": extended,
             "extended_origin": extended_origin}
 
@@ -219,7 +222,8 @@ def run(args) -> int:
                       irregularity=_irregularity(args), seed=args.seed,
                       n_frames=args.frames if args.animate else 0, progress=Progress,
                       forces_length_m=args.forces_length if args.forces else None,
-                      forces_dt=args.forces_dt, forces_taper_m=args.forces_taper)
+                      forces_dt=args.forces_dt, forces_taper_m=args.forces_taper,
+                      allow_mismatch=args.allow_mismatch)
     print(result, file=info)
     if args.forces:
         result.soil_forces().save(args.forces)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from clmfit.cli._input import add_allow_mismatch
 from clmfit.cli._output import check_outputs
 from clmfit.errors import InputError
 from clmfit.io.atomic import atomic_write
@@ -35,6 +36,7 @@ def add_args(p):
     p.add_argument("--spectra", metavar="CSV", help="one-third-octave levels CSV")
     p.add_argument("--json", metavar="FILE", help="JSON summary")
     p.add_argument("--plot", metavar="PNG", help="figure: time histories and spectra")
+    add_allow_mismatch(p)
 
 
 def parse_receivers(text: str):
@@ -59,7 +61,7 @@ def run(args) -> int:
     receivers = parse_receivers(args.receivers) if args.receivers else None
     transfer = read_transfer(args.transfer)
     forces = read_forces(args.forces)
-    result = ground_vibration(forces, transfer, receivers)
+    result = ground_vibration(forces, transfer, receivers, allow_mismatch=args.allow_mismatch)
     if args.output:
         result.save(args.output)
     if args.spectra:

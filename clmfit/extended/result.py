@@ -78,6 +78,8 @@ class ExtendedCalibrationResult:
         The track of the error estimate (SI).
     warnings : tuple of str
     loaded_from : str
+    recorded_provenance : dict
+        For a result read from a file: the provenance the file records; empty otherwise.
     """
 
     model: ExtendedCLM
@@ -98,6 +100,27 @@ class ExtendedCalibrationResult:
     track: dict = field(default_factory=dict)
     warnings: tuple = ()
     loaded_from: str = ""
+    recorded_provenance: dict = field(default_factory=dict)
+
+    @property
+    def provenance(self):
+        """Where the calibration came from (:class:`clmfit.provenance.Provenance`): the soil of
+        its spectra, the chain, the pitch, the band it was fitted on (also the band it holds
+        for, ``valid``), the spectra file."""
+        from clmfit.provenance import Provenance, file_record, soil_from_metadata
+
+        rec = Provenance.from_dict(self.recorded_provenance, "extended-calibration")
+        f = self.freq_hz[np.isfinite(self.freq_hz)]
+        band = (float(f.min()), float(f.max())) if f.size else None
+        inputs = rec.inputs or ((file_record(self.source, "spectra"),) if self.source else ())
+        model = {"name": MODEL, "K": int(self.model.K), "order": int(self.model.order),
+                 "source": self.loaded_from or rec.model.get("source")
+                 or (f"fitted to {self.source}" if self.source else "fitted here")}
+        return Provenance(
+            "extended-calibration", rec.soil or soil_from_metadata(self.metadata), model,
+            self.spacing_m if math.isfinite(self.spacing_m) else None, band, None,
+            dict(self.track), inputs, {"band_hz": list(band)} if band else {},
+            rec.clmfit_version or Provenance("x").clmfit_version)
 
     @classmethod
     def from_fit(cls, core, candidates, chosen, band, tolerance, weighting, track, met,
@@ -260,6 +283,7 @@ class ExtendedCalibrationResult:
             "candidates": [x.as_dict() for x in self.candidates], "chosen": self.chosen,
             "source": {"file": self.source, "metadata": dict(self.metadata)},
             "warnings": list(self.warnings),
+            "provenance": self.provenance.to_dict(),
         }
         if curves and self.data.size:
             doc["curves"] = {"freq_hz": self.freq_hz.tolist(), "theta": self.theta.tolist(),
@@ -327,7 +351,8 @@ class ExtendedCalibrationResult:
                    data, _float(requested[0], -math.inf), _float(requested[-1], math.inf),
                    int(fit.get("n", 0)), _float(fit.get("spacing_m"), math.nan),
                    str(origin.get("file", "")), dict(origin.get("metadata") or {}),
-                   dict(fit.get("track") or {}), tuple(doc.get("warnings") or ()), name)
+                   dict(fit.get("track") or {}), tuple(doc.get("warnings") or ()), name,
+                   doc["provenance"] if isinstance(doc.get("provenance"), dict) else {})
 
 
 def load_extended_calibration(path) -> ExtendedCalibrationResult:

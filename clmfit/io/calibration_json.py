@@ -157,6 +157,7 @@ def calibration_from_doc(doc: dict, name: str, model: str | None = None) -> Cali
         warnings=tuple(warnings),
         loaded_from=name,
         recorded_band=recorded,
+        recorded_provenance=doc["provenance"] if isinstance(doc.get("provenance"), dict) else {},
     )
 
 

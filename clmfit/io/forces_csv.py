@@ -34,6 +34,7 @@ from clmfit.io.csvtext import (
     table_parts,
 )
 from clmfit.io.text import read_text
+from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.vibration.forces import SoilForces
 
 FORMAT_KEY = "clmfit-forces"
@@ -54,8 +55,9 @@ def write_forces(path, forces: SoilForces) -> None:
             if getattr(forces, key):
                 fh.write(f"# {key}: {one_line(getattr(forces, key))}\n")
         for k, v in forces.metadata.items():
-            if k not in _OWN_KEYS:
+            if k not in _OWN_KEYS and k != PROVENANCE_KEY:
                 fh.write(f"# {k}: {one_line(v)}\n")
+        fh.write(f"# {PROVENANCE_KEY}: {forces.provenance.to_text()}\n")
         fh.write("t_s," + ",".join(f"F_{j}" for j in range(nj)) + "\n")
         np.savetxt(fh, np.column_stack([forces.t_s, forces.F_N]),
                    fmt=["%.10g"] + ["%.9e"] * nj, delimiter=",")

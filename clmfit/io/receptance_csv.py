@@ -10,7 +10,12 @@ POINT_COLUMNS = ("freq_hz", "foundation", "position", "re", "im", "mag", "phase_
 TRANSFER_COLUMNS = ("freq_hz", "foundation", "position", "component", "j", "x_m", "re", "im")
 
 
-def write_receptance(path, results) -> None:
+def _provenance_line(fh, provenance) -> None:
+    if provenance is not None:
+        fh.write(f"# provenance: {provenance.to_text()}\n")
+
+
+def write_receptance(path, results, provenance=None) -> None:
     """Point receptances of several foundations, one row per (frequency, foundation, position).
 
     Columns ``freq_hz,foundation,position,re,im,mag,phase_deg``; receptance in [m/N], phase in
@@ -21,8 +26,11 @@ def write_receptance(path, results) -> None:
     path : str or os.PathLike
         Output file (written atomically).
     results : sequence of clmfit.track.receptance.TrackReceptance
+    provenance : clmfit.provenance.Provenance, optional
+        Written first, on a ``# provenance:`` line.
     """
     with atomic_write(path) as fh:
+        _provenance_line(fh, provenance)
         fh.write(",".join(POINT_COLUMNS) + "\n")
         for r in results:
             for pos, a in r.point.items():
@@ -34,14 +42,15 @@ def write_receptance(path, results) -> None:
                     )
 
 
-def write_transfer(path, results) -> None:
+def write_transfer(path, results, provenance=None) -> None:
     """Transfer receptances to the rail above, the sleeper and the foundation of sleeper j.
 
     Columns ``freq_hz,foundation,position,component,j,x_m,re,im``: the load acts at ``position``
     past sleeper 0; ``component`` is ``rail``, ``sleeper`` or ``ground``; x_m = j·spacing [m];
-    values in [m/N].
+    values in [m/N]; ``provenance`` as in :func:`write_receptance`.
     """
     with atomic_write(path) as fh:
+        _provenance_line(fh, provenance)
         fh.write(",".join(TRANSFER_COLUMNS) + "\n")
         for r in results:
             x = r.j * r.track.spacing

@@ -12,7 +12,7 @@ import json
 from clmfit.io.atomic import atomic_write
 
 
-def receptance_summary(track, parameters: dict, results, summary) -> dict:
+def receptance_summary(track, parameters: dict, results, summary, provenance=None) -> dict:
     """The summary document.
 
     Parameters
@@ -23,8 +23,11 @@ def receptance_summary(track, parameters: dict, results, summary) -> dict:
     results : sequence of clmfit.track.receptance.TrackReceptance
         Same frequencies.
     summary : clmfit.track.deviation.DeviationSummary
+    provenance : clmfit.provenance.Provenance, optional
+        Where the sets come from and which are extrapolated (``provenance``).
     """
     freq = results[0].freq_hz
+    extra = {} if provenance is None else {"provenance": provenance.to_dict()}
     return {
         "track": track.as_dict(),
         "foundations": {k: v.as_dict() for k, v in parameters.items()},
@@ -32,12 +35,14 @@ def receptance_summary(track, parameters: dict, results, summary) -> dict:
         "n_theta_max": max(int(r.n_theta.max()) for r in results),
         "notes": {r.foundation: list(r.notes) for r in results if r.notes},
         **summary.to_dict(),
+        **extra,
     }
 
 
-def write_receptance_summary(path, track, parameters: dict, results, summary) -> None:
+def write_receptance_summary(path, track, parameters: dict, results, summary,
+                             provenance=None) -> None:
     """Write :func:`receptance_summary` as indented JSON (atomically; ``-``: standard output)."""
-    doc = receptance_summary(track, parameters, results, summary)
+    doc = receptance_summary(track, parameters, results, summary, provenance)
     with atomic_write(path) as fh:
         json.dump(doc, fh, indent=2, allow_nan=False)
         fh.write("\n")

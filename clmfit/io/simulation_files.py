@@ -21,7 +21,7 @@ CSV_COLUMNS = ("t_s", "x_wheel_m", "rail_deflection_down_m", "sleeper_deflection
 SIGN_CONVENTION = "deflections and vehicle displacements positive down"
 
 
-def write_simulation_csv(path, cases, results) -> None:
+def write_simulation_csv(path, cases, results, provenance=None) -> None:
     """Time histories of every case, one row per time step, :data:`CSV_COLUMNS` [SI].
 
     Parameters
@@ -32,9 +32,16 @@ def write_simulation_csv(path, cases, results) -> None:
         With several, a first column ``case`` holds each row's case label.
     results : sequence of clmfit.track.simulate.SimulationResult
         One per case.
+    provenance : clmfit.provenance.Provenance, optional
+        Written first, on a ``# provenance:`` line, with one ``# set:`` line per case (the set
+        it ran and where it comes from).
     """
     multi = len(results) > 1
     with atomic_write(path) as fh:
+        if provenance is not None:
+            fh.write(f"# provenance: {provenance.to_text()}\n")
+        for c in cases:
+            fh.write(f"# set: {c.label}: {c.note}\n")
         w = csv.writer(fh, lineterminator="\n")
         w.writerow((("case",) if multi else ()) + CSV_COLUMNS)
         for c, r in zip(cases, results, strict=True):

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +48,7 @@ from clmfit.io.spectra_records import (  # noqa: F401 (the limits, re-exported)
 )
 from clmfit.io.text import read_text
 from clmfit.io.units import per_newton
+from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.spectra import Spectra
 
 FORMAT_KEY = "clmfit-spectra"
@@ -180,6 +182,7 @@ def write_spectra(path, spectra: Spectra, metadata: dict | None = None, one_side
     meta = {k: v for k, v in spectra.metadata.items() if k not in (FORMAT_KEY, "force_N")}
     meta.update(metadata or {})
     meta["spacing_m"] = format_float(spectra.spacing_m)
+    meta[PROVENANCE_KEY] = replace(spectra, metadata=meta).provenance.to_text()
     cols = spectra.j >= 0 if one_sided else np.ones(spectra.j.size, bool)
     with atomic_write(path) as fh:
         fh.write(f"# {FORMAT_KEY}: {FORMAT_VERSION}\n# force_N: 1.0\n")

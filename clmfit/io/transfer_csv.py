@@ -38,6 +38,7 @@ from clmfit.io.csvtext import (
 )
 from clmfit.io.spectra_records import PITCH_TOLERANCE
 from clmfit.io.text import read_text
+from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.soil.transfer_result import TransferFunctions
 
 FORMAT_KEY = "clmfit-transfer"
@@ -51,6 +52,7 @@ def write_transfer(path, transfer: TransferFunctions) -> None:
     """Write ``transfer`` as the transfer CSV v1 (atomically), displacements for 1 N."""
     meta = {k: v for k, v in transfer.metadata.items()
             if k not in (FORMAT_KEY, "force_N", "spacing_m", "rayleigh_speed_ms")}
+    meta[PROVENANCE_KEY] = transfer.provenance.to_text()
     nf, nd, nx = transfer.H.shape
     f = np.repeat(transfer.freq_hz, nd * nx)
     y = np.tile(np.repeat(transfer.y_m, nx), nf)

@@ -55,6 +55,16 @@ class TransferFunctions:
             object.__setattr__(self, name, val)
 
     @property
+    def provenance(self):
+        """Where the transfer functions came from (:class:`clmfit.provenance.Provenance`): the
+        soil of the header, the pitch, the band."""
+        from clmfit.provenance import stored
+
+        band = (float(self.freq_hz[0]), float(self.freq_hz[-1])) if self.freq_hz.size else None
+        return stored(self.metadata, "transfer").with_(spacing_m=float(self.spacing_m),
+                                                       band_hz=band)
+
+    @property
     def x_max_m(self) -> float:
         """Largest offset held [m]."""
         return float(self.x_m[-1])

@@ -24,6 +24,9 @@ class ReceptanceStudy:
         Foundation name → CLMParameters used (``lysmer``, ``clm``).
     origin : str
         Where the foundation parameters come from.
+    provenance : clmfit.provenance.Provenance or None
+        The soil, sets and files of the receptance, and the sets used beyond their fitted band
+        (``valid["extrapolated"]``).
     """
 
     results: tuple
@@ -31,6 +34,7 @@ class ReceptanceStudy:
     bands_hz: tuple
     parameters: dict
     origin: str
+    provenance: object = None
 
     @property
     def track(self):
@@ -88,8 +92,8 @@ class ReceptanceStudy:
         return receptance_figure(self.results, title="rail point receptance")
 
 def receptance_study(track, foundations, freq_hz, bands=None, origin: str = "",
-                     n_theta: int | None = None, n_transfer: int | None = None
-                     ) -> ReceptanceStudy:
+                     n_theta: int | None = None, n_transfer: int | None = None,
+                     provenance=None) -> ReceptanceStudy:
     """Receptance on each foundation and, with a half-space among them, the deviation summary.
 
     Parameters
@@ -108,6 +112,8 @@ def receptance_study(track, foundations, freq_hz, bands=None, origin: str = "",
     n_transfer : int, optional
         Transfer receptances for sleepers −n..n (default
         :data:`clmfit.track.receptance.DEFAULT_N_TRANSFER`).
+    provenance : clmfit.provenance.Provenance, optional
+        Where the sets come from (kept on the study).
     """
     from clmfit.track.deviation import deviation_summary
     from clmfit.track.receptance import DEFAULT_N_TRANSFER, track_receptance
@@ -123,4 +129,4 @@ def receptance_study(track, foundations, freq_hz, bands=None, origin: str = "",
         summary = deviation_summary(results, bands=bands)
     params = {fd.kind: fd.parameters for fd in foundations if fd.parameters is not None}
     return ReceptanceStudy(results, summary, tuple(tuple(map(float, b)) for b in bands), params,
-                           origin)
+                           origin, provenance)

@@ -5,7 +5,7 @@ through :func:`clmfit.track.vehicle_run.run_vehicle`."""
 from __future__ import annotations
 
 from contextlib import nullcontext
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from clmfit.errors import InputError
 from clmfit.model import CLMParameters
@@ -132,7 +132,8 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
              c_h: float | None = None, irregularity=None, seed: int = 0, n_frames: int = 0,
              progress=None, origin: str | None = None, lysmer_origin: str = "",
              forces_length_m: float | None = None, forces_dt: float = 1e-3,
-             forces_taper_m: float | None = None, extended=None, extended_origin: str = ""):
+             forces_taper_m: float | None = None, extended=None, extended_origin: str = "",
+             allow_mismatch: bool = False):
     """Run the paper's single-axle vehicle, or a train, over the track (what ``clmfit
     simulate`` computes).
 
@@ -192,10 +193,15 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
         :func:`clmfit.load_extended_calibration`).
     extended_origin : str
         Where it comes from, for messages.
+    allow_mismatch : bool
+        Run sets of different soils, or calibrated at another sleeper pitch than the
+        track's, with a warning (refused by default).
 
     Returns
     -------
     clmfit.track.vehicle_run.VehicleRun
+        With its ``provenance``: the soil and the sets it ran, their files, the speed, the
+        track.
 
     Examples
     --------
@@ -204,6 +210,7 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
     >>> [c.foundation for c in run.cases]
     ['lysmer', 'clm']
     """
+    from clmfit.provenance import TABLE1_SET
     from clmfit.track.parameters import TrackParameters
     from clmfit.track.run_cases import comparison_cases
     from clmfit.track.soil_scaling import TABLE1_MANUAL
@@ -216,14 +223,58 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
     track = track or TrackParameters()
     base = TABLE1_MANUAL if params is None else _parameters(params)
     if origin is None:
-        origin = "the paper's Table 1" if params is None else ""
+        origin = TABLE1_SET if params is None else (
+            getattr(params, "loaded_from", "") or "the given parameters")
     cases = comparison_cases(base, names, list(soil_ratios), track.k_b,
                              _parameters(lysmer_params), base_origin=origin,
                              lysmer_origin=lysmer_origin, extended=_extended(extended),
                              extended_origin=extended_origin)
-    return run_vehicle(track, cases, irregularity=irregularity, seed=seed, progress=progress,
+    provenance = sets_provenance(
+        "run", [(c.foundation, c.origin, {"clm": params, "lysmer": lysmer_params,
+                                          "clm-extended": extended}[c.foundation]
+                 if c.foundation != "lysmer" or lysmer_params is not None else params)
+                for c in cases if c.foundation != "winkler"],
+        track, allow_mismatch, speed_kmh=float(speed_kmh))
+    run = run_vehicle(track, cases, irregularity=irregularity, seed=seed, progress=progress,
                        vehicle=vehicle, train=train, n_sleepers=n_sleepers,
                        elements_per_bay=elements_per_bay, clearance_m=clearance_m,
                        speed_kmh=speed_kmh, dt=dt, dt_fmax_hz=dt_fmax_hz, c_h=c_h,
                        n_frames=n_frames, forces_length_m=forces_length_m,
                        forces_dt=forces_dt, forces_taper_m=forces_taper_m)
+    return replace(run, provenance=provenance)
+
+
+def sets_provenance(kind: str, sets, track, allow_mismatch: bool = False, **fields):
+    """The provenance of a result made on the track from foundation sets, after checking that
+    the sets are of one soil and were calibrated at the track's sleeper pitch.
+
+    Parameters
+    ----------
+    kind : str
+        What the result is (``run``, ``receptance``).
+    sets : sequence of (str, str, object)
+        Foundation name, where its set comes from (a file, or the paper's Table 1) and the set
+        as given (a calibration result, parameters, or None for the paper's Table 1).
+    track : TrackParameters
+    allow_mismatch : bool
+        Warn instead of refusing sets that do not belong together.
+
+    Raises
+    ------
+    InputError
+        Sets of different soils, or a pitch other than the track's (unless ``allow_mismatch``).
+    """
+    from clmfit.combination import check_together, combined, of_set
+    from clmfit.provenance import Provenance
+    from clmfit.track.soil_scaling import TABLE1_MANUAL
+
+    named = []
+    for name, origin, obj in sets:
+        p = of_set(obj, name, TABLE1_MANUAL.as_dict())
+        label = origin or p.model.get("source") or f"the {name} set"
+        if (label, p) not in named:
+            named.append((label, p))
+    check_together([*named, ("the track", Provenance("track", spacing_m=track.spacing))],
+                   allow_mismatch=allow_mismatch, what="the foundation sets and the track")
+    return combined(kind, named, spacing_m=float(track.spacing), track=track.as_dict(),
+                    **fields)

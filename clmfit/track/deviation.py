@@ -133,7 +133,8 @@ def deviation_summary(results, reference: str = "halfspace", bands=DEFAULT_BANDS
                 if not e.size:
                     continue
                 rows.append(DeviationRow(
-                    foundation=r.foundation, position=pos, band_hz=(float(lo), float(hi)),
+                    foundation=r.foundation, position=pos,
+                    band_hz=(float(f[sel][0]), float(f[sel][-1])),  # as computed
                     n_frequencies=int(sel.sum()),
                     rms_rel=float(np.sqrt(np.mean(e**2))),
                     max_rel=float(e.max()),

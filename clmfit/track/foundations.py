@@ -139,14 +139,39 @@ def read_foundation_set(path, option: str, model: str,
         Everything :func:`clmfit.io.calibration_json.load_calibration` refuses (missing
         parameters of the file's model among them), and a file of another model.
     """
+    calibration = read_calibration_set(path, option, model, also)
+    return calibration.parameters, calibration.model
+
+
+def read_calibration_set(path, option: str, model: str, also: str | None = None):
+    """The calibration of a JSON meant for one foundation model, its warnings repeated.
+
+    As :func:`read_foundation_set`, but the whole
+    :class:`~clmfit.calibration.CalibrationResult` (its provenance among it). Each warning
+    the calibration recorded (a poor fit, say) is warned again, one line naming the file, so
+    that every command that uses the file says it.
+    """
     from clmfit.io.calibration_json import load_calibration
 
     calibration = load_calibration(path)  # the model checked here, to name the option
-    params, found = calibration.parameters, calibration.model
+    found = calibration.model
     if found not in (model, also):
         raise InputError(f"{option} {path}: a {found} calibration (fit.model {found!r}); "
                          f"{option} expects a {model} one")
-    return params, found
+    repeat_warnings(calibration, path)
+    return calibration
+
+
+def repeat_warnings(calibration, path) -> None:
+    """Warn again, one line each, what a calibration file recorded when it was made."""
+    import warnings
+
+    from clmfit.errors import ClmfitWarning
+
+    for text in calibration.warnings:
+        text = str(text)
+        warnings.warn(text if text.startswith(str(path)) else f"{path}: {text}", ClmfitWarning,
+                      stacklevel=3)
 
 
 def read_extended_set(path, option: str) -> ExtendedCLM | None:
@@ -157,6 +182,13 @@ def read_extended_set(path, option: str) -> ExtendedCLM | None:
     InputError
         A file that cannot be read, or a malformed extended calibration (naming ``option``).
     """
+    result = read_extended_calibration(path, option)
+    return None if result is None else result.model
+
+
+def read_extended_calibration(path, option: str):
+    """The extended calibration of a JSON (its warnings repeated), or None when the file is of
+    another model (see :func:`read_extended_set`)."""
     from clmfit.extended.result import MODEL, ExtendedCalibrationResult
     from clmfit.io.json_params import read_json_object
 
@@ -164,7 +196,12 @@ def read_extended_set(path, option: str) -> ExtendedCLM | None:
     fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
     if MODEL not in (doc.get("model"), fit.get("model")):
         return None
-    return ExtendedCalibrationResult.from_dict(doc, f"{option} {path}").model
+    from dataclasses import replace
+
+    result = replace(ExtendedCalibrationResult.from_dict(doc, f"{option} {path}"),
+                     loaded_from=str(path))
+    repeat_warnings(result, path)
+    return result
 
 
 def spectra_at(spectra: Spectra, freq_hz) -> np.ndarray:

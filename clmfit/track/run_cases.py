@@ -133,18 +133,22 @@ def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float
             elif f == "clm":
                 if base is None:
                     raise InputError("foundation clm: needs a CLM set (--params)")
-                soil, note = scale_soil(base, s), "CLM set"
+                soil = scale_soil(base, s)
+                note = f"CLM set ({base_origin or 'as given'}): {soil.one_line()}"
             elif lysmer is not None:
                 which, origin = LYSMER_FITTED, lysmer_origin
-                soil, note = scale_soil(lysmer, s), LYSMER_SETS[LYSMER_FITTED]
+                soil = scale_soil(lysmer, s)
+                note = (f"{LYSMER_SETS[LYSMER_FITTED]} ({lysmer_origin or 'as given'}): "
+                        f"{soil.one_line()}")
             else:
                 if base is None:
                     raise InputError("foundation lysmer: needs a CLM or a Lysmer set")
                 c = scale_soil(base, s)
                 soil = CLMParameters(c.m_f, c.k_f, c.d_f, 0.0, 0.0)
                 which = LYSMER_UNCOUPLED
-                note = (LYSMER_SETS[LYSMER_UNCOUPLED] + "; a Lysmer set fitted to the soil comes "
-                        "from clmfit calibrate --lysmer (--lysmer-params)")
+                note = (f"{LYSMER_SETS[LYSMER_UNCOUPLED]} ({base_origin or 'as given'}): "
+                        f"{soil.one_line()}; a Lysmer set fitted to the soil comes from clmfit "
+                        "calibrate --lysmer (--lysmer-params)")
             if ratio is not None and f != "winkler":
                 note += f", soil modulus × {s:.3f} for k_b/k_f = {ratio:g}"
             cases.append(RunCase(f, soil, note, ratio, s, which, origin))

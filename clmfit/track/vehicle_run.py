@@ -105,6 +105,8 @@ class VehicleRun:
         Wall time of all runs [s].
     irregularity : clmfit.track.irregularity.Irregularity or None
         The rail profile of the runs.
+    provenance : clmfit.provenance.Provenance or None
+        Where the foundation sets came from (soil, sets, files), the speed and the track.
     """
 
     plan: RunPlan
@@ -112,6 +114,7 @@ class VehicleRun:
     comparison: tuple
     wall_s: float
     irregularity: object = None
+    provenance: object = None
 
     @property
     def cases(self) -> tuple:
@@ -193,10 +196,17 @@ class VehicleRun:
         InputError
             The runs recorded no soil forces (plan them with ``forces_length_m``).
         """
+        from dataclasses import replace
+
+        from clmfit.provenance import KEY
         from clmfit.track.soil_forces import soil_forces
 
-        return soil_forces(self.results[k], self.plan.fes[k], self.plan.forces_dt,
-                           self.train.name, self.plan.forces_taper_m)
+        forces = soil_forces(self.results[k], self.plan.fes[k], self.plan.forces_dt,
+                             self.train.name, self.plan.forces_taper_m)
+        if self.provenance is None:
+            return forces
+        meta = {**forces.metadata, KEY: self.provenance.with_(kind="forces").to_text()}
+        return replace(forces, metadata=meta)
 
     def __str__(self) -> str:
         lines = self.header_lines()
@@ -252,6 +262,8 @@ class VehicleRun:
 
         data = simulation_summary(self.cases, self.results, self.comparison, self.wall_s,
                                   self.irregularity, self.train)
+        if self.provenance is not None:
+            data["provenance"] = self.provenance.to_dict()
         if self.train.n_axles > 1:  # the largest contact force over all axles, per case
             for d, r in zip(data.get("cases", [data]), self.results, strict=True):
                 if getattr(r, "axle_contact_force", None) is not None:
@@ -264,7 +276,7 @@ class VehicleRun:
         """Write the time histories (``clmfit simulate -o``; ``-``: standard output)."""
         from clmfit.io.simulation_files import write_simulation_csv
 
-        write_simulation_csv(path, self.cases, self.results)
+        write_simulation_csv(path, self.cases, self.results, self.provenance)
 
     def save_json(self, path) -> None:
         """Write :meth:`summary` (``clmfit simulate --json``; ``-``: standard output)."""

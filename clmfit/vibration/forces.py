@@ -71,6 +71,17 @@ class SoilForces:
         return float((self.t_s[-1] - self.t_s[0]) / (self.t_s.size - 1))
 
     @property
+    def provenance(self):
+        """Where the forces came from (:class:`clmfit.provenance.Provenance`): the soil and the
+        foundation set of the run, the pitch, the speed."""
+        from clmfit.provenance import stored
+
+        p = stored(self.metadata, "forces").with_(spacing_m=float(self.spacing_m))
+        if math.isfinite(self.speed_ms):
+            p = p.with_(speed_kmh=3.6 * float(self.speed_ms))
+        return p
+
+    @property
     def x_m(self) -> np.ndarray:
         """Foundation positions x_j = x0 + j·spacing [m]."""
         return self.x0_m + np.arange(self.F_N.shape[1]) * self.spacing_m

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.fft import next_fast_len
 
 from clmfit.errors import InputError
+from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.soil.transfer import TransferFunctions
 from clmfit.vibration.forces import SoilForces
 from clmfit.vibration.metrics import (
@@ -227,7 +228,7 @@ def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> 
 
 
 def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=None,
-                     pad: int = 1) -> GroundVibration:
+                     pad: int = 1, allow_mismatch: bool = False) -> GroundVibration:
     """Free-field velocities at the receivers by frequency-domain superposition.
 
     Parameters
@@ -240,19 +241,27 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
         Receiver positions [m]; default :func:`default_receivers`.
     pad : int
         Multiplies the padded FFT length (1 is enough; 2 checks it).
+    allow_mismatch : bool
+        Superpose forces and transfer functions that do not belong together
+        (:func:`clmfit.vibration.combine.check_belong`) with a warning instead of refusing.
 
     Returns
     -------
     GroundVibration
+        Its metadata holds the provenance of both inputs.
 
     Raises
     ------
     InputError
-        Inputs that do not fit together (see the module docstring).
+        Inputs that do not fit together (see the module docstring and
+        :func:`clmfit.vibration.combine.check_belong`).
     """
+    from clmfit.vibration.combine import check_belong
+
     rec = default_receivers(forces, transfer) if receivers is None else np.asarray(
         receivers, dtype=float).reshape(-1, 2)
     g = check_inputs(forces, transfer, rec)
+    check_belong(forces, transfer, allow_mismatch)
     df, K, P = g["df"], g["K"], g["P"]
     dt = forces.dt_s
     nt = forces.t_s.size
@@ -303,8 +312,21 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
     for key in ("E_pa", "rho_kgm3", "nu", "beta_s"):
         if key in transfer.metadata:
             meta[f"soil_{key}"] = str(transfer.metadata[key])
+    meta[PROVENANCE_KEY] = vibration_provenance(forces, transfer).to_text()
     return GroundVibration(t, rec, V, ppv_mms(V), running_rms_max_mms(V, dt), centres,
                            third_octave_levels(V, dt, centres), meta)
+
+
+def vibration_provenance(forces: SoilForces, transfer: TransferFunctions):
+    """The provenance of a free-field response: the soil and run of the forces, the transfer's
+    band and both files."""
+    from clmfit.provenance import file_record
+
+    fp, tp = forces.provenance, transfer.provenance
+    inputs = [file_record(s, k) for s, k in ((forces.source, "forces"),
+                                              (transfer.source, "transfer")) if s]
+    return fp.with_(kind="vibration", soil=fp.soil or tp.soil, band_hz=tp.band_hz,
+                    inputs=tuple(inputs))
 
 
 def _at_offsets(transfer, d_index, offsets) -> np.ndarray:

@@ -1,0 +1,303 @@
+"""Where a result came from: the record every file and every result carries.
+
+Every file clmfit writes records a :class:`Provenance`: the soil (E, ρ, ν, β or the layered
+profile, with a hash of the profile), the model set and its values, the sleeper pitch, the band
+it was fitted or computed on, the speed, the track, the inputs' file names and hashes, and the
+clmfit version. CSV files carry it on one header line (``# provenance: {…}``, compact JSON),
+JSON files under the key ``provenance``. Readers keep it in the object's ``metadata``, and every
+result gives it back as ``result.provenance``; a file written before provenance existed gets one
+built from the header keys it has (``E_pa``, ``soil_profile``, …).
+
+Whether records that are combined belong together is :mod:`clmfit.combination`'s business.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from dataclasses import dataclass, field, replace
+
+#: Header key (CSV) and document key (JSON) of the provenance.
+KEY = "provenance"
+#: Header keys of a homogeneous soil, as ``clmfit soil`` writes them.
+SOIL_KEYS = ("E_pa", "rho_kgm3", "nu", "beta_s")
+#: Relative difference above which two soil properties (or pitches) count as different: the
+#: headers print 6 to 10 significant digits.
+MATCH_RTOL = 1e-4
+#: Bytes hashed at most per input file (a larger file is hashed on its first bytes and size).
+MAX_HASH_BYTES = 256 * 2**20
+#: The soil of the paper's Table 1 (its manual CLM set is the default of every command).
+TABLE1_SOIL = {"E_pa": 160e6, "rho_kgm3": 1600.0, "nu": 0.30, "beta_s": 4e-4}
+#: The text every message uses for the paper's set.
+TABLE1_SET = "the paper's Table 1 set"
+
+
+def _version() -> str:
+    from clmfit import __version__
+
+    return __version__
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """Where one result came from and the range its model holds for.
+
+    Attributes
+    ----------
+    kind : str
+        What the result is (``spectra``, ``calibration``, ``extended-calibration``,
+        ``transfer``, ``forces``, ``run``, ``receptance``, ``vibration``, ``report``).
+    soil : dict
+        ``E_pa`` [Pa], ``rho_kgm3`` [kg/m³], ``nu`` [-], ``beta_s`` [s] of a homogeneous soil,
+        and/or ``profile`` (the layered profile as text) with ``profile_sha256``; empty when
+        the result does not know its soil (an FE export without a header, say).
+    model : dict
+        The foundation model: ``name`` (``clm``, ``lysmer``, ``clm-extended``, …), ``values``
+        (its parameters, SI) and ``source`` (a file, or :data:`TABLE1_SET`).
+    spacing_m : float or None
+        Sleeper (foundation) pitch [m].
+    band_hz : tuple of float or None
+        The band the result was fitted or computed on [Hz].
+    speed_kmh : float or None
+        Train speed [km/h].
+    track : dict
+        The track's parameters [SI] where the result depends on them.
+    inputs : tuple of dict
+        Each input file: ``file`` (as named), ``sha256`` (of its bytes) and ``kind``.
+    valid : dict
+        The range the result's model holds for (e.g. ``band_hz``).
+    clmfit_version : str
+        The version that wrote it.
+    """
+
+    kind: str
+    soil: dict = field(default_factory=dict)
+    model: dict = field(default_factory=dict)
+    spacing_m: float | None = None
+    band_hz: tuple | None = None
+    speed_kmh: float | None = None
+    track: dict = field(default_factory=dict)
+    inputs: tuple = ()
+    valid: dict = field(default_factory=dict)
+    clmfit_version: str = field(default_factory=_version)
+
+    def to_dict(self) -> dict:
+        """Plain JSON types, SI; empty fields left out."""
+        d = {"kind": self.kind, "clmfit_version": self.clmfit_version}
+        for name in ("soil", "model", "track", "valid"):
+            if getattr(self, name):
+                d[name] = plain(getattr(self, name))
+        for name in ("spacing_m", "speed_kmh"):
+            v = getattr(self, name)
+            if v is not None and math.isfinite(v):
+                d[name] = float(v)
+        if self.band_hz is not None:
+            d["band_hz"] = [float(v) for v in self.band_hz]
+        if self.inputs:
+            d["inputs"] = [dict(i) for i in self.inputs]
+        return d
+
+    def to_text(self) -> str:
+        """One line of compact JSON (a CSV header's value)."""
+        return json.dumps(self.to_dict(), separators=(",", ":"), ensure_ascii=True,
+                          allow_nan=False)
+
+    @classmethod
+    def from_dict(cls, d, kind: str = "") -> Provenance:
+        """The provenance of a document (unknown keys ignored, malformed values dropped)."""
+        if not isinstance(d, dict):
+            return cls(kind)
+
+        def num(v):
+            return float(v) if isinstance(v, int | float) and not isinstance(v, bool) and \
+                math.isfinite(v) else None
+
+        band = d.get("band_hz")
+        band = (tuple(float(v) for v in band) if isinstance(band, list) and len(band) == 2
+                and all(num(v) is not None for v in band) else None)
+        inputs = tuple(dict(i) for i in d.get("inputs", ()) if isinstance(i, dict)) \
+            if isinstance(d.get("inputs"), list) else ()
+        return cls(str(d.get("kind") or kind),
+                   *(d.get(k) if isinstance(d.get(k), dict) else {} for k in ("soil", "model")),
+                   num(d.get("spacing_m")), band, num(d.get("speed_kmh")),
+                   d.get("track") if isinstance(d.get("track"), dict) else {}, inputs,
+                   d.get("valid") if isinstance(d.get("valid"), dict) else {},
+                   str(d.get("clmfit_version", "")))
+
+    @classmethod
+    def from_text(cls, text: str, kind: str = "") -> Provenance:
+        """The provenance of a header value (:meth:`to_text`); an unreadable one gives an empty
+        provenance of ``kind`` (the file's other keys still say what they say)."""
+        try:
+            return cls.from_dict(json.loads(text), kind)
+        except (TypeError, ValueError):
+            return cls(kind)
+
+    def with_(self, **changes) -> Provenance:
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+    def lines(self) -> list[str]:
+        """What a person reads: one line per known field."""
+        out = [f"soil: {describe_soil(self.soil)}"]
+        if self.model:
+            out.append(f"model: {describe_model(self.model)}")
+        if self.spacing_m is not None:
+            out.append(f"sleeper pitch: {self.spacing_m:g} m")
+        if self.band_hz is not None:
+            out.append(f"band: {self.band_hz[0]:g}–{self.band_hz[1]:g} Hz")
+        if self.speed_kmh is not None:
+            out.append(f"speed: {self.speed_kmh:g} km/h")
+        for i in self.inputs:
+            out.append(f"input: {i.get('file', '?')} (sha256 {str(i.get('sha256', '?'))[:12]})")
+        out.append(f"clmfit {self.clmfit_version}")
+        return out
+
+
+def plain(value):
+    """``value`` with numpy scalars and tuples turned into JSON types, non-finite into None."""
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain(v) for v in value]
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    if not math.isfinite(v):
+        return None
+    return int(value) if isinstance(value, int) else v
+
+
+# --- the soil -------------------------------------------------------------------------------
+
+def _profile_key(text: str) -> str:
+    """The profile text with every number at 6 significant digits (so that ``2e+07`` and
+    ``20000000`` are one soil), the prose in brackets dropped."""
+    body = str(text).split(" (", 1)[0]
+    layers = []
+    for part in body.split(";"):
+        items = []
+        for item in part.split():
+            key, _, value = item.partition("=")
+            try:
+                value = f"{float(value):.6g}"
+            except ValueError:
+                pass
+            items.append(f"{key}={value}")
+        layers.append(" ".join(items))
+    return "; ".join(layers)
+
+
+def soil_of_profile_text(text: str) -> dict:
+    """``profile`` and ``profile_sha256`` of a header's ``soil_profile``."""
+    key = _profile_key(text)
+    return {"profile": key, "profile_sha256": hashlib.sha256(key.encode()).hexdigest()[:16]}
+
+
+def soil_from_metadata(metadata: dict) -> dict:
+    """The soil a file's header states (``E_pa``, ``rho_kgm3``, ``nu``, ``beta_s``,
+    ``soil_profile``), or its provenance's soil; empty when it states none."""
+    stored = metadata.get(KEY)
+    if isinstance(stored, str):
+        soil = Provenance.from_text(stored).soil
+        if soil:
+            return dict(soil)
+    soil = {}
+    for key in SOIL_KEYS:
+        try:
+            v = float(metadata[key])
+        except (KeyError, TypeError, ValueError):
+            continue
+        if math.isfinite(v):
+            soil[key] = v
+    if metadata.get("soil_profile"):
+        soil.update(soil_of_profile_text(metadata["soil_profile"]))
+    return soil
+
+
+def soil_of_profile(profile) -> dict:
+    """The provenance soil of a :class:`clmfit.soil.profile.SoilProfile`."""
+    return soil_from_metadata(profile.metadata())
+
+
+def describe_soil(soil: dict) -> str:
+    """The soil in a few words: ``E = 20 MPa, ρ = 1800 kg/m³, ν = 0.35, β = 0.0004 s`` or the
+    profile."""
+    if not soil:
+        return "not stated"
+    if all(k in soil for k in ("E_pa", "rho_kgm3", "nu")):
+        beta = f", β = {soil['beta_s']:g} s" if "beta_s" in soil else ""
+        return (f"E = {soil['E_pa'] / 1e6:g} MPa, ρ = {soil['rho_kgm3']:g} kg/m³, "
+                f"ν = {soil['nu']:g}{beta}")
+    return f"profile {soil.get('profile', '?')}"
+
+
+def describe_model(model: dict) -> str:
+    """``clm from clm.json: m_f = 7.03 kg, k_f = 6.82 MN/m, …``."""
+    from clmfit.model import values_line
+
+    values = values_line(model.get("values") or {})
+    head = f"{model.get('name', '?')} ({model.get('source') or 'source not stated'})"
+    return head + (": " + values if values else "")
+
+
+def soil_difference(a: dict, b: dict) -> str | None:
+    """How two soils differ, in a few words; None when they are the same or either is unknown."""
+    if not a or not b:
+        return None
+    if a.get("profile_sha256") and b.get("profile_sha256"):
+        if a["profile_sha256"] == b["profile_sha256"]:
+            return None
+        return f"{describe_soil(a)} against {describe_soil(b)}"
+    keys = [k for k in SOIL_KEYS if k in a and k in b]
+    if not keys:
+        return None
+    for k in keys:
+        if abs(a[k] - b[k]) > MATCH_RTOL * max(abs(a[k]), abs(b[k])):
+            return f"{describe_soil(a)} against {describe_soil(b)}"
+    return None
+
+
+# --- the inputs -----------------------------------------------------------------------------
+
+def file_record(path, kind: str = "") -> dict:
+    """``{"file", "sha256", "kind"}`` of an input file (the hash of its bytes; ``""`` when it
+    cannot be read)."""
+    name = os.fspath(path)
+    digest = hashlib.sha256()
+    try:
+        with open(name, "rb") as fh:
+            digest.update(fh.read(MAX_HASH_BYTES))
+        sha = digest.hexdigest()
+    except OSError:
+        sha = ""
+    out = {"file": os.path.basename(name) if os.path.isabs(name) else name, "sha256": sha}
+    if kind:
+        out["kind"] = kind
+    return out
+
+
+def provenance_of(obj) -> Provenance | None:
+    """The provenance of a result, or None for an object that has none."""
+    p = getattr(obj, "provenance", None)
+    return p if isinstance(p, Provenance) else None
+
+
+def stored(metadata: dict, kind: str) -> Provenance:
+    """The provenance stored in a header or document (``metadata["provenance"]``), with the
+    soil of the other header keys where it states none."""
+    value = metadata.get(KEY)
+    if isinstance(value, dict):
+        p = Provenance.from_dict(value, kind)
+    elif isinstance(value, str):
+        p = Provenance.from_text(value, kind)
+    else:
+        p = Provenance(kind)
+    if not p.soil:
+        p = p.with_(soil=soil_from_metadata({k: v for k, v in metadata.items() if k != KEY}))
+    return p.with_(kind=kind) if kind else p

@@ -1,0 +1,88 @@
+"""Whether a force record and a transfer table belong together, before they are superposed.
+
+Each check is one a user cannot see in the numbers: forces of one soil through the transfer
+functions of another (PPV off by two orders of magnitude), a transfer header whose Rayleigh
+speed is not that of its own soil (the delays are wrong), a table that starts above its
+frequency step (the lines below it, where the train's quasi-static load lies, are held at the
+first one's value), and a force record that does not start and end near zero (a cut copy:
+its ends are steps, which radiate). :func:`check_belong` refuses each with one line, or warns
+when the user asks for it (``allow_mismatch``).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from clmfit.combination import check_together
+from clmfit.errors import ClmfitWarning, InputError
+
+#: Largest relative difference between a transfer header's Rayleigh speed and its soil's.
+RAYLEIGH_RTOL = 1e-3
+#: Largest force at the first and last step of a record, relative to its peak: the run's
+#: windows start and end empty (1e-6 of the peak for the shipped pass), a cut copy does not.
+END_FORCE_SHARE = 1e-3
+
+
+def rayleigh_speed(E_pa: float, rho_kgm3: float, nu: float) -> float:
+    """Rayleigh-wave speed of an elastic half-space [m/s]."""
+    from clmfit.soil.solver import rayleigh_speed_ratio
+
+    return math.sqrt(E_pa / (2.0 * (1.0 + nu) * rho_kgm3)) * rayleigh_speed_ratio(nu)
+
+
+def problems(forces, transfer) -> list[str]:
+    """What does not fit between ``forces`` and ``transfer``, one sentence each (the soils are
+    compared by :func:`clmfit.combination.check_together`)."""
+    out = []
+    md = transfer.metadata
+    try:
+        E, rho, nu = (float(md[k]) for k in ("E_pa", "rho_kgm3", "nu"))
+    except (KeyError, TypeError, ValueError):
+        E = rho = nu = math.nan
+    homogeneous = str(md.get("soil_layers", "0")) == "0"
+    if homogeneous and all(math.isfinite(v) for v in (E, rho, nu)) and E > 0 and rho > 0 \
+            and -1 < nu < 0.5:
+        c_R = rayleigh_speed(E, rho, nu)
+        if abs(transfer.rayleigh_speed_ms - c_R) > RAYLEIGH_RTOL * c_R:
+            out.append(f"{transfer.source}: rayleigh_speed_ms {transfer.rayleigh_speed_ms:g} "
+                       f"m/s in the header, but its soil (E = {E:g} Pa, rho = {rho:g} kg/m3, "
+                       f"nu = {nu:g}) has c_R = {c_R:.6g} m/s")
+    f = transfer.freq_hz
+    if f.size > 1:
+        df = f[1] - f[0]
+        if f[0] > df * (1 + 1e-6):
+            out.append(f"{transfer.source}: the table starts at {f[0]:g} Hz, above its step "
+                       f"{df:g} Hz, so the lines below it, where a train's quasi-static load "
+                       "lies, are missing (recompute it with --fmin equal to --df)")
+    F = np.abs(forces.F_N)
+    peak = float(F.max()) if F.size else 0.0
+    ends = max(float(F[0].max()), float(F[-1].max())) if F.size else 0.0
+    if peak > 0 and ends > END_FORCE_SHARE * peak:
+        out.append(f"{forces.source or 'the forces'}: the record starts or ends at "
+                   f"{ends:.3g} N, {ends / peak:.2g} of its peak {peak:.3g} N; a pass starts "
+                   "and ends with the forces near zero (a cut record radiates at its ends)")
+    return out
+
+
+def check_belong(forces, transfer, allow_mismatch: bool = False) -> None:
+    """Refuse (or, with ``allow_mismatch``, warn about) forces and transfer functions that do
+    not belong together: different soils, a transfer header that contradicts its
+    soil, a table without its lowest lines, a cut force record.
+
+    Raises
+    ------
+    InputError
+        One line, unless ``allow_mismatch``.
+    """
+    check_together([(forces.source or "the forces", forces.provenance),
+                    (transfer.source or "the transfer functions", transfer.provenance)],
+                   allow_mismatch=allow_mismatch, what="the forces and the transfer functions",
+                   spacing=False)  # a pitch that differs is refused by check_inputs
+    for text in problems(forces, transfer):
+        if not allow_mismatch:
+            raise InputError(f"{text} (allow_mismatch, --allow-mismatch on the command line, "
+                             "uses them anyway)")
+        warnings.warn(f"{text}; used as asked (allow_mismatch)", ClmfitWarning, stacklevel=2)
