@@ -61,13 +61,25 @@ def check_together(named, *, allow_mismatch: bool = False, what: str = "these in
                     MATCH_RTOL * max(a.spacing_m, b.spacing_m):
                 found.append(f"{na} is at {a.spacing_m:g} m sleeper pitch and {nb} at "
                              f"{b.spacing_m:g} m")
+    return settle(found, what, allow_mismatch)
+
+
+def settle(found, what: str, allow_mismatch: bool = False) -> list[str]:
+    """Refuse the first of the mismatches ``found`` in one line, or, with ``allow_mismatch``,
+    warn about each in one line; return them (duplicates dropped).
+
+    Raises
+    ------
+    InputError
+        A mismatch, unless ``allow_mismatch``.
+    """
     found = list(dict.fromkeys(found))
     for text in found:
         if not allow_mismatch:
-            raise InputError(f"{text}: {what} do not belong together (allow_mismatch, "
-                             "--allow-mismatch on the command line, combines them anyway)")
+            raise InputError(f"{text}: {what} do not belong together (--allow-mismatch, or "
+                             "allow_mismatch=True in Python, combines them anyway)")
         warnings.warn(f"{text}: combined as asked (allow_mismatch)", ClmfitWarning,
-                      stacklevel=2)
+                      stacklevel=3)
     return found
 
 
@@ -144,9 +156,15 @@ def extrapolated(sets, lo_hz: float, hi_hz: float) -> dict:
         if lo_hz >= band[0] - tol and hi_hz <= band[1] + tol:
             continue
         out[name] = {"fitted_hz": [float(band[0]), float(band[1])],
-                     "computed_hz": [float(lo_hz), float(hi_hz)]}
-        source = p.model.get("source") or name
-        warnings.warn(f"{name} ({source}) was fitted on {band[0]:g}–{band[1]:g} Hz; its "
-                      f"results at {lo_hz:g}–{hi_hz:g} Hz outside that band are extrapolated",
-                      ClmfitWarning, stacklevel=2)
+                     "computed_hz": [float(lo_hz), float(hi_hz)],
+                     "source": str(p.model.get("source") or "")}
+        warnings.warn(extrapolation_line(name, out[name]), ClmfitWarning, stacklevel=2)
     return {"extrapolated": out} if out else {}
+
+
+def extrapolation_line(name: str, mark: dict) -> str:
+    """The line that says a set is used beyond its band (a mark of :func:`extrapolated`)."""
+    (a, b), (lo, hi) = mark["fitted_hz"], mark["computed_hz"]
+    source = f" ({mark['source']})" if mark.get("source") else ""
+    return (f"{name}{source} was fitted on {a:g}–{b:g} Hz; its results at {lo:g}–{hi:g} Hz "
+            "outside that band are extrapolated")

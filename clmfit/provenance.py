@@ -152,7 +152,7 @@ class Provenance:
             out.append(f"speed: {self.speed_kmh:g} km/h")
         for i in self.inputs:
             out.append(f"input: {i.get('file', '?')} (sha256 {str(i.get('sha256', '?'))[:12]})")
-        out.append(f"clmfit {self.clmfit_version}")
+        out.append(f"clmfit version: {self.clmfit_version}")
         return out
 
 

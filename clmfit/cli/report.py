@@ -12,6 +12,7 @@ import numpy as np
 
 from clmfit.cli._input import (
     INPUT_HELP,
+    add_allow_mismatch,
     add_band_args,
     add_input_args,
     check_band_args,
@@ -106,6 +107,7 @@ def add_args(p):
                    help="network weights (default: the weights shipped with clmfit)")
     p.add_argument("--vibration", metavar="JSON",
                    help="add the ground-vibration section: the JSON of clmfit vibration --json")
+    add_allow_mismatch(p)
     p.add_argument("--no-receptance", action="store_true", help="leave out the receptance")
     p.add_argument("--no-simulation", action="store_true", help="leave out the vehicle run")
     p.add_argument("--no-networks", action="store_true",
@@ -323,7 +325,7 @@ def _vibration(args):
 
 def run(args) -> int:
     from clmfit.report import build_report, check_writable, write_report
-    from clmfit.studies.report import report_study
+    from clmfit.studies.report import check_report_inputs, report_study
 
     _check_sources(args)
     inputs = [*(args.soil or ()), *(args.params or ()), args.lysmer_params, args.track,
@@ -335,6 +337,10 @@ def run(args) -> int:
     track = track_from_args(args)
     model = _model(args)
     spectra, files, name = _sources(args, track)
+    mixed = check_report_inputs(track, spectra=spectra, files=files, vibration=vibration,
+                                speed_kmh=None if args.no_simulation else args.speed,
+                                pitch=not (args.no_receptance and args.no_simulation),
+                                allow_mismatch=args.allow_mismatch)
     freq = None if args.no_receptance else _receptance_frequencies(args, spectra)
     study = report_study(track, spectra=spectra, files=files, fit_band=_band(args),
                          weighting=args.weighting, model=model,
@@ -349,6 +355,6 @@ def run(args) -> int:
     _stage("writing the report")
     doc = build_report([*study.results, vibration], metadata=meta,
                        title=args.title or f"clmfit report: {name}", info=info,
-                       timings=study.timings)
+                       timings=study.timings, warnings=mixed)
     write_report(doc, args.output)
     return 0

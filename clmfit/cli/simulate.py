@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from pathlib import Path
 
 from clmfit.checks import check_count
@@ -12,7 +13,7 @@ from clmfit.cli._aliases import deprecated_alias
 from clmfit.cli._input import add_allow_mismatch
 from clmfit.cli._output import check_outputs
 from clmfit.cli._track import add_track_args, track_from_args
-from clmfit.errors import InputError
+from clmfit.errors import ClmfitWarning, InputError
 from clmfit.io.atomic import STDOUT
 from clmfit.io.simulation_files import CSV_COLUMNS  # noqa: F401 (the columns, named here too)
 from clmfit.progress import Progress
@@ -172,6 +173,12 @@ def _sets(args) -> dict:
             extended, extended_origin = model, path
     lysmer = (read_calibration_set(args.lysmer_params, "--lysmer-params", "lysmer")
               if args.lysmer_params else None)
+    for given, path, name in ((lysmer, args.lysmer_params, "lysmer"),
+                              (extended, extended_origin, "clm-extended")):
+        if given is not None and name not in foundations:
+            warnings.warn(f"{path} is not used: the run is on {', '.join(foundations)} "
+                          f"(--compare {','.join([*foundations, name])} runs it too)",
+                          ClmfitWarning, stacklevel=2)
     return {"params": base, "foundations": foundations, "soil_ratios": ratios,
             "lysmer_params": lysmer, "origin": origin or TABLE1_SET,
             "lysmer_origin": args.lysmer_params or "", "extended": extended,

@@ -23,6 +23,8 @@ from clmfit.io.atomic import (
     file_key,
     signals_held,
 )
+from clmfit.provenance import KEY as PROVENANCE_KEY
+from clmfit.provenance import provenance_of
 from clmfit.report.document import Document, Heading, KeyValues
 from clmfit.report.extended_sections import report_sections
 from clmfit.report.sections import SECTIONS as _SECTIONS
@@ -48,7 +50,7 @@ def report_date(now: _dt.datetime | None = None) -> str:
 
 def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TITLE,
                  date: str | None = None, info: dict | None = None,
-                 timings: dict | None = None) -> Document:
+                 timings: dict | None = None, warnings: tuple = ()) -> Document:
     """The report of some results: the answer on page 1, the evidence, references, appendix.
 
     Page 1 (:mod:`clmfit.report.summary`) holds ``info``, every warning the results carry
@@ -73,6 +75,8 @@ def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TIT
         ``project``, ``author``, ``checked_by``, ``note`` for page 1 (any may be missing).
     timings : dict, optional
         Stage → wall time [s], shown in the appendix on one line.
+    warnings : tuple of str
+        Further warnings for page 1 (inputs combined although they do not belong together).
 
     Returns
     -------
@@ -104,7 +108,8 @@ def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TIT
                 findings.append((section.name, line))
     if evidence and isinstance(evidence[0], Heading):  # page 1 is the answer alone
         evidence[0] = dataclasses.replace(evidence[0], new_page=True)
-    blocks = [*summary_blocks(results, info or {}, findings, _warnings(results)), *evidence]
+    page1 = summary_blocks(results, info or {}, findings, (*warnings, *_warnings(results)))
+    blocks = [*page1, *evidence]
     blocks, cited = resolve(blocks)
     if cited:
         blocks += (Heading("References"), KeyValues(rows=reference_rows(cited)))
@@ -152,8 +157,14 @@ def _provenance(results, metadata, timings=None):
         if not source or source in seen or not isinstance(header, dict):
             continue
         seen.add(source)
-        rows = tuple((str(k), str(v)) for k, v in header.items()) or (("(none)", ""),)
+        rows = tuple((str(k), str(v)) for k, v in header.items()
+                     if k != PROVENANCE_KEY) or (("(none)", ""),)
         yield KeyValues(rows=rows, caption=f"Header metadata of {source}")
+        p = provenance_of(r)
+        if p is not None:
+            yield KeyValues(rows=tuple(tuple(line.split(": ", 1)) if ": " in line
+                                       else (line, "") for line in p.lines()),
+                            caption=f"Provenance of {getattr(r, 'loaded_from', '') or source}")
 
 
 #: File name stem of a report written into a folder (``-o out/``).

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clmfit.combination import extrapolation_line
+
 
 @dataclass(frozen=True, repr=False)
 class ReceptanceStudy:
@@ -40,6 +42,13 @@ class ReceptanceStudy:
     def track(self):
         """The track (:class:`clmfit.track.parameters.TrackParameters`)."""
         return self.results[0].track
+
+    @property
+    def warnings(self) -> tuple:
+        """One line per set used beyond the band it was fitted on (its results there are
+        extrapolated)."""
+        marks = (getattr(self.provenance, "valid", None) or {}).get("extrapolated", {})
+        return tuple(extrapolation_line(name, m) for name, m in marks.items())
 
     @property
     def freq_hz(self) -> np.ndarray:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from clmfit.calibration import CalibrationResult
 from clmfit.errors import InputError
 from clmfit.studies.calibration import calibration_study
 from clmfit.studies.extended import ExtendedStudy, extended_study
@@ -98,6 +99,17 @@ def _file_parameters(files) -> dict:
     return params
 
 
+def _receptance_provenance(cals, track, freq_hz):
+    """The report receptance's provenance: its sets, the band computed, and the sets used beyond
+    the band they were fitted on (warned about, and marked extrapolated)."""
+    from clmfit.combination import combined, extrapolated
+
+    lo, hi = float(freq_hz[0]), float(freq_hz[-1])
+    p = combined("receptance", [(c.loaded_from or c.model, c.provenance) for c in cals],
+                 spacing_m=float(track.spacing), band_hz=(lo, hi), track=track.as_dict())
+    return p.with_(valid={**p.valid, **extrapolated([(c.model, c) for c in cals], lo, hi)})
+
+
 def _report_simulation(track, params: dict, origin: str, speed_kmh: float, n_sleepers: int,
                        stage, extended=None) -> SimulationStudy:
     """The report's vehicle runs: Lysmer (fitted, or the CLM set uncoupled), CLM and, when the
@@ -127,6 +139,62 @@ def _report_simulation(track, params: dict, origin: str, speed_kmh: float, n_sle
                             progress=lambda k: stage(
                                 f"simulation: {k} foundation at {speed_kmh:g} km/h"),
                             extended=extended)
+
+
+#: Largest relative difference between a vibration summary's speed and the report's runs'.
+SPEED_RTOL = 1e-3
+
+
+def check_report_inputs(track, *, spectra=None, files=(), vibration=None, speed_kmh=None,
+                        pitch: bool = True, allow_mismatch: bool = False) -> tuple:
+    """Refuse (or, with ``allow_mismatch``, note) report inputs that do not belong together.
+
+    Parameters
+    ----------
+    track : TrackParameters
+    spectra : clmfit.spectra.Spectra, optional
+        The soil's spectra (their pitch is checked against the track where they are read).
+    files : sequence of CalibrationResult
+        Calibration files instead of spectra: of one soil, at the track's pitch.
+    vibration : clmfit.vibration.summary.VibrationSummary, optional
+        Of the same soil, and of a pass at ``speed_kmh``.
+    speed_kmh : float, optional
+        The report's vehicle runs' speed [km/h] (None: no runs, no speed to compare).
+    pitch : bool
+        The track is used (receptance or runs): the calibrations' pitch must be its own.
+    allow_mismatch : bool
+        Warn instead of refusing.
+
+    Returns
+    -------
+    tuple of str
+        The mismatches accepted (``allow_mismatch``), for the report's page 1.
+
+    Raises
+    ------
+    InputError
+        The first mismatch, in one line, unless ``allow_mismatch``.
+    """
+    from clmfit.combination import check_together, settle
+    from clmfit.provenance import Provenance
+
+    named = ([(spectra.source or "the spectra", spectra.provenance)] if spectra is not None
+             else [(f.loaded_from or f.model, f.provenance) for f in files])
+    if vibration is not None:
+        named.append((vibration.source or "the vibration summary", vibration.provenance))
+    found = check_together(named, allow_mismatch=allow_mismatch,
+                           what="the report's inputs", spacing=False)
+    if pitch and files:
+        found += check_together(
+            [*named[:len(files)], ("the track", Provenance("track", spacing_m=track.spacing))],
+            allow_mismatch=allow_mismatch, what="the calibrations and the track")
+    v = vibration.provenance.speed_kmh if vibration is not None else None
+    if v is not None and speed_kmh is not None and abs(v - speed_kmh) > SPEED_RTOL * v:
+        found += settle([f"{vibration.source or 'the vibration summary'} is of a pass at "
+                         f"{v:g} km/h and the report's runs are at {speed_kmh:g} km/h "
+                         "(--speed)"], "the report's runs and its vibration section",
+                        allow_mismatch)
+    return tuple(f"{text} (combined as asked)" for text in found)
 
 
 def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
@@ -225,7 +293,10 @@ def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
         foundations += [Foundation(k, params[k]) for k in ("lysmer", "clm") if k in params]
         if spectra is not None:
             foundations.append(Foundation("halfspace", spectra=spectra))
-        results.append(receptance_study(track, foundations, freq_hz, origin=origin))
+        cals = [r for r in results if isinstance(r, CalibrationResult)]
+        results.append(receptance_study(track, foundations, freq_hz, origin=origin,
+                                        provenance=_receptance_provenance(cals, track,
+                                                                          freq_hz)))
         lap("receptance")
         if spectra is not None and extended:
             stage("extended CLM: choosing its size, the track on it")

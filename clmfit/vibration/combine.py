@@ -83,6 +83,6 @@ def check_belong(forces, transfer, allow_mismatch: bool = False) -> None:
                    spacing=False)  # a pitch that differs is refused by check_inputs
     for text in problems(forces, transfer):
         if not allow_mismatch:
-            raise InputError(f"{text} (allow_mismatch, --allow-mismatch on the command line, "
+            raise InputError(f"{text} (--allow-mismatch, or allow_mismatch=True in Python, "
                              "uses them anyway)")
         warnings.warn(f"{text}; used as asked (allow_mismatch)", ClmfitWarning, stacklevel=2)

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from clmfit.errors import InputError
+from clmfit.provenance import KEY as PROVENANCE_KEY
+from clmfit.provenance import Provenance, stored
 
 #: Most receivers and bands a summary may hold.
 MAX_RECEIVERS = 200
@@ -91,12 +93,29 @@ class VibrationSummary:
             rows.append((vals, lv))
         meta = doc.get("metadata", {})
         meta = {str(k): str(v) for k, v in meta.items()} if isinstance(meta, dict) else {}
+        if isinstance(doc.get(PROVENANCE_KEY), dict):
+            meta[PROVENANCE_KEY] = Provenance.from_dict(doc[PROVENANCE_KEY]).to_text()
         return cls(np.array([v[:2] for v, _ in rows]), np.array([v[2] for v, _ in rows]),
                    np.array([v[3] for v, _ in rows]), np.array(bands),
                    np.array([lv for _, lv in rows]).reshape(len(rows), len(bands)),
                    _number(doc.get("level_reference_ms", 1e-9), f"{name}: level_reference_ms"),
                    _number(doc.get("rms_window_s", 1.0), f"{name}: rms_window_s"),
                    meta, source)
+
+    @property
+    def provenance(self) -> Provenance:
+        """Where the response came from: the soil and run of the forces, the transfer band, the
+        speed, both input files (a summary written before provenance existed: its soil from
+        the ``soil_*`` metadata, its speed from ``speed_kmh``)."""
+        soil = {k.removeprefix("soil_"): v for k, v in self.metadata.items()
+                if k.startswith("soil_")}
+        p = stored({**soil, **self.metadata}, "vibration")
+        if p.speed_kmh is None:
+            try:
+                p = p.with_(speed_kmh=float(self.metadata["speed_kmh"]))
+            except (KeyError, ValueError):
+                pass
+        return p
 
     def __repr__(self) -> str:
         return (f"VibrationSummary({len(self.receivers_m)} receivers at y = "
@@ -173,7 +192,8 @@ class VibrationSummary:
             "band_hz": [float(b) for b in self.band_hz],
             "level_reference_ms": self.level_reference_ms,
             "rms_window_s": self.rms_window_s,
-            "metadata": dict(self.metadata),
+            "metadata": {k: v for k, v in self.metadata.items() if k != PROVENANCE_KEY},
+            PROVENANCE_KEY: self.provenance.to_dict(),
         }
 
 
