@@ -112,8 +112,12 @@ def test_typical_range_warnings_come_once_per_column(tmp_path, capsys):
 def test_the_heldout_dataset_keeps_its_direct_fit_apart(tmp_path, capsys):
     out = tmp_path / "p.csv"
     assert main(["predict", "--csv", str(HELDOUT), "-o", str(out)]) == 0
-    capsys.readouterr()
-    rows = list(csv.DictReader(open(out, encoding="utf-8")))
+    err = capsys.readouterr().err
+    # the held-out soils whose direct fit is poor are named (tests/test_fit_quality.py)
+    assert "soils (rows " in err and "be poor" in err
+    assert out.read_text().startswith("# provenance: {")
+    rows = list(csv.DictReader(ln for ln in open(out, encoding="utf-8")
+                               if not ln.startswith("#")))
     inputs = [r for r in csv.DictReader(ln for ln in open(HELDOUT, encoding="utf-8")
                                         if not ln.startswith("#"))]
     assert len(rows) == len(inputs) == 64
@@ -149,7 +153,8 @@ def test_csv_to_standard_output(tmp_path, capsys):
     soils.write_text("name,E_pa,rho_kgm3,nu,beta_s\na,160e6,1600,0.3,4e-4\n")
     assert main(["predict", "--csv", str(soils), "-o", "-"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0] == "name,E_pa,rho_kgm3,nu,beta_s,m_f,k_f,d_f,k_c,d_c" and len(out) == 2
+    assert out[0].startswith("# provenance: ") and "soils.csv" in out[0]
+    assert out[1] == "name,E_pa,rho_kgm3,nu,beta_s,m_f,k_f,d_f,k_c,d_c" and len(out) == 3
     assert not (tmp_path / "-").exists()
 
 

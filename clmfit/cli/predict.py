@@ -72,7 +72,7 @@ def run(args) -> int:
         if args.json:
             raise InputError("--json is for one soil; for a CSV use -o")
         header, rows, soils = read_soils_csv(args.csv)
-        return _many(load_weights(args.weights), args.csv, header, rows, soils, args.output)
+        return _many(load_weights(args.weights), args.csv, header, rows, soils, args)
     if args.output:
         raise InputError("-o is for --csv; for one soil use --json")
     soil = _soil_from_options(single)
@@ -102,20 +102,52 @@ def _describe(model) -> str:
             f"{s.get('weighting')} weighting")
 
 
-def _warn_range(model, soils, values) -> None:
+def _warn_range(model, soils, values) -> list[str]:
+    """Warn, one line each, of predictions that break the constraints, soils outside the
+    training range and soils whose direct fit would be poor; return the lines."""
+    from clmfit.surrogate.fit_quality import poor_fit_line
     from clmfit.surrogate.predictor import INPUT_NAMES, violates_constraints
 
+    said = []
     bad = violates_constraints(values)
     if bad.any():
-        warnings.warn(f"{int(bad.sum())} prediction(s) break the stability or passivity "
-                      "constraints (k_f + 4 k_c >= 0, d_f + 4 d_c >= 0, ...)", ClmfitWarning,
-                      stacklevel=2)
+        said.append(f"{int(bad.sum())} prediction(s) break the stability or passivity "
+                    "constraints (k_f + 4 k_c >= 0, d_f + 4 d_c >= 0, ...)")
     out = model.outside_range(soils)
     if out.any():
         cols = [INPUT_NAMES[k] for k in range(4) if out[:, k].any()]
-        n = int(out.any(axis=1).sum())
-        warnings.warn(f"{n} soil(s) outside the training range in {', '.join(cols)}; the "
-                      "networks extrapolate there", ClmfitWarning, stacklevel=2)
+        said.append(f"{int(out.any(axis=1).sum())} soil(s) outside the training range in "
+                    f"{', '.join(cols)}; the networks extrapolate there")
+    said += [line for line in (poor_fit_line(model, soils),) if line]
+    for line in said:
+        warnings.warn(line, ClmfitWarning, stacklevel=2)
+    return said
+
+
+def _provenance(model, args, soil=None, inputs=()):
+    """The prediction's provenance: the soil, the predicted set, the networks' geometry and
+    band, the weights file."""
+    import hashlib
+    from importlib import resources
+
+    from clmfit.provenance import Provenance, file_record
+    from clmfit.surrogate.predictor import INPUT_NAMES
+    from clmfit.surrogate.weights import SHIPPED
+
+    s = model.info.get("settings") or {}
+    f = s.get("freq_hz") or []
+    band = [max(s.get("fmin_hz") or min(f), min(f)), s.get("fmax_hz") or max(f)] if f else None
+    if args.weights:
+        weights = file_record(args.weights, "weights")
+    else:
+        data = resources.files("clmfit").joinpath("data", SHIPPED).read_bytes()
+        weights = {"file": f"clmfit/data/{SHIPPED}", "sha256": hashlib.sha256(data).hexdigest(),
+                   "kind": "weights"}
+    return Provenance(
+        "prediction", dict(zip(INPUT_NAMES, map(float, soil), strict=True)) if soil is not None
+        else {}, {"name": "clm", "source": f"the networks of {weights['file']}"},
+        (s.get("geometry") or {}).get("spacing_m"), tuple(band) if band else None,
+        valid={"band_hz": band} if band else {}, inputs=(weights, *inputs))
 
 
 def _one(model, soil, args) -> int:
@@ -127,7 +159,7 @@ def _one(model, soil, args) -> int:
     from clmfit.tables import parameter_lines
 
     values = model.predict([soil])[0]
-    _warn_range(model, [soil], values[None, :])
+    said = _warn_range(model, [soil], values[None, :])
     text = [_describe(model), parameter_lines(CLMParameters.from_array(values))]
     # with the JSON on standard output, the summary goes to stderr
     print("\n".join(text), file=sys.stderr if args.json == STDOUT else sys.stdout)
@@ -142,24 +174,32 @@ def _one(model, soil, args) -> int:
                        "soil": dict(zip(INPUT_NAMES, map(float, soil), strict=True)),
                        "settings": model.info.get("settings"),
                        "outside_training_range": bool(model.outside_range([soil]).any())},
+            "warnings": said,
         }
+        prov = _provenance(model, args, soil)
+        doc["provenance"] = prov.with_(model={**prov.model, "values": doc["parameters"]},
+                                       kind="calibration").to_dict()
         with atomic_write(args.json) as fh:
             fh.write(json.dumps(doc, indent=2, allow_nan=False) + "\n")
     return 0
 
 
-def _many(model, path, header, rows, soils, output) -> int:
+def _many(model, path, header, rows, soils, args) -> int:
     from clmfit.io.atomic import STDOUT, atomic_write
     from clmfit.model import PARAMETER_NAMES
 
     values = model.predict(soils, check=False)  # checked by read_soils_csv
     _warn_range(model, soils, values)
+    from clmfit.provenance import file_record
+
     buf = io.StringIO()
+    prov = _provenance(model, args, inputs=(file_record(path, "soils"),))
+    buf.write(f"# provenance: {prov.to_text()}\n")
     w = csv.writer(buf, lineterminator="\n")
     w.writerow([*output_columns(header, str(path)), *PARAMETER_NAMES])
     for fields, v in zip(rows, values, strict=True):
         w.writerow([*fields, *(repr(float(x)) for x in v)])
-    with atomic_write(output or STDOUT) as fh:
+    with atomic_write(args.output or STDOUT) as fh:
         fh.write(buf.getvalue())
     print(f"{path}: {len(rows)} soil(s) predicted", file=sys.stderr)
     return 0

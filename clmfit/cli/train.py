@@ -124,6 +124,10 @@ def run(args) -> int:
         "stand_in": not (isinstance(settings, dict)
                          and settings.get("model") == "clmfit.soil.foundation_spectra"),
     }
+    if data.misfit is not None:  # predict says where the direct fit itself is poor
+        from clmfit.surrogate.fit_quality import quality_table
+
+        info["fit_quality"] = quality_table(data.soils, data.misfit)
     with progress.Progress(5 * args.restarts * args.max_iter, "training") as bar:
         model = train_surrogate(
             data.soils, data.parameters, hidden=args.hidden, seed=args.seed,

@@ -181,6 +181,9 @@ class Dataset:
     m_f_unc : numpy.ndarray or None, shape (n,)
         m_f of the fit without m_f ≥ 0 [kg] (column ``m_f_unc``); None when the file has no
         such column (version 1 datasets, or other CSVs).
+    misfit : numpy.ndarray or None, shape (n, 2)
+        Relative RMS misfits of P1 and P2 of each direct fit [-] (columns ``rel_rms_p1``,
+        ``rel_rms_p2``); None when the file has no such columns or a row has no number there.
     """
 
     soils: np.ndarray
@@ -191,6 +194,7 @@ class Dataset:
     sha256: str
     path: str
     m_f_unc: np.ndarray | None = None
+    misfit: np.ndarray | None = None
 
 
 def read_dataset(path) -> Dataset:
@@ -224,7 +228,7 @@ def read_dataset(path) -> Dataset:
                          f"{','.join(need)}")
     if RELEASED_MASS in columns:
         need = (*need, RELEASED_MASS)
-    soils, params, index, failed = [], [], [], 0
+    soils, params, index, misfits, failed = [], [], [], [], 0
     for k, (lineno, rec) in enumerate(rows):
         if rec.get("status", "") == FAILED:
             failed += 1
@@ -239,6 +243,7 @@ def read_dataset(path) -> Dataset:
             raise InputError(f"{path}: line {lineno}: non-finite value")
         soils.append(values[:4])
         params.append(values[4:])  # the five parameters, then m_f_unc if present
+        misfits.append(_misfit(rec))
         index.append(int(rec["index"]) if rec.get("index", "").strip() else k)
     if not soils:
         raise InputError(f"{path}: no successful rows ({failed} failed); nothing to train on")
@@ -248,7 +253,21 @@ def read_dataset(path) -> Dataset:
         soils=S, parameters=P[:, :5], index=np.array(index), n_failed=failed,
         header=meta, sha256=hashlib.sha256(path.read_bytes()).hexdigest(), path=str(path),
         m_f_unc=P[:, 5] if P.shape[1] > 5 else None,
+        misfit=None if any(m is None for m in misfits) else np.array(misfits),
     )
+
+
+#: The misfit columns of a dataset (optional when training).
+MISFIT_COLUMNS = ("rel_rms_p1", "rel_rms_p2")
+
+
+def _misfit(rec: dict) -> tuple | None:
+    """``(rel_rms_p1, rel_rms_p2)`` of a row, or None when either is missing or not a number."""
+    try:
+        values = tuple(float(rec[c]) for c in MISFIT_COLUMNS)
+    except (KeyError, TypeError, ValueError):
+        return None
+    return values if all(np.isfinite(values)) and min(values) >= 0 else None
 
 
 def sniff(head: str) -> bool:

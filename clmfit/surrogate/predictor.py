@@ -175,6 +175,16 @@ class Surrogate:
                 grads[values[:, k] < 0, k, :] = 0.0
         return self._clip(values), grads
 
+    @property
+    def fit_quality(self):
+        """The training soils (n, 4) and the misfits of their direct fits (n, 2) when the
+        weights keep them (``info.fit_quality``, :mod:`clmfit.surrogate.fit_quality`), or
+        None."""
+        from clmfit.surrogate.fit_quality import check_quality_table
+
+        table = self.info.get("fit_quality")
+        return None if table is None else check_quality_table(table, "weights")
+
     def outside_range(self, soils) -> np.ndarray:
         """Boolean mask (n, 4): where an input lies outside the training range."""
         s = np.atleast_2d(np.asarray(soils, dtype=float))
@@ -225,6 +235,7 @@ def predict(E: float, rho: float, nu: float, beta: float, weights=None):
     from clmfit.errors import ClmfitWarning
     from clmfit.model import CLMParameters
     from clmfit.soil.properties import check_soil
+    from clmfit.surrogate.fit_quality import poor_fit_line
 
     values = {"E_pa": E, "rho_kgm3": rho, "nu": nu, "beta_s": beta}
     soil = list(check_soil(values, "predict", names=PREDICT_NAMES).values())
@@ -243,4 +254,7 @@ def predict(E: float, rho: float, nu: float, beta: float, weights=None):
         names = ", ".join(PREDICT_NAMES[INPUT_NAMES[k]] for k in range(4) if outside[k])
         warnings.warn(f"predict: the soil lies outside the training range in {names}; the "
                       "networks extrapolate there", ClmfitWarning, stacklevel=2)
+    poor = poor_fit_line(model, [soil])
+    if poor:
+        warnings.warn(f"predict: {poor}", ClmfitWarning, stacklevel=2)
     return CLMParameters.from_array(out[0])

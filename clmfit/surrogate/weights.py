@@ -228,6 +228,10 @@ def check_info(info: dict, source: str) -> None:
     """
     from clmfit.fit import WEIGHTINGS
 
+    if "fit_quality" in info:
+        from clmfit.surrogate.fit_quality import check_quality_table
+
+        check_quality_table(info["fit_quality"], source)
     if "stand_in" in info and not isinstance(info["stand_in"], bool):
         raise InputError(f"{source}: info.stand_in is {info['stand_in']!r}, expected true or "
                          "false")
