@@ -281,7 +281,9 @@ def test_predict_one_soil_csv_and_json(trained, tmp_path, capsys):
                  "-o", str(tmp_path / "params.csv")])
     err = capsys.readouterr().err
     assert code == 0 and "1 soil(s) outside the training range in E_pa" in err
-    rows = list(csv.DictReader(open(tmp_path / "params.csv", encoding="utf-8")))
+    lines = (tmp_path / "params.csv").read_text(encoding="utf-8").splitlines()
+    assert lines[0].startswith("# provenance: ")  # then the table
+    rows = list(csv.DictReader(lines[1:]))
     assert [r["name"] for r in rows] == ["a", "b"]
     assert float(rows[0]["k_f"]) == pytest.approx(expect[1], rel=1e-9)
 
