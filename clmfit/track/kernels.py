@@ -19,6 +19,7 @@ name imported before :func:`jit`.
 from __future__ import annotations
 
 import importlib.util
+import sys
 
 import numpy as np
 
@@ -39,6 +40,9 @@ _INLINE = ("_block_solve", "_solve_kept")
 _hermite = hermite
 _contact = solve_contact
 _compiled = False
+#: Wall time of compiling the kernels into numba's empty cache [s]: 37 s of CPU on the
+#: two-core reference machine, 40–110 s of wall time while other work shares it.
+COMPILE_S = 40
 
 
 def available() -> bool:
@@ -64,6 +68,26 @@ def jit() -> None:
         g[name] = numba.njit(cache=True, fastmath={"contract"} if fma else False,
                              inline="always" if name in _INLINE else "never")(g[name])
     _compiled = True
+    if not cached(g["_steps"]):
+        print(f"clmfit: compiling the time-stepping kernels once, about {COMPILE_S} s "
+              "(later runs load them from numba's cache)", file=sys.stderr, flush=True)
+
+
+def cached(dispatcher) -> bool:
+    """Whether numba's on-disk cache holds a compiled version of ``dispatcher`` for this
+    machine and this source (False: its first call compiles it).
+
+    Reads numba's cache index (not a public interface): any failure to read it counts as
+    cached, so that a change in numba costs the notice, never a run.
+    """
+    try:
+        from numba.core.registry import cpu_target
+
+        magic = cpu_target.target_context.codegen().magic_tuple()
+        index = dispatcher._cache._cache_file._load_index()
+        return any(key[1] == magic for key in index)
+    except Exception:  # only the notice depends on it
+        return True
 
 
 def _apply(op, v, out, k0, k1):
