@@ -155,14 +155,16 @@ def test_deviation_table_orders_the_foundations_as_the_paper_claims(full_html):
 
 
 def test_simulation_table_daf_is_max_over_static(full_html):
-    # DAF = max / static (docs/simulate.md), from the printed values: 4 decimals each
+    # DAF = the larger of the two maxima / static (docs/simulate.md), from the printed
+    # values: 4 decimals each
     rows = {r[0]: r[1:] for r in next(v for k, v in _tables(full_html).items()
                                       if k.startswith("Maxima at the reference"))[1:]}
     for c in range(2):
-        mx = float(rows["max rail deflection [mm]"][c])
+        mx = max(float(rows["max rail deflection under the wheel [mm]"][c]),
+                 float(rows["max rail deflection [mm]"][c]))
         st = float(rows["static rail deflection [mm]"][c])
-        assert float(rows["dynamic amplification (DAF) [-]"][c]) == pytest.approx(mx / st,
-                                                                                  abs=2e-4)
+        assert float(rows["DAF = larger max / static [-]"][c]) == pytest.approx(mx / st,
+                                                                                abs=2e-4)
         assert 1.0 <= mx / st < 1.1  # a smooth rail at 300 km/h: a few per cent
 
 

@@ -322,3 +322,29 @@ def test_cli_irregularity_file_and_csv(run_cli, tmp_path):
     assert json.loads(js.read_text())["irregularity"]["source"] == str(irr)
     irr.write_text("x_m,z_m\n0,0\n1,0\n0.5,0\n")
     assert run_cli(["simulate", "--sleepers", "30", "--irregularity", str(irr)]) == 2
+
+
+def test_irregular_rail_headlines_the_contact_force_and_a_daf_above_one(run_cli, tmp_path,
+                                                                        capsys):
+    # seed 1 at 300 km/h: the wheel passes the reference sleeper unloaded, its deflection there
+    # (1.26 mm) is below the static 1.31 mm, while the force peaks at 1.13 × static elsewhere
+    js = tmp_path / "r.json"
+    assert run_cli(["simulate", "--sleepers", "30", "--irregularity", "german-high", "--seed",
+                    "1", "--json", str(js)]) == 0
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if "DAF" in ln)
+    assert line.startswith("  max contact force ") and "x static); max rail deflection" in line
+    s = json.loads(js.read_text())
+    static, at_ref = s["static_rail_deflection_down_m"], s["max_rail_deflection_down_m"]
+    under = s["max_rail_deflection_under_wheel_down_m"]
+    assert at_ref < static < under
+    assert s["dynamic_amplification"] == pytest.approx(under / static, rel=1e-12)
+    assert s["dynamic_amplification"] > 1.1 and s["contact_force_ratio"] > 1.1
+    assert f"DAF {s['dynamic_amplification']:.4f} (the larger / static)" in line
+
+
+def test_smooth_rail_prints_the_deflection_first_and_the_same_daf(run_cli, capsys):
+    assert run_cli(["simulate", "--sleepers", "30", "--speed", "100"]) == 0
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if "DAF" in ln)
+    assert line.startswith("  max rail deflection ") and "mm under the wheel" in line
+    daf = float(line.split("DAF ")[1].split()[0])
+    assert 1.0 <= daf < 1.02  # a smooth rail at 100 km/h: under one per cent measured

@@ -200,9 +200,11 @@ def simulation_blocks(study) -> list:
     rows = [
         ("max rail deflection [mm]",
          [fixed(1e3 * c.max_rail_deflection, 4) for c in cases]),
+        ("max rail deflection under the wheel [mm]",
+         [fixed(1e3 * c.max_wheel_deflection, 4) for c in cases]),
         ("static rail deflection [mm]",
          [fixed(1e3 * c.static_deflection, 4) for c in cases]),
-        ("dynamic amplification (DAF) [-]", [fixed(c.amplification, 4) for c in cases]),
+        ("DAF = larger max / static [-]", [fixed(c.amplification, 4) for c in cases]),
         ("max contact force [kN]", [fixed(1e-3 * c.max_contact_force) for c in cases]),
         ("max contact force / static load [-]",
          [fixed(c.max_contact_force / c.static_wheel_load, 4) for c in cases]),
@@ -212,8 +214,8 @@ def simulation_blocks(study) -> list:
     ]
     blocks.append(Table(
         columns=("", *columns), rows=tuple((label, *vals) for label, vals in rows),
-        caption="Maxima at the reference sleeper, deflections positive down (contact force once "
-                "the start transient is over)",
+        caption="Maxima at the reference sleeper unless said, deflections positive down "
+                "(under the wheel and contact force: once the start transient is over)",
     ))
     run = KeyValues(rows=(
         ("track", f"{study.n_sleepers} sleepers ({fmt(length, 4)} m), "

@@ -56,7 +56,8 @@ class SimulationResult:
     load_s : float
         Wall time of loading the compiled stepping's kernels [s]: once per process (from
         numba's on-disk cache, a fraction of a second; compiling them, after an install or a
-        change of the code, ~10 s); 0 for the reference loop and later runs.
+        change of the code, ~40 s, announced by one line on stderr); 0 for the reference loop
+        and later runs.
     frames_t : numpy.ndarray
         Times of the stored snapshots [s].
     frames_rail, frames_foundation : numpy.ndarray, shape (n_frames, n_nodes or n_sleepers)
@@ -147,9 +148,22 @@ class SimulationResult:
         return float(self.contact_force[self.x_wheel >= self.x_settled].max())
 
     @property
+    def max_wheel_deflection(self) -> float:
+        """Largest rail deflection under the wheel once the start transient is over (wheel
+        past x_settled) [m]."""
+        return float(self.rail_wheel[self.x_wheel >= self.x_settled].max())
+
+    @property
     def amplification(self) -> float:
-        """Dynamic amplification factor: max rail deflection over the static deflection [-]."""
-        return self.max_rail_deflection / self.static_deflection
+        """Dynamic amplification factor (DAF): the largest rail deflection recorded (under the
+        wheel once settled, or at the reference sleeper) over the static deflection [-].
+
+        Not at the reference sleeper alone: on an irregular rail the wheel may pass that one
+        sleeper while it is unloaded (a ratio below 1 there while the contact force peaks at
+        1.5 × static elsewhere); nor under the wheel alone: at speed the deflection trails the
+        wheel and may peak behind it.
+        """
+        return max(self.max_wheel_deflection, self.max_rail_deflection) / self.static_deflection
 
     def summary(self) -> dict:
         """The figures a report or a JSON file needs (SI; deflections positive down)."""
@@ -158,6 +172,7 @@ class SimulationResult:
             "speed_m_s": self.speed,
             "max_rail_deflection_down_m": self.max_rail_deflection,
             "static_rail_deflection_down_m": self.static_deflection,
+            "max_rail_deflection_under_wheel_down_m": self.max_wheel_deflection,
             "dynamic_amplification": self.amplification,
             "max_contact_force_n": self.max_contact_force,
             "static_wheel_load_n": self.static_wheel_load,

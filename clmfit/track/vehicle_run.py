@@ -156,16 +156,21 @@ class VehicleRun:
         c, res = self.cases[k], self.results[k]
         lost = (f"; contact lost in {res.contact_loss_steps} steps"
                 if res.contact_loss_steps else "")
-        peaks = (f"  max rail deflection {res.max_rail_deflection * 1e3:.4f} mm, static "
-                 f"{res.static_deflection * 1e3:.4f} mm, DAF {res.amplification:.4f}; max "
-                 f"contact force {res.max_contact_force / 1e3:.2f} kN "
-                 f"({res.max_contact_force / res.static_wheel_load:.3f} x static){lost}")
+        force = (f"max contact force {res.max_contact_force / 1e3:.2f} kN "
+                 f"({res.max_contact_force / res.static_wheel_load:.3f} x static)")
+        deflection = (f"max rail deflection {res.max_wheel_deflection * 1e3:.4f} mm under the "
+                      f"wheel, {res.max_rail_deflection * 1e3:.4f} mm at the reference sleeper;"
+                      f" static {res.static_deflection * 1e3:.4f} mm, DAF "
+                      f"{res.amplification:.4f} (the larger / static)")
+        # on an irregular rail the force is the headline: the deflection follows from it
+        peaks = (f"  {force}; {deflection}{lost}" if np.any(res.irregularity) else
+                 f"  {deflection}; {force}{lost}")
         if self.train.n_axles > 1:  # static and DAF are the lead axle's alone
-            peaks = (f"  max rail deflection {res.max_rail_deflection * 1e3:.4f} mm (all axles),"
-                     f" static {res.static_deflection * 1e3:.4f} mm under the lead axle alone "
-                     f"(ratio {res.amplification:.4f}); lead-axle max contact force "
-                     f"{res.max_contact_force / 1e3:.2f} kN "
-                     f"({res.max_contact_force / res.static_wheel_load:.3f} x static){lost}")
+            peaks = (f"  max rail deflection {res.max_wheel_deflection * 1e3:.4f} mm under the "
+                     f"lead wheel, {res.max_rail_deflection * 1e3:.4f} mm at the reference "
+                     f"sleeper (all axles); static {res.static_deflection * 1e3:.4f} mm under "
+                     f"the lead axle alone (ratio {res.amplification:.4f}); lead-axle "
+                     f"{force}{lost}")
         return [
             f"{c.label}: {c.note}",
             peaks,
