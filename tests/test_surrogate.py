@@ -8,6 +8,7 @@ vectorised predictor.
 import csv
 import functools
 import json
+import re
 
 import numpy as np
 import pytest
@@ -28,7 +29,7 @@ from clmfit.surrogate.mlp import (
     train_network,
 )
 from clmfit.surrogate.predictor import PAPER_INPUT_SCALES, Surrogate
-from clmfit.surrogate.sensitivity import sensitivity_at
+from clmfit.surrogate.sensitivity import INPUT_NAMES, sensitivity_at
 from clmfit.surrogate.sweep import calibrate_soil
 from clmfit.surrogate.training import choose_output_scales
 from clmfit.surrogate.weights import load_weights, save_weights, surrogate_to_dict
@@ -336,6 +337,14 @@ def test_sensitivity_command_prints_and_plots(trained, tmp_path, capsys):
     # stand-in laws: k_f = c·E/(1 − ν²) exactly, so the elasticity of k_f to E is 1 (the short
     # training gives 0.988-0.999 under four OpenBLAS kernels)
     assert float(rows[1][4]) == pytest.approx(1.0, abs=0.1)
+    # every column has a heading, over its numbers: R, its share and the elasticity S
+    lines = out.splitlines()
+    head = next(i for i, ln in enumerate(lines) if ln.split() == list(INPUT_NAMES))
+    assert lines[head + 1].split() == ["R", "share", "S"] * 4
+    row = lines[head + 3]  # k_f
+    for word in ("R", "share", "S"):  # each heading ends where its numbers end
+        end = [m.end() for m in re.finditer(rf"\b{word}\b", lines[head + 1])]
+        assert all(row[e - 1] in "0123456789%]" for e in end), (word, row)
 
 
 @pytest.mark.parametrize(

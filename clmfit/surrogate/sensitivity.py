@@ -22,6 +22,8 @@ import numpy as np
 from clmfit.model import PARAMETER_NAMES
 from clmfit.surrogate.predictor import INPUT_NAMES, Surrogate
 
+#: Width of one input's cells in the printed table: R, [share], S.
+_CELL = 23
 #: Soils where |p| is below this fraction of its largest value are left out of the elasticity.
 NEAR_ZERO = 0.01
 
@@ -57,9 +59,11 @@ class Sensitivity:
 
     def __str__(self) -> str:
         """The table ``clmfit sensitivity`` prints: mean R [share] and elasticity S."""
-        lines = [f"sensitivity over the training range, {self.n_soils} soils: mean of (dp/ds)"
-                 "(range of s)/(spread of p) [share]; elasticity (dp/ds)(s/p)",
-                 f"  {'':6}" + "".join(f"{n:>27}" for n in INPUT_NAMES)]
+        lines = [f"sensitivity over the training range, {self.n_soils} soils: R = mean of "
+                 "(dp/ds)(range of s)/(spread of p), its share of mean |R|, elasticity S = "
+                 "(dp/ds)(s/p)",
+                 (f"  {'':6}" + "".join(f"{n:^{_CELL}}" for n in INPUT_NAMES)).rstrip(),
+                 f"  {'':6}" + f" {'R':>7} {'share':>6} {'S':>7}" * len(INPUT_NAMES)]
         for i, name in enumerate(PARAMETER_NAMES):
             cells = [f" {self.over_range[i, k]:+7.3f} [{100 * self.share[i, k]:3.0f}%] "
                      f"{self.elasticity[i, k]:+7.3f}" for k in range(4)]
