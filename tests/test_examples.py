@@ -23,7 +23,9 @@ from conftest import TABLE1
 import clmfit
 
 ROOT = Path(__file__).resolve().parents[1]
-EXAMPLES = sorted((ROOT / "docs" / "examples").glob("*.py"))
+#: The example scripts (``_output.py`` is their shared output-folder helper, not an example).
+EXAMPLES = sorted(p for p in (ROOT / "docs" / "examples").glob("*.py")
+                  if not p.name.startswith("_"))
 TIMEOUT_S = 120
 #: Files each example must write (besides any other it names).
 WRITES = {
@@ -52,8 +54,10 @@ def runs(tmp_path_factory):
     env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
     started = {}
     for script in EXAMPLES:
-        out = tmp_path_factory.mktemp(script.stem)
-        proc = subprocess.Popen([sys.executable, str(script), str(out)], cwd=out, env=env,
+        out = tmp_path_factory.mktemp(script.stem) / "out"  # made by the script
+        cwd = out.parent / "cwd"
+        cwd.mkdir()
+        proc = subprocess.Popen([sys.executable, str(script), str(out)], cwd=cwd, env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         started[script.stem] = (proc, out)
     done = {}
@@ -89,6 +93,26 @@ def test_example_runs_and_writes_what_it_says(runs, name):
     for p in named:
         path = p if p.is_absolute() else out / p
         assert path.parent.resolve() == out.resolve() and path.stat().st_size > 0, p
+    if WRITES.get(name):
+        assert f"output folder: {out}" in stdout.splitlines()
+    assert list((out.parent / "cwd").iterdir()) == []  # nothing in the folder it ran from
+
+
+def test_an_example_without_a_folder_writes_into_a_new_temporary_one(tmp_path):
+    """Run from a user's folder with no argument, an example leaves that folder alone."""
+    (tmp_path / "clm.json").write_text("a user's own file")
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg",
+           "TMPDIR": str(tmp_path / "tmp")}
+    (tmp_path / "tmp").mkdir()
+    done = subprocess.run([sys.executable, str(ROOT / "docs/examples/calibrate_file.py")],
+                          cwd=tmp_path, env=env, capture_output=True, text=True,
+                          timeout=TIMEOUT_S)
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "clm.json").read_text() == "a user's own file"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["clm.json", "tmp"]
+    out = Path(done.stdout.splitlines()[0].removeprefix("output folder: "))
+    assert out.parent == tmp_path / "tmp" and out.name.startswith("clmfit-example-")
+    assert {p.name for p in out.iterdir()} == {"clm.json", "fit.png"}
 
 
 def test_calibrate_file_gives_back_table1(runs):

@@ -4,13 +4,14 @@ The file holds the exact spectra of a CLM chain with the paper's Table 1 paramet
 gives them back. Usage: ``python docs/examples/calibrate_file.py [OUTPUT_FOLDER]``.
 """
 
-import sys
 from pathlib import Path
+
+from _output import output_folder
 
 import clmfit
 
 DATA = Path(__file__).resolve().parents[2] / "datasets"
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 
 spectra = clmfit.load_spectra(DATA / "clm_chain_table1.csv")
 result = clmfit.fit_clm(spectra)

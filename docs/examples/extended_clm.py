@@ -5,13 +5,14 @@ chain follows the track on the soil itself to 1 % RMS (3 % at most) over 1–100
 Usage: ``python docs/examples/extended_clm.py [OUTPUT_FOLDER]``.
 """
 
-import sys
 from pathlib import Path
+
+from _output import output_folder
 
 import clmfit
 
 DATA = Path(__file__).resolve().parents[2] / "datasets"
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 
 spectra = clmfit.load_spectra(DATA / "layered_soft_over_stiff.csv")
 result = clmfit.fit_clm_extended(spectra, tolerance=0.01)

@@ -5,13 +5,14 @@ extended one runs with its internal dofs and its couplings to K neighbours in th
 Usage: ``python docs/examples/extended_run.py [OUTPUT_FOLDER]``.
 """
 
-import sys
 from pathlib import Path
+
+from _output import output_folder
 
 import clmfit
 
 DATA = Path(__file__).resolve().parents[2] / "datasets"
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 
 spectra = clmfit.load_spectra(DATA / "table1_soil.csv")
 clm, extended = clmfit.fit_clm(spectra), clmfit.fit_clm_extended(spectra)

@@ -6,14 +6,12 @@ free field; a 100 kN load moving at 300 km/h along 60 m of track (brought in and
 Usage: ``python docs/examples/ground_vibration.py [OUTPUT_FOLDER]``.
 """
 
-import sys
-from pathlib import Path
-
 import numpy as np
+from _output import output_folder
 
 import clmfit
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 soil = clmfit.SoilProfile.homogeneous(E=160e6, rho=1600, nu=0.3, beta=4e-4)
 transfer = clmfit.transfer_functions(soil, [8.0, 16.0], 40.0, freq_hz=np.arange(1.0, 51.0))
 print(transfer)

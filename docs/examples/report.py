@@ -5,15 +5,15 @@
 all takes a few seconds. Usage: ``python docs/examples/report.py [OUTPUT_FOLDER]``.
 """
 
-import sys
 from pathlib import Path
 
 import numpy as np
+from _output import output_folder
 
 import clmfit
 
 DATA = Path(__file__).resolve().parents[2] / "datasets"
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 
 spectra = clmfit.load_spectra(DATA / "table1_soil.csv")
 study = clmfit.report_study(clmfit.TrackParameters(), spectra=spectra, model=None,

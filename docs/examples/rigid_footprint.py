@@ -6,15 +6,13 @@ stiffer: its compliance X_0 is smaller, and the CLM calibrated on its spectra ha
 Usage: ``python docs/examples/rigid_footprint.py [OUTPUT_FOLDER]``.
 """
 
-import sys
-from pathlib import Path
-
 import numpy as np
+from _output import output_folder
 
 import clmfit
 from clmfit.soil.foundations import Foundations
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 soil = clmfit.SoilProfile.homogeneous(E=160e6, rho=1600, nu=0.3, beta=4e-4)
 freq = np.arange(2.0, 62.0, 4.0)  # [Hz]: a coarse grid, a second or two
 for model in ("flexible", "rigid"):

@@ -5,14 +5,12 @@ The paper's Table 1 soil on a coarse 3 Hz grid (34 frequencies, about a second);
 Usage: ``python docs/examples/soil_to_calibration.py [OUTPUT_FOLDER]``.
 """
 
-import sys
-from pathlib import Path
-
 import numpy as np
+from _output import output_folder
 
 import clmfit
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 
 profile = clmfit.SoilProfile.homogeneous(E=160e6, rho=1600, nu=0.3, beta=4e-4)  # Pa, kg/m³, -, s
 spectra = clmfit.soil_spectra(profile, freq_hz=np.linspace(1.0, 100.0, 34))

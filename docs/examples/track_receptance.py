@@ -5,13 +5,14 @@ spectra (every pair of sleepers coupled through the soil). Usage:
 ``python docs/examples/track_receptance.py [OUTPUT_FOLDER]``.
 """
 
-import sys
 from pathlib import Path
+
+from _output import output_folder
 
 import clmfit
 
 DATA = Path(__file__).resolve().parents[2] / "datasets"
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 
 spectra = clmfit.load_spectra(DATA / "table1_soil.csv")
 clm = clmfit.fit_clm(spectra).parameters

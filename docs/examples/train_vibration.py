@@ -6,14 +6,14 @@ functions carry it to 8 and 16 m.
 Usage: ``python docs/examples/train_vibration.py [OUTPUT_FOLDER]``.
 """
 
-import sys
 from pathlib import Path
 
 import numpy as np
+from _output import output_folder
 
 import clmfit
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 train = clmfit.load_train(Path(__file__).resolve().parents[2] / "datasets/trains/two_cars.json")
 run = clmfit.simulate(train=train, speed_kmh=300, forces_length_m=64.0, elements_per_bay=2)
 forces = run.soil_forces()  # both rails, every 1 ms

@@ -6,12 +6,11 @@ rail ends and the reference sleeper 3 m past its start; the run takes a tenth of
 ``python docs/examples/vehicle_run.py [OUTPUT_FOLDER]``.
 """
 
-import sys
-from pathlib import Path
+from _output import output_folder
 
 import clmfit
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out = output_folder()
 
 run = clmfit.simulate(speed_kmh=300, n_sleepers=30)
 print(run)  # time step, track, peaks, cost
