@@ -28,6 +28,9 @@ STYLE = {
     "svg.fonttype": "path",
     "pdf.fonttype": 3,
 }
+#: Tick values that log axes label as plain numbers (:func:`plain_log_ticks`): from 0.001 to
+#: below 100 000; smaller and larger ones keep the powers of ten.
+PLAIN_RANGE = (1e-3, 1e5)
 #: Resolution of saved raster figures [dots per inch].
 SAVE_DPI = 130
 
@@ -98,3 +101,55 @@ def _metadata(fmt: str):
     if fmt == "pdf":
         return {"CreationDate": None, "ModDate": None}
     return None
+
+
+def plain_number(x: float) -> str:
+    """A tick value as a person writes it: ``30``, ``0.5``, ``2000`` (no ``3×10¹``)."""
+    import numpy as np
+
+    return np.format_float_positional(float(f"{x:.6g}"), trim="-")
+
+
+def plain_log_ticks(*axes) -> None:
+    """Label every log-scaled axis of ``axes`` with plain numbers (30, 0.5), not 3×10¹, for
+    values in :data:`PLAIN_RANGE` (powers of ten elsewhere: 10⁻⁹ m/N stays 10⁻⁹).
+
+    Keeps matplotlib's choice of which major and minor ticks carry a label; only the text
+    changes. Call it after the axis is made logarithmic (``loglog``, ``semilogx``).
+    """
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class PlainLogFormatter(LogFormatterSciNotation):
+        def __call__(self, x, pos=None):
+            text = super().__call__(x, pos)
+            return plain_number(x) if text and PLAIN_RANGE[0] <= x < PLAIN_RANGE[1] else text
+
+    for ax in axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            if axis.get_scale() != "log":
+                continue
+            for which, current in (("major", axis.get_major_formatter()),
+                                   ("minor", axis.get_minor_formatter())):
+                if not isinstance(current, LogFormatterSciNotation):
+                    continue  # a formatter the figure chose itself
+                plain = PlainLogFormatter(base=current._base,
+                                          labelOnlyBase=current.labelOnlyBase,
+                                          minor_thresholds=current.minor_thresholds,
+                                          linthresh=current._linthresh)
+                getattr(axis, f"set_{which}_formatter")(plain)
+
+
+def pi_multiple(theta: float) -> str:
+    """θ [rad] as a multiple of π for a legend: ``0``, ``π``, ``π/2``, ``3π/4``; other values
+    as a decimal multiple (``0.37π``)."""
+    import math
+    from fractions import Fraction
+
+    ratio = theta / math.pi
+    frac = Fraction(ratio).limit_denominator(12)
+    if abs(float(frac) - ratio) > 1e-9 * max(1.0, abs(ratio)):
+        return f"{ratio:.2g}π"
+    if frac == 0:
+        return "0"
+    num = {1: "", -1: "−"}.get(frac.numerator, f"{frac.numerator}".replace("-", "−"))
+    return f"{num}π" + (f"/{frac.denominator}" if frac.denominator != 1 else "")

@@ -128,7 +128,7 @@ class Spectra:
         matplotlib.figure.Figure
             The figure drawn into.
         """
-        from clmfit.plotting import figure_and_axes, style
+        from clmfit.plotting import figure_and_axes, plain_log_ticks, style
 
         with style():
             fig, ax = figure_and_axes(ax, (7.0, 3.2))
@@ -139,6 +139,7 @@ class Spectra:
             ax.set_ylabel("|X_j| [m/N]")
             ax.set_title(self.source or "spectra")
             ax.legend(loc="best")
+            plain_log_ticks(ax)
         return fig
 
     def save(self, path, one_sided: bool = False) -> None:

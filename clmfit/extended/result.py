@@ -212,7 +212,7 @@ class ExtendedCalibrationResult:
         -------
         matplotlib.figure.Figure
         """
-        from clmfit.plotting import figure_and_axes, style
+        from clmfit.plotting import figure_and_axes, pi_multiple, plain_log_ticks, style
 
         if self.data.size == 0:
             raise InputError(f"{self.loaded_from or self.source}: the file holds no curves, so "
@@ -227,12 +227,13 @@ class ExtendedCalibrationResult:
                 ax.loglog(f, np.abs(self.data[:, i]) / 1e6, "o", ms=2.5, color=colour,
                           label="soil |1/C| (markers)" if c == 0 else None)
                 ax.loglog(f, np.abs(model[:, c]) / 1e6, "-", color=colour,
-                          label=f"θ = {self.theta[i] / np.pi:.2g}π")
+                          label=f"θ = {pi_multiple(self.theta[i])}")
             ax.set_xlabel("frequency [Hz]")
             ax.set_ylabel("|P(θ, ω)| [MN/m]")
             ax.set_title(f"extended CLM (K = {self.best.K}, order {self.best.order}) against "
                          f"the soil's 1/C: {self.source}", fontsize=9)
             ax.legend(fontsize=7, ncol=3, title="extended CLM (lines) at", title_fontsize=7)
+            plain_log_ticks(ax)
         return fig
 
     def to_dict(self, curves: bool = True) -> dict:

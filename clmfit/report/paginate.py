@@ -52,6 +52,10 @@ def _section_height(items, i) -> float:
 #: A section that does not fit in what is left of the page still starts there when at least
 #: this share of the page is left (rather than leave the page half empty).
 SECTION_START_ROOM = 0.5
+#: The last section, when it would spill less than this share of a page onto the next one,
+#: starts on a new page instead (when it fits on one): the report does not end on a page of
+#: a few orphan rows.
+SECTION_SPILL = 0.25
 
 
 def _pull_forward(items, i, room) -> None:
@@ -77,8 +81,9 @@ def paginate(items) -> list[list[tuple]]:
     """Place items on pages: a list per page of (item, y_top [in], height [in]).
 
     A section starts on a new page only when it does not fit in what is left of the current
-    one and less than :data:`SECTION_START_ROOM` of the page is left; a figure that does not
-    fit lets the text and tables after it fill the page first.
+    one and less than :data:`SECTION_START_ROOM` of the page is left, or when it is the last
+    and would spill less than :data:`SECTION_SPILL` of a page onto the next (and fits on a new
+    one); a figure that does not fit lets the text and tables after it fill the page first.
     """
     _, _, height = _content()
     top = MARGIN_IN["top"]
@@ -97,7 +102,10 @@ def paginate(items) -> list[list[tuple]]:
         if it.section_start and pages[-1]:
             section = _section_height(items, i)
             left = height - y
-            if it.new_page or (section > left and left < SECTION_START_ROOM * height):
+            last = not any(items[j].section_start for j in range(i + 1, len(items)))
+            short_spill = last and section - left < SECTION_SPILL * height <= height - section
+            if it.new_page or (section > left and (left < SECTION_START_ROOM * height
+                                                   or short_spill)):
                 new_page()
         need = _need(items, i)
         if y + need > height and pages[-1]:

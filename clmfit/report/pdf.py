@@ -136,6 +136,29 @@ def _paragraph_items(block: Paragraph):
     return [_lines_item(_wrap(block.text, width, BODY_PT), BODY_PT)]
 
 
+#: A table (or key–value list) up to this share of the page's text area is kept on one page:
+#: it moves whole to the next page rather than leave a few rows on a page of their own.
+KEEP_WHOLE_SHARE = 0.3
+#: A longer table breaks only where at least this many rows stay on each side of the break.
+MIN_ROWS_AT_BREAK = 6
+
+
+def _keep_rows_together(items, n_rows: int) -> list:
+    """Chain the items of a table whose last ``n_rows`` items are its rows
+    (``keep_with_next``): the whole table when it is short (:data:`KEEP_WHOLE_SHARE`), else
+    its first and last :data:`MIN_ROWS_AT_BREAK` rows, so no page holds an orphan few rows."""
+    _, _, height = _content()
+    if sum(it.height for it in items) <= KEEP_WHOLE_SHARE * height:
+        chained = range(len(items) - 1)
+    else:
+        first = len(items) - n_rows
+        k = min(MIN_ROWS_AT_BREAK, n_rows // 2)
+        chained = [*range(first + k - 1), *range(len(items) - k, len(items) - 1)]
+    for i in chained:
+        items[i].keep_with_next = True
+    return items
+
+
 def _key_value_items(block: KeyValues):
     left, width, _ = _content()
     lh = _line_in(BODY_PT)
@@ -158,7 +181,7 @@ def _key_value_items(block: KeyValues):
             page.hline(left, left + width, y + n * lh + 0.01, lw=0.3, color="0.8")
 
         items.append(_Item(n * lh + 0.03 + (GAP_IN if last else 0.0), draw))
-    return items
+    return _keep_rows_together(items, len(block.rows))
 
 
 def _notice_items(block: Notice):
@@ -230,7 +253,7 @@ def _table_items(block: Table):
         last = i == len(block.rows) - 1
         items.append(_Item(lh + 0.04 + (0.06 + GAP_IN if last else 0.0),
                            row_drawer(row, rule_below=last), repeat_head=head))
-    return items
+    return _keep_rows_together(items, len(block.rows))
 
 
 def _figure_items(block: Figure):

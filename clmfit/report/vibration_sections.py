@@ -7,9 +7,11 @@ from functools import partial
 
 import numpy as np
 
+from clmfit.plotting import plain_log_ticks
 from clmfit.report.document import Figure, Heading, KeyValues, Paragraph, Table
 from clmfit.report.refs import fig
 from clmfit.report.text import fixed, fmt
+from clmfit.vibration.metrics import nominal_centre
 
 #: Size of the ground-vibration figure in the report [in].
 VIBRATION_SIZE_IN = (7.0, 3.6)
@@ -18,8 +20,19 @@ SHOWN = {"forces_train": "train", "speed_kmh": "speed [km/h]",
          "foundation_model": "foundation model of the run", "forces": "forces file",
          "transfer": "transfer file", "band_hz": "band of the transfer functions [Hz]",
          "dt_s": "time step [s]", "duration_s": "record with its tail [s]",
-         "soil_E_pa": "soil E [Pa]", "soil_rho_kgm3": "soil ρ [kg/m³]", "soil_nu": "soil ν",
+         "soil_E_pa": "soil E [MPa]", "soil_rho_kgm3": "soil ρ [kg/m³]", "soil_nu": "soil ν",
          "soil_beta_s": "soil hysteretic damping β [s]"}
+
+
+def _shown(key: str, value) -> str:
+    """A metadata value (a string) as its row shows it: E in MPa, as every other section
+    gives it; a value that is not a number as it is."""
+    if key == "soil_E_pa":
+        try:
+            return fmt(float(value) / 1e6)
+        except (TypeError, ValueError):
+            pass
+    return str(value)
 
 
 def _order(summary) -> np.ndarray:
@@ -44,6 +57,7 @@ def _figure(summary, fig):
     ax_f.set_ylabel(f"L_v [dB re {fmt(summary.level_reference_ms)} m/s]")
     ax_f.grid(True, which="both", alpha=0.3)
     ax_f.legend(fontsize=7)
+    plain_log_ticks(ax_f)
     return fig
 
 
@@ -56,7 +70,8 @@ def vibration_blocks(summary) -> list:
                            strict=True):
         x, y = summary.receivers_m[k]
         rows.append((fmt(y), fmt(x), fixed(summary.ppv_mms[k], 4),
-                     fixed(summary.rms_max_mms[k], 4), f"{fmt(fb, 3)} Hz, {fixed(lb, 1)} dB"))
+                     fixed(summary.rms_max_mms[k], 4),
+                     f"{nominal_centre(fb)} Hz, {fixed(lb, 1)} dB"))
     return [
         Heading("Ground vibration in the free field"),
         Paragraph(
@@ -78,7 +93,8 @@ def vibration_blocks(summary) -> list:
                "PPV and largest running RMS against distance from the track (left); "
                "one-third-octave velocity spectra at each distance (right).",
                *VIBRATION_SIZE_IN, min_height_in=3.0, key="vibration"),
-        KeyValues(rows=(*((label, meta[k]) for k, label in SHOWN.items() if k in meta),
+        KeyValues(rows=(*((label, _shown(k, meta[k])) for k, label in SHOWN.items()
+                          if k in meta),
                         ("summary file", summary.source or "—")),
                   caption="How the response was computed"),
     ]

@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from clmfit.plotting import plain_log_ticks
+
 
 @dataclass(frozen=True)
 class TransferFunctions:
@@ -105,6 +107,7 @@ class TransferFunctions:
         ax.set_ylabel("|H| at x = 0 [m/N]")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
+        plain_log_ticks(ax)
         return ax.figure
 
     def save(self, path) -> None:

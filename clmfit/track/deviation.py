@@ -77,14 +77,14 @@ class DeviationSummary:
     def table(self) -> str:
         """A plain-text table for a terminal."""
         head = (f"{'foundation':<12} {'position':<8} {'band [Hz]':>11} {'rms err':>8} "
-                f"{'max err':>8} {'1st peak':>9} {'ref peak':>9}")
+                f"{'max err':>8} {'1st peak [Hz]':>13} {'ref peak [Hz]':>13}")
         lines = [f"deviation of |receptance| from {self.reference}", head]
         for r in self.rows:
             band = f"{r.band_hz[0]:g}-{r.band_hz[1]:g}"
             lines.append(
                 f"{r.foundation:<12} {r.position:<8} {band:>11} {_pct(r.rms_rel):>8} "
-                f"{_pct(r.max_rel):>8} {_hz(r.first_peak_hz):>9} "
-                f"{_hz(r.reference_first_peak_hz):>9}"
+                f"{_pct(r.max_rel):>8} {_hz(r.first_peak_hz):>13} "
+                f"{_hz(r.reference_first_peak_hz):>13}"
             )
         return "\n".join(lines)
 

@@ -46,7 +46,7 @@ def receptance_figure(results, fig=None, title: str = ""):
     """
     from matplotlib.lines import Line2D
 
-    from clmfit.plotting import new_figure, style
+    from clmfit.plotting import new_figure, plain_log_ticks, style
 
     with style():
         if fig is None:
@@ -74,6 +74,7 @@ def receptance_figure(results, fig=None, title: str = ""):
                               alpha=alpha)
         ax_m.set_ylabel("|receptance| [m/N]")
         ax_m.grid(True, which="both", alpha=0.3)
+        plain_log_ticks(ax_m, ax_p)
         ax_p.set_ylabel("phase [deg]")
         ax_p.set_xlabel("frequency [Hz]")
         ax_p.grid(True, which="both", alpha=0.3)

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from clmfit.errors import InputError
+from clmfit.plotting import plain_log_ticks
 from clmfit.track.foundations import Foundation, check_pitch, spectra_interpolated
 from clmfit.track.parameters import TrackParameters
 from clmfit.track.receptance_size import MAX_N_THETA
@@ -149,6 +150,7 @@ class TrackReceptance:
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("|receptance| [m/N]")
         ax.legend(fontsize=8)
+        plain_log_ticks(ax)
         return ax.figure
 
     def save(self, path) -> None:

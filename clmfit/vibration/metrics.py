@@ -55,6 +55,21 @@ def band_centres(f_lo: float, f_hi: float) -> np.ndarray:
     return 10.0 ** (np.arange(n0, n1 + 1) / 10.0)
 
 
+#: The nominal mid-band frequencies of one decade of one-third-octave bands (IEC 61260-1,
+#: base 10): the labels of the exact centres 10^{n/10} (3.98 Hz is "the 4 Hz band").
+NOMINAL_DECADE = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
+
+
+def nominal_centre(fc: float) -> str:
+    """The nominal label of the one-third-octave band with exact centre ``fc`` [Hz]
+    (IEC 61260-1): ``"4"`` for 3.98 Hz, ``"31.5"`` for 31.6 Hz, ``"0.8"`` for 0.794 Hz."""
+    if not math.isfinite(fc) or fc <= 0:
+        return f"{fc:g}"
+    n = round(10 * math.log10(fc))
+    decade, step = divmod(n, 10)
+    return f"{round(NOMINAL_DECADE[step] * 10.0 ** decade, 6):g}"
+
+
 def third_octave_levels(v, dt: float, centres) -> np.ndarray:
     """Velocity levels L_v = 20 log10(v_rms / 1e-9) in each band [dB].
 

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.fft import next_fast_len
 
 from clmfit.errors import InputError
+from clmfit.plotting import plain_log_ticks
 from clmfit.soil.transfer import TransferFunctions
 from clmfit.vibration.forces import SoilForces
 from clmfit.vibration.metrics import (
@@ -130,6 +131,7 @@ class GroundVibration:
         for ax in (ax_t, ax_f):
             ax.grid(True, alpha=0.3)
             ax.legend(fontsize=8)
+        plain_log_ticks(ax_f)
         return fig
 
     def save(self, path) -> None:

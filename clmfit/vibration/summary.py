@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from clmfit.errors import InputError
+from clmfit.plotting import plain_log_ticks
+from clmfit.vibration.metrics import nominal_centre
 
 #: Most receivers and bands a summary may hold.
 MAX_RECEIVERS = 200
@@ -111,7 +113,7 @@ class VibrationSummary:
         for (x, y), p, r, (fb, lb) in zip(self.receivers_m, self.ppv_mms, self.rms_max_mms,
                                           self.dominant(), strict=True):
             lines.append(f"  {x:8.4g} {y:8.4g} {p:11.4g} {r:19.4g} "
-                         f"{f'{fb:.3g} Hz, {lb:.1f} dB':>22}")
+                         f"{f'{nominal_centre(fb)} Hz, {lb:.1f} dB':>22}")
         return lines
 
     def __str__(self) -> str:
@@ -119,7 +121,7 @@ class VibrationSummary:
 
     def _repr_html_(self) -> str:
         rows = "".join(f"<tr><td>{x:g}</td><td>{y:g}</td><td>{p:.4g}</td><td>{r:.4g}</td>"
-                       f"<td>{fb:.3g} Hz ({lb:.1f} dB)</td></tr>"
+                       f"<td>{nominal_centre(fb)} Hz ({lb:.1f} dB)</td></tr>"
                        for (x, y), p, r, (fb, lb) in zip(self.receivers_m, self.ppv_mms,
                                                          self.rms_max_mms, self.dominant(),
                                                          strict=True))
@@ -236,4 +238,5 @@ def summary_figure(summary: VibrationSummary, fig=None):
     ax_f.set_ylabel(f"L_v [dB re {summary.level_reference_ms:g} m/s]")
     ax_f.grid(True, which="both", alpha=0.3)
     ax_f.legend(fontsize=8)
+    plain_log_ticks(ax_f)
     return fig
