@@ -83,6 +83,10 @@ def test_each_file_records_its_soil_pitch_band_set_and_inputs(made, tmp_path):
     forces = read_forces(made["forces"]).provenance
     assert forces.soil["E_pa"] == 160e6 and forces.speed_kmh == pytest.approx(300.0)
     assert forces.model["sets"][0]["source"] == str(made["clm"])
+    from clmfit.vibration.response import ground_vibration
+
+    computed = ground_vibration(read_forces(made["forces"]), read_transfer(made["t160"]))
+    assert computed.provenance.soil == forces.soil and computed.provenance.band_hz == (1, 20)
     vib = load_vibration_summary(made["v"]).provenance
     assert vib.soil["E_pa"] == 160e6 and vib.speed_kmh == pytest.approx(300.0)
     assert {i["file"]: i["sha256"] for i in vib.inputs} == {

@@ -91,6 +91,14 @@ class GroundVibration:
             val.setflags(write=False)
             object.__setattr__(self, name, val)
 
+    @property
+    def provenance(self):
+        """Where the response came from (:class:`clmfit.provenance.Provenance`): the soil and
+        run of the forces, the transfer's band, both input files."""
+        from clmfit.provenance import stored
+
+        return stored(self.metadata, "vibration")
+
     def __repr__(self) -> str:
         return (f"GroundVibration({len(self.receivers_m)} receivers, {self.t_s.size} steps, "
                 f"PPV up to {self.ppv_mms.max():.3g} mm/s)")
