@@ -87,6 +87,8 @@ def save_figure(fig, path) -> None:
     try:
         with style(), atomic_write(path, "wb") as fh:
             fig.savefig(fh, format=fmt, dpi=SAVE_DPI, metadata=_metadata(fmt))
+    except InputError:  # the file's own (cannot write it: disk full, ...)
+        raise
     except ValueError as exc:
         raise InputError(f"{path}: cannot write the figure ({exc})") from None
 

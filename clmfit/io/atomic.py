@@ -80,17 +80,19 @@ class _Batch:
 
     def commit(self) -> None:
         with signals_held():
-            for tmp, path in self.pending:
-                os.replace(tmp, path)
+            while self.pending:
+                tmp, path = self.pending[0]
+                try:
+                    os.replace(tmp, path)
+                except OSError as exc:
+                    self.discard()
+                    raise write_error(path, exc) from None
+                self.pending.pop(0)
                 self.written.append(str(path))
-            self.pending.clear()
-        for chunk in self.stdout:
-            if isinstance(chunk, bytes):
-                sys.stdout.flush()
-                sys.stdout.buffer.write(chunk)
-            else:
-                sys.stdout.write(chunk)
-        sys.stdout.flush()
+        with _write_errors("standard output"):
+            for chunk in self.stdout:
+                _to_stdout(chunk)
+            sys.stdout.flush()
         self.stdout.clear()
 
     def discard(self) -> None:
@@ -126,6 +128,16 @@ def write_batch():
         batch.commit()
     finally:
         _BATCH.reset(token)
+
+
+def write_error(path, exc: OSError) -> InputError:
+    """The one-line error of an output that could not be written (disk full, no permission)."""
+    return InputError(f"cannot write {path}: {exc.strerror or type(exc).__name__}")
+
+
+def _is_special(path: Path) -> bool:
+    """True for an existing target that is not a regular file (``/dev/null``, a FIFO)."""
+    return path.exists() and not path.is_file()
 
 
 def file_key(path) -> str:
@@ -183,10 +195,15 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediat
         Rename at once even inside :func:`write_batch` (for checkpoints of long jobs, which
         must survive an interruption).
 
+    A target that exists and is not a regular file (``/dev/null``, a FIFO) is written to
+    directly: renaming onto it would replace the device or pipe by a file.
+
     Raises
     ------
     InputError
-        When the target is a folder, or its folder does not exist or cannot be written.
+        When the target is a folder, or its folder does not exist or cannot be written, and
+        when writing, closing or renaming fails (``cannot write PATH: No space left on
+        device``); the temporary file is removed then.
     """
     outer = _BATCH.get()
     batch = None if immediate else outer
@@ -196,14 +213,18 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediat
         data = buf.getvalue()
         if batch is not None:
             batch.stdout.append(data)
-        elif isinstance(data, bytes):
-            sys.stdout.flush()
-            sys.stdout.buffer.write(data)
         else:
-            sys.stdout.write(data)
+            with _write_errors("standard output"):
+                _to_stdout(data)
         return
     path = Path(path)
     check_output_path(path)
+    if _is_special(path):
+        with _write_errors(path), open(path, mode, **_text_kwargs(mode, encoding)) as fh:
+            yield fh
+        if outer is not None and str(path) not in outer.written:
+            outer.written.append(str(path))
+        return
     folder = path.parent if str(path.parent) else Path(".")
     tmp = None
     try:
@@ -212,12 +233,13 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediat
                 fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
             except OSError as exc:
                 raise InputError(f"{path}: cannot write in {folder} ({exc.strerror})") from None
-        kwargs = {} if "b" in mode else {"encoding": encoding, "newline": ""}
-        with os.fdopen(fd, mode, **kwargs) as fh:
-            yield fh
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; give the usual mode
+        with _write_errors(path):
+            with os.fdopen(fd, mode, **_text_kwargs(mode, encoding)) as fh:
+                yield fh
+            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; give the usual mode
+            if batch is None:
+                os.replace(tmp, path)
         if batch is None:
-            os.replace(tmp, path)
             if outer is not None and str(path) not in outer.written:
                 outer.written.append(str(path))
         else:
@@ -227,3 +249,29 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediat
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
         raise
+
+
+def _to_stdout(data: str | bytes) -> None:
+    if isinstance(data, bytes):
+        sys.stdout.flush()
+        sys.stdout.buffer.write(data)
+    else:
+        sys.stdout.write(data)
+
+
+def _text_kwargs(mode: str, encoding: str | None) -> dict:
+    return {} if "b" in mode else {"encoding": encoding, "newline": ""}
+
+
+@contextlib.contextmanager
+def _write_errors(path):
+    """An OSError from writing, closing or renaming ``path`` as :func:`write_error`.
+
+    A broken pipe stays itself: the command line ends quietly when a reader stops reading.
+    """
+    try:
+        yield
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise write_error(path, exc) from None
