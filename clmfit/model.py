@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from clmfit.checks import check_fields
 from clmfit.errors import InputError
 
 PARAMETER_NAMES = ("m_f", "k_f", "d_f", "k_c", "d_c")
@@ -85,12 +86,16 @@ class CLMParameters:
     k_c: float = 0.0
     d_c: float = 0.0
 
+    def __post_init__(self):
+        # any sign: the fit and a user may look at an unstable set (check_stable tells)
+        check_fields(self, type(self).__name__, signed=PARAMETER_NAMES)
+
     @classmethod
     def from_array(cls, values) -> CLMParameters:
         """Build from an array ordered as :data:`PARAMETER_NAMES`."""
         v = np.asarray(values, dtype=float).ravel()
         if v.size != 5:
-            raise ValueError(f"expected 5 values ({', '.join(PARAMETER_NAMES)}), got {v.size}")
+            raise InputError(f"expected 5 values ({', '.join(PARAMETER_NAMES)}), got {v.size}")
         return cls(*(float(x) for x in v))
 
     @classmethod

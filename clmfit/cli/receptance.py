@@ -25,13 +25,15 @@ from clmfit.track.foundations import (
     read_extended_set,
     read_foundation_set,
 )
-from clmfit.track.frequencies import frequency_count, frequency_grid, receptance_band
+from clmfit.track.frequencies import (
+    MAX_RECEPTANCE_HZ,
+    frequency_count,
+    frequency_grid,
+    receptance_band,
+)
 from clmfit.track.receptance import DEFAULT_N_TRANSFER, POSITIONS
 from clmfit.track.receptance_size import check_receptance_size
 
-#: Highest frequency of a receptance grid [Hz]: the Euler–Bernoulli rail on discrete supports
-#: is meant for a few kHz at most.
-MAX_FREQ_HZ = 10_000.0
 #: Estimated wall time above which the command says how long it will take [s].
 ANNOUNCE_S = 10.0
 
@@ -124,9 +126,9 @@ def _frequencies(args, spectra):
         if v is not None and not (math.isfinite(v) and v > 0):
             raise InputError(f"{option} {v:g}: expected a positive, finite frequency [Hz]")
     fmin, fmax = receptance_band(args.fmin, args.fmax, spectra)
-    if fmax > MAX_FREQ_HZ:
-        raise InputError(f"--fmax {fmax:g}: expected at most {MAX_FREQ_HZ:g} Hz (the rail model "
-                         "is meant for a few kHz)")
+    if fmax > MAX_RECEPTANCE_HZ:
+        raise InputError(f"--fmax {fmax:g}: expected at most {MAX_RECEPTANCE_HZ:g} Hz (the rail "
+                         "model is meant for a few kHz)")
     if not fmax >= fmin:
         raise InputError(f"--fmin {fmin:g}, --fmax {fmax:g}: expected 0 < fmin <= fmax [Hz]")
     count = frequency_count(fmin, fmax, args.df)

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import fields
 
+from clmfit.checks import check_fields
 from clmfit.errors import InputError
 from clmfit.io.text import read_json
 
@@ -50,13 +50,8 @@ def numeric_fields(values: dict, cls, source: str, required=()) -> dict:
     return clean
 
 
-def check_physical(obj, source: str, may_be_zero=()) -> None:
-    """Every numeric field of dataclass ``obj`` finite and positive (≥ 0 for ``may_be_zero``)."""
-    for f in fields(obj):
-        v = getattr(obj, f.name)
-        if isinstance(v, str):  # a choice, checked by its owner
-            continue
-        positive = f.name not in may_be_zero
-        if not math.isfinite(v) or v < 0 or (positive and v == 0):
-            want = "a positive number" if positive else "a number >= 0"
-            raise InputError(f"{source}: {f.name} = {v!r}, expected {want} (SI units)")
+def check_physical(obj, source: str, may_be_zero=(), text=()) -> None:
+    """Every numeric field of dataclass ``obj`` (or of a mapping of fields) finite and
+    positive (>= 0 for ``may_be_zero``; ``text`` the string fields of a mapping):
+    :func:`clmfit.checks.check_fields`."""
+    check_fields(obj, source, may_be_zero, text=text)

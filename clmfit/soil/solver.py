@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clmfit.checks import MAX_FREQ_HZ, check_frequencies
 from clmfit.errors import InputError, SolverError
 from clmfit.soil.cost import (
     MAX_MEMORY_BYTES,
@@ -51,7 +52,7 @@ MAX_FREQUENCIES = 10_000
 
 #: Accepted frequencies [Hz]: from quasi-static (the static tests use 0.01 Hz) to far beyond
 #: track dynamics (the cost model refuses high frequencies on soft soils long before).
-FREQ_LIMITS_HZ = (1e-3, 1e5)
+FREQ_LIMITS_HZ = (1e-3, MAX_FREQ_HZ)
 
 
 METHOD = (
@@ -176,17 +177,14 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
                    False, "clmfit soil")
 
 
-def _check_frequencies(freq_hz) -> np.ndarray:
-    freq = np.atleast_1d(np.asarray(freq_hz, dtype=float))
-    if freq.ndim != 1 or freq.size == 0:
-        raise InputError("frequencies: expected a non-empty list of frequencies [Hz]")
+def _check_frequencies(freq_hz, name: str = "freq_hz") -> np.ndarray:
     lo, hi = FREQ_LIMITS_HZ
-    if not np.all(np.isfinite(freq) & (freq >= lo) & (freq <= hi)):
-        raise InputError(f"frequencies: expected finite frequencies from {lo:g} to {hi:g} Hz")
+    freq = check_frequencies(freq_hz, name, hi=hi, lo=lo, lo_included=True)
     if np.any(np.diff(freq) <= 0):
-        raise InputError("frequencies: expected strictly increasing frequencies")
+        raise InputError(f"{name}: expected strictly increasing frequencies", field=name)
     if freq.size > MAX_FREQUENCIES:
-        raise InputError(f"frequencies: {freq.size} given; at most {MAX_FREQUENCIES} in one call")
+        raise InputError(f"{name}: {freq.size} frequencies given; at most {MAX_FREQUENCIES} in "
+                         "one call", field=name)
     return freq
 
 

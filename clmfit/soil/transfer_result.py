@@ -8,6 +8,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from clmfit.checks import MAX_FREQ_HZ, as_array, check_fields
+from clmfit.errors import InputError
+
 
 @dataclass(frozen=True)
 class TransferFunctions:
@@ -44,15 +47,25 @@ class TransferFunctions:
     source: str = ""
 
     def __post_init__(self):
-        f = np.asarray(self.freq_hz, dtype=float)
-        x = np.asarray(self.x_m, dtype=float)
-        y = np.asarray(self.y_m, dtype=float)
-        H = np.asarray(self.H, dtype=complex)
-        if H.shape != (f.size, y.size, x.size):
-            raise ValueError(f"H has shape {H.shape}, expected {(f.size, y.size, x.size)}")
+        where = self.source or type(self).__name__
+        f, x, y = (as_array(getattr(self, k), k, where) for k in ("freq_hz", "x_m", "y_m"))
+        H = as_array(self.H, "H", where, complex_ok=True)
+        if H.shape != (f.size, y.size, x.size) or f.ndim != 1 or f.size == 0:
+            raise InputError(f"{where}: H has shape {H.shape}, expected (frequencies, "
+                             f"distances, offsets) = {(f.size, y.size, x.size)}", field="H")
         for name, val in (("freq_hz", f), ("x_m", x), ("y_m", y), ("H", H)):
             val.setflags(write=False)
             object.__setattr__(self, name, val)
+        check_fields({"spacing_m": self.spacing_m, "rayleigh_speed_ms": self.rayleigh_speed_ms},
+                     where)
+        for name, val, ok, want in (
+                ("freq_hz", f, (f > 0) & (f <= MAX_FREQ_HZ), f"in (0, {MAX_FREQ_HZ:g}] Hz"),
+                ("x_m", x, x >= 0, ">= 0 m"), ("y_m", y, y >= 0, ">= 0 m"),
+                ("H", H, np.ones(H.shape, bool), "[m/N]")):
+            bad = ~(np.isfinite(val) & ok)
+            if bad.any():
+                raise InputError(f"{where}: {name} holds {val[bad].flat[0]:g}, expected finite "
+                                 f"values {want}", field=name)
 
     @property
     def x_max_m(self) -> float:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clmfit.checks import check_object, shown
 from clmfit.errors import InputError
 from clmfit.extended.model import ExtendedCLM
 from clmfit.model import CLMParameters, chain_stiffness
@@ -54,8 +55,13 @@ class Foundation:
     extended: ExtendedCLM | None = None
 
     def __post_init__(self):
-        if self.kind not in FOUNDATIONS:
-            raise InputError(f"foundation {self.kind!r}: expected one of {', '.join(FOUNDATIONS)}")
+        if not isinstance(self.kind, str) or self.kind not in FOUNDATIONS:
+            raise InputError(f"foundation {shown(self.kind)}: expected one of "
+                             f"{', '.join(FOUNDATIONS)}", field="kind")
+        for name, cls in (("parameters", CLMParameters), ("spectra", Spectra),
+                          ("extended", ExtendedCLM)):
+            if getattr(self, name) is not None:
+                check_object(getattr(self, name), name, cls, where="Foundation")
         if self.kind in ("lysmer", "clm"):
             if self.parameters is None:
                 raise InputError(f"foundation {self.kind}: needs its parameters")

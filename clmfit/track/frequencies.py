@@ -14,6 +14,9 @@ import numpy as np
 #: Default band of a receptance [Hz].
 DEFAULT_FMIN_HZ = 1.0
 DEFAULT_FMAX_HZ = 300.0
+#: Highest frequency of a receptance [Hz]: the Euler–Bernoulli rail on discrete supports is
+#: meant for a few kHz at most (``clmfit receptance --fmax`` and :func:`track_receptance`).
+MAX_RECEPTANCE_HZ = 10_000.0
 
 
 def receptance_band(fmin_hz: float | None, fmax_hz: float | None, spectra=None,

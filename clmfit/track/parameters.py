@@ -77,6 +77,9 @@ class TrackParameters:
     kappa_r: float = 0.4
     rail_model: str = "euler-bernoulli"
 
+    def __post_init__(self):
+        self.validate(type(self).__name__)
+
     @property
     def EI(self) -> float:
         """Bending stiffness of the rail [N m^2]."""
@@ -102,12 +105,22 @@ class TrackParameters:
         return asdict(self)
 
     def validate(self, source: str = "track") -> TrackParameters:
-        """Raise :class:`InputError` for non-physical values; return self."""
-        if self.rail_model not in RAIL_MODELS:
-            raise InputError(f"{source}: rail_model {self.rail_model!r}: expected one of "
-                             f"{', '.join(RAIL_MODELS)}", field="rail_model")
-        check_physical(self, source, may_be_zero=("d_p", "d_b"))
+        """Raise :class:`InputError` for non-physical values; return self.
+
+        Construction calls it (``source`` the class's name); every field must be a finite
+        number, positive but for the dampings (>= 0).
+        """
+        _check_values(self.as_dict(), source)
         return self
+
+
+def _check_values(values: dict, source: str) -> None:
+    """The check of :meth:`TrackParameters.validate`, on ``{field: value}`` (of a file)."""
+    model = values.get("rail_model", RAIL_MODELS[0])
+    if not isinstance(model, str) or model not in RAIL_MODELS:
+        raise InputError(f"{source}: rail_model {model!r}: expected one of "
+                         f"{', '.join(RAIL_MODELS)}", field="rail_model")
+    check_physical(values, source, may_be_zero=("d_p", "d_b"), text=("rail_model",))
 
 
 #: The track parameters, by the names of :class:`TrackParameters` (the keys of a track JSON),
@@ -187,5 +200,5 @@ def load_track(path=None, overrides: dict | None = None) -> TrackParameters:
         raise InputError(f"{source}: rail_model = {model!r}, expected one of "
                          f"{', '.join(RAIL_MODELS)}", field="rail_model")
     clean = numeric_fields(values, TrackParameters, source)
-    track = replace(TrackParameters(), rail_model=model, **clean).validate(source)
-    return check_plausible(track, source)
+    _check_values({**clean, "rail_model": model}, source)  # named by the file, not the class
+    return check_plausible(replace(TrackParameters(), rail_model=model, **clean), source)

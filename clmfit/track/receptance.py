@@ -31,8 +31,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from clmfit.checks import check_frequencies
 from clmfit.errors import InputError
 from clmfit.track.foundations import Foundation, check_pitch, spectra_interpolated
+from clmfit.track.frequencies import MAX_RECEPTANCE_HZ
 from clmfit.track.parameters import TrackParameters
 from clmfit.track.receptance_size import MAX_N_THETA
 from clmfit.track.timoshenko import rail_span_stiffness
@@ -256,9 +258,7 @@ def track_receptance(
     -------
     TrackReceptance
     """
-    f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
-    if f.size == 0 or np.any(~np.isfinite(f)) or np.any(f <= 0):
-        raise InputError("frequencies: expected positive, finite values [Hz]", field="freq_hz")
+    f = check_frequencies(freq_hz, "freq_hz", hi=MAX_RECEPTANCE_HZ)
     if foundation.spectra is not None:
         check_pitch(foundation.spectra, track.spacing)
     j = np.arange(-int(n_transfer), int(n_transfer) + 1)

@@ -47,6 +47,9 @@ PLAUSIBLE_RANGES = {
 #: (:func:`clmfit.track.parameters.check_plausible`) names them in an InputError's ``field``.
 FIELDS = tuple(PLAUSIBLE_RANGES)
 
+#: The fields that may be 0 (the dampings); every other one must be positive.
+MAY_BE_ZERO = ("d_1", "d_2")
+
 #: Keys a vehicle file must give; the contact radii are optional.
 REQUIRED_KEYS = ("m_c", "m_b", "m_w", "k_1", "d_1", "k_2", "d_2")
 
@@ -87,9 +90,16 @@ class VehicleParameters:
     wheel_radius: float = 0.46
     rail_radius: float = 0.30
 
+    def __post_init__(self):
+        self.validate(type(self).__name__)
+
     def validate(self, source: str = "vehicle") -> VehicleParameters:
-        """Raise :class:`InputError` for non-physical values; return self."""
-        check_physical(self, source, may_be_zero=("d_1", "d_2"))
+        """Raise :class:`InputError` for non-physical values; return self.
+
+        Construction calls it (``source`` the class's name); every field must be a finite
+        number, positive but for the dampings (>= 0).
+        """
+        check_physical(self, source, may_be_zero=MAY_BE_ZERO)
         return self
 
     def as_dict(self) -> dict:
@@ -154,4 +164,5 @@ def load_vehicle(path=None) -> VehicleParameters:
     from clmfit.track.parameters import check_plausible
 
     clean = numeric_fields(values, VehicleParameters, source, required=REQUIRED_KEYS)
-    return check_plausible(VehicleParameters(**clean).validate(source), source, PLAUSIBLE_RANGES)
+    check_physical(clean, source, may_be_zero=MAY_BE_ZERO)  # named by the file, not the class
+    return check_plausible(VehicleParameters(**clean), source, PLAUSIBLE_RANGES)

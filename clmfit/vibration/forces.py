@@ -12,12 +12,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from clmfit.checks import as_array, is_number, shown
 from clmfit.errors import InputError
 
 #: Relative tolerance on a uniform time step.
 DT_TOLERANCE = 1e-6
 #: Most samples × foundations held (8e7 values, 0.6 GiB).
 MAX_VALUES = 80_000_000
+#: Largest force on one foundation accepted [N]: a heavy axle puts some 1e5 N on the track and
+#: its dynamic increment stays of that order; 1e9 N is a wrong unit or a broken file, and far
+#: larger values overflow the levels (dB) to NaN.
+MAX_FORCE_N = 1e9
 
 
 @dataclass(frozen=True)
@@ -57,13 +62,19 @@ class SoilForces:
     source: str = ""
 
     def __post_init__(self):
-        t = np.asarray(self.t_s, dtype=float)
-        F = np.asarray(self.F_N, dtype=float)
-        if F.ndim != 2 or F.shape[0] != t.size:
-            raise ValueError(f"F_N has shape {F.shape}, expected ({t.size}, foundations)")
+        where = self.source or type(self).__name__
+        t, F = (as_array(getattr(self, name), name, where) for name in ("t_s", "F_N"))
+        if t.ndim != 1 or F.ndim != 2 or F.shape[0] != t.size:
+            raise InputError(f"{where}: F_N has shape {F.shape} and t_s {t.shape}, expected "
+                             f"(times, foundations) and (times,)", field="F_N")
         for name, val in (("t_s", t), ("F_N", F)):
             val.setflags(write=False)
             object.__setattr__(self, name, val)
+        for name in ("x0_m", "spacing_m", "speed_ms"):
+            if not is_number(getattr(self, name)):
+                raise InputError(f"{where}: {name} = {shown(getattr(self, name))}, expected a "
+                                 "number (SI units)", field=name)
+        self.validate(where)
 
     @property
     def dt_s(self) -> float:
@@ -92,6 +103,12 @@ class SoilForces:
             raise InputError(f"{source}: spacing_m = {self.spacing_m:g}, expected > 0 [m]")
         if not np.all(np.isfinite(self.F_N)):
             raise InputError(f"{source}: a force is not finite")
+        big = np.abs(self.F_N) > MAX_FORCE_N
+        if big.any():
+            i, j = np.argwhere(big)[0]
+            raise InputError(f"{source}: force {self.F_N[i, j]:g} N on foundation {j} at t = "
+                             f"{self.t_s[i]:g} s, expected at most {MAX_FORCE_N:g} N in size "
+                             "(an axle puts some 1e5 N on the track)", field="F_N")
         return self
 
     def __repr__(self) -> str:
