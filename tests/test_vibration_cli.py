@@ -77,3 +77,40 @@ def test_bad_inputs_one_line_exit_2_nothing_written(files, capsys, tmp_path):
              capsys, "aliases the transfer band", out)
     _refused(["soil", *SOIL, *TINY, "--transfer", str(tmp_path / "t.csv")], capsys,
              "--transfer needs --distances", [tmp_path / "t.csv"])
+
+
+def test_huge_forces_are_refused_in_one_line_not_written_as_nan(files, capsys, tmp_path):
+    """A forces file of 1e200 N (a broken file or a wrong unit) gave NaN dB in every band of
+    ``--spectra`` and exit 1 with ``--json``; it is refused, naming the force and the limit."""
+    _d, transfer, forces = files
+    lines = forces.read_text().splitlines()
+    head = [ln for ln in lines if ln.startswith("#") or ln.startswith("t_s")]
+    rows = [ln.split(",") for ln in lines[len(head):]]
+    huge = tmp_path / "huge.csv"
+    huge.write_text("\n".join([*head, *(",".join([r[0], *(f"{float(v) * 1e196:.9e}"
+                                                         for v in r[1:])]) for r in rows)])
+                    + "\n")
+    out = [tmp_path / "v.json", tmp_path / "s.csv"]
+    _refused(["vibration", "--forces", str(huge), "--transfer", str(transfer), "--json",
+              str(out[0]), "--spectra", str(out[1])], capsys, "expected at most 1e+09 N", out)
+
+
+def test_levels_of_a_huge_response_are_finite_and_scale_exactly(files):
+    """The RMS and one-third-octave levels are computed on the velocity scaled by its peak, so
+    a response of 1e170 times the size (a transfer in wrong units) squares without overflow:
+    every measure scales by exactly 1e170 (+3400 dB), none is NaN."""
+    import dataclasses
+    import warnings
+
+    from clmfit import ground_vibration, load_forces, load_transfer
+
+    _d, transfer, forces = files
+    F, T = load_forces(forces), load_transfer(transfer)
+    base = ground_vibration(F, T)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        big = ground_vibration(F, dataclasses.replace(T, H=T.H * 1e170))
+    np.testing.assert_allclose(big.ppv_mms, base.ppv_mms * 1e170, rtol=1e-12)
+    np.testing.assert_allclose(big.rms_max_mms, base.rms_max_mms * 1e170, rtol=1e-12)
+    assert np.isfinite(base.levels_db).all()
+    np.testing.assert_allclose(big.levels_db, base.levels_db + 3400.0, rtol=0, atol=1e-9)

@@ -23,6 +23,13 @@ RMS_WINDOW_S = 1.0
 BAND_ORDER = 3
 
 
+def _scale(v) -> np.ndarray:
+    """max |v| along the last axis (1 where v is all zero), kept for broadcasting: RMS values
+    are computed on v / scale, so that squaring a velocity of any finite size cannot overflow."""
+    s = np.max(np.abs(v), axis=-1, keepdims=True)
+    return np.where(s > 0, s, 1.0)
+
+
 def ppv_mms(v) -> np.ndarray:
     """Peak particle velocity max |v| [mm/s] along the last axis of v [m/s]."""
     return 1e3 * np.max(np.abs(v), axis=-1)
@@ -42,9 +49,11 @@ def running_rms_max_mms(v, dt: float, window_s: float = RMS_WINDOW_S) -> np.ndar
     """
     v = np.asarray(v, dtype=float)
     n = max(1, min(v.shape[-1], round(window_s / dt)))
-    c = np.cumsum(np.concatenate([np.zeros((*v.shape[:-1], 1)), v * v], axis=-1), axis=-1)
+    s = _scale(v)
+    u = v / s
+    c = np.cumsum(np.concatenate([np.zeros((*v.shape[:-1], 1)), u * u], axis=-1), axis=-1)
     mean = (c[..., n:] - c[..., :-n]) / n
-    return 1e3 * np.sqrt(np.maximum(mean.max(axis=-1), 0.0))
+    return 1e3 * s[..., 0] * np.sqrt(np.maximum(mean.max(axis=-1), 0.0))
 
 
 def band_centres(f_lo: float, f_hi: float) -> np.ndarray:
@@ -75,12 +84,14 @@ def third_octave_levels(v, dt: float, centres) -> np.ndarray:
 
     v = np.asarray(v, dtype=float)
     fs = 1.0 / dt
+    s = _scale(v)
+    u = v / s  # the filters are linear: filter u, scale the RMS back
     out = np.empty((*v.shape[:-1], len(centres)))
     for b, fc in enumerate(centres):
         edges = [fc * 10 ** -0.05, fc * 10 ** 0.05]
         sos = signal.butter(BAND_ORDER, edges, btype="bandpass", fs=fs, output="sos")
-        y = signal.sosfilt(sos, v, axis=-1)
-        rms = np.sqrt(np.mean(y * y, axis=-1))
+        y = signal.sosfilt(sos, u, axis=-1)
         with np.errstate(divide="ignore"):
-            out[..., b] = 20 * np.log10(rms / V_REF)
+            out[..., b] = 20 * (np.log10(s[..., 0]) + np.log10(np.mean(y * y, axis=-1)) / 2
+                                - math.log10(V_REF))
     return out

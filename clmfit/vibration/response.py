@@ -282,6 +282,10 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
             hp[(n_j + m) % n_fft, cols] = h[m % P]
         U = np.einsum("fj,fj->f", np.fft.rfft(hp, axis=0), F)
         V[r] = np.fft.irfft(U, n=n_fft)[:n_out]
+    if not np.isfinite(V).all():
+        raise InputError(f"{transfer.source or 'transfer'}: the velocities overflow (forces up "
+                         f"to {np.abs(forces.F_N).max():g} N through H up to "
+                         f"{np.abs(transfer.H).max():g} m/N); check both files' units")
     t = forces.t_s[0] + dt * np.arange(n_out)
     centres = band_centres(max(transfer.freq_hz[0], 1.0), transfer.freq_hz[-1])
     # a band reaching above the transfer's top frequency would read a velocity that is zero
