@@ -196,6 +196,18 @@ def check_object(value, name: str, cls, load=None, where: str = ""):
                      + f"{name} = {shown(value)}: expected a {names}{also}", field=name)
 
 
+def check_path(value, name: str = "path"):
+    """``value`` if it is a path (a ``str`` or ``os.PathLike``); :class:`InputError` otherwise.
+
+    An int would be taken for an open file descriptor by :func:`os.stat`, None and lists fail
+    deep inside: all are refused here, naming the parameter.
+    """
+    if isinstance(value, str | os.PathLike):
+        return value
+    raise InputError(f"{name} = {shown(value)}: expected the path of a file (a str or "
+                     "os.PathLike)", field=name)
+
+
 def check_fields(obj, source: str, may_be_zero=(), signed=(), text=()) -> None:
     """Every numeric field of ``obj`` a finite number, positive unless said otherwise.
 
@@ -238,3 +250,8 @@ def check_fields(obj, source: str, may_be_zero=(), signed=(), text=()) -> None:
                     "a positive number" if positive else "a number >= 0")
             raise InputError(f"{source}: {name} = {float(v)!r}, expected {want} (SI units)",
                              field=name)
+
+
+def optional_number(value, name: str, **bounds) -> float | None:
+    """None, or :func:`check_number` of ``value``."""
+    return None if value is None else check_number(value, name, **bounds)

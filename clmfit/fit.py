@@ -41,7 +41,9 @@ from clmfit.calibration import (  # noqa: F401 (the result and its constants, re
     model_impedances,
     verdict_text,
 )
+from clmfit.checks import check_integer, check_number
 from clmfit.errors import InputError
+from clmfit.io.load import spectra_arg
 from clmfit.lsq import covariance, solve_constrained_lstsq
 from clmfit.model import CONSTRAINTS, PARAMETER_NAMES, CLMParameters
 from clmfit.spectra import Spectra, check_direction, spectra_impedances
@@ -53,10 +55,10 @@ MIN_BAND_FREQUENCIES = 3
 _CLM_CONSTRAINTS = CONSTRAINTS
 
 def _band(spectra: Spectra, fmin_hz, fmax_hz, n):
-    fmin = -np.inf if fmin_hz is None else float(fmin_hz)
-    fmax = DEFAULT_FMAX_HZ if fmax_hz is None else float(fmax_hz)
-    if np.isnan(fmin) or np.isnan(fmax):
-        raise InputError(f"band: fmin {fmin:g} Hz, fmax {fmax:g} Hz: expected numbers")
+    fmin = -np.inf if fmin_hz is None else check_number(fmin_hz, "fmin_hz", unit="Hz")
+    fmax = DEFAULT_FMAX_HZ if fmax_hz is None else check_number(fmax_hz, "fmax_hz", unit="Hz")
+    if n is not None:
+        n = check_integer(n, "n", lo=0)
     if fmin >= fmax:
         raise InputError(f"band: fmin {fmin:g} Hz must be below fmax {fmax:g} Hz")
     s = spectra if n is None else spectra.truncate(int(n))
@@ -235,6 +237,7 @@ def fit_clm(
     -------
     CalibrationResult
     """
+    spectra = spectra_arg(spectra)
     check_direction(spectra)
     s, fmin, fmax = _band(spectra, fmin_hz, fmax_hz, n)
     if s.n == 0:
@@ -260,6 +263,7 @@ def fit_lysmer(
 
     Parameters are as for :func:`fit_clm`; the coupling parameters of the result are zero.
     """
+    spectra = spectra_arg(spectra)
     check_direction(spectra)
     s, fmin, fmax = _band(spectra, fmin_hz, fmax_hz, None)
     names = ["m_f", "k_f", "d_f"]

@@ -17,6 +17,7 @@ import pytest
 from conftest import TABLE1, chain_spectra_by_quadrature
 
 from clmfit.cli import main
+from clmfit.errors import InputError
 from clmfit.fit import fit_clm, fit_lysmer
 from clmfit.io import write_spectra
 from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS
@@ -72,7 +73,7 @@ def test_sections_follow_the_section_order_and_skip_missing_results(results):
     only = build_report([clm], date="d")
     assert [b.text for b in only.blocks if isinstance(b, Heading)][1:-2] == ["CLM calibration"]
     assert len(only.figures) == 2  # data against fit, residuals
-    with pytest.raises(TypeError, match="no report section for a dict"):
+    with pytest.raises(InputError, match="results: no report section for a dict"):
         build_report([{"not": "a result"}])
 
 

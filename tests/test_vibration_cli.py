@@ -114,3 +114,12 @@ def test_levels_of_a_huge_response_are_finite_and_scale_exactly(files):
     np.testing.assert_allclose(big.rms_max_mms, base.rms_max_mms * 1e170, rtol=1e-12)
     assert np.isfinite(base.levels_db).all()
     np.testing.assert_allclose(big.levels_db, base.levels_db + 3400.0, rtol=0, atol=1e-9)
+
+
+def test_ground_vibration_reads_the_files_it_is_given_as_paths(files):
+    from clmfit import ground_vibration, load_forces, load_transfer
+
+    _d, transfer, forces = files
+    by_path = ground_vibration(str(forces), transfer)
+    by_object = ground_vibration(load_forces(forces), load_transfer(transfer))
+    np.testing.assert_array_equal(by_path.ppv_mms, by_object.ppv_mms)

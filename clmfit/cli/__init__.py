@@ -184,7 +184,9 @@ def main(argv=None) -> int:
                 raise _signalled[0]() from None
             raise
     except ClmfitError as exc:
-        print(f"clmfit {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        from clmfit.cli._fields import as_option  # the option the user typed, not the parameter
+
+        print(f"clmfit {args.command}: error: {_one_line(as_option(exc))}", file=sys.stderr)
         return 2
     except Terminated:
         print(f"clmfit {args.command}: terminated; nothing half-written was left",

@@ -34,6 +34,12 @@ OPTIONS = {
     "forces_dt": "--forces-dt",
     "forces_length_m": "--forces-length",
     "forces_taper_m": "--forces-taper",
+    # the vehicle run (clmfit.simulate): clmfit simulate, clmfit report
+    "speed_kmh": "--speed",
+    "n_sleepers": "--sleepers",
+    "elements_per_bay": "--elements-per-bay",
+    "clearance_m": "--clearance",
+    "c_h": "--hertz",
     # track receptance (clmfit.track.receptance_size.FIELDS): clmfit receptance
     "freq_hz": "--fmin/--fmax/--df",
     "n_theta": "--n-theta",
@@ -61,3 +67,12 @@ def option_names(fields) -> dict:
 def option_of(error) -> str | None:
     """The option that sets the parameter an :class:`~clmfit.errors.InputError` names, if any."""
     return OPTIONS.get(getattr(error, "field", None))
+
+
+def as_option(error):
+    """``error`` with the library's parameter name that starts its message (``speed_kmh = -3:
+    ...``) replaced by the option the user typed (``--speed = -3: ...``); else ``error``."""
+    option, text = option_of(error), str(error)
+    if option is None or not text.startswith(f"{error.field} "):
+        return error
+    return type(error)(option + text[len(error.field):], field=error.field)

@@ -7,7 +7,7 @@ import sys
 import warnings
 
 from clmfit.cli._aliases import deprecated_alias
-from clmfit.cli._fields import option_of
+from clmfit.cli._fields import as_option
 from clmfit.cli._input import (
     INPUT_HELP,
     add_band_args,
@@ -209,10 +209,7 @@ def _run_extended(args, spectra) -> int:
         result = extended_calibration_study(spectra, args.neighbours, args.order,
                                             args.tolerance, args.fmin, args.fmax, args.track)
     except InputError as exc:  # the library names its parameter, the user typed an option
-        option, text = option_of(exc), str(exc)
-        if option is None or not text.startswith(f"{exc.field} "):
-            raise
-        raise InputError(option + text[len(exc.field):], field=exc.field) from None
+        raise as_option(exc) from None
     for text in result.warnings:
         warnings.warn(text, ClmfitWarning, stacklevel=2)
     if args.output:

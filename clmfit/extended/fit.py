@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from clmfit.checks import check_integer, check_number
 from clmfit.errors import InputError, SolverError
 from clmfit.extended.design import soil_impedance
 from clmfit.extended.fit_core import fit_fixed, free_terms
@@ -46,8 +47,13 @@ WEIGHTING = ("relative impedance error |P - 1/C|/|1/C| (to first order that of t
 
 def _checked(spectra: Spectra, fmin, fmax, neighbours, order, tolerance) -> Spectra:
     check_direction(spectra)
-    fmin = -np.inf if fmin is None else float(fmin)
-    fmax = DEFAULT_FMAX_HZ if fmax is None else float(fmax)
+    fmin = -np.inf if fmin is None else check_number(fmin, "fit_fmin_hz", unit="Hz")
+    fmax = DEFAULT_FMAX_HZ if fmax is None else check_number(fmax, "fit_fmax_hz", unit="Hz")
+    if neighbours is not None:
+        neighbours = check_integer(neighbours, "neighbours")
+    if order is not None:
+        order = check_integer(order, "order")
+    tolerance = check_number(tolerance, "tolerance")
     if not fmin < fmax:
         raise InputError(f"fit_fmin_hz {fmin:g}: must be below fit_fmax_hz {fmax:g} [Hz]",
                          field="fit_fmin_hz")
@@ -105,11 +111,13 @@ def fit_clm_extended(spectra: Spectra, neighbours: int | None = None, order: int
     InputError
         A band, size or tolerance out of range, or spectra that cannot be inverted.
     """
+    from clmfit.io.load import spectra_arg
     from clmfit.surrogate.mlp import single_threaded_blas
-    from clmfit.track.parameters import TrackParameters
+    from clmfit.track.parameters import track_arg
 
+    spectra = spectra_arg(spectra)
     band = _checked(spectra, fit_fmin_hz, fit_fmax_hz, neighbours, order, tolerance)
-    track = TrackParameters() if track is None else track
+    track = track_arg(track, default=True)
     omega = band.omega
     theta = np.linspace(0.0, np.pi, N_THETA_FIT)
     P = soil_impedance(band.X, band.j, theta)

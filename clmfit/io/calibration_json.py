@@ -27,6 +27,7 @@ from clmfit.calibration import (
     MODEL_PARAMETERS,
     CalibrationResult,
 )
+from clmfit.checks import check_object, check_path
 from clmfit.errors import InputError
 from clmfit.io.json_params import numeric_fields, read_json_object
 from clmfit.model import PARAMETER_NAMES, CLMParameters
@@ -53,7 +54,8 @@ def save_calibration(result: CalibrationResult, path, curves: bool = True) -> No
     """
     from clmfit.io.atomic import atomic_write
 
-    with atomic_write(path) as fh:
+    check_object(result, "result", CalibrationResult)
+    with atomic_write(check_path(path)) as fh:
         json.dump(result.to_dict(curves=curves), fh, indent=2, allow_nan=False)
         fh.write("\n")
 

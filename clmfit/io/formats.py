@@ -19,6 +19,7 @@ import importlib
 from dataclasses import dataclass
 from pathlib import Path
 
+from clmfit.checks import check_path
 from clmfit.errors import InputError
 
 #: Lines of a file its sniffers see.
@@ -154,7 +155,9 @@ def as_paths(path) -> list:
     """``[path]`` for one path, the list for several (the readers of several files)."""
     if isinstance(path, (str, Path)) or hasattr(path, "__fspath__"):
         return [path]
-    return list(path)
+    if not isinstance(path, list | tuple):
+        check_path(path)  # None, a number, ...: refused naming the parameter
+    return [check_path(p) for p in path]
 
 
 def _head(path, what: str) -> str:

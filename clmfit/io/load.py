@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from clmfit.checks import check_object
 from clmfit.errors import InputError
 from clmfit.io.formats import as_paths, find_format
 from clmfit.io.nodes import read_node_table
@@ -22,6 +23,12 @@ def detect_format(path) -> str:
     """The registry's name of one spectra input's format (``"spectra-csv"``, ``"abaqus"``,
     ``"table"``, …)."""
     return find_format(path).name
+
+
+def spectra_arg(value, name: str = "spectra") -> Spectra:
+    """``value`` if it is a :class:`~clmfit.spectra.Spectra`, the spectra of the file if it is
+    a path; :class:`InputError` naming ``name`` otherwise."""
+    return check_object(value, name, Spectra, load=load_spectra)
 
 
 def load_spectra(

@@ -13,6 +13,7 @@ import os
 import stat
 from pathlib import Path
 
+from clmfit.checks import check_path
 from clmfit.errors import InputError
 
 #: Largest input file read [bytes] (the shipped 300 Hz spectra are 0.6 MB).
@@ -27,7 +28,7 @@ MAX_NUMBER_CHARS = 64
 
 def read_text(path, what: str) -> str:
     """The text of a file, with one clear :class:`InputError` for every way reading can fail."""
-    name = str(path)
+    name = str(check_path(path))
     try:
         info = os.stat(path)
     except FileNotFoundError:

@@ -15,6 +15,7 @@ import os
 from pathlib import Path
 
 from clmfit import __version__
+from clmfit.checks import check_object, check_path, shown
 from clmfit.errors import InputError
 from clmfit.io.atomic import (
     STDOUT,
@@ -80,12 +81,15 @@ def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TIT
 
     Raises
     ------
-    TypeError
-        When no section reports one of the results.
+    InputError
+        When ``results`` is not a list, or no section reports one of the results.
     """
     from clmfit.report.refs import reference_rows, resolve
     from clmfit.report.summary import summary_blocks
 
+    if not isinstance(results, list | tuple):
+        raise InputError(f"results = {shown(results)}: expected a list of result objects",
+                         field="results")
     results = [r for r in results if r is not None]
     placed: list[list] = [[] for _ in SECTIONS]
     for r in results:
@@ -94,7 +98,8 @@ def build_report(results, metadata: dict | None = None, title: str = DEFAULT_TIT
                 placed[i].append(r)
                 break
         else:
-            raise TypeError(f"no report section for a {type(r).__name__}")
+            raise InputError(f"results: no report section for a {type(r).__name__}",
+                             field="results")
     findings, evidence = [], []
     for section, items in zip(SECTIONS, placed, strict=True):
         for r in items:
@@ -248,7 +253,8 @@ def write_report(doc: Document, prefix) -> tuple[Path, Path]:
     from clmfit.report.html import render_html
     from clmfit.report.pdf import render_pdf
 
-    html_path, pdf_path = check_writable(prefix)
+    check_object(doc, "doc", Document)
+    html_path, pdf_path = check_writable(check_path(prefix, "prefix"))
     text = render_html(doc)
     pdf = io.BytesIO()
     render_pdf(doc, pdf)

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from clmfit.checks import MAX_FREQ_HZ, check_frequencies
+from clmfit.checks import MAX_FREQ_HZ, check_frequencies, check_object
 from clmfit.errors import InputError, SolverError
 from clmfit.soil.cost import (
     MAX_MEMORY_BYTES,
@@ -136,6 +136,8 @@ def foundation_spectra(profile: SoilProfile, geometry: FoundationGeometry = DEFA
     SolverError
         A non-finite or non-passive result (the quadrature broke down); never returned.
     """
+    check_object(profile, "profile", SoilProfile)
+    check_object(geometry, "geometry", FoundationGeometry)
     profile.validate(warn=False)
     geometry.validate()
     freq = _check_frequencies(freq_hz)

@@ -49,6 +49,7 @@ import math
 
 import numpy as np
 
+from clmfit.checks import as_array, check_object
 from clmfit.errors import InputError
 from clmfit.soil.cost import MAX_MEMORY_BYTES, MAX_SECONDS, CostEstimate, _duration
 from clmfit.soil.geometry import (
@@ -114,7 +115,7 @@ def check_transfer_profile(profile: SoilProfile) -> None:
 
 def check_distances(distances_m, geometry: FoundationGeometry) -> np.ndarray:
     """The distances as an increasing array, or :class:`InputError` [m]."""
-    d = np.atleast_1d(np.asarray(distances_m, dtype=float))
+    d = np.atleast_1d(as_array(distances_m, "distances_m"))
     lo = max(MIN_DISTANCE_M, MIN_DISTANCE_FACTOR * geometry.patch_y_m)
     if d.ndim != 1 or d.size == 0:
         raise InputError("distances: expected one or more lateral distances [m]")
@@ -177,6 +178,8 @@ def transfer_functions(profile: SoilProfile, distances_m, x_max_m: float | None 
         Non-physical or layered soil, no damping, bad distances, x range or frequencies, too
         costly a run.
     """
+    check_object(profile, "profile", SoilProfile)
+    check_object(geometry, "geometry", FoundationGeometry)
     profile.validate(warn=False)
     geometry.validate()
     check_transfer_profile(profile)

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from clmfit.checks import MAX_FREQ_HZ, as_array, check_fields
+from clmfit.checks import MAX_FREQ_HZ, as_array, check_fields, check_path
 from clmfit.errors import InputError
 
 
@@ -131,7 +131,7 @@ def load_transfer(path) -> TransferFunctions:
     """Read a transfer CSV v1 (:func:`clmfit.io.transfer_csv.read_transfer`)."""
     from clmfit.io.transfer_csv import read_transfer
 
-    return read_transfer(path)
+    return read_transfer(check_path(path))
 
 
 def _list(values) -> str:

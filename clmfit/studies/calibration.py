@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from clmfit.fit import DEFAULT_FMAX_HZ
+from clmfit.io.load import spectra_arg
 
 
 @dataclass(frozen=True)
@@ -63,6 +64,7 @@ def calibration_study(spectra, fmin_hz=None, fmax_hz=DEFAULT_FMAX_HZ,
     """
     from clmfit.fit import fit_clm, fit_lysmer
 
+    spectra = spectra_arg(spectra)
     return CalibrationStudy(fit_clm(spectra, fmin_hz, fmax_hz, weighting),
                             fit_lysmer(spectra, fmin_hz, fmax_hz, weighting), spectra.source)
 

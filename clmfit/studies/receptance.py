@@ -7,6 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clmfit.checks import check_frequencies, check_object, shown
+from clmfit.errors import InputError
+
 
 @dataclass(frozen=True, repr=False)
 class ReceptanceStudy:
@@ -110,9 +113,20 @@ def receptance_study(track, foundations, freq_hz, bands=None, origin: str = "",
         :data:`clmfit.track.receptance.DEFAULT_N_TRANSFER`).
     """
     from clmfit.track.deviation import deviation_summary
+    from clmfit.track.foundations import Foundation
+    from clmfit.track.frequencies import MAX_RECEPTANCE_HZ
+    from clmfit.track.parameters import track_arg
     from clmfit.track.receptance import DEFAULT_N_TRANSFER, track_receptance
 
-    f = np.asarray(freq_hz, dtype=float)
+    track = track_arg(track)
+    if isinstance(foundations, Foundation):
+        foundations = (foundations,)
+    if not isinstance(foundations, list | tuple) or not foundations:
+        raise InputError(f"foundations = {shown(foundations)}: expected a list of Foundation",
+                         field="foundations")
+    for i, fd in enumerate(foundations):
+        check_object(fd, f"foundations[{i}]", Foundation)
+    f = check_frequencies(freq_hz, "freq_hz", hi=MAX_RECEPTANCE_HZ)
     if bands is None:
         bands = ((1.0, 100.0), (100.0, max(300.0, float(f[-1]))))
     n_transfer = DEFAULT_N_TRANSFER if n_transfer is None else n_transfer

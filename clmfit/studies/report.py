@@ -175,9 +175,18 @@ def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
     import time
     import warnings
 
+    from clmfit.checks import check_flag, check_frequencies
     from clmfit.errors import ClmfitWarning
+    from clmfit.io.load import spectra_arg
     from clmfit.track.foundations import Foundation
+    from clmfit.track.frequencies import MAX_RECEPTANCE_HZ
+    from clmfit.track.parameters import track_arg
 
+    track = track_arg(track)
+    spectra = None if spectra is None else spectra_arg(spectra)
+    if freq_hz is not None:
+        freq_hz = check_frequencies(freq_hz, "freq_hz", hi=MAX_RECEPTANCE_HZ)
+    simulation, extended = check_flag(simulation, "simulation"), check_flag(extended, "extended")
     stage = stage or (lambda text: None)
     timings, clock = {}, [time.perf_counter()]
 

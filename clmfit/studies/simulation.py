@@ -7,6 +7,15 @@ from __future__ import annotations
 from contextlib import nullcontext
 from dataclasses import dataclass
 
+import numpy as np
+
+from clmfit.checks import (
+    check_integer,
+    check_number,
+    check_object,
+    optional_number,
+    shown,
+)
 from clmfit.errors import InputError
 from clmfit.model import CLMParameters
 
@@ -116,14 +125,45 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
                            float(clearance_m), origin, why,
                            lysmer_set if "lysmer" in soils else None, run)
 
-def _parameters(params) -> CLMParameters | None:
-    """CLMParameters from themselves or from a result that holds them (``.parameters``)."""
+def _parameters(params, name: str = "params") -> CLMParameters | None:
+    """CLMParameters from themselves, from a result that holds them (``.parameters``) or from
+    the path of its calibration JSON; None stays None."""
+    from clmfit.calibration import CalibrationResult
+    from clmfit.io.calibration_json import load_calibration
+
+    if params is None:
+        return None
+    params = check_object(params, name, (CLMParameters, CalibrationResult),
+                          load=load_calibration)
     return getattr(params, "parameters", params)
 
 
-def _extended(model):
-    """An ExtendedCLM from itself or from the result that holds it (``.model``)."""
+def _extended(model, name: str = "extended"):
+    """An ExtendedCLM from itself, from the result that holds it (``.model``) or from the path
+    of its calibration JSON; None stays None."""
+    from clmfit.extended.model import ExtendedCLM
+    from clmfit.extended.result import ExtendedCalibrationResult, load_extended_calibration
+
+    if model is None:
+        return None
+    model = check_object(model, name, (ExtendedCLM, ExtendedCalibrationResult),
+                         load=load_extended_calibration)
     return getattr(model, "model", model)
+
+
+def _vehicle(vehicle, name: str = "vehicle"):
+    """None, or the VehicleParameters given or read from the path of a vehicle JSON."""
+    from clmfit.track.vehicle import VehicleParameters, load_vehicle
+
+    return None if vehicle is None else check_object(vehicle, name, VehicleParameters,
+                                                     load=load_vehicle)
+
+
+def _train(train, name: str = "train"):
+    """None, or the Train given or read from the path of a train JSON."""
+    from clmfit.track.train import Train, load_train
+
+    return None if train is None else check_object(train, name, Train, load=load_train)
 
 def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=(),
              track=None, vehicle=None, train=None, speed_kmh: float = 300.0,
@@ -204,21 +244,42 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
     >>> [c.foundation for c in run.cases]
     ['lysmer', 'clm']
     """
-    from clmfit.track.parameters import TrackParameters
+    from clmfit.track.parameters import track_arg
     from clmfit.track.run_cases import comparison_cases
     from clmfit.track.soil_scaling import TABLE1_MANUAL
     from clmfit.track.vehicle_run import run_vehicle
 
-    names = [foundations] if isinstance(foundations, str) else list(foundations)
+    names = [foundations] if isinstance(foundations, str) else foundations
+    if not isinstance(names, list | tuple):
+        raise InputError(f"foundations = {shown(foundations)}: expected a name or a list of "
+                         f"names of {', '.join(FOUNDATION_NAMES)}", field="foundations")
     for f in names:
-        if f not in FOUNDATION_NAMES:
-            raise InputError(f"foundation {f!r}: expected one of {', '.join(FOUNDATION_NAMES)}")
-    track = track or TrackParameters()
-    base = TABLE1_MANUAL if params is None else _parameters(params)
+        if not isinstance(f, str) or f not in FOUNDATION_NAMES:
+            raise InputError(f"foundation {shown(f)} in foundations: expected one of "
+                             f"{', '.join(FOUNDATION_NAMES)}", field="foundations")
+    track = track_arg(track, default=True)
+    vehicle, train = _vehicle(vehicle), _train(train)
+    # the types here; the ranges where the run is planned (clmfit.track.runs), named alike
+    speed_kmh = check_number(speed_kmh, "speed_kmh", unit="km/h")
+    if n_sleepers is not None:
+        n_sleepers = check_integer(n_sleepers, "n_sleepers")
+    elements_per_bay = check_integer(elements_per_bay, "elements_per_bay")
+    clearance_m = check_number(clearance_m, "clearance_m", unit="m")
+    dt, c_h = optional_number(dt, "dt", unit="s"), optional_number(c_h, "c_h", unit="N/m^1.5")
+    dt_fmax_hz = check_number(dt_fmax_hz, "dt_fmax_hz", unit="Hz")
+    seed, n_frames = check_integer(seed, "seed", lo=0), check_integer(n_frames, "n_frames", lo=0)
+    forces_length_m = optional_number(forces_length_m, "forces_length_m", unit="m")
+    forces_dt = check_number(forces_dt, "forces_dt", unit="s")
+    forces_taper_m = optional_number(forces_taper_m, "forces_taper_m", unit="m")
+    if not isinstance(soil_ratios, list | tuple | np.ndarray):
+        raise InputError(f"soil_ratios = {shown(soil_ratios)}: expected a list of ratios "
+                         "k_b/k_f", field="soil_ratios")
+    soil_ratios = [check_number(r, "soil_ratios", lo=0, above=True) for r in soil_ratios]
+    base = TABLE1_MANUAL if params is None else _parameters(params, "params")
     if origin is None:
         origin = "the paper's Table 1" if params is None else ""
     cases = comparison_cases(base, names, list(soil_ratios), track.k_b,
-                             _parameters(lysmer_params), base_origin=origin,
+                             _parameters(lysmer_params, "lysmer_params"), base_origin=origin,
                              lysmer_origin=lysmer_origin, extended=_extended(extended),
                              extended_origin=extended_origin)
     return run_vehicle(track, cases, irregularity=irregularity, seed=seed, progress=progress,

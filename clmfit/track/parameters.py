@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields, replace
 
+from clmfit.checks import check_object
 from clmfit.errors import InputError
 from clmfit.io.json_params import check_physical, numeric_fields, read_json_object
 
@@ -170,6 +171,14 @@ def check_plausible(track, source: str = "track", ranges: dict | None = None):
                 "expected SI units", field=name
             )
     return track
+
+
+def track_arg(value, name: str = "track", default: bool = False) -> TrackParameters:
+    """``value`` if it is a :class:`TrackParameters`, the track of the JSON if it is a path
+    (the default track for None when ``default``); :class:`InputError` naming ``name``."""
+    if value is None and default:
+        return TrackParameters()
+    return check_object(value, name, TrackParameters, load=load_track)
 
 
 def load_track(path=None, overrides: dict | None = None) -> TrackParameters:

@@ -31,11 +31,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from clmfit.checks import check_frequencies
+from clmfit.checks import (
+    check_frequencies,
+    check_integer,
+    check_number,
+    check_object,
+    shown,
+)
 from clmfit.errors import InputError
 from clmfit.track.foundations import Foundation, check_pitch, spectra_interpolated
 from clmfit.track.frequencies import MAX_RECEPTANCE_HZ
-from clmfit.track.parameters import TrackParameters
+from clmfit.track.parameters import TrackParameters, track_arg
 from clmfit.track.receptance_size import MAX_N_THETA
 from clmfit.track.timoshenko import rail_span_stiffness
 
@@ -258,10 +264,21 @@ def track_receptance(
     -------
     TrackReceptance
     """
+    track = track_arg(track)
+    foundation = check_object(foundation, "foundation", Foundation)
     f = check_frequencies(freq_hz, "freq_hz", hi=MAX_RECEPTANCE_HZ)
+    n_transfer = check_integer(n_transfer, "n_transfer", lo=0)
+    if n_theta is not None:
+        n_theta = check_integer(n_theta, "n_theta")
+    max_theta = check_integer(max_theta, "max_theta", lo=2, hi=MAX_N_THETA)
+    rtol = check_number(rtol, "rtol", lo=0, above=True)
+    if isinstance(positions, str) or not isinstance(positions, list | tuple):
+        raise InputError(f"positions = {shown(positions)}: expected a list of positions "
+                         f"({', '.join(POSITIONS)} or distances past a sleeper [m])",
+                         field="positions")
     if foundation.spectra is not None:
         check_pitch(foundation.spectra, track.spacing)
-    j = np.arange(-int(n_transfer), int(n_transfer) + 1)
+    j = np.arange(-n_transfer, n_transfer + 1)
     cells = [_position(pos, track.spacing) for pos in positions]
     adaptive = n_theta is None
     n0 = START_N_THETA if adaptive else int(n_theta)
@@ -342,5 +359,5 @@ def _position(pos, spacing):
         if pos not in POSITIONS:
             raise InputError(f"position {pos!r}: expected one of {', '.join(POSITIONS)} or metres")
         return pos, POSITIONS[pos] * spacing
-    a = float(pos)
+    a = check_number(pos, "positions", unit="m", what="a distance past a sleeper")
     return f"{a:g} m", a

@@ -58,8 +58,9 @@ MAX_FRAMES = 1000
 FORCES_DT_S = 1e-3
 MAX_FORCES_DT_S = 0.05
 MAX_FORCES_LENGTH_M = 1000.0
-#: The soil-force options' parameters, as their checks name them in an InputError's ``field``.
-FIELDS = ("forces_dt", "forces_length_m", "forces_taper_m")
+#: The run's parameters, as their checks here and in clmfit.simulate name them (``field``).
+FIELDS = ("forces_dt", "forces_length_m", "forces_taper_m", "speed_kmh", "n_sleepers",
+          "elements_per_bay", "clearance_m", "c_h")
 #: Default fade-in and fade-out of the soil forces at each end of the window, as a share of
 #: its length (:mod:`clmfit.track.soil_forces` explains why).
 TAPER_SHARE = 0.25
@@ -160,32 +161,33 @@ def speed_in_range(speed_kmh: float, low_kmh: float = 0.0, high_kmh: float = MAX
 
 def _check_speed(speed_kmh: float) -> None:
     if not speed_in_range(speed_kmh):
-        raise InputError(f"--speed {speed_kmh:g}: expected a speed above 0 and at most "
-                         f"{MAX_SPEED_KMH:g} km/h")
+        raise InputError(f"speed_kmh {speed_kmh:g}: expected a speed above 0 and at most "
+                         f"{MAX_SPEED_KMH:g} km/h", field="speed_kmh")
 
 
 def _check_track_size(track: TrackParameters, n_sleepers: int, elements_per_bay: int,
                       clearance_m: float, length_check: bool = True) -> None:
     if not (math.isfinite(clearance_m) and clearance_m >= 0):
-        raise InputError(f"--clearance {clearance_m:g}: expected a distance >= 0 m")
+        raise InputError(f"clearance_m {clearance_m:g}: expected a distance >= 0 m",
+                         field="clearance_m")
     if not 1 <= elements_per_bay <= MAX_ELEMENTS_PER_BAY:
-        raise InputError(f"--elements-per-bay {elements_per_bay}: expected 1 to "
-                         f"{MAX_ELEMENTS_PER_BAY}")
+        raise InputError(f"elements_per_bay {elements_per_bay}: expected 1 to "
+                         f"{MAX_ELEMENTS_PER_BAY}", field="elements_per_bay")
     if not length_check:
         return
     length = (n_sleepers - 1) * track.spacing
     if n_sleepers < 3 or not clearance_m < length / 2 - track.spacing:
         raise InputError(
-            f"--sleepers {n_sleepers}: the track ({max(length, 0.0):g} m) is too short for a run "
-            f"{clearance_m:g} m clear of each end (--clearance); expected at least "
-            f"{minimum_sleepers(track.spacing, clearance_m)} sleepers"
+            f"n_sleepers {n_sleepers}: the track ({max(length, 0.0):g} m) is too short for a "
+            f"run {clearance_m:g} m clear of each end; expected at least "
+            f"{minimum_sleepers(track.spacing, clearance_m)} sleepers", field="n_sleepers"
         )
     if n_sleepers > MAX_SLEEPERS:
         dof = n_sleepers * (2 * elements_per_bay + 2)
         raise InputError(
-            f"--sleepers {n_sleepers}: expected at most {MAX_SLEEPERS} (a "
+            f"n_sleepers {n_sleepers}: expected at most {MAX_SLEEPERS} (a "
             f"{(n_sleepers - 1) * track.spacing:.4g} m track of ~{dof} degrees of freedom, "
-            f"~{1e6 * step_seconds(dof):.0f} µs per time step)"
+            f"~{1e6 * step_seconds(dof):.0f} µs per time step)", field="n_sleepers"
         )
 
 
@@ -194,17 +196,17 @@ def _check_forces(forces_length_m, forces_dt: float, forces_taper_m) -> float:
     default)."""
     if forces_length_m is not None and not (math.isfinite(forces_length_m)
                                             and 0 < forces_length_m <= MAX_FORCES_LENGTH_M):
-        raise InputError(f"--forces-length {forces_length_m:g}: expected a window of more than "
+        raise InputError(f"forces_length_m {forces_length_m:g}: expected a window of more than "
                          f"0 and at most {MAX_FORCES_LENGTH_M:g} m", field="forces_length_m")
     if not (math.isfinite(forces_dt) and 0 < forces_dt <= MAX_FORCES_DT_S):
-        raise InputError(f"--forces-dt {forces_dt:g}: expected an output step of more than 0 "
+        raise InputError(f"forces_dt {forces_dt:g}: expected an output step of more than 0 "
                          f"and at most {MAX_FORCES_DT_S:g} s", field="forces_dt")
     if forces_length_m is None:
         return 0.0
     if forces_taper_m is None:
         return TAPER_SHARE * forces_length_m
     if not (math.isfinite(forces_taper_m) and 0 <= forces_taper_m <= forces_length_m / 2):
-        raise InputError(f"--forces-taper {forces_taper_m:g}: expected a fade of 0 to half the "
+        raise InputError(f"forces_taper_m {forces_taper_m:g}: expected a fade of 0 to half the "
                          f"window ({forces_length_m / 2:g} m)", field="forces_taper_m")
     return float(forces_taper_m)
 

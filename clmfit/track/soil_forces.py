@@ -25,6 +25,7 @@ import math
 
 import numpy as np
 
+from clmfit.checks import check_number, check_object, shown
 from clmfit.errors import InputError
 from clmfit.vibration.forces import SoilForces
 
@@ -120,12 +121,22 @@ def soil_forces(result, fe, output_dt: float = 1e-3, train_name: str = "",
         No soil forces recorded, sleepers not contiguous, an output step that is not a
         multiple of the run's.
     """
-    sleepers = np.asarray(getattr(result, "soil_force_sleepers", ()), dtype=int)
+    from clmfit.track.fe import FETrack
+
+    if not hasattr(result, "soil_force_sleepers"):
+        raise InputError(f"result = {shown(result)}: expected the SimulationResult of a run",
+                         field="result")
+    check_object(fe, "fe", FETrack)
+    output_dt = check_number(output_dt, "output_dt", lo=0, above=True, unit="s")
+    taper_m = check_number(taper_m, "taper_m", lo=0, unit="m")
+    sleepers = np.asarray(result.soil_force_sleepers, dtype=int)
     F1 = getattr(result, "soil_force", None)
     if F1 is None or sleepers.size == 0:
-        raise InputError("the run recorded no soil forces (soil_force_sleepers)")
+        raise InputError("result: the run recorded no soil forces (soil_force_sleepers)",
+                         field="result")
     if np.any(np.diff(sleepers) != 1):
-        raise InputError("the run's soil-force sleepers are not contiguous")
+        raise InputError("result: the run's soil-force sleepers are not contiguous",
+                         field="result")
     q = output_steps(result.dt, output_dt)
     F = decimate(RAILS * np.asarray(F1, dtype=float), q)
     F *= edge_taper(F.shape[1], float(fe.track.spacing), taper_m)[None, :]

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from clmfit.checks import as_array, is_number, shown
+from clmfit.checks import as_array, check_path, is_number, shown
 from clmfit.errors import InputError
 
 #: Relative tolerance on a uniform time step.
@@ -142,4 +142,4 @@ def load_forces(path) -> SoilForces:
     """Read a forces CSV v1 (:func:`clmfit.io.forces_csv.read_forces`)."""
     from clmfit.io.forces_csv import read_forces
 
-    return read_forces(path)
+    return read_forces(check_path(path))

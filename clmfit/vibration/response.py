@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.fft import next_fast_len
 
+from clmfit.checks import as_array, check_integer, check_object, shown
 from clmfit.errors import InputError
 from clmfit.soil.transfer import TransferFunctions
 from clmfit.vibration.forces import SoilForces
@@ -47,6 +48,8 @@ from clmfit.vibration.metrics import (
 
 #: Relative tolerance on matching spacings, distances, and on P = 1/(df·dt) being an integer.
 MATCH_TOLERANCE = 1e-6
+#: Largest ``pad`` of :func:`ground_vibration` (1 is enough, 2 checks it; each doubles the work).
+MAX_PAD = 8
 
 
 @dataclass(frozen=True)
@@ -250,8 +253,20 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
     InputError
         Inputs that do not fit together (see the module docstring).
     """
-    rec = default_receivers(forces, transfer) if receivers is None else np.asarray(
-        receivers, dtype=float).reshape(-1, 2)
+    from clmfit.soil.transfer_result import load_transfer
+    from clmfit.vibration.forces import load_forces
+
+    forces = check_object(forces, "forces", SoilForces, load=load_forces)
+    transfer = check_object(transfer, "transfer", TransferFunctions, load=load_transfer)
+    pad = check_integer(pad, "pad", lo=1, hi=MAX_PAD)
+    if receivers is None:
+        rec = default_receivers(forces, transfer)
+    else:
+        rec = as_array(receivers, "receivers")
+        rec = rec.reshape(1, 2) if rec.shape == (2,) else rec
+        if rec.ndim != 2 or rec.shape[1] != 2 or rec.shape[0] == 0:
+            raise InputError(f"receivers = {shown(receivers)}: expected a list of (x, y) "
+                             "positions [m]", field="receivers")
     g = check_inputs(forces, transfer, rec)
     df, K, P = g["df"], g["K"], g["P"]
     dt = forces.dt_s
