@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.fft import next_fast_len
 
+from clmfit.checks import as_array, check_integer, check_object, shown
 from clmfit.errors import InputError
 from clmfit.plotting import plain_log_ticks
 from clmfit.provenance import KEY as PROVENANCE_KEY
@@ -49,6 +50,8 @@ from clmfit.vibration.metrics import (
 
 #: Relative tolerance on matching spacings, distances, and on P = 1/(df·dt) being an integer.
 MATCH_TOLERANCE = 1e-6
+#: Largest ``pad`` of :func:`ground_vibration` (1 is enough, 2 checks it; each doubles the work).
+MAX_PAD = 8
 
 
 @dataclass(frozen=True)
@@ -266,10 +269,21 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
         Inputs that do not fit together (see the module docstring and
         :func:`clmfit.vibration.combine.check_belong`).
     """
+    from clmfit.soil.transfer_result import load_transfer
     from clmfit.vibration.combine import check_belong
+    from clmfit.vibration.forces import load_forces
 
-    rec = default_receivers(forces, transfer) if receivers is None else np.asarray(
-        receivers, dtype=float).reshape(-1, 2)
+    forces = check_object(forces, "forces", SoilForces, load=load_forces)
+    transfer = check_object(transfer, "transfer", TransferFunctions, load=load_transfer)
+    pad = check_integer(pad, "pad", lo=1, hi=MAX_PAD)
+    if receivers is None:
+        rec = default_receivers(forces, transfer)
+    else:
+        rec = as_array(receivers, "receivers")
+        rec = rec.reshape(1, 2) if rec.shape == (2,) else rec
+        if rec.ndim != 2 or rec.shape[1] != 2 or rec.shape[0] == 0:
+            raise InputError(f"receivers = {shown(receivers)}: expected a list of (x, y) "
+                             "positions [m]", field="receivers")
     g = check_inputs(forces, transfer, rec)
     check_belong(forces, transfer, allow_mismatch)
     df, K, P = g["df"], g["K"], g["P"]
@@ -301,6 +315,10 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
             hp[(n_j + m) % n_fft, cols] = h[m % P]
         U = np.einsum("fj,fj->f", np.fft.rfft(hp, axis=0), F)
         V[r] = np.fft.irfft(U, n=n_fft)[:n_out]
+    if not np.isfinite(V).all():
+        raise InputError(f"{transfer.source or 'transfer'}: the velocities overflow (forces up "
+                         f"to {np.abs(forces.F_N).max():g} N through H up to "
+                         f"{np.abs(transfer.H).max():g} m/N); check both files' units")
     t = forces.t_s[0] + dt * np.arange(n_out)
     centres = band_centres(max(transfer.freq_hz[0], 1.0), transfer.freq_hz[-1])
     # a band reaching above the transfer's top frequency would read a velocity that is zero
