@@ -74,6 +74,26 @@ def _checked(spectra: Spectra, fmin, fmax, neighbours, order, tolerance) -> Spec
     return band
 
 
+def _checked_impedance(band: Spectra, theta) -> np.ndarray:
+    """The soil's Floquet impedance 1/C on the fit grid [N/m], refused (naming the first
+    frequency and phase) where it is not finite or outside the impedances a soil can have
+    (:data:`clmfit.fit.PLAUSIBLE_IMPEDANCE_N_M`): the fit's weights 1/|1/C|² would overflow."""
+    from clmfit.fit import PLAUSIBLE_IMPEDANCE_N_M
+
+    lo, hi = PLAUSIBLE_IMPEDANCE_N_M
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        P = soil_impedance(band.X, band.j, theta)
+        size = np.abs(P)
+    bad = ~np.isfinite(P) | ~(size >= lo) | ~(size <= hi)
+    if np.any(bad):
+        i, t = np.argwhere(bad)[0]
+        raise InputError(f"{band.source}: at {band.freq_hz[i]:g} Hz, theta = {theta[t]:.4g} rad "
+                         f"|1/C| = |1 / the sum of X_j e^(i j theta)| = {size[i, t]:.3g} N/m, "
+                         f"outside the {lo:g}–{hi:g} N/m a soil can have; check the "
+                         "displacements' unit and the force (force_N) at that frequency")
+    return P
+
+
 def fit_clm_extended(spectra: Spectra, neighbours: int | None = None, order: int | None = None,
                      tolerance: float = 0.01, fit_fmin_hz: float | None = None,
                      fit_fmax_hz: float | None = DEFAULT_FMAX_HZ,
@@ -112,7 +132,7 @@ def fit_clm_extended(spectra: Spectra, neighbours: int | None = None, order: int
     track = TrackParameters() if track is None else track
     omega = band.omega
     theta = np.linspace(0.0, np.pi, N_THETA_FIT)
-    P = soil_impedance(band.X, band.j, theta)
+    P = _checked_impedance(band, theta)
     t_track = phases()
     reference = point_receptances(track, omega, band.X @ np.exp(1j * np.outer(band.j, t_track)),
                                   t_track)

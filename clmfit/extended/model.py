@@ -92,6 +92,25 @@ def check_poles(poles) -> np.ndarray:
     return a
 
 
+#: Pole magnitudes |a| [rad/s] of an extended chain read from elsewhere (1.6e-4 Hz to 160 MHz):
+#: a track-soil system resonates between about 0.1 Hz and a few kHz, and a pole far outside
+#: these decades is a unit or editing error whose terms overflow or vanish in double precision.
+POLE_RANGE_RAD_S = (1e-3, 1e9)
+
+
+def check_pole_range(poles, source: str) -> None:
+    """Raise :class:`InputError` unless every |a| lies in :data:`POLE_RANGE_RAD_S` [rad/s]."""
+    lo, hi = POLE_RANGE_RAD_S
+    size = np.abs(np.asarray(poles, dtype=complex))
+    bad = np.flatnonzero((size < lo) | (size > hi))
+    if bad.size:
+        a = complex(np.asarray(poles).ravel()[bad[0]])
+        raise InputError(f"{source}: pole {a.real:.4g}{a.imag:+.4g}i rad/s (|a| = "
+                         f"{size[bad[0]]:.3g} rad/s) is outside the {lo:g} to {hi:g} rad/s an "
+                         "extended CLM of a track's soil can have: a physically meaningless "
+                         "range (check the units, rad/s)")
+
+
 @dataclass(frozen=True)
 class ExtendedCLM:
     """An extended CLM chain: foundation mass, K coupling orders, element terms on shared poles.
@@ -174,6 +193,7 @@ class ExtendedCLM:
             poles = np.array([complex(float(p["re"]), float(p["im"])) for p in d["poles"]],
                              dtype=complex)
             names = ["k", "d", *term_names(check_poles(poles))]
+            check_pole_range(poles, "poles")
             rows = [[float(t[n]) for n in names] for t in d["terms"]]
             return cls(float(d["m_f"]), poles,
                        np.array(rows, dtype=float).reshape(len(rows), len(names)))

@@ -318,8 +318,9 @@ def condensed_dofs(fe: FETrack) -> np.ndarray:
 
 def block_band(fe: FETrack) -> int:
     """How many blocks (sleeper bays) apart the compiled solve's blocks couple: K for an
-    extended chain coupled to K neighbours, one for every other foundation."""
-    return fe.soil.K if fe.foundation == "clm-extended" else 1
+    extended chain coupled to K neighbours, one for every other foundation (and for an
+    extended chain with K = 0, an extended Lysmer: the rail still joins neighbouring bays)."""
+    return max(fe.soil.K, 1) if fe.foundation == "clm-extended" else 1
 
 
 def _soil_force_sleepers(fe: FETrack, sleepers) -> np.ndarray:
