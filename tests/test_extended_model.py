@@ -128,16 +128,24 @@ def test_an_active_chain_is_refused_as_a_foundation():
 
 def test_the_cutting_planes_reach_the_minimiser_under_every_row():
     # reference: cvxpy with Clarabel (the project's lsq path) given at once every row of the
-    # fit's passivity grid and the minima of Im P/|P| between the check grid's frequencies; the
-    # cutting-plane answer, which meets them all, has (nearly) the same objective
+    # fit's passivity grid, the minima of Im P/|P| between the check grid's frequencies and the
+    # exact minima over theta of Im P and of the limits at the answer (clmfit.extended.
+    # passivity); the cutting-plane answer, which meets them all, has (nearly) the same objective
     from clmfit.extended.design import (
+        _limit_weights,
         design_points,
         model_from_x,
         passivity_omega,
         passivity_rows,
         x_from_model,
     )
-    from clmfit.extended.fit_core import refined_minima, weighted_system
+    from clmfit.extended.fit_core import _exact_rows, check_band, refined_minima, weighted_system
+    from clmfit.extended.passivity import (
+        check_frequencies,
+        cosine_coefficients,
+        cosine_minimum,
+        passivity_violation,
+    )
     from clmfit.lsq.conic import _solve_cvxpy
 
     sp = clmfit.load_spectra(ROOT / "datasets" / "layered_soft_over_stiff.csv").select(0, 100)
@@ -148,16 +156,32 @@ def test_the_cutting_planes_reach_the_minimiser_under_every_row():
     R, qb, col = weighted_system(sp.omega, theta, P, 2, poles)
     grids = check_grids(sp.omega, theta, poles)
     w_min, t_min, _ = refined_minima(core.model, *grids)
+    w_x = check_frequencies(core.model, check_band(sp.omega))
+    t_x = cosine_minimum(cosine_coefficients(core.model.terms(w_x).imag))[1]
+    t_lim = [cosine_minimum(cosine_coefficients(y[None, :]))[1][0]
+             for y in (core.model.coefficients[:, 0], *(core.model.coefficients @ _limit_weights(
+                 poles, which) for which in ("low", "high")))]
+    exact = np.vstack([passivity_rows(np.zeros(0), np.array(t_lim), 2, poles)[0][:-1],
+                       design_points(w_x, t_x, 2, poles).imag])
     G = np.vstack([passivity_rows(passivity_omega(sp.omega, poles), theta, 2, poles)[0],
-                   design_points(w_min, t_min, 2, poles).imag]) / col
+                   design_points(w_min, t_min, 2, poles).imag, exact]) / col
     G /= np.maximum(np.linalg.norm(G, axis=1, keepdims=True), 1e-300)
     y_ref, status = _solve_cvxpy("CLARABEL", R, qb, G, np.zeros(G.shape[0]))
+    for _ in range(10):  # the reference too, until it is passive exactly in theta
+        ref_model = model_from_x(y_ref / col, 2, poles)
+        if passivity_violation(ref_model, check_band(sp.omega)) is None:
+            break
+        more = _exact_rows(ref_model, sp.omega, col)
+        G = np.vstack([G, more / np.linalg.norm(more, axis=1, keepdims=True)])
+        y_ref, status = _solve_cvxpy("CLARABEL", R, qb, G, np.zeros(G.shape[0]))
     assert status == "optimal"
+    assert passivity_violation(ref_model, check_band(sp.omega)) is None
     ours = np.sum((R @ (x_from_model(core.model) * col) - qb) ** 2)
     ref = np.sum((R @ y_ref - qb) ** 2)
     # ours meets these rows and the check grid's too, which can only raise the objective;
     # measured 5e-6 above, to within Clarabel's tolerance of the reference
     assert ref * (1 - 1e-7) <= ours <= ref * (1 + 1e-4)
     # without the rows between grid points the minimiser dissipates negatively there
-    y_grid, _ = _solve_cvxpy("CLARABEL", R, qb, G[:-w_min.size], np.zeros(G.shape[0] - w_min.size))
+    n_grid = G.shape[0] - w_min.size - exact.shape[0]
+    y_grid, _ = _solve_cvxpy("CLARABEL", R, qb, G[:n_grid], np.zeros(n_grid))
     assert passivity_margin(model_from_x(y_grid / col, 2, poles), *grids) < -1e-5

@@ -137,6 +137,9 @@ def fit_fixed(omega, theta, P, K: int, order: int, poles=None,
                 rows = _unit_rows(design_points(w_min, t_min, K, poles).imag / col)
                 rows = rows[rows @ y < floor]
                 if rows.shape[0] == 0:
+                    rows = _exact_rows(model_from_x(y / col, K, poles), omega, col)
+                    rows = rows[rows @ y < floor]
+                if rows.shape[0] == 0:
                     break
                 work = np.vstack([work, rows])
             else:
@@ -155,6 +158,26 @@ def fit_fixed(omega, theta, P, K: int, order: int, poles=None,
     active = int(np.sum(work @ y <= 1e-7 * np.abs(y).max())) if solver == SOLVER else 0
     return CoreFit(model, float(np.sqrt(np.mean(e**2))), float(e.max()), solver, active,
                    passivity_margin(model, w_check, t_check))
+
+
+def check_band(omega) -> np.ndarray:
+    """The band [rad/s] whose passivity a chain is checked over: :data:`CHECK_BAND_RAD_S` and
+    the fit's band ``omega`` [rad/s]."""
+    return np.array([min(CHECK_BAND_RAD_S[0], float(np.min(omega))),
+                     max(CHECK_BAND_RAD_S[1], float(np.max(omega)))])
+
+
+def _exact_rows(model: ExtendedCLM, omega, col) -> np.ndarray:
+    """Unit passivity rows at the (θ, ω) where ``model`` breaks passivity exactly in θ
+    (:func:`clmfit.extended.passivity.negative_points`): the cutting planes of the last rounds,
+    so that the chain the fit returns passes the check a file's chain gets."""
+    from clmfit.extended.passivity import negative_points
+
+    found = negative_points(model, check_band(omega))
+    theta = np.concatenate([found[k][1] for k in ("static", "low", "high")])
+    w, t, _ = found["dissipation"]
+    limits = passivity_rows(np.zeros(0), theta, model.K, model.poles)[0][:-1]
+    return _unit_rows(np.vstack([limits, design_points(w, t, model.K, model.poles).imag]) / col)
 
 
 def weighted_system(omega, theta, P, K: int, poles):
@@ -270,7 +293,9 @@ PASSIVE_FLOOR = -1e-6
 
 
 def check_passive(model: ExtendedCLM, source: str) -> float:
-    """Raise :class:`InputError` unless ``model`` dissipates at every (θ, ω) of a check grid.
+    """Raise :class:`InputError` unless ``model`` is passive, exactly in θ
+    (:func:`clmfit.extended.passivity.check_passive_exactly`, which names the (θ, ω) of a
+    violation), and dissipates at every (θ, ω) of a check grid.
 
     The grid is :func:`check_grids` over :data:`CHECK_BAND_RAD_S` with 33 fit phases (so 129
     phases), refined between its frequencies; also P(θ, 0) ≥ 0 and m_f ≥ 0.
@@ -281,7 +306,9 @@ def check_passive(model: ExtendedCLM, source: str) -> float:
         The margin min Im P/|P| found.
     """
     from clmfit.errors import InputError
+    from clmfit.extended.passivity import check_passive_exactly
 
+    check_passive_exactly(model, source, CHECK_BAND_RAD_S)
     theta = np.linspace(0.0, np.pi, 33)
     w, t = check_grids(np.array(CHECK_BAND_RAD_S), theta, model.poles)
     margin = passivity_margin(model, w, t)
