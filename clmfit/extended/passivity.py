@@ -257,9 +257,14 @@ def _dissipation(model: ExtendedCLM, omega) -> tuple[np.ndarray, np.ndarray, np.
     return value / s, theta, s
 
 
-def _refined(model: ExtendedCLM, omega, h) -> np.ndarray:
+def _refined(model: ExtendedCLM, omega, h, measure=None) -> np.ndarray:
     """Golden-section refinements along log ω of the interior local minima of h below
-    :data:`REFINE_BELOW` (and not already negative: those are found)."""
+    :data:`REFINE_BELOW` (and not already negative: those are found); h = ``measure``(ω),
+    by default min_θ Im P / S (:func:`_dissipation`)."""
+    if measure is None:
+        def measure(w):
+            return _dissipation(model, w)[0]
+
     mid = h[1:-1]
     i = np.flatnonzero((mid <= h[:-2]) & (mid <= h[2:]) & (mid < REFINE_BELOW)
                        & (mid >= -ROUND_OFF)) + 1
@@ -269,7 +274,7 @@ def _refined(model: ExtendedCLM, omega, h) -> np.ndarray:
     g = (np.sqrt(5) - 1) / 2
     for _ in range(GOLDEN_STEPS):
         a, b = hi - g * (hi - lo), lo + g * (hi - lo)
-        f = _dissipation(model, np.exp(np.concatenate([a, b])))[0]
+        f = measure(np.exp(np.concatenate([a, b])))
         left = f[:a.size] < f[a.size:]
         hi, lo = np.where(left, b, hi), np.where(left, lo, a)
     return np.exp((lo + hi) / 2)

@@ -124,7 +124,8 @@ def state_links(model: ExtendedCLM, found: np.ndarray, internal: np.ndarray) -> 
         add("K", q, q, np.full(n, scale))
         add("K", q, found, np.full(n, -scale))
         col += 2
-    return {key: tuple(np.concatenate(v) for v in t) for key, t in out.items()}
+    # (a chain without dashpots or poles has no C entries: empty triplets)
+    return {key: tuple(np.concatenate([*v, np.zeros(0)]) for v in t) for key, t in out.items()}
 
 
 def _term_order(term: str) -> int:

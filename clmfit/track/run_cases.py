@@ -151,11 +151,26 @@ def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float
     return cases
 
 
+def _where(case: RunCase) -> str:
+    return f"{case.label} foundation (from {case.origin or 'the given set'})"
+
+
+def check_extended_tracks(cases, n_sleepers: int) -> None:
+    """Refuse an extended chain that is not passive on the finite track of ``n_sleepers``
+    with free ends (:mod:`clmfit.extended.finite`): a run on it could grow without bound."""
+    from clmfit.extended.finite import check_finite_passive
+    from clmfit.extended.fit_core import CHECK_BAND_RAD_S
+
+    for case in cases:
+        if case.foundation == "clm-extended":
+            check_finite_passive(case.soil, n_sleepers, _where(case), CHECK_BAND_RAD_S)
+
+
 def check_extended_case(case: RunCase) -> None:
     """Refuse an extended chain that is not passive or has no static stiffness to ground."""
     from clmfit.extended.fit_core import check_passive
 
-    where = f"{case.label} foundation (from {case.origin or 'the given set'})"
+    where = _where(case)
     check_passive(case.soil, where)
     if not case.soil.coefficients[0, 0] > 0:
         raise InputError(f"{where}: k_0 = {case.soil.coefficients[0, 0]:g} N/m leaves the track "

@@ -22,7 +22,7 @@ from clmfit.errors import InputError, SolverError
 from clmfit.track.contact import hertz_constant
 from clmfit.track.fe import assemble_track
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.run_cases import check_extended_case
+from clmfit.track.run_cases import check_extended_case, check_extended_tracks
 from clmfit.track.run_cost import (  # noqa: F401 (the cost model, named here too)
     BYTES_PER_STEP,
     MAX_HISTORY_BYTES,
@@ -323,6 +323,7 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     n_sleepers = (100 if n_sleepers is None else n_sleepers) if layout is None \
         else layout.n_sleepers
     _check_track_size(track, n_sleepers, elements_per_bay, clearance_m)
+    check_extended_tracks(cases, n_sleepers)
     lead = train.vehicles[0]
     if c_h is None:
         c_h = hertz_constant(lead.wheel_radius, lead.rail_radius)
