@@ -164,3 +164,30 @@ def _dense(ab) -> np.ndarray:
     for k in range(1, ab.shape[0]):
         A += np.diag(ab[k, :n - k], -k) + np.diag(ab[k, :n - k], k)
     return A
+
+
+def test_a_run_that_blows_up_anyway_is_refused_not_written(tmp_path, capsys, monkeypatch):
+    # the finite-track check switched off, the end-mode chain runs to a contact force of
+    # ~1e41 N (the fuzzing's case): the results are refused in one line, nothing written
+    import clmfit.track.runs as runs
+
+    monkeypatch.setattr(runs, "check_extended_tracks", lambda cases, n: None)
+    x = tmp_path / "ends.json"
+    x.write_text(json.dumps({"model": "clm-extended",
+                             "parameters": _end_mode_chain("stiffness").as_dict()}))
+    out, csv = tmp_path / "never.json", tmp_path / "never.csv"
+    code = main(["simulate", "--foundation", "clm-extended", "--params", str(x), *RUN,
+                 "--json", str(out), "-o", str(csv)])
+    line = _one_line_error(capsys)
+    assert code == 2 and not out.exists() and not csv.exists()
+    assert "clm-extended" in line and "static load" in line and "beyond the 20 x" in line
+
+
+def test_an_ordinary_run_is_well_within_the_plausible_bounds(tmp_path):
+    # the paper's CLM track at 300 km/h: contact force 1.01 x static, deflection 1.03 x
+    from clmfit.track.plausibility import DEFLECTION_FACTOR, FORCE_FACTOR
+
+    assert main(["simulate", *RUN, "--json", str(tmp_path / "r.json")]) == 0
+    doc = json.loads((tmp_path / "r.json").read_text())
+    assert doc["contact_force_ratio"] < FORCE_FACTOR / 10
+    assert doc["dynamic_amplification"] < DEFLECTION_FACTOR / 10

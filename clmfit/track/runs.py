@@ -16,12 +16,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
-from clmfit.errors import InputError, SolverError
+from clmfit.errors import InputError
 from clmfit.track.contact import hertz_constant
 from clmfit.track.fe import assemble_track
 from clmfit.track.parameters import TrackParameters
+from clmfit.track.plausibility import check_plausible
 from clmfit.track.run_cases import check_extended_case, check_extended_tracks
 from clmfit.track.run_cost import (  # noqa: F401 (the cost model, named here too)
     BYTES_PER_STEP,
@@ -360,11 +359,6 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
                    0.0 if layout is None else layout.margin_m, taper)
 
 
-#: The result arrays that must be finite after a run.
-_CHECKED = ("rail_ref", "sleeper_ref", "foundation_ref", "rail_wheel", "contact_force",
-            "z_vehicle")
-
-
 def run_case(plan: RunPlan, k: int, irregularity=None, progress=None) -> SimulationResult:
     """Run case ``k`` of ``plan``.
 
@@ -381,7 +375,8 @@ def run_case(plan: RunPlan, k: int, irregularity=None, progress=None) -> Simulat
     Raises
     ------
     SolverError
-        The run produced a non-finite value (nothing is written from it).
+        The run produced a non-finite or physically impossible value (nothing is written
+        from it; :func:`clmfit.track.plausibility.check_plausible`).
     """
     more = {}
     if plan.train is not None and plan.train.n_axles > 1:
@@ -391,9 +386,6 @@ def run_case(plan: RunPlan, k: int, irregularity=None, progress=None) -> Simulat
     res = simulate(plan.fes[k], plan.vehicle, plan.speed, plan.dt, plan.x_start, plan.x_end,
                    irregularity=irregularity, c_h=plan.c_h, n_frames=plan.n_frames,
                    progress=progress, **more)
-    for name in _CHECKED:
-        if not np.all(np.isfinite(getattr(res, name))):
-            raise SolverError(f"{plan.cases[k].label}: the run gave a non-finite {name}; "
-                              "nothing written (check the irregularity and the parameters)")
+    check_plausible(res, plan.cases[k].label)
     return res
 
