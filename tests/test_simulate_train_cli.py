@@ -23,6 +23,8 @@ def _last_error(capsys) -> str:
     (["--forces", "F", "--compare", "lysmer,clm"], ["--forces", "no --compare"]),
     (["--train", THALYS, "--vehicle", THALYS], ["--vehicle", "one of --vehicle and --train"]),
     (["--forces", "F", "--forces-dt", "0"], ["--forces-dt 0", "at most 0.05 s"]),
+    # a step clmfit vibration would refuse is refused here already (one shared range)
+    (["--forces", "F", "--forces-dt", "1e-6"], ["--forces-dt 1e-06", "at least 1e-05"]),
 ])
 def test_refused_before_any_work_with_one_line(tmp_path, capsys, extra, words):
     extra = [str(tmp_path / "f.csv") if a == "F" else a for a in extra]

@@ -77,3 +77,62 @@ def test_bad_inputs_one_line_exit_2_nothing_written(files, capsys, tmp_path):
              capsys, "aliases the transfer band", out)
     _refused(["soil", *SOIL, *TINY, "--transfer", str(tmp_path / "t.csv")], capsys,
              "--transfer needs --distances", [tmp_path / "t.csv"])
+
+
+def test_a_tiny_forces_file_with_a_tiny_time_step_is_refused_before_any_work(files, capsys,
+                                                                            tmp_path):
+    """300 bytes of forces at dt = 1e-7 s once took gigabytes: the time step is checked
+    against the one range clmfit writes and reads (simulate --forces-dt's too)."""
+    from clmfit.track.runs import MAX_FORCES_DT_S, MIN_FORCES_DT_S
+    from clmfit.vibration.forces import DT_LIMITS_S
+
+    _d, transfer, _forces = files
+    assert (MIN_FORCES_DT_S, MAX_FORCES_DT_S) == DT_LIMITS_S
+    t = np.arange(4) * 1e-7
+    path = tmp_path / "f.csv"
+    SoilForces(t, 0.0, 0.6, np.ones((t.size, 3))).save(path)
+    assert path.stat().st_size < 400
+    out = tmp_path / "v.csv"
+    _refused(["vibration", "--forces", str(path), "--transfer", str(transfer), "-o", str(out)],
+             capsys, "time step 1e-07 s, expected 1e-05 to 0.05 s", [out])
+
+
+def test_a_run_whose_ffts_would_not_fit_is_refused_with_its_estimate(files, capsys, tmp_path):
+    """Three frequencies 1e-6 Hz apart make impulse responses of 1/(df dt) = 1e8 samples:
+    refused from the sizes alone (no array of that size is made), the estimate in the line."""
+    from clmfit.io.transfer_csv import write_transfer
+    from clmfit.soil.transfer_result import TransferFunctions
+
+    _d, transfer, forces = files
+    T = read_transfer(transfer)
+    fine = TransferFunctions(20.0 - 1e-6 * np.arange(2, -1, -1), T.x_m, T.y_m, T.H[-3:],
+                             T.spacing_m, T.rayleigh_speed_ms, dict(T.metadata), "fine.csv")
+    path = tmp_path / "fine.csv"
+    write_transfer(path, fine)
+    out = tmp_path / "v.csv"
+    _refused(["vibration", "--forces", str(forces), "--transfer", str(path), "-o", str(out)],
+             capsys, "this free-field run would take ~", [out])
+
+
+def test_the_estimate_bounds_the_measured_peak(files):
+    """The cost model counts every copy: the traced peak of a run is below its estimate, and
+    not far below it (within 3x: the estimate also counts the CSV's table)."""
+    import tracemalloc
+
+    import clmfit.vibration.response as response
+    from clmfit.io.forces_csv import read_forces
+
+    _d, transfer, forces = files
+    F, T = read_forces(forces), read_transfer(transfer)
+    seen = []
+    real = response.check_cost
+    response.ground_vibration(F, T)  # imports and caches first
+    try:
+        response.check_cost = lambda cost, *a: seen.append(real(cost, *a)) or cost
+        tracemalloc.start()
+        response.ground_vibration(F, T)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+        response.check_cost = real
+    assert peak < seen[0].memory_bytes < 3 * peak

@@ -44,6 +44,7 @@ from clmfit.track.simulate import (
 )
 from clmfit.track.train import Train
 from clmfit.track.vehicle import VehicleParameters
+from clmfit.vibration.forces import DT_LIMITS_S
 
 #: Most sleepers of a run's track (1.2 km at 0.6 m; ~20 000 degrees of freedom).
 MAX_SLEEPERS = 2000
@@ -54,9 +55,9 @@ MAX_STEPS = 2_000_000
 #: Most animation frames (each is a GIF frame: ~0.1 s to encode).
 MAX_FRAMES = 1000
 #: Default output step of the soil forces [s] (1 kHz: the transfer's band up to 500 Hz), and
-#: the longest; the longest recorded window [m].
+#: the shortest and longest, those ``clmfit vibration`` reads; the longest recorded window [m].
 FORCES_DT_S = 1e-3
-MAX_FORCES_DT_S = 0.05
+MIN_FORCES_DT_S, MAX_FORCES_DT_S = DT_LIMITS_S
 MAX_FORCES_LENGTH_M = 1000.0
 #: The soil-force options' parameters, as their checks name them in an InputError's ``field``.
 FIELDS = ("forces_dt", "forces_length_m", "forces_taper_m")
@@ -196,9 +197,10 @@ def _check_forces(forces_length_m, forces_dt: float, forces_taper_m) -> float:
                                             and 0 < forces_length_m <= MAX_FORCES_LENGTH_M):
         raise InputError(f"--forces-length {forces_length_m:g}: expected a window of more than "
                          f"0 and at most {MAX_FORCES_LENGTH_M:g} m", field="forces_length_m")
-    if not (math.isfinite(forces_dt) and 0 < forces_dt <= MAX_FORCES_DT_S):
-        raise InputError(f"--forces-dt {forces_dt:g}: expected an output step of more than 0 "
-                         f"and at most {MAX_FORCES_DT_S:g} s", field="forces_dt")
+    if not (math.isfinite(forces_dt) and MIN_FORCES_DT_S <= forces_dt <= MAX_FORCES_DT_S):
+        raise InputError(f"--forces-dt {forces_dt:g}: expected an output step of at least "
+                         f"{MIN_FORCES_DT_S:g} and at most {MAX_FORCES_DT_S:g} s (the steps "
+                         "clmfit vibration reads)", field="forces_dt")
     if forces_length_m is None:
         return 0.0
     if forces_taper_m is None:

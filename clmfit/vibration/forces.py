@@ -18,6 +18,10 @@ from clmfit.errors import InputError
 DT_TOLERANCE = 1e-6
 #: Most samples × foundations held (8e7 values, 0.6 GiB).
 MAX_VALUES = 80_000_000
+#: The time steps of soil forces clmfit writes and reads [s], the one range of ``clmfit
+#: simulate --forces-dt`` and of ``clmfit vibration`` (100 kHz: far above any soil band; 20
+#: Hz: the lowest Nyquist frequency of use).
+DT_LIMITS_S = (1e-5, 0.05)
 
 
 @dataclass(frozen=True)
@@ -84,7 +88,11 @@ class SoilForces:
         if nt * nj > MAX_VALUES:
             raise InputError(f"{source}: {nt} x {nj} values, more than the {MAX_VALUES:g} "
                              "clmfit holds; write fewer time steps or foundations")
-        check_uniform_time(self.t_s, source)
+        dt = check_uniform_time(self.t_s, source)
+        lo, hi = DT_LIMITS_S
+        if not lo * (1 - DT_TOLERANCE) <= dt <= hi * (1 + DT_TOLERANCE):
+            raise InputError(f"{source}: time step {dt:g} s, expected {lo:g} to {hi:g} s (the "
+                             "steps of the soil forces clmfit writes)")
         for name, v in (("x0_m", self.x0_m), ("spacing_m", self.spacing_m)):
             if not math.isfinite(v):
                 raise InputError(f"{source}: {name} = {v!r}, expected a finite length [m]")

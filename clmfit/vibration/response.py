@@ -35,6 +35,7 @@ from scipy.fft import next_fast_len
 
 from clmfit.errors import InputError
 from clmfit.soil.transfer import TransferFunctions
+from clmfit.vibration.cost import MAX_MEMORY_BYTES, MAX_SECONDS, check_cost, vibration_cost
 from clmfit.vibration.forces import SoilForces
 from clmfit.vibration.metrics import (
     RMS_WINDOW_S,
@@ -227,7 +228,8 @@ def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> 
 
 
 def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=None,
-                     pad: int = 1) -> GroundVibration:
+                     pad: int = 1, max_bytes: float = MAX_MEMORY_BYTES,
+                     max_seconds: float = MAX_SECONDS) -> GroundVibration:
     """Free-field velocities at the receivers by frequency-domain superposition.
 
     Parameters
@@ -240,6 +242,9 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
         Receiver positions [m]; default :func:`default_receivers`.
     pad : int
         Multiplies the padded FFT length (1 is enough; 2 checks it).
+    max_bytes, max_seconds : float
+        Refuse, before any work, a run whose estimated peak memory [bytes] or wall time [s]
+        (:func:`clmfit.vibration.cost.vibration_cost`) is above these.
 
     Returns
     -------
@@ -248,49 +253,26 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
     Raises
     ------
     InputError
-        Inputs that do not fit together (see the module docstring).
+        Inputs that do not fit together (see the module docstring), or too costly a run.
     """
     rec = default_receivers(forces, transfer) if receivers is None else np.asarray(
         receivers, dtype=float).reshape(-1, 2)
     g = check_inputs(forces, transfer, rec)
-    df, K, P = g["df"], g["K"], g["P"]
     dt = forces.dt_s
-    nt = forces.t_s.size
-    x = forces.x_m
-    c_R = transfer.rayleigh_speed_ms
-    half = P // 2
-    shifts = [np.rint(np.hypot(xr - x, yr) / c_R / dt).astype(int) for xr, yr in rec]
-    longest = max(int(s.max()) for s in shifts)
-    n_out = nt + longest + half
+    half = g["P"] // 2
+    shifts = [np.rint(np.hypot(xr - forces.x_m, yr) / transfer.rayleigh_speed_ms / dt
+                      ).astype(int) for xr, yr in rec]
+    n_out = forces.t_s.size + max(int(s.max()) for s in shifts) + half
     n_fft = pad * next_fast_len(n_out + half)
-    F = np.fft.rfft(forces.F_N, n=n_fft, axis=0)
-    first = K + 1 - transfer.freq_hz.size
-    w_table = 2 * np.pi * df * np.arange(K + 1)
-    V = np.empty((len(rec), n_out))
-    for r, xr in enumerate(rec[:, 0]):
-        n_j = shifts[r]
-        H = _at_offsets(transfer, g["y_index"][r], np.abs(xr - x))  # (table freqs, nj)
-        table = np.zeros((P // 2 + 1, x.size), dtype=complex)
-        table[first:K + 1] = H
-        table[:first] = H[0]
-        # velocity iωH, the delay n_j dt taken out
-        table[:K + 1] *= 1j * w_table[:, None] * np.exp(1j * np.outer(w_table, n_j * dt))
-        h = np.fft.irfft(table, n=P, axis=0)  # one period of the delay-free response
-        hp = np.zeros((n_fft, x.size))
-        cols = np.arange(x.size)
-        for m in range(-half, P - half):  # put it back at its delay, compactly
-            hp[(n_j + m) % n_fft, cols] = h[m % P]
-        U = np.einsum("fj,fj->f", np.fft.rfft(hp, axis=0), F)
-        V[r] = np.fft.irfft(U, n=n_fft)[:n_out]
+    check_cost(vibration_cost(forces.F_N.shape, len(rec), transfer.H.shape, g["P"], n_fft,
+                              n_out, len(_bands(transfer, dt))), max_bytes, max_seconds)
+    V = _velocities(forces, transfer, rec, g, shifts, n_fft, n_out)
     t = forces.t_s[0] + dt * np.arange(n_out)
-    centres = band_centres(max(transfer.freq_hz[0], 1.0), transfer.freq_hz[-1])
-    # a band reaching above the transfer's top frequency would read a velocity that is zero
-    # there by construction (and the interpolant's leakage): only whole bands are reported
-    top = min(transfer.freq_hz[-1], 0.5 / dt) * (1 + 1e-9)
-    centres = centres[centres * 10 ** 0.05 <= top]
+    centres = _bands(transfer, dt)
     meta = {"method": "frequency-domain superposition of every foundation's force through H",
             "band_hz": f"{transfer.freq_hz[0]:g}-{transfer.freq_hz[-1]:g} (H = 0 above)",
-            "fft_length": str(n_fft), "rayleigh_delay_speed_ms": f"{c_R:g}",
+            "fft_length": str(n_fft),
+            "rayleigh_delay_speed_ms": f"{transfer.rayleigh_speed_ms:g}",
             "forces": forces.source, "transfer": transfer.source,
             "duration_s": f"{dt * n_out:g}", "dt_s": f"{dt:g}"}
     for key in ("train", "force"):
@@ -305,6 +287,50 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
             meta[f"soil_{key}"] = str(transfer.metadata[key])
     return GroundVibration(t, rec, V, ppv_mms(V), running_rms_max_mms(V, dt), centres,
                            third_octave_levels(V, dt, centres), meta)
+
+
+def _bands(transfer, dt: float) -> np.ndarray:
+    """The one-third-octave centres reported [Hz]: a band reaching above the transfer's top
+    frequency would read a velocity that is zero there by construction (and the
+    interpolant's leakage), so only whole bands are."""
+    centres = band_centres(max(transfer.freq_hz[0], 1.0), transfer.freq_hz[-1])
+    top = min(transfer.freq_hz[-1], 0.5 / dt) * (1 + 1e-9)
+    return centres[centres * 10 ** 0.05 <= top]
+
+
+def _velocities(forces, transfer, rec, g, shifts, n_fft: int, n_out: int) -> np.ndarray:
+    """The velocities [m/s], shape (receivers, n_out): each foundation's force through its
+    impulse response h_j (see the module docstring), by FFTs of length ``n_fft``."""
+    df, K, P = g["df"], g["K"], g["P"]
+    dt = forces.dt_s
+    x = forces.x_m
+    half = P // 2
+    F = np.fft.rfft(forces.F_N, n=n_fft, axis=0)
+    first = K + 1 - transfer.freq_hz.size
+    w_table = 2 * np.pi * df * np.arange(K + 1)
+    V = np.empty((len(rec), n_out))
+    for r, xr in enumerate(rec[:, 0]):
+        n_j = shifts[r]
+        H = _at_offsets(transfer, g["y_index"][r], np.abs(xr - x))  # (table freqs, nj)
+        table = np.zeros((P // 2 + 1, x.size), dtype=complex)
+        table[first:K + 1] = H
+        table[:first] = H[0]
+        # velocity iωH, the delay n_j dt taken out
+        table[:K + 1] *= 1j * w_table[:, None] * np.exp(1j * np.outer(w_table, n_j * dt))
+        # one period of the delay-free response, sample m (−P/2 <= m < P − P/2) at row
+        # m + P/2, put back at its delay: rows (n_j + m) mod n_fft, compactly
+        h = np.roll(np.fft.irfft(table, n=P, axis=0), half, axis=0)
+        del table
+        hp = np.zeros((n_fft, x.size))
+        for j, start in enumerate((n_j - half) % n_fft):
+            end = min(start + P, n_fft)
+            hp[start:end, j] = h[:end - start, j]
+            hp[:P - (end - start), j] = h[end - start:, j]
+        del h
+        U = np.einsum("fj,fj->f", np.fft.rfft(hp, axis=0), F)
+        del hp
+        V[r] = np.fft.irfft(U, n=n_fft)[:n_out]
+    return V
 
 
 def _at_offsets(transfer, d_index, offsets) -> np.ndarray:
