@@ -131,3 +131,117 @@ def test_held_blocks_nest_and_a_deferred_signal_is_raised_once_at_the_outermost_
         pass  # nothing pending any more
     with pytest.raises(KeyboardInterrupt):
         raise_or_defer(KeyboardInterrupt())  # outside a held block: at once
+
+
+# --- the exit code says whether the outputs were written (issue 24 §5 "Signals") ------------
+
+
+def test_a_signal_once_the_renames_began_ends_with_every_output_and_exit_0(tmp_path, monkeypatch,
+                                                                           capsys):
+    """SIGTERM between the renames of the batch: the outputs are final from the first rename
+    on, so the run ends as it would have (exit 0, both files) and says so in one line."""
+    import clmfit.io.atomic as atomic
+
+    real = os.replace
+
+    def replace_then_signal(src, dst):
+        real(src, dst)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(atomic.os, "replace", replace_then_signal)
+    j, png = tmp_path / "c.json", tmp_path / "f.png"
+    assert main(["calibrate", CHAIN, "-o", str(j), "--plot", str(png), "-q"]) == 0
+    monkeypatch.undo()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.json", "f.png"]
+    assert capsys.readouterr().err == (
+        "clmfit calibrate: terminated after every output was written; they are complete\n")
+
+
+def test_a_signal_at_the_end_of_the_work_before_the_renames_writes_nothing(tmp_path, monkeypatch,
+                                                                          capsys):
+    """SIGTERM as the command returns, its files complete but not renamed: exit 143, no
+    output, no temporary file."""
+    real = calibrate_cli.run
+
+    def run_then_signal(args):
+        code = real(args)
+        os.kill(os.getpid(), signal.SIGTERM)
+        return code
+
+    monkeypatch.setattr(calibrate_cli, "run", run_then_signal)
+    j, png = tmp_path / "c.json", tmp_path / "f.png"
+    assert main(["calibrate", CHAIN, "-o", str(j), "--plot", str(png)]) == 143
+    assert list(tmp_path.iterdir()) == []
+    err = capsys.readouterr().err
+    assert err == "clmfit calibrate: terminated; nothing half-written was left\n"
+
+
+def test_ctrl_c_while_the_command_is_imported_is_one_line_and_130(monkeypatch, capsys):
+    import importlib
+
+    real = importlib.import_module
+
+    def import_interrupted(name, *args):
+        if name.startswith("clmfit.cli."):
+            os.kill(os.getpid(), signal.SIGINT)
+        return real(name, *args)
+
+    monkeypatch.setattr(importlib, "import_module", import_interrupted)
+    assert main(["calibrate", CHAIN]) == 130
+    assert capsys.readouterr().err == "clmfit calibrate: interrupted\n"
+
+
+def test_ctrl_c_before_the_command_line_is_imported_is_one_line_and_130(monkeypatch, capsys):
+    """The script's entry point: a KeyboardInterrupt from importing clmfit.cli (before any of
+    its handlers exist) is answered as the command line answers it."""
+    import clmfit.__main__ as entry
+    import clmfit.cli
+
+    def importing(argv=None):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(clmfit.cli, "main", importing)
+    assert entry.run() == 130
+    assert capsys.readouterr().err == "clmfit: interrupted\n"
+
+
+def test_the_program_leaves_final_handlers_a_signal_after_main_changes_nothing(tmp_path,
+                                                                               monkeypatch):
+    """``main()`` as the program: after it returns, a SIGTERM (the interpreter shutting down)
+    neither kills the process with 143 nor raises."""
+    before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGINT)}
+    monkeypatch.setattr("sys.argv", ["clmfit", "calibrate", CHAIN, "-o",
+                                     str(tmp_path / "c.json"), "-q"])
+    try:
+        assert main() == 0
+        os.kill(os.getpid(), signal.SIGTERM)  # would end this test process if not handled
+        os.kill(os.getpid(), signal.SIGINT)
+    finally:
+        for s, h in before.items():
+            signal.signal(s, h)
+    assert (tmp_path / "c.json").exists()
+
+
+def test_a_temporary_file_left_by_a_killed_process_is_removed_by_the_next_write(tmp_path):
+    """SIGKILL while a file is written leaves its hidden temporary file; the next write into
+    that folder removes it (its process is gone), and leaves the live process's, another
+    host's and a file of another naming."""
+    import subprocess
+    import sys
+
+    from clmfit.io.atomic import HOST_TAG
+
+    killed = subprocess.Popen(
+        [sys.executable, "-c", "import os, signal\nfrom clmfit.io.atomic import atomic_write\n"
+         f"with atomic_write({str(tmp_path / 'big.csv')!r}) as fh:\n"
+         "    fh.write('x' * 1000); fh.flush(); os.kill(os.getpid(), signal.SIGKILL)"])
+    assert killed.wait() == -signal.SIGKILL
+    (left,) = tmp_path.iterdir()
+    assert left.name.startswith(f".big.csv.clmfit-{killed.pid}-{HOST_TAG}.")
+    kept = [tmp_path / f".a.csv.clmfit-{os.getpid()}-{HOST_TAG}.abcdefgh.tmp",
+            tmp_path / ".a.csv.clmfit-1-00000000.abcdefgh.tmp",
+            tmp_path / ".a.csv.abcdefgh.tmp"]
+    for p in kept:
+        p.write_text("x")
+    assert main(["calibrate", CHAIN, "-o", str(tmp_path / "c.json"), "-q"]) == 0
+    assert sorted(tmp_path.iterdir()) == sorted([*kept, tmp_path / "c.json"])

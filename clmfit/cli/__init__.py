@@ -4,8 +4,11 @@
 mistake (:class:`clmfit.errors.ClmfitError`) becomes one line on stderr and exit code 2. Every
 subcommand's files are written as one batch (all or nothing, see
 :func:`clmfit.io.atomic.write_batch`) and each file written is named on stderr unless
-``--quiet``. Ctrl-C gives exit code 130 and SIGTERM 143, each with one line and no file left
-half-written.
+``--quiet``. Ctrl-C gives exit code 130 and SIGTERM 143, each with one line, and then no output
+was written (nor any file left half-written), from the first import on. The exit code says
+which: once the batch's renames begin the outputs are final, and a signal after that point is
+noted in one line and the command ends with the code of its completed run. Run as the program
+(``main()`` without arguments) the handlers stay in that state until the process has ended.
 """
 
 from __future__ import annotations
@@ -105,19 +108,35 @@ class Terminated(KeyboardInterrupt):
 _signalled: list = []
 
 
+#: Non-empty once the run's outputs are final (their renames begun): from then on a signal is
+#: noted in :data:`_late`, not raised.
+_final: list = []
+_late: list = []
+
+
+def _on_signal(kind) -> None:
+    if _final:
+        _late.append(kind)
+        return
+    _signalled.append(kind)
+    raise_or_defer(kind())
+
+
 def _on_sigterm(signum, frame):
-    _signalled.append(Terminated)
-    raise_or_defer(Terminated())
+    _on_signal(Terminated)
 
 
 def _on_sigint(signum, frame):
-    _signalled.append(KeyboardInterrupt)
-    raise_or_defer(KeyboardInterrupt())
+    _on_signal(KeyboardInterrupt)
 
 
 @contextlib.contextmanager
-def _signals_as_exceptions():
+def _signals_as_exceptions(restore: bool = True):
+    """SIGTERM and SIGINT as :class:`Terminated` and KeyboardInterrupt inside the block; with
+    ``restore=False`` (the program) the handlers stay, in their final state, when it ends."""
     _signalled.clear()
+    _final.clear()
+    _late.clear()
     if threading.current_thread() is not threading.main_thread():  # signals are the main's
         yield
         return
@@ -127,8 +146,11 @@ def _signals_as_exceptions():
         signal.signal(signal.SIGINT, _on_sigint)
         yield
     finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        if restore:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+        else:  # the process is ending: what it wrote is final, a signal now changes nothing
+            _final.append(True)
 
 
 def _print_warnings(command: str, caught) -> None:
@@ -149,49 +171,57 @@ def _run(args) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            with write_batch() as written:
+            with write_batch(on_commit=lambda: _final.append(True)) as written:
                 code = int(args._run(args) or 0)
         finally:
             _print_warnings(args.command, caught)
     if not args.quiet:
         for path in written:
             print(f"clmfit {args.command}: wrote {path}", file=sys.stderr)
+    if _late:
+        what = "terminated" if Terminated in _late else "interrupted"
+        print(f"clmfit {args.command}: {what} after every output was written; they are "
+              "complete", file=sys.stderr)
     return code
 
 
 def main(argv=None) -> int:
-    """Run the command line; returns the exit code (0 success, 2 bad input, 1 failure)."""
+    """Run the command line; returns the exit code (0 success, 2 bad input, 1 failure, 130
+    Ctrl-C, 143 SIGTERM). Without ``argv`` it is the program: ``sys.argv``, and the signal
+    handlers are left in place (in their final state) for the rest of the process."""
+    program = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
     # the top level has no option but --version/--help, so a first word that names a
     # subcommand is that subcommand, which alone needs its module imported
-    parser = build_parser(argv[0] if argv and argv[0] in SUBCOMMANDS else None)
-    try:
-        args = parser.parse_args(argv)
-    except _UsageError as exc:
-        print(exc, file=sys.stderr)
-        return 2
-    except SystemExit as exc:  # --help and --version
-        return int(exc.code or 0)
-    if not getattr(args, "command", None):
-        parser.print_help(sys.stderr)
-        return 2
+    name = argv[0] if argv and argv[0] in SUBCOMMANDS else None
+    args = argparse.Namespace(command=name or "")
     try:
         try:
-            with _signals_as_exceptions():
+            with _signals_as_exceptions(restore=not program):  # the imports are interruptible
+                parser = build_parser(name)
+                try:
+                    args = parser.parse_args(argv)
+                except _UsageError as exc:
+                    print(exc, file=sys.stderr)
+                    return 2
+                except SystemExit as exc:  # --help and --version
+                    return int(exc.code or 0)
+                if not getattr(args, "command", None):
+                    parser.print_help(sys.stderr)
+                    return 2
                 return _run(args)
         except Exception:
             if _signalled:  # the signal's exception was turned into another one on its way
                 raise _signalled[0]() from None
             raise
     except ClmfitError as exc:
-        print(f"clmfit {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"{_prog(args)}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except Terminated:
-        print(f"clmfit {args.command}: terminated; nothing half-written was left",
-              file=sys.stderr)
+        print(f"{_prog(args)}: terminated; nothing half-written was left", file=sys.stderr)
         return 143
     except KeyboardInterrupt:
-        print(f"clmfit {args.command}: interrupted", file=sys.stderr)
+        print(f"{_prog(args)}: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         devnull = os.open(os.devnull, os.O_WRONLY)
@@ -200,9 +230,14 @@ def main(argv=None) -> int:
     except Exception as exc:  # a bug: still one line, the traceback on request
         if os.environ.get("CLMFIT_DEBUG"):
             raise
-        print(f"clmfit {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
+        print(f"{_prog(args)}: internal error: {type(exc).__name__}: {_one_line(exc)} "
               "(this is a bug in clmfit; CLMFIT_DEBUG=1 shows the traceback)", file=sys.stderr)
         return 1
+
+
+def _prog(args) -> str:
+    """``clmfit COMMAND``, or ``clmfit`` before the command is known."""
+    return f"clmfit {args.command}" if getattr(args, "command", "") else "clmfit"
 
 
 def _one_line(exc: BaseException) -> str:

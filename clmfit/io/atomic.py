@@ -3,6 +3,9 @@
 Every file clmfit writes goes through :func:`atomic_write`: a temporary file beside the target,
 renamed onto it only when it is complete. Inside :func:`write_batch` the renames wait until the
 whole batch has succeeded, so a command that writes several files writes all of them or none.
+A temporary file is named ``.NAME.clmfit-PID-HOST.XXXXXXXX.tmp`` (the writing process and a
+hash of its host): one a killed process left behind (SIGKILL, a power cut) is removed by
+:func:`remove_stale_temporaries` on the next write into its folder, once its process is gone.
 :func:`check_output_path` checks a path before any work is done, so a wrong ``-o`` costs nothing.
 The name ``-`` means standard output.
 """
@@ -13,8 +16,11 @@ import contextlib
 import contextvars
 import io
 import os
+import re
+import socket
 import sys
 import tempfile
+import zlib
 from pathlib import Path
 
 from clmfit.errors import InputError
@@ -24,6 +30,12 @@ STDOUT = "-"
 
 #: Suffixes matplotlib writes, for figure outputs.
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+#: The host's tag in a temporary file's name (a process id means nothing on another host).
+HOST_TAG = f"{zlib.crc32(socket.gethostname().encode()):08x}"
+#: A temporary file of :func:`atomic_write`: the process id and the host tag.
+_TEMPORARY = re.compile(r"^\..+\.clmfit-(\d+)-([0-9a-f]{8})\.[A-Za-z0-9_]+\.tmp$")
+_CLEANED: set[str] = set()  # folders whose stale temporaries this process removed
 
 _BATCH: contextvars.ContextVar[_Batch | None] = contextvars.ContextVar("clmfit_batch",
                                                                          default=None)
@@ -78,12 +90,16 @@ class _Batch:
         self.stdout: list[str | bytes] = []
         self.written: list[str] = []
 
-    def commit(self) -> None:
+    def rename(self) -> None:
+        """Rename every temporary file onto its target (signals held meanwhile)."""
         with signals_held():
-            for tmp, path in self.pending:
+            while self.pending:
+                tmp, path = self.pending[0]
                 os.replace(tmp, path)
+                self.pending.pop(0)
                 self.written.append(str(path))
-            self.pending.clear()
+
+    def write_stdout(self) -> None:
         for chunk in self.stdout:
             if isinstance(chunk, bytes):
                 sys.stdout.flush()
@@ -103,12 +119,19 @@ class _Batch:
 
 
 @contextlib.contextmanager
-def write_batch():
+def write_batch(on_commit=None):
     """Make every :func:`atomic_write` inside the block all-or-nothing.
 
     Files are written to temporary files as usual, but renamed onto their targets only when the
     block ends without an exception; on an exception (including Ctrl-C) every temporary file is
     removed and no target is touched.
+
+    Parameters
+    ----------
+    on_commit : callable, optional
+        Called with no argument once the block has succeeded, just before the renames: from
+        then on the outputs are final (the command line stops turning signals into exceptions
+        there, so that its exit code says whether they were written).
 
     Yields
     ------
@@ -119,13 +142,63 @@ def write_batch():
     token = _BATCH.set(batch)
     try:
         yield batch.written
+        if on_commit is not None:
+            on_commit()
+        batch.rename()
     except BaseException:
-        batch.discard()
+        batch.discard()  # what is not renamed yet
         raise
     else:
-        batch.commit()
+        batch.write_stdout()
     finally:
         _BATCH.reset(token)
+
+
+def remove_stale_temporaries(folder) -> list[str]:
+    """Remove the temporary files of :func:`atomic_write` in ``folder`` whose process is gone.
+
+    Only names of this module's pattern, made on this host, whose process id is no longer
+    alive are removed; everything else is left (another user's live process included). POSIX
+    only: elsewhere nothing is removed.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+
+    Returns
+    -------
+    list of str
+        The files removed.
+    """
+    removed = []
+    if os.name != "posix":
+        return removed
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        m = _TEMPORARY.match(entry.name)
+        if m is None or m.group(2) != HOST_TAG or _alive(int(m.group(1))):
+            continue
+        with contextlib.suppress(OSError):
+            if entry.is_file(follow_symlinks=False):
+                os.unlink(entry.path)
+                removed.append(entry.path)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` exists (one of another user counts: it cannot be signalled)."""
+    if pid <= 0:
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True
+    return True
 
 
 def file_key(path) -> str:
@@ -205,11 +278,17 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediat
     path = Path(path)
     check_output_path(path)
     folder = path.parent if str(path.parent) else Path(".")
+    key = file_key(folder)
+    if key not in _CLEANED:
+        _CLEANED.add(key)
+        remove_stale_temporaries(folder)
     tmp = None
     try:
         with signals_held():  # the temporary file exists only once tmp names it
             try:
-                fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+                fd, tmp = tempfile.mkstemp(
+                    prefix=f".{path.name}.clmfit-{os.getpid()}-{HOST_TAG}.", suffix=".tmp",
+                    dir=folder)
             except OSError as exc:
                 raise InputError(f"{path}: cannot write in {folder} ({exc.strerror})") from None
         kwargs = {} if "b" in mode else {"encoding": encoding, "newline": ""}
