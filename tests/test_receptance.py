@@ -2,6 +2,7 @@
 
 import itertools
 import json
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -515,3 +516,23 @@ def test_solver_soils_clm_closer_to_halfspace_than_lysmer_and_winkler(name):
                for fd in foundations.values()]
     rms = {r.foundation: r.rms_rel for r in deviation_summary(results).rows}
     assert rms["clm"] < rms["lysmer"] < rms["winkler"]
+
+
+@pytest.mark.parametrize(("kwargs", "field", "words"), [
+    ({"max_theta": 2**24}, "max_theta", "max_theta = 16777216: expected a whole number of 2 to"),
+    ({"max_theta": 64.5}, "max_theta", "max_theta = 64.5"),
+    ({"n_transfer": 10**6}, "n_transfer", "expected 0 to 1000"),
+])
+def test_the_api_checks_every_size_before_any_work(kwargs, field, words):
+    """track_receptance(max_theta=2**24) once ran to phases of gigabytes; the API now makes
+    the command line's checks (and ``max_theta`` its own) before any work."""
+    with pytest.raises(InputError, match=re.escape(words)) as err:
+        track_receptance(TRACK, Foundation("winkler"), FREQ, **kwargs)
+    assert err.value.field == field
+
+
+def test_the_api_refuses_a_run_estimated_beyond_the_limits():
+    with pytest.raises(InputError, match="expected at most 1800 s") as err:
+        track_receptance(TRACK, Foundation("winkler"), np.linspace(1, 100, 90_000),
+                         n_theta=8192)
+    assert err.value.field is None

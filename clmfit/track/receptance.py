@@ -34,7 +34,7 @@ import numpy as np
 from clmfit.errors import InputError
 from clmfit.track.foundations import Foundation, check_pitch, spectra_interpolated
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.receptance_size import MAX_N_THETA
+from clmfit.track.receptance_size import MAX_N_THETA, check_receptance_size
 from clmfit.track.timoshenko import rail_span_stiffness
 
 #: Load positions by name: fraction of the sleeper pitch past sleeper 0.
@@ -250,11 +250,17 @@ def track_receptance(
     rtol : float
         Relative tolerance of the adaptive rule.
     max_theta : int
-        Most phases the adaptive rule may use.
+        Most phases the adaptive rule may use, 2 to :data:`MAX_N_THETA`.
 
     Returns
     -------
     TrackReceptance
+
+    Raises
+    ------
+    InputError
+        Bad frequencies, phases or sizes, or a run beyond the limits of
+        :func:`clmfit.track.receptance_size.check_receptance_size` (checked before any work).
     """
     f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
     if f.size == 0 or np.any(~np.isfinite(f)) or np.any(f <= 0):
@@ -268,6 +274,11 @@ def track_receptance(
     if not 2 <= n0 <= MAX_N_THETA:
         raise InputError(f"n_theta = {n0}: expected 2 to {MAX_N_THETA} Floquet phases",
                          field="n_theta")
+    if isinstance(max_theta, bool) or not isinstance(max_theta, int | np.integer) or not (
+            2 <= max_theta <= MAX_N_THETA):
+        raise InputError(f"max_theta = {max_theta!r}: expected a whole number of 2 to "
+                         f"{MAX_N_THETA} Floquet phases", field="max_theta")
+    check_receptance_size(f.size, None if adaptive else n0, int(n_transfer), 1, len(cells))
     nf, nj = f.size, j.size
     sums = np.zeros((len(cells), 4, nf, nj), dtype=complex)  # load, rail, sleeper, ground
     used = np.zeros(nf, dtype=int)
