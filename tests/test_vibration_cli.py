@@ -136,3 +136,32 @@ def test_the_estimate_bounds_the_measured_peak(files):
         tracemalloc.stop()
         response.check_cost = real
     assert peak < seen[0].memory_bytes < 3 * peak
+
+
+def test_soil_transfer_refuses_a_file_vibration_would_refuse_before_any_work(tmp_path, capsys,
+                                                                            monkeypatch):
+    """50 distances once took 57 s to write 822 MiB that clmfit vibration then refused: the
+    rows are checked against the reader's limit first, and no transfer function is computed."""
+    import clmfit.cli.soil as soil_cli
+    from clmfit.io.transfer_csv import MAX_ROWS
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("computed before the size was checked")
+
+    monkeypatch.setattr(soil_cli, "transfer_functions", no_work)
+    out = tmp_path / "t.csv"
+    distances = ",".join(str(4 + 2 * i) for i in range(50))
+    _refused(["soil", *SOIL, "--n", "3", "--fmin", "1", "--fmax", "100", "--df", "1",
+              "--distances", distances, "--transfer", str(out)], capsys,
+             f"more than the {MAX_ROWS} clmfit vibration reads", [out])
+
+
+def test_soil_transfer_counts_the_writing_in_its_estimate(monkeypatch):
+    """The estimate a transfer run is checked against includes writing its rows."""
+    import clmfit.cli.soil as soil_cli
+    from clmfit.io.transfer_csv import WRITE_ROW_S
+    from clmfit.soil.cost import CostEstimate
+
+    cost = CostEstimate(1.0, 1e6, 0.0, 0.0, 1.0, "x")
+    assert soil_cli.with_writing(cost, 10**6).seconds == pytest.approx(1.0 + 1e6 * WRITE_ROW_S)
+    assert soil_cli.with_writing(cost, 10**6).memory_bytes >= 64e6  # the table written

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import textwrap
@@ -16,6 +17,7 @@ from clmfit.errors import InputError
 from clmfit.io import read_profile, write_spectra
 from clmfit.io.atomic import STDOUT
 from clmfit.io.spectra_csv import MIN_FREQUENCIES
+from clmfit.io.transfer_csv import WRITE_ROW_BYTES, WRITE_ROW_S, check_transfer_rows
 from clmfit.progress import Progress
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
 from clmfit.soil.cost import MAX_MEMORY_BYTES, MAX_SECONDS, check_cost, estimate_soil_cost
@@ -258,14 +260,24 @@ def run(args) -> int:
     freq = frequencies_from_args(args)
     if args.transfer is not None:
         check_transfer_profile(profile)
-        transfer_cost = check_transfer_cost(estimate_transfer_cost(
-            profile, geometry, freq, distances,
-            default_x_max(distances) if args.x_max is None else args.x_max))
+        x_max = default_x_max(distances) if args.x_max is None else args.x_max
+        rows = check_transfer_rows((freq.size, distances.size, check_x_max(x_max, geometry)),
+                                   f"--transfer {args.transfer}")
+        transfer_cost = check_transfer_cost(with_writing(estimate_transfer_cost(
+            profile, geometry, freq, distances, x_max), rows))
     if args.output is not None:
         run_spectra(args, profile, geometry, freq)
     if args.transfer is not None:
         run_transfer(args, profile, geometry, freq, distances, transfer_cost)
     return 0
+
+
+def with_writing(cost, rows: int):
+    """``cost`` with the writing of a transfer CSV of ``rows`` rows added (its time and its
+    table's memory, which the computation's peak has released by then)."""
+    return dataclasses.replace(cost, seconds=cost.seconds + WRITE_ROW_S * rows,
+                               memory_bytes=max(cost.memory_bytes, WRITE_ROW_BYTES * rows
+                                                + 16.0 * rows))
 
 
 def geometry_from_args(args) -> Foundations:

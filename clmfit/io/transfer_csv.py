@@ -43,8 +43,25 @@ from clmfit.soil.transfer_result import TransferFunctions
 FORMAT_KEY = "clmfit-transfer"
 FORMAT_VERSION = "1"
 COLUMNS = ("freq_hz", "x_m", "y_m", "uz_re", "uz_im")
-#: Most rows read (100 frequencies × 8 distances × 2000 offsets).
+#: Most rows written and read (100 frequencies × 8 distances × 2000 offsets): the writer
+#: refuses what the reader (``clmfit vibration``) would.
 MAX_ROWS = 2_000_000
+#: Cost of writing [s per row] (five numbers formatted; measured 6.5 µs on a loaded 2-core
+#: machine) and its table's memory [bytes per row] (measured 64).
+WRITE_ROW_S = 8e-6
+WRITE_ROW_BYTES = 80.0
+
+
+def check_transfer_rows(shape, what: str = "the transfer CSV") -> int:
+    """Raise :class:`InputError` when a table of ``shape`` (frequencies, distances, offsets)
+    has more rows than :func:`read_transfer` reads; return the rows."""
+    nf, nd, nx = (int(v) for v in shape)
+    rows = nf * nd * nx
+    if rows > MAX_ROWS:
+        raise InputError(f"{what} would have {rows} rows ({nf} frequencies x {nd} distances x "
+                         f"{nx} offsets), more than the {MAX_ROWS} clmfit vibration reads: "
+                         "fewer frequencies or distances, or a shorter --x-max")
+    return rows
 
 
 def write_transfer(path, transfer: TransferFunctions) -> None:
@@ -52,6 +69,7 @@ def write_transfer(path, transfer: TransferFunctions) -> None:
     meta = {k: v for k, v in transfer.metadata.items()
             if k not in (FORMAT_KEY, "force_N", "spacing_m", "rayleigh_speed_ms")}
     nf, nd, nx = transfer.H.shape
+    check_transfer_rows(transfer.H.shape, str(path))
     f = np.repeat(transfer.freq_hz, nd * nx)
     y = np.tile(np.repeat(transfer.y_m, nx), nf)
     x = np.tile(transfer.x_m, nf * nd)
