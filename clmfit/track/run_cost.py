@@ -13,10 +13,14 @@ STEP_FIXED_S = 40e-6
 STEP_PER_DOF_S = 0.1e-6
 STEP_FIXED_S_COMPILED = 4e-6
 STEP_PER_DOF_S_COMPILED = 8e-9
-#: Memory of the recorded histories per step [bytes] (11 columns of float64), and per step of
-#: each further recorded column (an axle's contact force, a recorded soil force).
+#: Memory of the recorded histories per step [bytes] (11 columns of float64), per step of
+#: each further recorded column (an axle's contact force), and per step of each recorded soil
+#: force, every copy counted: its compression record, the force made from it, the forces and
+#: the table written when their step is the run's (measured: the peak of a ``--forces`` run
+#: is 0.5 to 0.75 of this count).
 BYTES_PER_STEP = 11 * 8
 BYTES_PER_COLUMN = 8
+BYTES_PER_SOIL_FORCE = 4 * 8
 #: Cost of each axle beyond the first per step [s] (its contact, coupled to the others through
 #: the track): measured 44 µs (reference loop) and 1.4 µs (compiled, 200 sleepers) to 4.9 µs
 #: (compiled, the 26-axle Thalys on 901 sleepers) on the shared 2-core machine; the slow end.
@@ -39,8 +43,9 @@ def step_seconds(n_dof: int, n_axles: int = 1) -> float:
 
 def history_bytes(steps: float, n_axles: int = 1, n_forces: int = 0) -> float:
     """Memory of one run's recorded histories [bytes]: the 11 columns, each axle's contact
-    force and each recorded soil force, per step."""
-    return steps * (BYTES_PER_STEP + BYTES_PER_COLUMN * (n_axles + n_forces))
+    force and each recorded soil force (with its copies), per step."""
+    return steps * (BYTES_PER_STEP + BYTES_PER_COLUMN * n_axles
+                    + BYTES_PER_SOIL_FORCE * n_forces)
 
 
 def cost_text(steps: int, n_dof: int, n_axles: int = 1, n_forces: int = 0) -> str:

@@ -345,7 +345,8 @@ def ballast_force(fe: FETrack, sleepers, elong, u_s, du_back, dt: float) -> np.n
     sleepers : numpy.ndarray of int
         The sleepers of the recorded compressions.
     elong : numpy.ndarray, shape (n_steps + 1, len(sleepers))
-        Δ(u_sleeper − u_below) at every step, from the static start [m].
+        Δ(u_sleeper − u_below) at every step, from the static start [m]; overwritten (the
+        record is the largest array of a run: one more array is made, not six).
     u_s, du_back : numpy.ndarray
         The static start and Δu one step before it [m].
     dt : float
@@ -360,8 +361,19 @@ def ballast_force(fe: FETrack, sleepers, elong, u_s, du_back, dt: float) -> np.n
     """
     if not len(sleepers):
         return np.zeros((len(elong), 0))
-    e = fe.ballast_compression(u_s, sleepers) + elong
-    before = fe.ballast_compression(u_s + du_back, sleepers)[None, :]
-    padded = np.concatenate([before, e, 2 * e[-1:] - e[-2:-1] if len(e) > 1 else e[-1:]])
-    rate = (padded[2:] - padded[:-2]) / (2 * dt)
-    return fe.track.k_b * e + fe.track.d_b * rate
+    e = np.asarray(elong, dtype=float)
+    e += fe.ballast_compression(u_s, sleepers)
+    before = fe.ballast_compression(u_s + du_back, sleepers)
+    # 2 dt ė: central differences, the sample before the start the static state one step back,
+    # after the end 2 e[-1] − e[-2] (a backward difference)
+    out = np.empty_like(e)
+    if len(e) > 1:
+        np.subtract(e[2:], e[:-2], out=out[1:-1])
+        out[0] = e[1] - before
+        out[-1] = 2 * (e[-1] - e[-2])
+    else:
+        out[0] = e[0] - before
+    out *= fe.track.d_b / (2 * dt)
+    e *= fe.track.k_b
+    out += e
+    return out

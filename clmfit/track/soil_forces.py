@@ -127,7 +127,8 @@ def soil_forces(result, fe, output_dt: float = 1e-3, train_name: str = "",
     if np.any(np.diff(sleepers) != 1):
         raise InputError("the run's soil-force sleepers are not contiguous")
     q = output_steps(result.dt, output_dt)
-    F = decimate(RAILS * np.asarray(F1, dtype=float), q)
+    F = decimate(F1, q)  # then doubled: no copy of the whole record
+    F *= RAILS
     F *= edge_taper(F.shape[1], float(fe.track.spacing), taper_m)[None, :]
     t = np.asarray(result.t)[::q]
     x0 = round(float(fe.x_sleepers[sleepers[0]]), 9)  # as the CSV writes it
