@@ -71,3 +71,32 @@ def test_bad_extended_runs_are_one_line_and_exit_2(extended_json, tmp_path, caps
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and not out.exists()
     assert len(err) == 1 and message in err[0]
+
+
+def _wide_chain(K):
+    """The Table 1 CLM as an extended chain, with K − 1 weak further couplings."""
+    from clmfit.extended.model import ExtendedCLM
+
+    base = ExtendedCLM.from_clm(clmfit.CLMParameters(146.8, 36.24e6, 73.56e3, 12.43e6, 8.25e3))
+    rows = [base.coefficients] + [base.coefficients[1:2] * 1e-3] * (K - 1)
+    return ExtendedCLM(base.m_f, base.poles, np.vstack(rows))
+
+
+@pytest.mark.parametrize(("K", "n", "words"), [
+    (1000, 400, "K = 1000 coupling orders, expected at most 50"),
+    (60, 400, "K = 60 coupling orders, expected at most 50"),
+    (30, 25, "K = 30 coupling orders, expected at most 24"),
+])
+def test_a_chain_of_too_many_coupling_orders_is_refused_with_its_step_cost(K, n, words):
+    """K = 1000 on 400 sleepers once ran with no estimate (a step grows with K × sleepers)."""
+    with pytest.raises(clmfit.InputError, match=words) as err:
+        simulate(foundations="clm-extended", extended=_wide_chain(K), n_sleepers=n)
+    assert "µs at this K" in str(err.value)
+
+
+def test_a_run_estimated_beyond_an_hour_is_refused_before_it_starts():
+    """K = 50 on 2000 sleepers at 30 km/h: ~15 ms a step, hours in all: refused with the
+    estimate."""
+    with pytest.raises(clmfit.InputError, match=r"about [\d.]+ h .*expected at most 1 h"):
+        simulate(foundations="clm-extended", extended=_wide_chain(50), n_sleepers=2000,
+                 speed_kmh=30)

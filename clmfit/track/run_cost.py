@@ -26,19 +26,26 @@ BYTES_PER_SOIL_FORCE = 4 * 8
 #: (compiled, the 26-axle Thalys on 901 sleepers) on the shared 2-core machine; the slow end.
 STEP_PER_AXLE_S = 50e-6
 STEP_PER_AXLE_S_COMPILED = 5e-6
-#: Most memory the recorded histories of one run may take [bytes] (2 GiB).
+#: Cost of an extended chain's couplings per step [s per coupling order and sleeper]: measured
+#: 0.1 µs (K = 8 to 64 on 100 sleepers, compiled, the shared 2-core machine); the slow end.
+STEP_PER_COUPLING_S = 0.15e-6
+#: Most memory the recorded histories of one run may take [bytes] (2 GiB), and most estimated
+#: wall time of the runs of one command [s].
 MAX_HISTORY_BYTES = 2 * 2**30
+MAX_RUN_SECONDS = 3600.0
 
 
-def step_seconds(n_dof: int, n_axles: int = 1) -> float:
-    """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom and
-    ``n_axles`` axles (compiled stepping when numba is installed, else the reference loop)."""
+def step_seconds(n_dof: int, n_axles: int = 1, couplings: int = 0) -> float:
+    """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom, ``n_axles``
+    axles and ``couplings`` = K × sleepers of an extended chain (compiled stepping when numba
+    is installed, else the reference loop)."""
     from clmfit.track import stepping
 
+    extra = STEP_PER_COUPLING_S * couplings
     if stepping.available():
         return (STEP_FIXED_S_COMPILED + STEP_PER_DOF_S_COMPILED * n_dof
-                + STEP_PER_AXLE_S_COMPILED * (n_axles - 1))
-    return STEP_FIXED_S + STEP_PER_DOF_S * n_dof + STEP_PER_AXLE_S * (n_axles - 1)
+                + STEP_PER_AXLE_S_COMPILED * (n_axles - 1) + extra)
+    return STEP_FIXED_S + STEP_PER_DOF_S * n_dof + STEP_PER_AXLE_S * (n_axles - 1) + extra
 
 
 def history_bytes(steps: float, n_axles: int = 1, n_forces: int = 0) -> float:
@@ -48,9 +55,10 @@ def history_bytes(steps: float, n_axles: int = 1, n_forces: int = 0) -> float:
                     + BYTES_PER_SOIL_FORCE * n_forces)
 
 
-def cost_text(steps: int, n_dof: int, n_axles: int = 1, n_forces: int = 0) -> str:
+def cost_text(steps: int, n_dof: int, n_axles: int = 1, n_forces: int = 0,
+              couplings: int = 0) -> str:
     """The estimated wall time and memory of ``steps`` steps, as a refusal states them."""
-    secs = steps * step_seconds(n_dof, n_axles)
+    secs = steps * step_seconds(n_dof, n_axles, couplings)
     mem = history_bytes(steps, n_axles, n_forces)
     when = f"{secs:.3g} s" if secs < 3600 else f"{secs / 3600:.3g} h"
     return f"about {when} and {mem / 2**30:.3g} GiB of memory"
