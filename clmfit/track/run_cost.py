@@ -6,6 +6,8 @@ the slow end of ``benchmarks/bench_simulate.py`` on a loaded 2-core machine.
 
 from __future__ import annotations
 
+from clmfit.errors import InputError
+
 #: Cost model of a step [s]: a fixed part plus a part per degree of freedom, the slow end of
 #: ``benchmarks/bench_simulate.py`` on a loaded 2-core machine, for the numpy reference loop
 #: and (with numba) the compiled stepping.
@@ -33,6 +35,8 @@ STEP_PER_COUPLING_S = 0.15e-6
 #: wall time of the runs of one command [s].
 MAX_HISTORY_BYTES = 2 * 2**30
 MAX_RUN_SECONDS = 3600.0
+#: Most coupling orders K of an extended chain a run takes (its step's cost grows with K).
+MAX_COUPLING_ORDERS = 50
 
 
 def step_seconds(n_dof: int, n_axles: int = 1, couplings: int = 0) -> float:
@@ -62,3 +66,35 @@ def cost_text(steps: int, n_dof: int, n_axles: int = 1, n_forces: int = 0,
     mem = history_bytes(steps, n_axles, n_forces)
     when = f"{secs:.3g} s" if secs < 3600 else f"{secs / 3600:.3g} h"
     return f"about {when} and {mem / 2**30:.3g} GiB of memory"
+
+
+def check_couplings(cases, n_sleepers: int) -> int:
+    """Refuse an extended chain of more coupling orders than :data:`MAX_COUPLING_ORDERS` or
+    than the track has sleepers; return the largest K × sleepers (the cost model's term)."""
+    couplings = 0
+    for c in cases:
+        if c.foundation != "clm-extended":
+            continue
+        K = c.soil.K
+        if not K <= min(MAX_COUPLING_ORDERS, n_sleepers - 1):
+            raise InputError(
+                f"{c.label} foundation (from {c.origin or 'the given set'}): K = {K} coupling "
+                f"orders, expected at most {min(MAX_COUPLING_ORDERS, n_sleepers - 1)} (at most "
+                f"{MAX_COUPLING_ORDERS}, and fewer than the {n_sleepers} sleepers; a step costs "
+                f"~{1e6 * step_seconds(0, 1, K * n_sleepers):.3g} µs at this K)")
+        couplings = max(couplings, K * n_sleepers)
+    return couplings
+
+
+def check_run_cost(steps: float, n_dof: int, n_axles: int, n_forces: int, couplings: int,
+                   what: str) -> None:
+    """Raise :class:`InputError` for runs of ``steps`` steps in all estimated above
+    :data:`MAX_RUN_SECONDS` or :data:`MAX_HISTORY_BYTES`; ``what`` states the runs."""
+    cost = cost_text(int(steps), n_dof, n_axles, n_forces, couplings)
+    if steps * step_seconds(n_dof, n_axles, couplings) > MAX_RUN_SECONDS:
+        raise InputError(f"{what}: {cost}; expected at most {MAX_RUN_SECONDS / 3600:g} h: fewer "
+                         "sleepers, a shorter run, or a chain of fewer coupling orders")
+    if history_bytes(steps, n_axles, n_forces) > MAX_HISTORY_BYTES:
+        raise InputError(f"{what} recording {n_forces} soil forces and {n_axles} contact forces: "
+                         f"{cost}; expected at most {MAX_HISTORY_BYTES / 2**30:g} GiB: shorten "
+                         "--forces-length or raise --dt")

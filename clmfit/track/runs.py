@@ -26,7 +26,8 @@ from clmfit.track.run_cases import check_extended_case
 from clmfit.track.run_cost import (  # noqa: F401 (the cost model, named here too)
     BYTES_PER_STEP,
     MAX_HISTORY_BYTES,
-    MAX_RUN_SECONDS,
+    check_couplings,
+    check_run_cost,
     cost_text,
     history_bytes,
     step_seconds,
@@ -53,8 +54,6 @@ MAX_SLEEPERS = 2000
 MAX_ELEMENTS_PER_BAY = 16
 #: Most time steps of one command, all cases together (~3 min at 100 µs per step).
 MAX_STEPS = 2_000_000
-#: Most coupling orders K of an extended chain a run takes (its step's cost grows with K).
-MAX_COUPLING_ORDERS = 50
 #: Most animation frames (each is a GIF frame: ~0.1 s to encode).
 MAX_FRAMES = 1000
 #: Default output step of the soil forces [s] (1 kHz: the transfer's band up to 500 Hz), and
@@ -193,24 +192,6 @@ def _check_track_size(track: TrackParameters, n_sleepers: int, elements_per_bay:
         )
 
 
-def _check_couplings(cases, n_sleepers: int) -> int:
-    """Refuse an extended chain of more coupling orders than :data:`MAX_COUPLING_ORDERS` or
-    than the track has sleepers; return the largest K × sleepers (the cost model's term)."""
-    couplings = 0
-    for c in cases:
-        if c.foundation != "clm-extended":
-            continue
-        K = c.soil.K
-        if not K <= min(MAX_COUPLING_ORDERS, n_sleepers - 1):
-            raise InputError(
-                f"{c.label} foundation (from {c.origin or 'the given set'}): K = {K} coupling "
-                f"orders, expected at most {min(MAX_COUPLING_ORDERS, n_sleepers - 1)} (at most "
-                f"{MAX_COUPLING_ORDERS}, and fewer than the {n_sleepers} sleepers; a step costs "
-                f"~{1e6 * step_seconds(0, 1, K * n_sleepers):.3g} µs at this K)")
-        couplings = max(couplings, K * n_sleepers)
-    return couplings
-
-
 def _check_forces(forces_length_m, forces_dt: float, forces_taper_m) -> float:
     """Check the soil-force options; return the taper [m] (a quarter of the window by
     default)."""
@@ -219,9 +200,8 @@ def _check_forces(forces_length_m, forces_dt: float, forces_taper_m) -> float:
         raise InputError(f"--forces-length {forces_length_m:g}: expected a window of more than "
                          f"0 and at most {MAX_FORCES_LENGTH_M:g} m", field="forces_length_m")
     if not (math.isfinite(forces_dt) and MIN_FORCES_DT_S <= forces_dt <= MAX_FORCES_DT_S):
-        raise InputError(f"--forces-dt {forces_dt:g}: expected an output step of at least "
-                         f"{MIN_FORCES_DT_S:g} and at most {MAX_FORCES_DT_S:g} s (the steps "
-                         "clmfit vibration reads)", field="forces_dt")
+        raise InputError(f"--forces-dt {forces_dt:g}: expected at least {MIN_FORCES_DT_S:g} and "
+                         f"at most {MAX_FORCES_DT_S:g} s", field="forces_dt")
     if forces_length_m is None:
         return 0.0
     if forces_taper_m is None:
@@ -346,7 +326,7 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     n_sleepers = (100 if n_sleepers is None else n_sleepers) if layout is None \
         else layout.n_sleepers
     _check_track_size(track, n_sleepers, elements_per_bay, clearance_m)
-    couplings = _check_couplings(cases, n_sleepers)
+    couplings = check_couplings(cases, n_sleepers)
     lead = train.vehicles[0]
     if c_h is None:
         c_h = hertz_constant(lead.wheel_radius, lead.rail_radius)
@@ -364,25 +344,16 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     # a float count first: a tiny dt or speed must not build a huge integer or array
     per_case = (x1 - x0) / (speed * dt)
     total = per_case * len(cases)
-    cost = cost_text(int(total), fes[0].n_dof + 3 * train.n_axles, train.n_axles, len(window),
-                     couplings)
-    seconds = total * step_seconds(fes[0].n_dof + 3 * train.n_axles, train.n_axles, couplings)
+    dof = fes[0].n_dof + 3 * train.n_axles
+    cost = cost_text(int(total), dof, train.n_axles, len(window), couplings)
     if total > MAX_STEPS:
         raise InputError(
             f"--speed {speed_kmh:g} km/h, time step {dt:g} s ({how}), {x1 - x0:.4g} m run: "
             f"{total:.3g} time steps for {len(cases)} case(s), {cost}; expected at most "
             f"{MAX_STEPS}: raise --speed or --dt, or shorten the track"
         )
-    if seconds > MAX_RUN_SECONDS:
-        raise InputError(
-            f"{total:.3g} time steps for {len(cases)} case(s) on {n_sleepers} sleepers: {cost}; "
-            f"expected at most {MAX_RUN_SECONDS / 3600:g} h: fewer sleepers, a shorter run, or "
-            "a chain of fewer coupling orders")
-    if history_bytes(total, train.n_axles, len(window)) > MAX_HISTORY_BYTES:
-        raise InputError(
-            f"{total:.3g} time steps for {len(cases)} case(s) recording {len(window)} soil "
-            f"forces and {train.n_axles} contact forces: {cost}; expected at most "
-            f"{MAX_HISTORY_BYTES / 2**30:g} GiB: shorten --forces-length or raise --dt")
+    check_run_cost(total, dof, train.n_axles, len(window), couplings,
+                   f"{total:.3g} time steps for {len(cases)} case(s)")
     n_steps = step_count(x0, x1, speed, dt)
     return RunPlan(tuple(cases), fes, lead, float(c_h), speed, float(dt), how, modes,
                    float(x0), float(x1), n_steps, int(n_frames), int(n_sleepers),
