@@ -161,3 +161,35 @@ def test_the_cutting_planes_reach_the_minimiser_under_every_row():
     # without the rows between grid points the minimiser dissipates negatively there
     y_grid, _ = _solve_cvxpy("CLARABEL", R, qb, G[:-w_min.size], np.zeros(G.shape[0] - w_min.size))
     assert passivity_margin(model_from_x(y_grid / col, 2, poles), *grids) < -1e-5
+
+
+def _resampled(spectra, n_freq):
+    """The spectra interpolated onto ``n_freq`` frequencies of their band (cheap, no solve)."""
+    import dataclasses
+
+    f = np.linspace(spectra.freq_hz[0], spectra.freq_hz[-1], n_freq)
+    X = np.stack([np.interp(f, spectra.freq_hz, spectra.X[:, j].real)
+                  + 1j * np.interp(f, spectra.freq_hz, spectra.X[:, j].imag)
+                  for j in range(spectra.X.shape[1])], axis=1)
+    return dataclasses.replace(spectra, freq_hz=f, X=X)
+
+
+@pytest.mark.parametrize(("n_freq", "kwargs", "words"), [
+    (9901, {"neighbours": 6, "order": 16}, "9901 frequencies up to K = 6, order 16 would take"),
+    (9901, {}, "9901 frequencies up to K = 6, order 8 would take"),  # the largest size tried
+])
+def test_an_extended_fit_too_big_for_memory_is_refused_before_any_work(n_freq, kwargs, words,
+                                                                       monkeypatch):
+    """9901 frequencies at K = 6, order 16 once took 4.7 GB with no estimate."""
+    import clmfit.extended.fit as fit
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("fitted before the size was checked")
+
+    monkeypatch.setattr(fit, "soil_impedance", no_work)
+    big = _resampled(clmfit.load_spectra(ROOT / "datasets" / "table1_soil.csv"), n_freq)
+    with pytest.raises(InputError, match=words) as err:
+        fit.fit_clm_extended(big, **kwargs)
+    gib = float(str(err.value).split("would take ~")[1].split(" GiB")[0])
+    assert 2 < gib < 6, err.value
+    assert fit.fit_memory(100, 6, 16) < 0.15 * fit.MAX_FIT_BYTES  # a usual band is far below

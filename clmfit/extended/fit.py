@@ -40,6 +40,12 @@ N_THETA_FIT = 33
 #: The largest error may be this many times the tolerance (the issue's 1 % RMS, 3 % max).
 MAX_TO_RMS = 3.0
 DEFAULT_FMAX_HZ = 100.0
+#: Most memory a fit may take [bytes], and its model [bytes per column of the design]: 12
+#: copies of the (frequencies x phases) rows and the passivity grids' rows (measured peak 0.6
+#: to 0.7 of it, nf = 200 to 1600, (K, order) = (3, 8) and (6, 16)).
+MAX_FIT_BYTES = 2 * 2**30
+FIT_COPIES = 12
+PASSIVITY_ROWS = 190_000
 WEIGHTING = ("relative impedance error |P - 1/C|/|1/C| (to first order that of the compliance), "
              "uniform over the band's frequencies and theta in [0, pi]")
 
@@ -67,11 +73,32 @@ def _checked(spectra: Spectra, fmin, fmax, neighbours, order, tolerance) -> Spec
     if not (np.isfinite(tolerance) and 0 < tolerance < 1):
         raise InputError(f"tolerance {tolerance:g}: expected a fraction in (0, 1), e.g. 0.01",
                          field="tolerance")
+    check_fit_memory(band, min(MAX_NEIGHBOURS, band.n) if neighbours is None else int(neighbours),
+                     MAX_ORDER if order is None else int(order))
     C = band.X.sum(axis=1)
     if np.any(~np.isfinite(band.X)) or np.any(C == 0):
         raise InputError(f"{spectra.source}: the spectra hold non-finite or zero compliances "
                          "in the band")
     return band
+
+
+def fit_memory(n_freq: int, neighbours: int, order: int) -> float:
+    """Estimated peak memory [bytes] of fitting K = ``neighbours``, ``order`` poles on
+    ``n_freq`` frequencies: every copy of the design's (K+1)(2+order) columns counted."""
+    cols = (neighbours + 1) * (2 + order)
+    return 8.0 * cols * (FIT_COPIES * n_freq * N_THETA_FIT + PASSIVITY_ROWS)
+
+
+def check_fit_memory(band: Spectra, neighbours: int, order: int) -> None:
+    """Raise :class:`InputError`, before any work, for a fit estimated above
+    :data:`MAX_FIT_BYTES` (the largest size it would try)."""
+    need = fit_memory(band.freq_hz.size, neighbours, order)
+    if need > MAX_FIT_BYTES:
+        raise InputError(
+            f"{band.source}: an extended fit of {band.freq_hz.size} frequencies up to K = "
+            f"{neighbours}, order {order} would take ~{need / 2**30:.3g} GiB, more than the "
+            f"{MAX_FIT_BYTES / 2**30:g} GiB limit: a narrower band or a coarser frequency step, "
+            "fewer neighbours or poles")
 
 
 def fit_clm_extended(spectra: Spectra, neighbours: int | None = None, order: int | None = None,
