@@ -28,6 +28,8 @@ SOIL_KEYS = ("E_pa", "rho_kgm3", "nu", "beta_s")
 MATCH_RTOL = 1e-4
 #: Bytes hashed at most per input file (a larger file is hashed on its first bytes and size).
 MAX_HASH_BYTES = 256 * 2**20
+#: Bytes hashed at a time.
+HASH_CHUNK_BYTES = 2**16
 #: The soil of the paper's Table 1 (its manual CLM set is the default of every command).
 TABLE1_SOIL = {"E_pa": 160e6, "rho_kgm3": 1600.0, "nu": 0.30, "beta_s": 4e-4}
 #: The text every message uses for the paper's set.
@@ -271,8 +273,12 @@ def file_record(path, kind: str = "") -> dict:
     name = os.fspath(path)
     digest = hashlib.sha256()
     try:
-        with open(name, "rb") as fh:
-            digest.update(fh.read(MAX_HASH_BYTES))
+        with open(name, "rb") as fh:  # in chunks: read(n) allocates n bytes up front
+            for _ in range(MAX_HASH_BYTES // HASH_CHUNK_BYTES):
+                chunk = fh.read(HASH_CHUNK_BYTES)
+                if not chunk:
+                    break
+                digest.update(chunk)
         sha = digest.hexdigest()
     except OSError:
         sha = ""

@@ -43,7 +43,7 @@ from clmfit.plotting import plain_log_ticks
 from clmfit.track.foundations import Foundation, check_pitch, spectra_interpolated
 from clmfit.track.frequencies import MAX_RECEPTANCE_HZ
 from clmfit.track.parameters import TrackParameters, track_arg
-from clmfit.track.receptance_size import MAX_N_THETA
+from clmfit.track.receptance_size import MAX_N_THETA, check_receptance_size
 from clmfit.track.timoshenko import rail_span_stiffness
 
 #: Load positions by name: fraction of the sleeper pitch past sleeper 0.
@@ -260,11 +260,17 @@ def track_receptance(
     rtol : float
         Relative tolerance of the adaptive rule.
     max_theta : int
-        Most phases the adaptive rule may use.
+        Most phases the adaptive rule may use, 2 to :data:`MAX_N_THETA`.
 
     Returns
     -------
     TrackReceptance
+
+    Raises
+    ------
+    InputError
+        Bad frequencies, phases or sizes, or a run beyond the limits of
+        :func:`clmfit.track.receptance_size.check_receptance_size` (checked before any work).
     """
     track = track_arg(track)
     foundation = check_object(foundation, "foundation", Foundation)
@@ -287,6 +293,7 @@ def track_receptance(
     if not 2 <= n0 <= MAX_N_THETA:
         raise InputError(f"n_theta = {n0}: expected 2 to {MAX_N_THETA} Floquet phases",
                          field="n_theta")
+    check_receptance_size(f.size, None if adaptive else n0, int(n_transfer), 1, len(cells))
     nf, nj = f.size, j.size
     sums = np.zeros((len(cells), 4, nf, nj), dtype=complex)  # load, rail, sleeper, ground
     used = np.zeros(nf, dtype=int)

@@ -6,6 +6,8 @@ the slow end of ``benchmarks/bench_simulate.py`` on a loaded 2-core machine.
 
 from __future__ import annotations
 
+from clmfit.errors import InputError
+
 #: Cost model of a step [s]: a fixed part plus a part per degree of freedom, the slow end of
 #: ``benchmarks/bench_simulate.py`` on a loaded 2-core machine, for the numpy reference loop
 #: and (with numba) the compiled stepping.
@@ -13,39 +15,86 @@ STEP_FIXED_S = 40e-6
 STEP_PER_DOF_S = 0.1e-6
 STEP_FIXED_S_COMPILED = 4e-6
 STEP_PER_DOF_S_COMPILED = 8e-9
-#: Memory of the recorded histories per step [bytes] (11 columns of float64), and per step of
-#: each further recorded column (an axle's contact force, a recorded soil force).
+#: Memory of the recorded histories per step [bytes] (11 columns of float64), per step of
+#: each further recorded column (an axle's contact force), and per step of each recorded soil
+#: force, every copy counted: its compression record, the force made from it, the forces and
+#: the table written when their step is the run's (measured: the peak of a ``--forces`` run
+#: is 0.5 to 0.75 of this count).
 BYTES_PER_STEP = 11 * 8
 BYTES_PER_COLUMN = 8
+BYTES_PER_SOIL_FORCE = 4 * 8
 #: Cost of each axle beyond the first per step [s] (its contact, coupled to the others through
 #: the track): measured 44 µs (reference loop) and 1.4 µs (compiled, 200 sleepers) to 4.9 µs
 #: (compiled, the 26-axle Thalys on 901 sleepers) on the shared 2-core machine; the slow end.
 STEP_PER_AXLE_S = 50e-6
 STEP_PER_AXLE_S_COMPILED = 5e-6
-#: Most memory the recorded histories of one run may take [bytes] (2 GiB).
+#: Cost of an extended chain's couplings per step [s per coupling order and sleeper]: measured
+#: 0.1 µs (K = 8 to 64 on 100 sleepers, compiled, the shared 2-core machine); the slow end.
+STEP_PER_COUPLING_S = 0.15e-6
+#: Most memory the recorded histories of one run may take [bytes] (2 GiB), and most estimated
+#: wall time of the runs of one command [s].
 MAX_HISTORY_BYTES = 2 * 2**30
+MAX_RUN_SECONDS = 3600.0
+#: Most coupling orders K of an extended chain a run takes (its step's cost grows with K).
+MAX_COUPLING_ORDERS = 50
 
 
-def step_seconds(n_dof: int, n_axles: int = 1) -> float:
-    """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom and
-    ``n_axles`` axles (compiled stepping when numba is installed, else the reference loop)."""
+def step_seconds(n_dof: int, n_axles: int = 1, couplings: int = 0) -> float:
+    """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom, ``n_axles``
+    axles and ``couplings`` = K × sleepers of an extended chain (compiled stepping when numba
+    is installed, else the reference loop)."""
     from clmfit.track import stepping
 
+    extra = STEP_PER_COUPLING_S * couplings
     if stepping.available():
         return (STEP_FIXED_S_COMPILED + STEP_PER_DOF_S_COMPILED * n_dof
-                + STEP_PER_AXLE_S_COMPILED * (n_axles - 1))
-    return STEP_FIXED_S + STEP_PER_DOF_S * n_dof + STEP_PER_AXLE_S * (n_axles - 1)
+                + STEP_PER_AXLE_S_COMPILED * (n_axles - 1) + extra)
+    return STEP_FIXED_S + STEP_PER_DOF_S * n_dof + STEP_PER_AXLE_S * (n_axles - 1) + extra
 
 
 def history_bytes(steps: float, n_axles: int = 1, n_forces: int = 0) -> float:
     """Memory of one run's recorded histories [bytes]: the 11 columns, each axle's contact
-    force and each recorded soil force, per step."""
-    return steps * (BYTES_PER_STEP + BYTES_PER_COLUMN * (n_axles + n_forces))
+    force and each recorded soil force (with its copies), per step."""
+    return steps * (BYTES_PER_STEP + BYTES_PER_COLUMN * n_axles
+                    + BYTES_PER_SOIL_FORCE * n_forces)
 
 
-def cost_text(steps: int, n_dof: int, n_axles: int = 1, n_forces: int = 0) -> str:
+def cost_text(steps: int, n_dof: int, n_axles: int = 1, n_forces: int = 0,
+              couplings: int = 0) -> str:
     """The estimated wall time and memory of ``steps`` steps, as a refusal states them."""
-    secs = steps * step_seconds(n_dof, n_axles)
+    secs = steps * step_seconds(n_dof, n_axles, couplings)
     mem = history_bytes(steps, n_axles, n_forces)
     when = f"{secs:.3g} s" if secs < 3600 else f"{secs / 3600:.3g} h"
     return f"about {when} and {mem / 2**30:.3g} GiB of memory"
+
+
+def check_couplings(cases, n_sleepers: int) -> int:
+    """Refuse an extended chain of more coupling orders than :data:`MAX_COUPLING_ORDERS` or
+    than the track has sleepers; return the largest K × sleepers (the cost model's term)."""
+    couplings = 0
+    for c in cases:
+        if c.foundation != "clm-extended":
+            continue
+        K = c.soil.K
+        if not K <= min(MAX_COUPLING_ORDERS, n_sleepers - 1):
+            raise InputError(
+                f"{c.label} foundation (from {c.origin or 'the given set'}): K = {K} coupling "
+                f"orders, expected at most {min(MAX_COUPLING_ORDERS, n_sleepers - 1)} (at most "
+                f"{MAX_COUPLING_ORDERS}, and fewer than the {n_sleepers} sleepers; a step costs "
+                f"~{1e6 * step_seconds(0, 1, K * n_sleepers):.3g} µs at this K)")
+        couplings = max(couplings, K * n_sleepers)
+    return couplings
+
+
+def check_run_cost(steps: float, n_dof: int, n_axles: int, n_forces: int, couplings: int,
+                   what: str) -> None:
+    """Raise :class:`InputError` for runs of ``steps`` steps in all estimated above
+    :data:`MAX_RUN_SECONDS` or :data:`MAX_HISTORY_BYTES`; ``what`` states the runs."""
+    cost = cost_text(int(steps), n_dof, n_axles, n_forces, couplings)
+    if steps * step_seconds(n_dof, n_axles, couplings) > MAX_RUN_SECONDS:
+        raise InputError(f"{what}: {cost}; expected at most {MAX_RUN_SECONDS / 3600:g} h: fewer "
+                         "sleepers, a shorter run, or a chain of fewer coupling orders")
+    if history_bytes(steps, n_axles, n_forces) > MAX_HISTORY_BYTES:
+        raise InputError(f"{what} recording {n_forces} soil forces and {n_axles} contact forces: "
+                         f"{cost}; expected at most {MAX_HISTORY_BYTES / 2**30:g} GiB: shorten "
+                         "--forces-length or raise --dt")

@@ -25,6 +25,8 @@ from clmfit.track.run_cases import check_extended_case, check_extended_tracks
 from clmfit.track.run_cost import (  # noqa: F401 (the cost model, named here too)
     BYTES_PER_STEP,
     MAX_HISTORY_BYTES,
+    check_couplings,
+    check_run_cost,
     cost_text,
     history_bytes,
     step_seconds,
@@ -43,6 +45,7 @@ from clmfit.track.simulate import (
 )
 from clmfit.track.train import Train
 from clmfit.track.vehicle import VehicleParameters
+from clmfit.vibration.forces import DT_LIMITS_S
 
 #: Most sleepers of a run's track (1.2 km at 0.6 m; ~20 000 degrees of freedom).
 MAX_SLEEPERS = 2000
@@ -53,9 +56,9 @@ MAX_STEPS = 2_000_000
 #: Most animation frames (each is a GIF frame: ~0.1 s to encode).
 MAX_FRAMES = 1000
 #: Default output step of the soil forces [s] (1 kHz: the transfer's band up to 500 Hz), and
-#: the longest; the longest recorded window [m].
+#: the shortest and longest, those ``clmfit vibration`` reads; the longest recorded window [m].
 FORCES_DT_S = 1e-3
-MAX_FORCES_DT_S = 0.05
+MIN_FORCES_DT_S, MAX_FORCES_DT_S = DT_LIMITS_S
 MAX_FORCES_LENGTH_M = 1000.0
 #: The run's parameters, as their checks here and in clmfit.simulate name them (``field``).
 FIELDS = ("forces_dt", "forces_length_m", "forces_taper_m", "speed_kmh", "n_sleepers",
@@ -197,9 +200,9 @@ def _check_forces(forces_length_m, forces_dt: float, forces_taper_m) -> float:
                                             and 0 < forces_length_m <= MAX_FORCES_LENGTH_M):
         raise InputError(f"forces_length_m {forces_length_m:g}: expected a window of more than "
                          f"0 and at most {MAX_FORCES_LENGTH_M:g} m", field="forces_length_m")
-    if not (math.isfinite(forces_dt) and 0 < forces_dt <= MAX_FORCES_DT_S):
-        raise InputError(f"forces_dt {forces_dt:g}: expected an output step of more than 0 "
-                         f"and at most {MAX_FORCES_DT_S:g} s", field="forces_dt")
+    if not (math.isfinite(forces_dt) and MIN_FORCES_DT_S <= forces_dt <= MAX_FORCES_DT_S):
+        raise InputError(f"forces_dt {forces_dt:g}: expected at least {MIN_FORCES_DT_S:g} and "
+                         f"at most {MAX_FORCES_DT_S:g} s", field="forces_dt")
     if forces_length_m is None:
         return 0.0
     if forces_taper_m is None:
@@ -324,6 +327,7 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     n_sleepers = (100 if n_sleepers is None else n_sleepers) if layout is None \
         else layout.n_sleepers
     _check_track_size(track, n_sleepers, elements_per_bay, clearance_m)
+    couplings = check_couplings(cases, n_sleepers)
     check_extended_tracks(cases, n_sleepers)
     lead = train.vehicles[0]
     if c_h is None:
@@ -342,18 +346,16 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     # a float count first: a tiny dt or speed must not build a huge integer or array
     per_case = (x1 - x0) / (speed * dt)
     total = per_case * len(cases)
-    cost = cost_text(int(total), fes[0].n_dof + 3 * train.n_axles, train.n_axles, len(window))
+    dof = fes[0].n_dof + 3 * train.n_axles
+    cost = cost_text(int(total), dof, train.n_axles, len(window), couplings)
     if total > MAX_STEPS:
         raise InputError(
             f"--speed {speed_kmh:g} km/h, time step {dt:g} s ({how}), {x1 - x0:.4g} m run: "
             f"{total:.3g} time steps for {len(cases)} case(s), {cost}; expected at most "
             f"{MAX_STEPS}: raise --speed or --dt, or shorten the track"
         )
-    if history_bytes(total, train.n_axles, len(window)) > MAX_HISTORY_BYTES:
-        raise InputError(
-            f"{total:.3g} time steps for {len(cases)} case(s) recording {len(window)} soil "
-            f"forces and {train.n_axles} contact forces: {cost}; expected at most "
-            f"{MAX_HISTORY_BYTES / 2**30:g} GiB: shorten --forces-length or raise --dt")
+    check_run_cost(total, dof, train.n_axles, len(window), couplings,
+                   f"{total:.3g} time steps for {len(cases)} case(s)")
     n_steps = step_count(x0, x1, speed, dt)
     return RunPlan(tuple(cases), fes, lead, float(c_h), speed, float(dt), how, modes,
                    float(x0), float(x1), n_steps, int(n_frames), int(n_sleepers),
