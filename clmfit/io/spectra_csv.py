@@ -46,7 +46,7 @@ from clmfit.io.spectra_records import (  # noqa: F401 (the limits, re-exported)
     spectra_from_records,
 )
 from clmfit.io.text import read_text
-from clmfit.io.units import per_newton
+from clmfit.io.units import check_frequency_unit, per_newton
 from clmfit.spectra import Spectra
 
 FORMAT_KEY = "clmfit-spectra"
@@ -121,6 +121,10 @@ def read_spectra(path) -> Spectra:
             f"{name}: line {header_line}: missing column(s) {', '.join(missing)}; expected "
             "'freq_hz,x_m,uz_re,uz_im' or 'freq_hz' with 'uz_re@X,uz_im@X' pairs"
         )
+    check_frequency_unit(freq, "hz", f"{name}: column freq_hz", hint=(
+        "if they are rad/s, rewrite the file in Hz: clmfit convert "
+        f"{name} --format table --columns freq=freq_hz,x=x_m,re=uz_re,im=uz_im "
+        "--freq-unit rad/s -o FILE"))
     return spectra_from_records(
         freq, x, per_newton(uz, force, name, lines), source=name, spacing_m=spacing,
         metadata=metadata, lines=lines,

@@ -33,7 +33,10 @@ def to_hz(freq, unit: str) -> np.ndarray:
     return f / (2 * math.pi) if normalise_freq_unit(unit) == "rad/s" else f
 
 
-def check_frequency_unit(freq, unit: str, source: str) -> str | None:
+_HINT = "give --freq-unit rad/s if they are rad/s"
+
+
+def check_frequency_unit(freq, unit: str, source: str, hint: str = _HINT) -> str | None:
     """Warn (:class:`ClmfitWarning`) when frequencies read as Hz look like rad/s.
 
     The test: the distinct values, divided by 2π, lie on a regular grid of a round step
@@ -49,6 +52,8 @@ def check_frequency_unit(freq, unit: str, source: str) -> str | None:
         The unit they were declared in.
     source : str
         Name used in the message.
+    hint : str
+        What the message tells to do when they are rad/s.
 
     Returns
     -------
@@ -63,7 +68,7 @@ def check_frequency_unit(freq, unit: str, source: str) -> str | None:
     msg = (
         f"{source}: the frequencies ({f[0]:g} … {f[-1]:g}) look like rad/s (divided by 2π they "
         f"are {f[0] / (2 * math.pi):.6g} … {f[-1] / (2 * math.pi):.6g} Hz on a round step); "
-        "they were read as Hz; give --freq-unit rad/s if they are rad/s"
+        f"they were read as Hz; {hint}"
     )
     warnings.warn(msg, ClmfitWarning, stacklevel=3)
     return msg
