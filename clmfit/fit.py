@@ -44,7 +44,7 @@ from clmfit.calibration import (  # noqa: F401 (the result and its constants, re
 from clmfit.errors import InputError
 from clmfit.lsq import covariance, solve_constrained_lstsq
 from clmfit.model import CONSTRAINTS, PARAMETER_NAMES, CLMParameters
-from clmfit.spectra import Spectra, check_direction, spectra_impedances
+from clmfit.spectra import Spectra, check_direction, check_symmetry, spectra_impedances
 
 WEIGHTINGS = ("relative", "absolute")
 DEFAULT_FMAX_HZ = 100.0
@@ -237,6 +237,7 @@ def fit_clm(
     """
     check_direction(spectra)
     s, fmin, fmax = _band(spectra, fmin_hz, fmax_hz, n)
+    check_symmetry(s)
     if s.n == 0:
         raise InputError(
             f"{spectra.source}: only the loaded foundation (x = 0) is given; with no "

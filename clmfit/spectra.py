@@ -9,11 +9,19 @@ paper's Eqs. (2)–(3) turn it into the two impedances
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from clmfit.errors import InputError
+from clmfit.errors import ClmfitWarning, InputError
+
+#: Largest :func:`asymmetry` of spectra that are calibrated (a row of foundations loaded at
+#: its centre answers symmetrically; FE meshes not quite symmetric about the load differ by
+#: a fraction of a percent).
+SYMMETRY_TOLERANCE = 0.05
+#: Asymmetry above which a calibration warns, below :data:`SYMMETRY_TOLERANCE`.
+SYMMETRY_WARNING = 0.01
 
 
 @dataclass(frozen=True)
@@ -199,6 +207,54 @@ def check_direction(spectra: Spectra) -> None:
     problem = direction_problem(spectra)
     if problem:
         raise InputError(problem)
+
+
+def asymmetry(spectra: Spectra) -> tuple[float, float]:
+    """How much the two sides of the spectra differ, in terms of the sums P1, P2 use.
+
+    max over ω of |Σ_{j>0} s_j X_j − Σ_{j<0} s_j X_j| / |Σ_j s_j X_j| with s_j = 1 (P1) and
+    s_j = (−1)^j (P2): the part of each sum that is not symmetric.
+
+    Returns
+    -------
+    (value, freq_hz)
+        The ratio [-] and the frequency [Hz] where it is largest (0 for mirrored spectra or a
+        single foundation).
+    """
+    f = spectra.freq_hz
+    if spectra.mirrored or spectra.n == 0 or f.size == 0:
+        return 0.0, float(f[0]) if f.size else 0.0
+    n = spectra.n
+    worst = np.zeros(f.size)
+    for sign in (np.ones(spectra.j.size), np.where(spectra.j % 2 == 0, 1.0, -1.0)):
+        Xs = spectra.X * sign
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.abs(Xs[:, n + 1:].sum(axis=1) - Xs[:, :n].sum(axis=1)) / np.abs(Xs.sum(axis=1))
+        worst = np.maximum(worst, np.where(np.isfinite(r), r, 0.0))
+    k = int(np.argmax(worst))
+    return float(worst[k]), float(f[k])
+
+
+def check_symmetry(spectra: Spectra) -> None:
+    """Refuse spectra whose two sides differ (:data:`SYMMETRY_TOLERANCE`); warn above
+    :data:`SYMMETRY_WARNING`.
+
+    X(−x) = X(x) for a row of foundations loaded at its centre; two sides that differ point to
+    shifted positions (an ``x_m`` column or node map off by one pitch, a load not at x = 0) or
+    to a mesh that is not symmetric, and the fit of k_c, d_c would absorb the error silently.
+    """
+    value, f = asymmetry(spectra)
+    if value <= SYMMETRY_WARNING:
+        return
+    text = (f"{spectra.source}: the spectra are not symmetric: at {f:g} Hz the receivers at "
+            f"x > 0 and at x < 0 differ by {100 * value:.3g} % of the sum of X_j")
+    if value > SYMMETRY_TOLERANCE:
+        raise InputError(
+            f"{text}, above {100 * SYMMETRY_TOLERANCE:g} %; a foundation loaded at the centre "
+            "of a row answers the same on both sides: check the receiver positions (x_m, the "
+            "node map) and that the load is at x = 0, or give only x >= 0 to use the symmetry")
+    warnings.warn(f"{text} (above {100 * SYMMETRY_WARNING:g} %); the fit uses both sides as "
+                  "given", ClmfitWarning, stacklevel=3)
 
 
 def impedance_sums(X, j) -> tuple[np.ndarray, np.ndarray]:

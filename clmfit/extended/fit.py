@@ -27,7 +27,7 @@ from clmfit.extended.fit_core import fit_fixed, free_terms
 from clmfit.extended.model import theta_factors
 from clmfit.extended.result import Candidate, ExtendedCalibrationResult
 from clmfit.extended.track_error import phases, point_receptances, receptance_errors
-from clmfit.spectra import Spectra, check_direction
+from clmfit.spectra import Spectra, check_direction, check_symmetry
 
 #: Most coupling orders K and most poles tried when the user leaves them open.
 MAX_NEIGHBOURS = 6
@@ -71,6 +71,7 @@ def _checked(spectra: Spectra, fmin, fmax, neighbours, order, tolerance) -> Spec
     if np.any(~np.isfinite(band.X)) or np.any(C == 0):
         raise InputError(f"{spectra.source}: the spectra hold non-finite or zero compliances "
                          "in the band")
+    check_symmetry(band)
     return band
 
 

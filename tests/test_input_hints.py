@@ -1,0 +1,69 @@
+"""Inputs a user easily gets wrong: each gets a hint (a warning) or a refusal, never a silent
+result (issue 24, section 4)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from conftest import TABLE1, chain_spectra_by_quadrature
+
+from clmfit import fit_clm, fit_clm_extended
+from clmfit.cli import main
+from clmfit.errors import ClmfitWarning, InputError
+from clmfit.io import write_spectra
+
+
+@pytest.fixture(scope="module")
+def chain():
+    """Exact spectra of the Table 1 chain, 1–100 Hz, 2·15 + 1 foundations (symmetric)."""
+    return chain_spectra_by_quadrature(TABLE1, np.arange(1.0, 101.0), n=15)
+
+
+def test_frequencies_in_rad_per_s_in_a_spectra_csv_get_the_convert_hint(tmp_path, chain,
+                                                                         capsys):
+    # 2π × (1, 2, …, 100): the grid a run asked for in Hz and written in rad/s
+    path = tmp_path / "rad.csv"
+    write_spectra(path, dataclasses.replace(chain, freq_hz=2 * np.pi * chain.freq_hz))
+    assert main(["calibrate", str(path)]) == 0
+    err = capsys.readouterr().err
+    assert "look like rad/s" in err and "column freq_hz" in err
+    assert "clmfit convert" in err and "--freq-unit rad/s" in err
+
+
+def test_frequencies_in_hz_get_no_unit_warning(tmp_path, chain, capsys):
+    path = tmp_path / "hz.csv"
+    write_spectra(path, chain)
+    assert main(["calibrate", str(path)]) == 0
+    assert "rad/s" not in capsys.readouterr().err
+
+
+def _one_side_scaled(spectra, factor):
+    X = spectra.X.copy()
+    X[:, : spectra.n] *= factor
+    return dataclasses.replace(spectra, X=X)
+
+
+def test_spectra_whose_sides_differ_are_refused_with_a_hint(tmp_path, chain, capsys):
+    # x < 0 at 70 % of x > 0: k_c would absorb the error; the refusal says what to check
+    path = tmp_path / "lopsided.csv"
+    write_spectra(path, _one_side_scaled(chain, 0.7))
+    assert main(["calibrate", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "not symmetric" in err and "x_m" in err and "x >= 0" in err
+
+
+def test_slightly_lopsided_spectra_calibrate_with_a_warning(chain):
+    with pytest.warns(ClmfitWarning, match="not symmetric"):
+        fit_clm(_one_side_scaled(chain, 0.95))
+
+
+def test_symmetric_and_mirrored_spectra_calibrate_without_a_symmetry_warning(chain, recwarn):
+    fit_clm(chain)
+    fit_clm(chain.truncate(10))
+    assert not [w for w in recwarn if "symmetric" in str(w.message)]
+
+
+def test_extended_fit_refuses_lopsided_spectra(chain):
+    with pytest.raises(InputError, match="not symmetric"):
+        fit_clm_extended(_one_side_scaled(chain, 0.7), neighbours=1, order=0)
