@@ -2,6 +2,7 @@
 result (issue 24, section 4)."""
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -67,3 +68,15 @@ def test_symmetric_and_mirrored_spectra_calibrate_without_a_symmetry_warning(cha
 def test_extended_fit_refuses_lopsided_spectra(chain):
     with pytest.raises(InputError, match="not symmetric"):
         fit_clm_extended(_one_side_scaled(chain, 0.7), neighbours=1, order=0)
+
+
+def test_a_vehicle_file_whose_axle_weighs_more_than_40_t_is_refused(tmp_path, capsys):
+    # m_c = 90 t is inside m_c's own range, but the axle, g (m_c + m_b + m_w) = 918.22 kN, is
+    # more than twice the heaviest heavy-haul axle (about 40 t)
+    path = tmp_path / "vehicle.json"
+    path.write_text(json.dumps({"m_c": 9e4, "m_b": 1.6e3, "m_w": 2e3, "k_1": 0.61e6,
+                                "d_1": 2e4, "k_2": 1.05e6, "d_2": 5e3}))
+    assert main(["simulate", "--vehicle", str(path), "-o", str(tmp_path / "run.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "918.22 kN" in err and "20 to 400 kN" in err and str(path) in err
+    assert not (tmp_path / "run.csv").exists()

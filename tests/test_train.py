@@ -57,18 +57,46 @@ CAR = {"name": "car", "length_m": 10.0, "axles_m": [2.0, 8.0], "axle_load_kn": 1
 
 
 def test_axles_are_placed_car_after_car_and_a_shared_bogie_may_overhang(tmp_path):
+    # the second car's first bogie is shared with the first car: centred on their joint
     path = _write(tmp_path, {"name": "two", "vehicles": [
-        CAR, {"length_m": 10.0, "axles_m": [-1.0, 9.0], "axle_load_kn": [90.0, 80.0]}]})
+        dict(CAR, axles_m=[2.0]),
+        {"length_m": 10.0, "axles_m": [-1.0, 1.0, 9.0], "axle_load_kn": [90.0, 90.0, 80.0]}]})
     t = load_train(path)
-    assert t.offsets_m == (0.0, 6.0, 7.0, 17.0) and t.lead_m == 2.0 and t.length_m == 20.0
-    assert [q / 1e3 for q in t.axle_loads_n] == [100.0, 100.0, 90.0, 80.0]
+    assert t.offsets_m == (0.0, 7.0, 9.0, 17.0) and t.lead_m == 2.0 and t.length_m == 20.0
+    assert [q / 1e3 for q in t.axle_loads_n] == [100.0, 90.0, 90.0, 80.0]
     assert t.vehicles[3].m_c == pytest.approx(80e3 / GRAVITY - 1600 - 2000)
+
+
+@pytest.mark.parametrize("axles", [[1.5, 9.0], [-0.5, 4.0], [6.5, 9.0]])
+def test_an_axle_outside_its_car_and_not_on_a_shared_bogie_is_refused(tmp_path, axles):
+    # [6.5, 9.0]: two axles, but their middle (7.75 m) is not the joint at 8 m
+    path = _write(tmp_path, {"vehicles": [dict(CAR, length_m=8.0, axles_m=axles)]})
+    with pytest.raises(InputError, match=r"outside the vehicle \(length_m 8\).*shared"):
+        load_train(path)
+
+
+@pytest.mark.parametrize("load_kn, shown", [(1e5, "100000 kN"), (10.0, "10 kN"),
+                                            (401.0, "401 kN")])
+def test_an_axle_load_outside_20_to_400_kn_is_refused_with_the_range(tmp_path, load_kn, shown):
+    # 1e5 kN is a 10 000 t axle (a load given in kg for kN, say); 400 kN the heaviest
+    # heavy-haul axles
+    path = _write(tmp_path, {"vehicles": [dict(CAR, axle_load_kn=load_kn)]})
+    with pytest.raises(InputError) as e:
+        load_train(path)
+    assert shown in str(e.value) and "20 to 400 kN" in str(e.value)
+
+
+def test_axle_loads_at_the_ends_of_the_range_are_taken(tmp_path):
+    path = _write(tmp_path, {"vehicles": [dict(CAR, axle_load_kn=[40.0, 400.0])]})
+    assert [q / 1e3 for q in load_train(path).axle_loads_n] == [40.0, 400.0]
 
 
 @pytest.mark.parametrize("doc, words", [
     ({"vehicles": [dict(CAR, axle_load_kn=30.0)]}, ["vehicles[0]: axle 1", "m_b + m_w"]),
-    ({"vehicles": [dict(CAR, axles_m=[2.0, 12.0])]}, ["axle 2", "outside the train"]),
-    ({"vehicles": [CAR, dict(CAR, axles_m=[-2.0])]}, ["vehicles[1]: axle 1", "another axle"]),
+    ({"vehicles": [dict(CAR, axles_m=[2.0, 12.0])]}, ["axle 2", "outside the vehicle"]),
+    ({"vehicles": [dict(CAR, axles_m=[2.0, 9.0, 11.0])]}, ["axle 3", "outside the train"]),
+    ({"vehicles": [dict(CAR, axles_m=[2.0, 9.0, 11.0]), dict(CAR, axles_m=[-1.0, 1.0])]},
+     ["vehicles[1]: axle 1", "another axle"]),
     ({"vehicles": [dict(CAR, axle_load_kn=[1.0])]}, ["axle_load_kn", "1 loads for 2 axles"]),
     ({"vehicles": [dict(CAR, wheels=2)]}, ["vehicles[0]", "unknown key(s) wheels"]),
     ({"vehicles": [{"length_m": 3}]}, ["vehicles[0]", "missing key axles_m"]),

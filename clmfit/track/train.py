@@ -18,9 +18,11 @@ Train JSON (``clmfit simulate --train FILE``)::
      ]}
 
 Vehicles follow one another from the front; ``axles_m`` are measured from the vehicle's front
-end, backwards [m]. An axle may lie outside its vehicle's length: a bogie shared by two cars
-(a Jacobs bogie of an articulated train) is given once, on either car, at its position. Axle
-loads are per axle, both rails [kN]: one number for every axle of the vehicle, or one each.
+end, backwards [m]. An axle may lie outside its vehicle's length only as one of the two
+axles of a bogie shared by two cars (a Jacobs bogie of an articulated train), centred on
+their joint: it is given once, on either car, at its position. Axle loads are per axle, both
+rails [kN]: one number for every axle of the vehicle, or one each, from 20 to 400 kN
+(:data:`~clmfit.track.vehicle.AXLE_LOAD_RANGE_N`).
 ``suspension`` (and a vehicle's own ``suspension``) override the paper's half-bogie values of
 m_b, m_w, k_1, d_1, k_2, d_2 and the contact radii (SI); m_c is never given, it follows from
 the load.
@@ -36,7 +38,12 @@ import numpy as np
 
 from clmfit.errors import InputError
 from clmfit.io.json_params import check_keys, read_json_object
-from clmfit.track.vehicle import GRAVITY, PLAUSIBLE_RANGES, VehicleParameters
+from clmfit.track.vehicle import (
+    GRAVITY,
+    PLAUSIBLE_RANGES,
+    VehicleParameters,
+    check_axle_load,
+)
 
 #: Most axles of a train.
 MAX_AXLES = 200
@@ -155,8 +162,10 @@ def axle_vehicle(suspension: VehicleParameters, load_n: float, where: str
     Raises
     ------
     InputError
-        A load at or below the weight of wheelset and bogie-frame share.
+        A load outside :data:`clmfit.track.vehicle.AXLE_LOAD_RANGE_N`, or at or below the
+        weight of wheelset and bogie-frame share.
     """
+    check_axle_load(load_n, where)
     m_c = load_n / GRAVITY - suspension.m_b - suspension.m_w
     if not m_c > 0:
         raise InputError(f"{where}: axle load {load_n / 1e3:g} kN is at most the weight of "
@@ -165,6 +174,31 @@ def axle_vehicle(suspension: VehicleParameters, load_n: float, where: str
                          f"{GRAVITY * (suspension.m_b + suspension.m_w) / 1e3:.4g} kN); "
                          "expected a larger load")
     return replace(suspension, m_c=m_c).validate(where)
+
+
+#: How far the middle of a shared bogie's two axles may lie from its vehicle's end [m].
+JOINT_TOLERANCE_M = 0.05
+
+
+def _check_inside(axles: list, length: float, where: str) -> None:
+    """Refuse an axle outside its vehicle unless it belongs to a bogie on the vehicle's end.
+
+    A Jacobs bogie, shared by two cars, is centred on their joint: an axle beyond the front
+    (x < 0) or the end (x > length) must have a partner inside the vehicle, the middle of the
+    two at that end (within :data:`JOINT_TOLERANCE_M`).
+    """
+    for i, x in enumerate(axles):
+        if -1e-9 <= x <= length + 1e-9:
+            continue
+        end = 0.0 if x < 0 else length
+        if any(abs((x + y) / 2 - end) <= JOINT_TOLERANCE_M and -1e-9 <= y <= length + 1e-9
+               for y in axles):
+            continue
+        raise InputError(
+            f"{where}: axle {i + 1} at {x:g} m, outside the vehicle (length_m {length:g}); "
+            "an axle may lie outside its vehicle only as one of the two axles of a bogie "
+            f"shared with the next vehicle, centred on the joint at {end:g} m (its other "
+            f"axle at {2 * end - x:g} m); check length_m and axles_m")
 
 
 def _vehicle(doc, k: int, front: float, name: str, base: VehicleParameters):
@@ -187,6 +221,7 @@ def _vehicle(doc, k: int, front: float, name: str, base: VehicleParameters):
     if len(loads) != len(axles):
         raise InputError(f"{where}.axle_load_kn: {len(loads)} loads for {len(axles)} axles; "
                          "expected one number or one per axle")
+    _check_inside(axles, length, where)
     car = str(doc.get("name", f"vehicle {k + 1}"))
     susp = _suspension(base, doc.get("suspension"), f"{where}.suspension")
     rows = []

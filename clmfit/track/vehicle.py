@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from clmfit.errors import InputError
 from clmfit.io.json_params import check_physical, numeric_fields, read_json_object
 
 #: Standard gravity [m/s^2].
@@ -43,6 +44,11 @@ PLAUSIBLE_RANGES = {
     "wheel_radius": (0.1, 1.5, "m"),
     "rail_radius": (0.02, 2.0, "m"),
 }
+#: Plausible static load of one axle on both rails [N], g (m_c + m_b + m_w): from a light
+#: axle (2 t: a track trolley, a light tram or an empty wagon weigh 2 to 5 t per axle) to
+#: the heaviest heavy-haul axles in service (about 40 t, 392 kN; UIC 700's heaviest line
+#: class, E5, is 25 t). Outside it a load is a unit mistake (kg or N for kN, t for kN).
+AXLE_LOAD_RANGE_N = (20e3, 400e3)
 #: The vehicle parameters (the keys of a vehicle JSON), as the range check
 #: (:func:`clmfit.track.parameters.check_plausible`) names them in an InputError's ``field``.
 FIELDS = tuple(PLAUSIBLE_RANGES)
@@ -154,4 +160,29 @@ def load_vehicle(path=None) -> VehicleParameters:
     from clmfit.track.parameters import check_plausible
 
     clean = numeric_fields(values, VehicleParameters, source, required=REQUIRED_KEYS)
-    return check_plausible(VehicleParameters(**clean).validate(source), source, PLAUSIBLE_RANGES)
+    vehicle = check_plausible(VehicleParameters(**clean).validate(source), source,
+                              PLAUSIBLE_RANGES)
+    check_axle_load(GRAVITY * (vehicle.m_c + vehicle.m_b + vehicle.m_w),
+                    f"{source}: g (m_c + m_b + m_w)", "the masses of one axle in kg")
+    return vehicle
+
+
+def check_axle_load(load_n: float, where: str,
+                    expected: str = "the load of one axle on both rails in kN") -> None:
+    """Raise :class:`InputError` for a static axle load outside :data:`AXLE_LOAD_RANGE_N`.
+
+    Parameters
+    ----------
+    load_n : float
+        Static load of one axle on both rails [N].
+    where : str
+        The file and key, for the message.
+    expected : str
+        What the file should give, for the message.
+    """
+    lo, hi = AXLE_LOAD_RANGE_N
+    if not lo <= load_n <= hi:
+        raise InputError(
+            f"{where}: axle load {load_n / 1e3:.5g} kN ({load_n / GRAVITY / 1e3:.4g} t) is "
+            f"outside the plausible range {lo / 1e3:g} to {hi / 1e3:g} kN per axle (2 t, a "
+            f"light axle, to 40 t, the heaviest heavy-haul axles); expected {expected}")
