@@ -71,12 +71,12 @@ def test_extended_fit_refuses_lopsided_spectra(chain):
 
 
 def test_a_vehicle_file_whose_axle_weighs_more_than_40_t_is_refused(tmp_path, capsys):
-    # m_c = 90 t is inside m_c's own range, but the axle, g (m_c + m_b + m_w) = 918.22 kN, is
+    # m_c = 90 t is inside m_c's own range, but the axle, g (m_c + m_b + m_w) = 918.216 kN, is
     # more than twice the heaviest heavy-haul axle (about 40 t)
     path = tmp_path / "vehicle.json"
     path.write_text(json.dumps({"m_c": 9e4, "m_b": 1.6e3, "m_w": 2e3, "k_1": 0.61e6,
                                 "d_1": 2e4, "k_2": 1.05e6, "d_2": 5e3}))
     assert main(["simulate", "--vehicle", str(path), "-o", str(tmp_path / "run.csv")]) == 2
     err = capsys.readouterr().err
-    assert "918.22 kN" in err and "20 to 400 kN" in err and str(path) in err
+    assert "918.216 kN" in err and "20 to 400 kN" in err and str(path) in err
     assert not (tmp_path / "run.csv").exists()

@@ -183,6 +183,6 @@ def check_axle_load(load_n: float, where: str,
     lo, hi = AXLE_LOAD_RANGE_N
     if not lo <= load_n <= hi:
         raise InputError(
-            f"{where}: axle load {load_n / 1e3:.5g} kN ({load_n / GRAVITY / 1e3:.4g} t) is "
+            f"{where}: axle load {load_n / 1e3:.6g} kN ({load_n / GRAVITY / 1e3:.4g} t) is "
             f"outside the plausible range {lo / 1e3:g} to {hi / 1e3:g} kN per axle (2 t, a "
             f"light axle, to 40 t, the heaviest heavy-haul axles); expected {expected}")
