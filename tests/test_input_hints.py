@@ -80,3 +80,28 @@ def test_a_vehicle_file_whose_axle_weighs_more_than_40_t_is_refused(tmp_path, ca
     err = capsys.readouterr().err
     assert "918.216 kN" in err and "20 to 400 kN" in err and str(path) in err
     assert not (tmp_path / "run.csv").exists()
+
+
+@pytest.mark.parametrize("band", [["--fit-fmin", "10", "--fit-fmax", "12"],   # 3 frequencies
+                                  ["--fit-fmin", "60", "--fit-fmax", "100"]])  # under an octave
+def test_calibrate_extended_refuses_a_band_too_narrow_to_judge(tmp_path, chain, capsys, band):
+    path = tmp_path / "s.csv"
+    write_spectra(path, chain)
+    out = tmp_path / "e.json"
+    assert main(["calibrate", str(path), "--extended", *band, "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("clmfit calibrate: error: --fit-fmin") and "octave" in err
+    assert "at least 10 frequencies" in err and not out.exists()
+
+
+def test_the_extended_verdict_names_the_band_it_was_judged_on(tmp_path, chain, capsys):
+    # asked to 200 Hz, the spectra end at 100 Hz: the verdict holds on 5–100 Hz and says so
+    path = tmp_path / "s.csv"
+    write_spectra(path, chain)
+    assert main(["calibrate", str(path), "--extended", "--neighbours", "1", "--order", "0",
+                 "--fit-fmin", "5", "--fit-fmax", "200"]) == 0
+    out = capsys.readouterr().out
+    track = next(line for line in out.splitlines() if "track error" in line)
+    assert "over 5–100 Hz (tolerance 1 %" in track
+    band = next(line for line in out.splitlines() if line.strip().startswith("band"))
+    assert "5–200 Hz asked for" in band

@@ -40,6 +40,11 @@ N_THETA_FIT = 33
 #: The largest error may be this many times the tolerance (the issue's 1 % RMS, 3 % max).
 MAX_TO_RMS = 3.0
 DEFAULT_FMAX_HZ = 100.0
+#: Fewest frequencies of the band, and its least top-to-bottom ratio (an octave): the size is
+#: chosen, and the tolerance judged, on the band's frequencies alone, and 3 frequencies of a
+#: narrow band are met by almost any chain.
+MIN_FREQUENCIES = 10
+MIN_BAND_RATIO = 2.0
 WEIGHTING = ("relative impedance error |P - 1/C|/|1/C| (to first order that of the compliance), "
              "uniform over the band's frequencies and theta in [0, pi]")
 
@@ -52,10 +57,14 @@ def _checked(spectra: Spectra, fmin, fmax, neighbours, order, tolerance) -> Spec
         raise InputError(f"fit_fmin_hz {fmin:g}: must be below fit_fmax_hz {fmax:g} [Hz]",
                          field="fit_fmin_hz")
     band = spectra.select(fmin, fmax)
-    if band.freq_hz.size < 3:
+    f = band.freq_hz
+    if f.size < MIN_FREQUENCIES or f[-1] < MIN_BAND_RATIO * f[0]:
+        held = f" ({f[0]:g}–{f[-1]:g} Hz)" if f.size else ""
         raise InputError(f"fit_fmin_hz {fmin:g}: the band {fmin:g}–{fmax:g} Hz of "
-                         f"{spectra.source} holds {band.freq_hz.size} frequencies, expected at "
-                         "least 3", field="fit_fmin_hz")
+                         f"{spectra.source} holds {f.size} frequencies{held}, too few or too "
+                         f"close to judge the track error on; expected at least {MIN_FREQUENCIES} "
+                         f"frequencies over at least an octave (top >= {MIN_BAND_RATIO:g} x "
+                         "bottom)", field="fit_fmin_hz")
     if spectra.n < 1:
         raise InputError(f"{spectra.source}: only the loaded foundation is given; the extended "
                          "CLM needs receivers at x = ±pitch, ±2 pitch, …")

@@ -125,26 +125,47 @@ class ExtendedCalibrationResult:
         """The size chosen and its track error, one line."""
         c = self.best
         return (f"K = {c.K}, order {c.order}: track receptance error RMS "
-                f"{100 * c.track_rms:.3g} %, largest {100 * c.track_max:.3g} % (tolerance "
-                f"{100 * self.tolerance:g} %{'' if self.met else ', not met'})")
+                f"{100 * c.track_rms:.3g} %, largest {100 * c.track_max:.3g} % over "
+                f"{self.band_text} (tolerance {100 * self.tolerance:g} %"
+                f"{'' if self.met else ', not met'})")
+
+    @property
+    def band_text(self) -> str:
+        """The band the fit was made and judged on, e.g. ``1–100 Hz``."""
+        f = self.freq_hz
+        return f"{f.min():g}–{f.max():g} Hz" if f.size else "no frequencies"
 
     def rows(self) -> list[tuple[str, str]]:
         """(label, text) lines of the summary."""
         c = self.best
         f = self.freq_hz
         return [
-            ("band", f"{f.min():g}–{f.max():g} Hz ({f.size} frequencies), 2n+1 = {2 * self.n + 1} "
-                     f"receivers at {self.spacing_m:g} m"),
+            ("band", f"{self.band_text} ({f.size} frequencies), 2n+1 = {2 * self.n + 1} "
+                     f"receivers at {self.spacing_m:g} m{self._asked()}"),
             ("size", f"K = {c.K} neighbours, order {c.order} ({c.n_coefficients} coefficients)"),
             ("track error", f"rail receptance RMS {100 * c.track_rms:.3g} %, largest "
-                            f"{100 * c.track_max:.3g} % (tolerance {100 * self.tolerance:g} %: "
-                            f"{'met' if self.met else 'NOT met'})"),
+                            f"{100 * c.track_max:.3g} % over {self.band_text} (tolerance "
+                            f"{100 * self.tolerance:g} %: {'met' if self.met else 'NOT met'})"),
             ("impedance", f"relative error RMS {100 * c.impedance_rms:.3g} %, largest "
                           f"{100 * c.impedance_max:.3g} %"),
             ("passivity", f"min Im P/|P| = {c.margin:.3g} on the grid 4x denser than the fit's"),
             ("weighting", self.weighting),
             ("solver", c.solver),
         ]
+
+    def _asked(self) -> str:
+        """``; asked for …`` when the band requested reaches beyond the spectra's frequencies
+        by more than a step (the fit and its verdict hold on the band above only)."""
+        f = self.freq_hz
+        if f.size < 2:
+            return ""
+        step = float(np.max(np.diff(f)))
+        if not ((self.fmin_hz < f.min() - step and math.isfinite(self.fmin_hz))
+                or (self.fmax_hz > f.max() + step and math.isfinite(self.fmax_hz))):
+            return ""
+        lo = f"{self.fmin_hz:g}" if math.isfinite(self.fmin_hz) else f"{f.min():g}"
+        hi = f"{self.fmax_hz:g}" if math.isfinite(self.fmax_hz) else f"{f.max():g}"
+        return f"; {lo}–{hi} Hz asked for, the spectra hold only the band above"
 
     def coefficient_lines(self) -> list[str]:
         """The coefficients in engineering units: one line per P_k."""
