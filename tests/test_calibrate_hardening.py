@@ -331,7 +331,7 @@ def test_convert_checks_its_output_and_spacing(tmp_path, capsys):
     rpt, nodes = EXAMPLES / "ssd-u3.rpt", EXAMPLES / "nodes.csv"
     out = tmp_path / "o.csv"
     _refused(["convert", rpt, "--nodes", nodes, "--spacing", "-0.6", "-o", out], capsys,
-             "--spacing -0.6", "positive foundation pitch", outputs=[out])
+             "--spacing = -0.6 m", "from 0.1 to 5 m", outputs=[out])
     own = tmp_path / "s.csv"
     own.write_text((EXAMPLES / "table.csv").read_text())
     before = own.read_text()

@@ -3,6 +3,7 @@ result (issue 24, section 4)."""
 
 import dataclasses
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from conftest import TABLE1, chain_spectra_by_quadrature
 from clmfit import fit_clm, fit_clm_extended
 from clmfit.cli import main
 from clmfit.errors import ClmfitWarning, InputError
-from clmfit.io import write_spectra
+from clmfit.io import read_profile, write_spectra
 
 
 @pytest.fixture(scope="module")
@@ -105,3 +106,53 @@ def test_the_extended_verdict_names_the_band_it_was_judged_on(tmp_path, chain, c
     assert "over 5–100 Hz (tolerance 1 %" in track
     band = next(line for line in out.splitlines() if line.strip().startswith("band"))
     assert "5–200 Hz asked for" in band
+
+
+SOIL = ["soil", "--E", "160e6", "--rho", "1800", "--nu", "0.3", "--beta", "4e-4"]
+ABAQUS = Path(__file__).resolve().parents[1] / "datasets" / "abaqus"
+
+
+@pytest.mark.parametrize("value, guess", [("60", "0.6 m (the value in cm)"),
+                                          ("650", "0.65 m (the value in mm)")])
+def test_a_pitch_in_cm_or_mm_is_refused_with_the_value_in_m(tmp_path, capsys, value, guess):
+    # 60 m was taken, and cost a ten-minute solve of foundations that do not form a track
+    out = tmp_path / "s.csv"
+    argvs = [[*SOIL, "--n", "2", "--spacing", value, "-o", str(out)],
+             ["convert", str(ABAQUS / "ssd-u3.rpt"), "--nodes", str(ABAQUS / "nodes.csv"),
+              "--spacing", value, "-o", str(out)]]
+    for argv in argvs:
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and not out.exists()
+        assert f"--spacing = {value} m" in err and "0.1 to 5 m" in err
+        assert err.endswith(f"did you mean {guess}?")
+
+
+def test_a_pitch_out_of_range_with_no_likely_unit_gets_no_guess(capsys):
+    assert main([*SOIL, "--n", "2", "--spacing", "20", "-o", "-"]) == 2
+    err = capsys.readouterr().err
+    assert "--spacing = 20 m" in err and "did you mean" not in err
+
+
+def _profile(tmp_path, thickness):
+    path = tmp_path / "layers.csv"
+    path.write_text("thickness_m,E_pa,rho_kgm3,nu,beta_s\n"
+                    f"{thickness},60e6,1800,0.35,4e-4\n,160e6,1900,0.3,4e-4\n")
+    return path
+
+
+def test_a_layer_thickness_in_mm_is_warned_of_with_the_value_in_m(tmp_path, capsys):
+    path = _profile(tmp_path, 2000)
+    out = tmp_path / "s.csv"
+    argv = ["soil", "--profile", str(path), "--n", "2", "--fmin", "1", "--fmax", "3"]
+    assert main([*argv, "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    line = next(w for w in err.splitlines() if "thickness_m" in w)
+    assert "warning" in line and "layers.csv: line 2: thickness_m = 2000 m" in line
+    assert "did you mean 20 m (the value in cm) or 2 m (the value in mm)?" in line
+
+
+@pytest.mark.parametrize("thickness", [0.3, 2.0, 100.0])
+def test_layers_of_a_track_soil_get_no_thickness_warning(tmp_path, thickness, recwarn):
+    read_profile(_profile(tmp_path, thickness))
+    assert not [w for w in recwarn if "thickness" in str(w.message)]

@@ -74,7 +74,7 @@ def test_too_many_layers_are_refused_naming_the_file(tmp_path, capsys):
     (["--n", "100000"], ("--n = 100000", "1 to 1000")),
     (["--n", "1000000000000"], ("--n",)),
     (["--spacing", "1e-12", "--patch-x", "1e-13"], ("--spacing = 1e-12 m",)),
-    (["--spacing", "3e8"], ("--spacing = 3e+08 m", "0.001 to 100 m")),
+    (["--spacing", "3e8"], ("--spacing = 3e+08 m", "0.1 to 5 m")),
     (["--patch-x", "1e6"], ("--patch-x = 1e+06 m",)),
     (["--patch-y", "inf"], ("--patch-y",)),
     (["--df", "1e-12"], ("--df 1e-12", "9e+12 frequencies", "at most 10000")),
@@ -88,7 +88,7 @@ def test_sizes_beyond_their_documented_limit_are_refused(tmp_path, capsys, argv,
 
 
 @pytest.mark.parametrize("argv", [
-    ["--n", "200", "--spacing", "50", "--patch-y", "40"],  # a 10 km row of foundations
+    ["--n", "1000", "--spacing", "5", "--patch-y", "40"],  # a 10 km row of foundations
     ["--E", "5e6", "--rho", "2800", "--nu", "0.3", "--beta", "4e-4", "--fmax", "6000"],
 ])
 def test_a_valid_input_far_too_costly_is_refused_with_the_estimate(tmp_path, capsys, argv):

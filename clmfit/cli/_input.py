@@ -18,6 +18,7 @@ from clmfit.errors import InputError
 from clmfit.fit import DEFAULT_FMAX_HZ, WEIGHTINGS
 from clmfit.io import load_spectra
 from clmfit.io.units import FREQ_UNITS
+from clmfit.soil.geometry import check_length
 from clmfit.spectra import Spectra
 
 INPUT_HELP = (
@@ -83,9 +84,16 @@ def input_files(args, paths) -> list:
     return [*paths, *([args.nodes] if getattr(args, "nodes", None) else [])]
 
 
+def spacing_option(args) -> float | None:
+    """``--spacing`` [m], checked as ``clmfit soil`` checks it (60, in cm, gets "did you mean")."""
+    if args.spacing is None:
+        return None
+    return check_length("spacing_m", args.spacing, "--spacing")
+
+
 def load_input(args, paths) -> Spectra:
     """Read the spectra named on the command line (warnings go through :mod:`warnings`)."""
     return load_spectra(
-        paths, nodes=args.nodes, spacing_m=args.spacing, freq_unit=args.freq_unit,
+        paths, nodes=args.nodes, spacing_m=spacing_option(args), freq_unit=args.freq_unit,
         force_n=args.force, columns=args.columns,
     )

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import warnings
 
-from clmfit.cli._input import INPUT_HELP, add_input_args, input_files
+from clmfit.cli._input import INPUT_HELP, add_input_args, input_files, spacing_option
 from clmfit.cli._output import check_outputs
 from clmfit.errors import ClmfitWarning
 from clmfit.io import load_spectra, write_spectra
@@ -41,8 +41,9 @@ def add_args(p):
 
 def run(args) -> int:
     check_outputs(args, {"output": "-o"}, inputs=input_files(args, args.input))
-    spectra = load_spectra(args.input, args.format, nodes=args.nodes, spacing_m=args.spacing,
-                           freq_unit=args.freq_unit, force_n=args.force, columns=args.columns)
+    spectra = load_spectra(args.input, args.format, nodes=args.nodes,
+                           spacing_m=spacing_option(args), freq_unit=args.freq_unit,
+                           force_n=args.force, columns=args.columns)
     problem = direction_problem(spectra)
     if problem:
         warnings.warn(f"{problem}; written as read, calibrate will refuse it", ClmfitWarning,

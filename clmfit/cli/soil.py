@@ -21,8 +21,8 @@ from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spect
 from clmfit.soil.cost import MAX_MEMORY_BYTES, MAX_SECONDS, check_cost, estimate_soil_cost
 from clmfit.soil.footprint import DEFAULT_BALLAST_DEPTH_M, DEFAULT_SPREAD_SLOPE
 from clmfit.soil.foundations import Foundations
-from clmfit.soil.geometry import LENGTH_LIMITS_M, MAX_N, table_progress
-from clmfit.soil.profile import MAX_LAYERS
+from clmfit.soil.geometry import LENGTH_LIMITS_M, MAX_N, SPACING_LIMITS_M, table_progress
+from clmfit.soil.profile import MAX_LAYERS, THICK_LAYER_M
 from clmfit.soil.properties import RANGES
 from clmfit.soil.solver import FREQ_LIMITS_HZ, MAX_FREQUENCIES
 from clmfit.soil.transfer import (
@@ -49,11 +49,14 @@ def _limits_help() -> str:
     ranges = ", ".join(f"{SOIL_OPTIONS[f]} {r.interval()}{'' if r.unit == '-' else ' ' + r.unit}"
                        for f, r in RANGES.items())
     lo, hi = LENGTH_LIMITS_M
+    s_lo, s_hi = SPACING_LIMITS_M
     paragraphs = [
         f"soil, in SI units: {ranges} (--E 160 is refused with \"did you mean 1.6e+08?\"); a "
         f"warning outside the typical range of soils. At most {MAX_LAYERS} layers over the "
-        "half-space.",
-        f"--spacing, --patch-x, --patch-y: {lo:g} to {hi:g} m; --n: 1 to {MAX_N}; --fmin, "
+        f"half-space; a layer thicker than {THICK_LAYER_M:g} m is warned of (a thickness in mm?).",
+        f"--spacing: {s_lo:g} to {s_hi:g} m (--spacing 60 is refused with \"did you mean 0.6 m "
+        f"(the value in cm)?\"); --patch-x, --patch-y: {lo:g} to {hi:g} m; --n: 1 to {MAX_N}; "
+        "--fmin, "
         f"--fmax: {FREQ_LIMITS_HZ[0]:g} to {FREQ_LIMITS_HZ[1]:g} Hz; {MIN_FREQUENCIES} to "
         f"{MAX_FREQUENCIES} frequencies (calibrate needs {MIN_FREQUENCIES}).",
         "cost: the run time is estimated first (work ~ frequencies x receivers x quadrature "

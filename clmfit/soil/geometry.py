@@ -26,12 +26,55 @@ from dataclasses import dataclass
 import numpy as np
 
 from clmfit.errors import InputError
+from clmfit.soil.properties import LENGTH_SLIPS, slip_hint
+from clmfit.track.parameters import PLAUSIBLE_RANGES
 
-#: Accepted lengths of the pitch and of the foundations' sides [m]: a sleeper is 0.2–3 m.
+#: Accepted lengths of the foundations' sides [m]: a sleeper is 0.2–3 m.
 LENGTH_LIMITS_M = (1e-3, 100.0)
+#: Accepted pitch [m], the plausible sleeper spacing of a track file: 60 (cm) is refused.
+SPACING_LIMITS_M = PLAUSIBLE_RANGES["spacing"][:2]
+#: Each length's accepted range [m], what it is, and the range a unit slip must land in to be
+#: suggested ("did you mean 0.6 m (the value in cm)?") [m].
+_LENGTHS = {
+    "spacing_m": (SPACING_LIMITS_M, "the pitch of a track's sleepers", (0.3, 1.5)),
+    "patch_x_m": (LENGTH_LIMITS_M, "foundations of a track", (0.05, 3.0)),
+    "patch_y_m": (LENGTH_LIMITS_M, "foundations of a track", (0.05, 3.0)),
+}
 
 #: Most receivers each side of the loaded foundation.
 MAX_N = 1000
+
+
+def check_length(field: str, value, name: str, prefix: str = "") -> float:
+    """Check the pitch or a foundation side against its accepted range; return it [m].
+
+    Parameters
+    ----------
+    field : {"spacing_m", "patch_x_m", "patch_y_m"}
+        Which length.
+    value : float
+        The length [m].
+    name : str
+        How the user wrote it (``"--spacing"``).
+    prefix : str
+        Put before the message (``"soils.csv: line 3: "``).
+
+    Raises
+    ------
+    InputError
+        Not a finite number in range; a value that is in range in cm or mm says so.
+    """
+    (lo, hi), what, guesses = _LENGTHS[field]
+    v = value
+    if isinstance(v, bool) or not (isinstance(v, int | float) and math.isfinite(v)
+                                   and lo <= v <= hi):
+        shown, hint = repr(v), ""
+        if isinstance(v, int | float) and not isinstance(v, bool):
+            shown = f"{v:g} m"
+            hint = slip_hint(v, LENGTH_SLIPS, *guesses, "m")
+        raise InputError(f"{prefix}{name} = {shown}: expected a length from {lo:g} to "
+                         f"{hi:g} m ({what}){hint}", field=field)
+    return float(v)
 
 
 @dataclass(frozen=True)
@@ -70,15 +113,8 @@ class FoundationGeometry:
         """
         names = names or {}
         prefix = f"{source}: " if source else ""
-        lo, hi = LENGTH_LIMITS_M
-        for field in ("spacing_m", "patch_x_m", "patch_y_m"):
-            v = getattr(self, field)
-            name = names.get(field, field)
-            if isinstance(v, bool) or not (isinstance(v, int | float) and math.isfinite(v)
-                                           and lo <= v <= hi):
-                shown = f"{v:g} m" if isinstance(v, float) else repr(v)
-                raise InputError(f"{prefix}{name} = {shown}: expected a length from {lo:g} to "
-                                 f"{hi:g} m (foundations of a track)")
+        for field in _LENGTHS:
+            check_length(field, getattr(self, field), names.get(field, field), prefix)
         n, name = self.n, names.get("n", "n")
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= n <= MAX_N:
             raise InputError(f"{prefix}{name} = {n!r}: expected an integer from 1 to {MAX_N} "

@@ -12,12 +12,13 @@ Both Lamé constants are scaled by the same complex factor (ν stays real).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from clmfit.errors import InputError
-from clmfit.soil.properties import check_property
+from clmfit.errors import ClmfitWarning, InputError
+from clmfit.soil.properties import LENGTH_SLIPS, check_property, slip_hint
 
 DAMPING_MODELS = ("stiffness", "hysteretic")
 
@@ -27,6 +28,12 @@ DAMPING_FIELDS = {"stiffness": "beta_s", "hysteretic": "xi"}
 #: Most layers above the half-space: each layer adds about 0.3 µs per quadrature node, and
 #: deeper layers are hidden by the upper ones; 50 layers is ten times the benchmark's profile.
 MAX_LAYERS = 50
+
+#: Thickest layer taken without a warning [m]: a thicker one is more likely a thickness in cm
+#: or mm (the column is in m) than a layer of a track's soil.
+THICK_LAYER_M = 100.0
+#: Thicknesses a unit slip is corrected to, for the warning's "did you mean" [m].
+_THICKNESS_GUESSES_M = (0.05, THICK_LAYER_M)
 
 
 @dataclass(frozen=True)
@@ -91,7 +98,8 @@ class Layer:
             How the user wrote each field (``{"E_pa": "--E"}``); the property's symbol by
             default.
         warn : bool
-            Warn (ClmfitWarning) for values outside the typical range of soils.
+            Warn (ClmfitWarning) for values outside the typical range of soils, and for a
+            layer thicker than :data:`THICK_LAYER_M` (a thickness in cm or mm, most likely).
 
         Raises
         ------
@@ -102,11 +110,16 @@ class Layer:
         for field in ("E_pa", "rho_kgm3", "nu", DAMPING_FIELDS.get(damping, "beta_s")):
             check_property(field, getattr(self, field), where, names.get(field), warn)
         t = self.thickness_m
+        name = names.get("thickness_m", "thickness_m")
+        prefix = f"{where}: " if where else ""
         if isinstance(t, bool) or not (isinstance(t, int | float) and t > 0 and not math.isnan(t)):
-            name = names.get("thickness_m", "thickness_m")
-            prefix = f"{where}: " if where else ""
             raise InputError(f"{prefix}{name} = {t!r}, expected a thickness > 0 [m] "
                              "(or inf for the half-space)")
+        if warn and THICK_LAYER_M < t < math.inf:
+            hint = slip_hint(t, LENGTH_SLIPS, *_THICKNESS_GUESSES_M, "m")
+            warnings.warn(f"{prefix}{name} = {t:g} m is thicker than the {THICK_LAYER_M:g} m a "
+                          f"layer of a track's soil usually is; check its unit (m){hint}",
+                          ClmfitWarning, stacklevel=2)
         return self
 
 

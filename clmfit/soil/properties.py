@@ -96,12 +96,38 @@ FIELDS = tuple(RANGES)
 INPUT_NAMES = ("E_pa", "rho_kgm3", "nu", "beta_s")
 
 
+#: Unit slips of a length given in metres: (factor to metres, the unit it was probably in).
+LENGTH_SLIPS = ((1e-2, "cm"), (1e-3, "mm"))
+
+
+def slip_hint(value: float, slips, lo: float, hi: float, unit: str = "") -> str:
+    """The "did you mean" of a value that is probably in another unit; ``""`` when none fits.
+
+    Parameters
+    ----------
+    value : float
+        The value as given.
+    slips : tuple of (float, str)
+        (factor, the unit the value was probably in): ``value * factor`` is the value in the
+        expected unit.
+    lo, hi : float
+        The range a corrected value must land in to be suggested (the typical range).
+    unit : str
+        The expected unit, shown after each suggestion (``"m"``); none when empty.
+
+    Returns
+    -------
+    str
+        ``"; did you mean 0.6 m (the value in cm)?"``, every fitting slip joined by "or".
+    """
+    shown = f" {unit}" if unit else ""
+    guesses = [f"{value * factor:g}{shown} (the value in {name})" for factor, name in slips
+               if lo <= value * factor <= hi]
+    return f"; did you mean {' or '.join(guesses)}?" if guesses else ""
+
+
 def _slip_hint(rng: PropertyRange, v: float) -> str:
-    for factor, unit in rng.slips:
-        guess = v * factor
-        if rng.typical_lo <= guess <= rng.typical_hi:
-            return f"; did you mean {guess:g} (the value in {unit})?"
-    return ""
+    return slip_hint(v, rng.slips, rng.typical_lo, rng.typical_hi)
 
 
 def check_property(field: str, value, where: str = "", name: str | None = None,
