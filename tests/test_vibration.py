@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from clmfit.errors import InputError
+from clmfit.errors import ClmfitWarning, InputError
 from clmfit.io.forces_csv import read_forces
 from clmfit.soil import SoilProfile
 from clmfit.soil.transfer import transfer_functions
@@ -126,3 +126,15 @@ def test_the_fast_reader_reads_what_the_line_by_line_reader_reads(tmp_path):
     assert np.array_equal(read_forces(path).F_N, slow[:, 1:])
     for bad in ("nan", "1e5 # note", "x"):  # not plain numbers: the slow path's business
         assert fast_number_array(body.replace(body.split(",")[3], bad, 1), len(header)) is None
+
+
+def test_a_receiver_across_the_axis_reads_its_mirror_image_with_a_warning(transfer):
+    t = np.arange(0, 1, 1 / 200)
+    forces = SoilForces(t, 0.0, 0.6, np.exp(-(((t[:, None] - 0.3) / 0.05) ** 2)) * np.ones(3))
+    with pytest.warns(ClmfitWarning, match="mirror image.*3:-8 as 3:8"):
+        across = ground_vibration(forces, transfer, [(3.0, -8.0)])
+    here = ground_vibration(forces, transfer, [(3.0, 8.0)])
+    assert across.receivers_m.tolist() == [[3.0, 8.0]]
+    assert np.array_equal(across.velocity_ms, here.velocity_ms)
+    with pytest.raises(InputError, match=r"on the track.*\|y\| <= 0.2 m"):
+        ground_vibration(forces, transfer, [(0.6, 0.0)])

@@ -77,3 +77,43 @@ def test_bad_inputs_one_line_exit_2_nothing_written(files, capsys, tmp_path):
              capsys, "aliases the transfer band", out)
     _refused(["soil", *SOIL, *TINY, "--transfer", str(tmp_path / "t.csv")], capsys,
              "--transfer needs --distances", [tmp_path / "t.csv"])
+
+
+def _vibration(files, receivers, tmp_path):
+    _d, transfer, forces = files
+    out = tmp_path / "v.json"
+    argv = ["vibration", "--forces", str(forces), "--transfer", str(transfer),
+            "--receivers", receivers, "--json", str(out)]
+    return main(argv), out
+
+
+def test_a_negative_x_takes_the_option_form_and_y_below_the_axis_is_mirrored(files, tmp_path,
+                                                                              capsys):
+    # "-2:-4" begins with "-": it was taken for an option ("expected one argument")
+    code, out = _vibration(files, "-2:-4,-2:8", tmp_path)
+    assert code == 0
+    err = capsys.readouterr().err
+    warned = [line for line in err.splitlines() if "warning" in line]
+    assert len(warned) == 1 and "mirror image" in warned[0] and "-2:-4 as -2:4" in warned[0]
+    mirrored = json.loads(out.read_text())["receivers"]
+    assert [(r["x_m"], r["y_m"]) for r in mirrored] == [(-2.0, 4.0), (-2.0, 8.0)]
+    code, out = _vibration(files, "-2:4", tmp_path)
+    assert code == 0 and "warning" not in capsys.readouterr().err
+    # the same field: the mirror image reads what the receiver on this side reads
+    same = json.loads(out.read_text())["receivers"][0]
+    assert same["ppv_mms"] == pytest.approx(mirrored[0]["ppv_mms"], rel=1e-12)
+
+
+@pytest.mark.parametrize("receivers, words", [
+    ("0:0.1", ["receiver 0:0.1 is on the track", "x = -3.125 to 3.125 m, |y| <= 0.2 m",
+               "distances (4, 8 m)"]),
+    ("1:-0", ["receiver 1:-0 is on the track"]),
+    ("0:4,1:8,0:4", ["receiver 0:4 is given twice"]),
+    ("0:4,0:-4", ["receivers 0:4 and 0:-4 are one point", "symmetric"]),
+])
+def test_receivers_on_the_track_or_given_twice_are_refused(files, tmp_path, capsys, receivers,
+                                                           words):
+    code, out = _vibration(files, receivers, tmp_path)
+    assert code == 2 and not out.exists()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and all(w in err[0] for w in words), err

@@ -43,13 +43,15 @@ SUBCOMMANDS = {
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors say which command they belong to, in one line.
 
-    Negative numbers in any notation (``-160e6``, ``-.5``, ``-inf``) are values, not options.
+    Negative numbers in any notation (``-160e6``, ``-.5``, ``-inf``) are values, not options,
+    and so are lists of numbers that begin with one (``--receivers -5:8,10:8``).
     """
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
+        number = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan"
         self._negative_number_matcher = re.compile(
-            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+            rf"^-(?:{number})(?:\s*[:,]\s*[-+]?(?:{number}))*$", re.IGNORECASE)
 
     def error(self, message):
         raise _UsageError(f"{self.prog}: error: {message} (see {self.prog} --help)")

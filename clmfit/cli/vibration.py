@@ -30,7 +30,7 @@ def add_args(p):
     p.add_argument("--receivers", metavar="X:Y,..",
                    help="receivers x along the track : y from the axis [m] (default: the "
                         "foundation nearest the middle of the forces' ones, at every distance "
-                        "of the transfer file)")
+                        "of the transfer file; y < 0 is taken at its mirror image, -y)")
     p.add_argument("-o", "--output", metavar="CSV", help="velocity time histories CSV")
     p.add_argument("--spectra", metavar="CSV", help="one-third-octave levels CSV")
     p.add_argument("--json", metavar="FILE", help="JSON summary")
