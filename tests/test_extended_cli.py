@@ -144,13 +144,19 @@ def test_every_field_the_extended_package_raises_names_an_option():
     lambda d: d["parameters"]["terms"][0].update(k=float("nan")),
 ])
 def test_malformed_extended_files_are_one_line_and_exit_2(calibrated, change, tmp_path, capsys):
+    assert "bad.json" in _refused_when_changed(calibrated, change, tmp_path, capsys)
+
+
+def _refused_when_changed(calibrated, change, tmp_path, capsys) -> str:
+    """The one error line of receptance on the calibration file changed by ``change``."""
     doc = json.loads(calibrated[0].read_text())
     change(doc)
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(doc))
     assert main(["receptance", "--params", str(bad), "--foundation", "clm-extended"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "bad.json" in err[0], err
+    assert len(err) == 1, err
+    return err[0]
 
 
 def test_calibrate_extended_on_another_track(tmp_path, capsys):
@@ -172,3 +178,32 @@ def test_calibrate_extended_on_another_track(tmp_path, capsys):
     hs = clmfit.track_receptance(track, Foundation("halfspace", spectra=sp), f, n_transfer=0)
     e = np.abs(np.abs(ext.point["sleeper"]) / np.abs(hs.point["sleeper"]) - 1)
     assert np.sqrt(np.mean(e**2)) <= 0.01 and e.max() <= 0.03
+
+
+def _string(value):
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+@pytest.mark.parametrize("change, words", [
+    (lambda d: d.update(comment="mine"), "unknown key(s) comment"),
+    (lambda d: d.update(version=True), "version True"),
+    (lambda d: d.update(version="1"), "version '1'"),
+    (lambda d: d["parameters"].update(m_f=_string(d["parameters"]["m_f"])), "parameters: m_f: '"),
+    (lambda d: d["parameters"]["terms"][0].update(k=_string(d["parameters"]["terms"][0]["k"])),
+     "parameters: terms[0].k: '"),
+    (lambda d: d["parameters"]["terms"][0].update(spring=1.0),
+     "terms[0]: unknown key(s) spring"),
+    (lambda d: d["parameters"]["poles"][0].update(re=_string(d["parameters"]["poles"][0]["re"])),
+     "parameters: poles[0].re: '"),
+    (lambda d: d["parameters"].update(K=2), "parameters: unknown key(s) K"),
+    (lambda d: d["fit"].update(tolerance="0.01"), "fit.tolerance: '0.01'"),
+    (lambda d: d["fit"].update(bandwidth=3), "fit: unknown key(s) bandwidth"),
+    (lambda d: d["fit"].update(met="yes"), "fit.met: 'yes'"),
+    (lambda d: d.update(chosen=True), "chosen: True"),
+])
+def test_an_extended_file_is_read_as_strictly_as_a_train_file(calibrated, change, words,
+                                                               tmp_path, capsys):
+    # each was read as if it were right: string numbers converted, true taken for version 1,
+    # unknown keys ignored
+    err = _refused_when_changed(calibrated, change, tmp_path, capsys)
+    assert f"{tmp_path / 'bad.json'}: " in err and words in err, err

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from clmfit.errors import InputError
+from clmfit.io.json_params import check_keys, json_number
 from clmfit.model import CLMParameters
 
 
@@ -90,6 +91,19 @@ def check_poles(poles) -> np.ndarray:
         raise InputError("extended CLM poles: expected finite poles with Re < 0 (stable) and "
                          "Im >= 0 (one of each complex pair) [rad/s]")
     return a
+
+
+#: The keys of an extended CLM's ``parameters`` object (:meth:`ExtendedCLM.as_dict`).
+PARAMETER_KEYS = ("m_f", "poles", "terms")
+
+
+def _entries(obj: dict, keys, where: str) -> list[float]:
+    """The numbers of ``obj`` under ``keys``, each required, no other key, JSON numbers only."""
+    check_keys(obj, keys, where)
+    missing = [k for k in keys if k not in obj]
+    if missing:
+        raise InputError(f"{where}: missing key(s) {', '.join(missing)}")
+    return [json_number(obj[k], f"{where}.{k}") for k in keys]
 
 
 @dataclass(frozen=True)
@@ -169,19 +183,29 @@ class ExtendedCLM:
 
     @classmethod
     def from_dict(cls, d: dict, source: str = "extended CLM") -> ExtendedCLM:
-        """Inverse of :meth:`as_dict`; malformed content is an :class:`InputError`."""
+        """Inverse of :meth:`as_dict`, read as strictly as a train file: unknown or missing
+        keys, and values that are not JSON numbers (``"1e6"``, ``true``), are an
+        :class:`InputError` naming the key."""
+        shape = "expected m_f, poles [{re, im}], terms [{k, d, ...}]"
+        if not isinstance(d, dict):
+            raise InputError(f"{source}: expected an object; {shape}")
+        check_keys(d, PARAMETER_KEYS, source)
+        missing = [k for k in PARAMETER_KEYS if k not in d]
+        if missing:
+            raise InputError(f"{source}: missing key(s) {', '.join(missing)}; {shape}")
+        for key in ("poles", "terms"):
+            if not (isinstance(d[key], list) and all(isinstance(x, dict) for x in d[key])):
+                raise InputError(f"{source}: {key}: expected a list of objects; {shape}")
         try:
-            poles = np.array([complex(float(p["re"]), float(p["im"])) for p in d["poles"]],
-                             dtype=complex)
+            poles = np.array([complex(*_entries(p, ("re", "im"), f"{source}: poles[{i}]"))
+                              for i, p in enumerate(d["poles"])], dtype=complex)
             names = ["k", "d", *term_names(check_poles(poles))]
-            rows = [[float(t[n]) for n in names] for t in d["terms"]]
-            return cls(float(d["m_f"]), poles,
+            rows = [_entries(t, names, f"{source}: terms[{i}]") for i, t in enumerate(d["terms"])]
+            return cls(json_number(d["m_f"], f"{source}: m_f", "a mass [kg]"), poles,
                        np.array(rows, dtype=float).reshape(len(rows), len(names)))
         except InputError as exc:
-            raise InputError(f"{source}: {exc}") from None
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(f"{source}: malformed extended CLM ({exc!r}); expected m_f, "
-                             "poles [{re, im}], terms [{k, d, ...}]") from None
+            text = str(exc)
+            raise InputError(text if text.startswith(source) else f"{source}: {text}") from None
 
     def __repr__(self) -> str:
         return (f"<ExtendedCLM K={self.K}, order {self.order}, m_f={self.m_f:.4g} kg, "

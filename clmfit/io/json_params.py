@@ -33,6 +33,26 @@ def check_keys(values: dict, known, source: str, note: str = "") -> None:
                          f"{', '.join(known)}" + (f" ({note})" if note else ""))
 
 
+def json_number(value, where: str, what: str = "a number in SI units") -> float:
+    """A finite JSON number (not a bool, not a string) as a float.
+
+    Raises
+    ------
+    InputError
+        ``"{where}: {value!r}, expected {what}"``.
+    """
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(f"{where}: {value!r}, expected {what}")
+    return float(value)
+
+
+def json_numbers(value, where: str, what: str = "numbers in SI units") -> list[float]:
+    """A non-empty JSON list of finite numbers (:func:`json_number`) as floats."""
+    if not isinstance(value, list) or not value:
+        raise InputError(f"{where}: expected a non-empty list of {what}")
+    return [json_number(x, f"{where}[{i}]", what) for i, x in enumerate(value)]
+
+
 def numeric_fields(values: dict, cls, source: str, required=()) -> dict:
     """Check ``values`` against the fields of dataclass ``cls``; return them as floats.
 

@@ -31,13 +31,12 @@ the load.
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.json_params import check_keys, read_json_object
+from clmfit.io.json_params import check_keys, json_number, json_numbers, read_json_object
 from clmfit.track.vehicle import (
     GRAVITY,
     PLAUSIBLE_RANGES,
@@ -133,25 +132,13 @@ class Train:
         return "\n".join(lines)
 
 
-def _number(v, where: str, what: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-        raise InputError(f"{where}: {v!r}, expected {what}")
-    return float(v)
-
-
-def _numbers(v, where: str, what: str) -> list[float]:
-    if not isinstance(v, list) or not v:
-        raise InputError(f"{where}: expected a non-empty list of {what}")
-    return [_number(x, f"{where}[{i}]", what) for i, x in enumerate(v)]
-
-
 def _suspension(base: VehicleParameters, values, where: str) -> VehicleParameters:
     if values is None:
         return base
     if not isinstance(values, dict):
         raise InputError(f"{where}: expected an object of {', '.join(SUSPENSION_KEYS)}")
     check_keys(values, SUSPENSION_KEYS, where, "m_c follows from the axle load")
-    clean = {k: _number(v, f"{where}.{k}", "a number in SI units") for k, v in values.items()}
+    clean = {k: json_number(v, f"{where}.{k}", "a number in SI units") for k, v in values.items()}
     return replace(base, **clean)
 
 
@@ -209,14 +196,14 @@ def _vehicle(doc, k: int, front: float, name: str, base: VehicleParameters):
     for key in ("length_m", "axles_m", "axle_load_kn"):
         if key not in doc:
             raise InputError(f"{where}: missing key {key}")
-    length = _number(doc["length_m"], f"{where}.length_m", "a length > 0 [m]")
+    length = json_number(doc["length_m"], f"{where}.length_m", "a length > 0 [m]")
     if not length > 0:
         raise InputError(f"{where}.length_m: {length:g}, expected a length > 0 [m]")
-    axles = _numbers(doc["axles_m"], f"{where}.axles_m", "axle positions from the vehicle's "
+    axles = json_numbers(doc["axles_m"], f"{where}.axles_m", "axle positions from the vehicle's "
                      "front [m]")
     raw = doc["axle_load_kn"]
-    loads = ([_number(raw, f"{where}.axle_load_kn", "a load [kN]")] * len(axles)
-             if not isinstance(raw, list) else _numbers(raw, f"{where}.axle_load_kn",
+    loads = ([json_number(raw, f"{where}.axle_load_kn", "a load [kN]")] * len(axles)
+             if not isinstance(raw, list) else json_numbers(raw, f"{where}.axle_load_kn",
                                                         "loads [kN]"))
     if len(loads) != len(axles):
         raise InputError(f"{where}.axle_load_kn: {len(loads)} loads for {len(axles)} axles; "
