@@ -71,3 +71,19 @@ def test_bad_extended_runs_are_one_line_and_exit_2(extended_json, tmp_path, caps
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and not out.exists()
     assert len(err) == 1 and message in err[0]
+
+
+def test_a_foundation_mode_too_high_to_step_names_the_coefficient_that_makes_it(
+        extended_json, tmp_path, capsys):
+    # k_0 = 1e300 N/m: the refusal blamed "a foundation mass m_f near 0" (m_f is 14 kg)
+    doc = json.loads(extended_json.read_text())
+    doc["parameters"]["terms"][0]["k"] = 1e300
+    stiff = tmp_path / "stiff.json"
+    stiff.write_text(json.dumps(doc, indent=1))
+    out = tmp_path / "run.csv"
+    assert main(["simulate", "--foundation", "clm-extended", "--params", str(stiff), *RUN,
+                 "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and not out.exists()
+    assert "terms[0].k = 1e+300 N/m" in err and "m_f near 0" not in err
+    assert f"m_f = {doc['parameters']['m_f']:.4g} kg" in err

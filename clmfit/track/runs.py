@@ -237,8 +237,8 @@ def _time_step(modes, dt, dt_fmax_hz: float, forces_dt: float | None) -> tuple[f
         else:
             how = (f"from the {modes.highest_name} mode at {modes.highest_hz:.4g} Hz "
                    f"({1 / (modes.highest_hz * dt):.0f} steps per period)")
-            if modes.highest_name == "foundation":
-                how += "; a foundation mass m_f near 0 makes that mode very high"
+            if modes.highest_name == "foundation" and modes.foundation_why:
+                how += f", set by {modes.foundation_why}"
     else:
         how = "given by --dt"
     if forces_dt is not None:

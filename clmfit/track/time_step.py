@@ -44,11 +44,14 @@ class LocalModes:
         and for a massless foundation, m_f = 0, whose degrees of freedom are first order); for
         ``clm-extended`` the higher of that mass on k_b and the cell's stiffest Floquet mode
         beyond its poles, and the cell's fastest pole |a|/2π (:func:`extended_cell_hz`).
+    foundation_why : str
+        What sets ``foundation_hz``, naming the parameter that makes it high, for messages.
     """
 
     contact_hz: float
     sleeper_hz: float
     foundation_hz: float
+    foundation_why: str = ""
 
     @property
     def highest_hz(self) -> float:
@@ -70,13 +73,22 @@ def local_modes(fe: FETrack, vehicle: VehicleParameters, c_h: float) -> LocalMod
     m_rail = t.mass_per_length * t.spacing
     contact = math.sqrt(k_h * (2.0 / vehicle.m_w + 1.0 / m_rail)) / (2 * math.pi)
     sleeper = math.sqrt((t.k_p + t.k_b) / t.m_s) / (2 * math.pi)
-    found = 0.0
+    found, why = 0.0, ""
     if fe.foundation == "clm-extended":
-        found = extended_cell_hz(fe.soil, t.k_b)
+        found, why = _extended_cell(fe.soil, t.k_b)
     elif fe.soil is not None and fe.soil.m_f > 0:  # a massless foundation has no mode
         s = fe.soil
-        found = math.sqrt((t.k_b + s.k_f + 4 * max(s.k_c, 0.0)) / s.m_f) / (2 * math.pi)
-    return LocalModes(contact, sleeper, found)
+        parts = {"k_b": t.k_b, "k_f": s.k_f, "4 k_c": 4 * max(s.k_c, 0.0)}
+        found = math.sqrt(sum(parts.values()) / s.m_f) / (2 * math.pi)
+        why = _mass_on_springs(s.m_f, parts)
+    return LocalModes(contact, sleeper, found, why)
+
+
+def _mass_on_springs(m_f: float, parts: dict) -> str:
+    """Why a foundation mass on springs is a high mode: the largest spring, or a small m_f."""
+    name, k = max(parts.items(), key=lambda kv: kv[1])
+    return (f"the foundation mass m_f = {m_f:.4g} kg on {sum(parts.values()):.4g} N/m, "
+            f"most of it {name} = {k:.4g} N/m; a larger m_f or a softer {name} lowers it")
 
 
 #: Frequency beyond every pole of an extended chain at which its stiffest mode is taken, as a
@@ -89,15 +101,34 @@ def extended_cell_hz(model, k_b: float) -> float:
     ballast k_b [N/m] and the stiffest Floquet mode of the chain well beyond its poles
     (max over θ of Re P(θ, ω) + m_f ω², at ω = :data:`BEYOND_POLES` × the fastest |a|, or
     1 kHz without poles), and the fastest pole |a|/2π itself (the internal dofs' own rate)."""
+    return _extended_cell(model, k_b)[0]
+
+
+def _extended_cell(model, k_b: float) -> tuple[float, str]:
+    """:func:`extended_cell_hz` and what sets it, naming the coefficient that dominates."""
     import numpy as np
+
+    from clmfit.extended.model import term_basis, term_names, theta_factors
 
     a = np.abs(np.asarray(model.poles))
     w = 2 * math.pi * 1e3 if a.size == 0 else BEYOND_POLES * float(a.max())
     theta = np.linspace(0.0, math.pi, 65)
-    k_hi = float(np.max(model.stiffness([w], theta).real)) + model.m_f * w**2
+    P = model.stiffness([w], theta).real[0]
+    i = int(np.argmax(P))
+    k_hi = float(P[i]) + model.m_f * w**2
     mass = (math.sqrt(max(k_b + k_hi, 0.0) / model.m_f) / (2 * math.pi)
             if model.m_f > 0 else 0.0)
-    return max(mass, float(a.max()) / (2 * math.pi) if a.size else 0.0)
+    pole = float(a.max()) / (2 * math.pi) if a.size else 0.0
+    if pole >= mass:
+        n = int(np.argmax(a))
+        return pole, (f"the chain's fastest pole, poles[{n}] = {complex(model.poles[n]):.4g} "
+                      "rad/s; a slower pole (a smaller |re|, |im|) lowers it")
+    # each coefficient's share of Re P at the stiffest phase: the largest is named
+    share = (theta_factors(theta[i:i + 1], model.K)[0][:, None] * model.coefficients
+             * term_basis(np.array([1j * w]), model.poles, mass=False).real[0][None, :])
+    k, c = np.unravel_index(int(np.argmax(share)), share.shape)
+    name = f"terms[{k}].{(['k', 'd', *term_names(model.poles)])[c]}"
+    return mass, _mass_on_springs(model.m_f, {"k_b": k_b, name: float(share[k, c])})
 
 
 def _round_down(x: float) -> float:
