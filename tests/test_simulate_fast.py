@@ -153,9 +153,15 @@ def test_compiled_refuses_a_non_symmetric_matrix_it_cannot_condense(extended_tab
     fe = assemble_track(TrackParameters(), "clm-extended", extended_table1, 12, 1)
     a = fe.K + 2e4 * fe.C + 4e8 * fe.M
     args = (a, fe.K, fe.C, fe.n_dof, block_size(fe), 1e-4, False)
-    with pytest.raises(SolverError, match="not symmetric"):
+    with pytest.raises(SolverError, match="not symmetric") as refused:
         stepping.prepare(*args, None, block_band(fe))
     stepping.prepare(*args, fe.internal_dof.ravel(), block_band(fe))
+    # said for a user: which equations, and what to check (it read "not symmetric on the dofs
+    # the compiled stepping eliminates by blocks")
+    text = str(refused.value)
+    assert text.startswith("the track's equations of one time step")
+    assert "check the foundation's coefficients and poles" in text
+    assert "dofs" not in text and "by blocks" not in text
 
 
 def test_compiled_equals_reference_with_a_real_pole():

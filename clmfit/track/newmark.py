@@ -32,6 +32,12 @@ from clmfit.track.blocks import is_symmetric
 from clmfit.track.contact import solve_contact
 from clmfit.track.fe import FETrack, hermite
 
+#: What the factorised matrix A = K + 2C/dt + 4M/dt² is, in a user's words, for messages.
+STEP_EQUATIONS = "the track's equations of one time step (K + 2C/dt + 4M/dt²)"
+#: What a user checks when they cannot be solved.
+CHECK_PARAMETERS = ("check that the masses are positive, the stiffnesses in N/m and the "
+                    "foundation passive (no negative dashpot or spring in its set)")
+
 
 def _upper_band(a, bw: int) -> np.ndarray:
     """Upper band storage (LAPACK/BLAS, ``lower=0``) of a symmetric sparse matrix."""
@@ -57,10 +63,8 @@ class BandedCholesky:
         bw = int((upper.col - upper.row).max()) if upper.nnz else 0
         cb, info = lapack.dpbtrf(_upper_band(upper, bw))
         if info != 0:
-            raise SolverError(
-                f"the effective Newmark matrix is not positive definite (LAPACK info {info}): "
-                "check masses, stiffnesses and the passivity of the foundation damping"
-            )
+            raise SolverError(f"{STEP_EQUATIONS} cannot be solved (not positive definite, "
+                              f"LAPACK info {info}): {CHECK_PARAMETERS}")
         self.factor = cb
         self.bandwidth = bw
         self._solve = lapack.dpbtrs
@@ -97,8 +101,8 @@ class BandedLU:
         np.add.at(ab, (kl + ku + a.row - a.col, a.col), a.data)
         lu, piv, info = lapack.dgbtrf(ab, kl, ku)
         if info != 0:
-            raise SolverError(f"the effective Newmark matrix is singular (LAPACK info {info}): "
-                              "check the masses, stiffnesses and dashpots of the foundation")
+            raise SolverError(f"{STEP_EQUATIONS} cannot be solved (singular, LAPACK info "
+                              f"{info}): {CHECK_PARAMETERS}")
         self.factor, self.piv, self.kl, self.ku = lu, piv, kl, ku
         self.bandwidth = max(kl, ku)
 
@@ -116,8 +120,8 @@ def banded_factor(a, definite: bool = True):
     :class:`SolverError`, or one saying A is not symmetric)."""
     if not is_symmetric(a):
         if definite:
-            raise SolverError("the effective Newmark matrix is not symmetric, so not positive "
-                              "definite")
+            raise SolverError(f"{STEP_EQUATIONS} are not symmetric, so not positive definite: "
+                              f"{CHECK_PARAMETERS}")
         return BandedLU(a)
     try:
         return BandedCholesky(a)

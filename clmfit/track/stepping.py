@@ -50,6 +50,7 @@ from clmfit.track.blocks import (
 )
 from clmfit.track.condense import condense
 from clmfit.track.kernels import available, jit
+from clmfit.track.newmark import CHECK_PARAMETERS, STEP_EQUATIONS
 
 __all__ = ["CHUNK", "BlockTridiagonal", "available", "block_factor", "jit", "march", "prepare"]
 
@@ -140,8 +141,11 @@ def prepare(a, k, c, nt: int, m: int, dt: float, definite: bool = True,
             keep = np.setdiff1d(np.arange(m), np.asarray(eliminate) % m)
             eliminated = (*(sparse_pairs(o, m, nb, band) for o in ops), np.ones(1))
         if not is_symmetric(a_t):
-            raise SolverError("the effective Newmark matrix of the track is not symmetric on "
-                              "the dofs the compiled stepping eliminates by blocks")
+            raise SolverError(f"{STEP_EQUATIONS} are not symmetric once the foundation's "
+                              "internal states are eliminated (they are for any chain of "
+                              "moderate values): check the foundation's coefficients and "
+                              "poles; values many orders of magnitude apart lose the symmetry "
+                              "to round-off")
         if condensed:
             a_t = 0.5 * (a_t + a_t.T)  # symmetric to the last ulp
         if band > 1:
@@ -151,9 +155,8 @@ def prepare(a, k, c, nt: int, m: int, dt: float, definite: bool = True,
             blocks = BlockTridiagonal(a_t, m)
             factor = block_factor(blocks, definite, keep, eliminated)
     except np.linalg.LinAlgError as err:
-        what = "positive definite" if definite else "invertible by blocks"
-        raise SolverError(f"the effective Newmark matrix is not {what}: check masses, "
-                          "stiffnesses and the passivity of the foundation damping") from err
+        what = "cannot be solved (not positive definite)" if definite else "cannot be solved"
+        raise SolverError(f"{STEP_EQUATIONS} {what}: {CHECK_PARAMETERS}") from err
     stiff = sparse_pairs(-4.0 * k[:nt, :nt], m, nb, band)
     damp = sparse_pairs((-4.0 / dt) * c[:nt, :nt], m, nb, band)
     na = (a.shape[0] - nt) // 3
