@@ -87,3 +87,22 @@ def test_a_foundation_mode_too_high_to_step_names_the_coefficient_that_makes_it(
     assert len(err.splitlines()) == 1 and not out.exists()
     assert "terms[0].k = 1e+300 N/m" in err and "m_f near 0" not in err
     assert f"m_f = {doc['parameters']['m_f']:.4g} kg" in err
+
+
+@pytest.mark.parametrize("pole", [{"re": -1e-300, "im": 1e-300}, {"re": -1e300, "im": 0.0}])
+def test_a_pole_beyond_what_the_element_terms_can_hold_is_one_line_no_numpy_warning(
+        extended_json, tmp_path, capsys, pole):
+    # |a|² of 1e-300 underflows: five RuntimeWarning lines ("divide by zero"), then the
+    # stepping's refusal
+    doc = json.loads(extended_json.read_text())
+    doc["parameters"]["poles"][0] = pole
+    if pole["im"] == 0.0:  # a real pole has one term per P_k, a pair two
+        for t in doc["parameters"]["terms"]:
+            t["maxwell[0]"] = t.pop("pair[0]'") + t.pop("pair[0]''")
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(doc, indent=1))
+    assert main(["simulate", "--foundation", "clm-extended", "--params", str(bad), *RUN,
+                 "-o", str(tmp_path / "run.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "RuntimeWarning" not in err[0], err
+    assert "poles[0]" in err[0] and "expected |a| from 1e-06 to 1e+09 rad/s" in err[0]

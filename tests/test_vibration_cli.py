@@ -117,3 +117,17 @@ def test_receivers_on_the_track_or_given_twice_are_refused(files, tmp_path, caps
     assert code == 2 and not out.exists()
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and all(w in err[0] for w in words), err
+
+
+def test_absurd_forces_are_one_line_without_numpy_warnings(files, tmp_path, capsys):
+    # forces of 1e300 N: two RuntimeWarning lines (overflow), then exit 1 writing NaN to JSON
+    _d, transfer, _forces = files
+    t = np.arange(0, 2, 0.01)
+    huge = tmp_path / "huge.csv"
+    SoilForces(t, -3.0, 0.6, np.full((t.size, 11), 1e300), 30.0, "test", "x").save(huge)
+    out = tmp_path / "v.json"
+    assert main(["vibration", "--forces", str(huge), "--transfer", str(transfer),
+                 "--json", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "RuntimeWarning" not in err[0] and not out.exists(), err
+    assert "forces up to 1e+300 N" in err[0] and "are the forces in N" in err[0]

@@ -84,12 +84,27 @@ def theta_factors(theta, K: int) -> np.ndarray:
     return np.column_stack([np.ones_like(t)] + [2 * (1 - np.cos(k * t)) for k in range(1, K + 1)])
 
 
+#: Accepted pole magnitudes |a| [rad/s]: a chain fitted on 0.001 Hz to 100 kHz (the soil
+#: solver's band) has its poles within a factor 1000 of it; beyond, |a|² under- or overflows
+#: in the element terms (a pole of 1e-300 rad/s divided by zero).
+POLE_LIMITS_RAD_S = (1e-6, 1e9)
+
+
 def check_poles(poles) -> np.ndarray:
-    """The poles as a complex array, refused unless stable (Re < 0) with Im ≥ 0."""
+    """The poles as a complex array, refused unless stable (Re < 0) with Im ≥ 0 and
+    |a| within :data:`POLE_LIMITS_RAD_S`."""
     a = np.asarray(poles, dtype=complex).ravel()
     if np.any(~np.isfinite(a)) or np.any(a.real >= 0) or np.any(a.imag < 0):
         raise InputError("extended CLM poles: expected finite poles with Re < 0 (stable) and "
                          "Im >= 0 (one of each complex pair) [rad/s]")
+    lo, hi = POLE_LIMITS_RAD_S
+    size = np.abs(a)
+    bad = np.flatnonzero((size < lo) | (size > hi))
+    if bad.size:
+        n = int(bad[0])
+        raise InputError(f"extended CLM poles: poles[{n}] = {complex(a[n]):.4g} rad/s, |a| = "
+                         f"{size[n]:.4g} rad/s; expected |a| from {lo:g} to {hi:g} rad/s (a "
+                         "chain fitted on 0.001 Hz to 100 kHz has its poles there)")
     return a
 
 

@@ -312,7 +312,7 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
     rec = default_receivers(forces, transfer) if receivers is None else check_receivers(
         receivers, forces, transfer)
     g = check_inputs(forces, transfer, rec)
-    df, K, P = g["df"], g["K"], g["P"]
+    P = g["P"]
     dt = forces.dt_s
     nt = forces.t_s.size
     x = forces.x_m
@@ -322,25 +322,9 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
     longest = max(int(s.max()) for s in shifts)
     n_out = nt + longest + half
     n_fft = pad * next_fast_len(n_out + half)
-    F = np.fft.rfft(forces.F_N, n=n_fft, axis=0)
-    first = K + 1 - transfer.freq_hz.size
-    w_table = 2 * np.pi * df * np.arange(K + 1)
-    V = np.empty((len(rec), n_out))
-    for r, xr in enumerate(rec[:, 0]):
-        n_j = shifts[r]
-        H = _at_offsets(transfer, g["y_index"][r], np.abs(xr - x))  # (table freqs, nj)
-        table = np.zeros((P // 2 + 1, x.size), dtype=complex)
-        table[first:K + 1] = H
-        table[:first] = H[0]
-        # velocity iωH, the delay n_j dt taken out
-        table[:K + 1] *= 1j * w_table[:, None] * np.exp(1j * np.outer(w_table, n_j * dt))
-        h = np.fft.irfft(table, n=P, axis=0)  # one period of the delay-free response
-        hp = np.zeros((n_fft, x.size))
-        cols = np.arange(x.size)
-        for m in range(-half, P - half):  # put it back at its delay, compactly
-            hp[(n_j + m) % n_fft, cols] = h[m % P]
-        U = np.einsum("fj,fj->f", np.fft.rfft(hp, axis=0), F)
-        V[r] = np.fft.irfft(U, n=n_fft)[:n_out]
+    with np.errstate(over="ignore", invalid="ignore"):  # absurd forces: checked below
+        V = _velocities(forces, transfer, rec, g, shifts, n_out, n_fft)
+    check_velocities(V, forces)
     t = forces.t_s[0] + dt * np.arange(n_out)
     centres = band_centres(max(transfer.freq_hz[0], 1.0), transfer.freq_hz[-1])
     # a band reaching above the transfer's top frequency would read a velocity that is zero
@@ -364,6 +348,52 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
             meta[f"soil_{key}"] = str(transfer.metadata[key])
     return GroundVibration(t, rec, V, ppv_mms(V), running_rms_max_mms(V, dt), centres,
                            third_octave_levels(V, dt, centres), meta)
+
+
+def _velocities(forces, transfer, rec, g, shifts, n_out: int, n_fft: int) -> np.ndarray:
+    """The receivers' velocities, shape (nr, n_out) [m/s]: the module docstring's
+    superposition."""
+    df, K, P = g["df"], g["K"], g["P"]
+    dt, x, half = forces.dt_s, forces.x_m, g["P"] // 2
+    F = np.fft.rfft(forces.F_N, n=n_fft, axis=0)
+    first = K + 1 - transfer.freq_hz.size
+    w_table = 2 * np.pi * df * np.arange(K + 1)
+    V = np.empty((len(rec), n_out))
+    for r, xr in enumerate(rec[:, 0]):
+        n_j = shifts[r]
+        H = _at_offsets(transfer, g["y_index"][r], np.abs(xr - x))  # (table freqs, nj)
+        table = np.zeros((P // 2 + 1, x.size), dtype=complex)
+        table[first:K + 1] = H
+        table[:first] = H[0]
+        # velocity iωH, the delay n_j dt taken out
+        table[:K + 1] *= 1j * w_table[:, None] * np.exp(1j * np.outer(w_table, n_j * dt))
+        h = np.fft.irfft(table, n=P, axis=0)  # one period of the delay-free response
+        hp = np.zeros((n_fft, x.size))
+        cols = np.arange(x.size)
+        for m in range(-half, P - half):  # put it back at its delay, compactly
+            hp[(n_j + m) % n_fft, cols] = h[m % P]
+        U = np.einsum("fj,fj->f", np.fft.rfft(hp, axis=0), F)
+        V[r] = np.fft.irfft(U, n=n_fft)[:n_out]
+    return V
+
+
+#: Largest velocity [m/s] taken as ground vibration: a train's PPV is mm/s; km/s comes from
+#: forces in the wrong unit (and its squares would overflow the RMS).
+MAX_VELOCITY_MS = 1e3
+
+
+def check_velocities(V: np.ndarray, forces: SoilForces) -> None:
+    """Refuse velocities that overflowed or exceed :data:`MAX_VELOCITY_MS`, naming the forces'
+    largest value [N]."""
+    with np.errstate(invalid="ignore"):
+        peak = float(np.max(np.abs(V))) if V.size else 0.0
+    if not (math.isfinite(peak) and peak <= MAX_VELOCITY_MS):
+        what = (f"velocities of {peak:.3g} m/s" if math.isfinite(peak)
+                else "velocities that overflow")
+        raise InputError(f"{forces.source or 'forces'}: forces up to "
+                         f"{float(np.max(np.abs(forces.F_N))):.3g} N give {what} (more than "
+                         f"{MAX_VELOCITY_MS:g} m/s is no ground vibration): are the forces in "
+                         "N, from a run of a train (about 1e5 N a foundation)?")
 
 
 def _at_offsets(transfer, d_index, offsets) -> np.ndarray:
