@@ -112,3 +112,20 @@ def test_ground_vibration_and_its_summary_plot_into_given_axes():
     assert g.plot(ax=ax) is ax.figure and len(ax.lines) == 1
     ax2 = MplFigure().subplots()
     assert g.summary().plot(ax=ax2) is ax2.figure and len(ax2.lines) == 2  # PPV and RMS
+
+
+@pytest.mark.parametrize("key", ["ppv_mms", "rms_1s_max_mms"])
+def test_report_refuses_a_negative_velocity_in_the_summary(tmp_path, capsys, key):
+    # a PPV of -1.5 mm/s was put on the report's page as it was
+    from clmfit.cli import main
+
+    d = _doc()
+    d["receivers"][1][key] = -1.5
+    bad = tmp_path / "neg.json"
+    bad.write_text(json.dumps(d))
+    assert main(["report", "--soil", "datasets/table1_soil.csv", "--no-simulation",
+                 "--no-receptance", "--no-networks", "-o", str(tmp_path / "r"),
+                 "--vibration", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{bad}: receivers[1].{key}: -1.5" in err[0], err
+    assert ">= 0 [mm/s]" in err[0] and not list(tmp_path.glob("r.*"))

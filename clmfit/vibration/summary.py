@@ -85,6 +85,10 @@ class VibrationSummary:
                 raise InputError(f"{where}: expected an object")
             vals = [_number(r.get(k), f"{where}.{k}") for k in
                     ("x_m", "y_m", "ppv_mms", "rms_1s_max_mms")]
+            for k, v in zip(("ppv_mms", "rms_1s_max_mms"), vals[2:], strict=True):
+                if v < 0:
+                    raise InputError(f"{where}.{k}: {v:g}, expected a velocity magnitude "
+                                     ">= 0 [mm/s] (a peak or an RMS is never negative)")
             lv = _numbers(r.get("levels_db"), f"{where}.levels_db", MAX_BANDS, finite=False)
             if len(lv) != len(bands):
                 raise InputError(f"{where}.levels_db: {len(lv)} levels for {len(bands)} bands")
