@@ -11,7 +11,7 @@ import pytest
 
 from clmfit.errors import InputError
 from clmfit.report import build_report, write_report
-from clmfit.report.document import Figure, Heading, Table
+from clmfit.report.document import Figure, Heading, KeyValues, Table
 from clmfit.vibration.summary import VibrationSummary, load_vibration_summary
 
 BANDS = [4.0, 5.0, 6.3, 8.0]
@@ -129,3 +129,16 @@ def test_report_refuses_a_negative_velocity_in_the_summary(tmp_path, capsys, key
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f"{bad}: receivers[1].{key}: -1.5" in err[0], err
     assert ">= 0 [mm/s]" in err[0] and not list(tmp_path.glob("r.*"))
+
+
+def test_the_soil_damping_is_named_as_the_soil_solver_names_it():
+    # β is the stiffness-proportional damping time [s] (E* = E(1 + iωβ)); the section called
+    # it "hysteretic damping", which is the other model, ξ
+    d = _doc()
+    d["metadata"].update(soil_beta_s="0.0004", soil_E_pa="1.6e+08")
+    doc = build_report([VibrationSummary.from_dict(d, "v.json")], date="today")
+    rows = dict(next(b for b in doc.blocks if isinstance(b, KeyValues)
+                     and b.caption == "How the response was computed").rows)
+    label = next(k for k, v in rows.items() if v == "0.0004")
+    assert "stiffness-proportional" in label and "E* = E(1 + iωβ)" in label
+    assert "hysteretic" not in label

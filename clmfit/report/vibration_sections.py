@@ -19,7 +19,7 @@ SHOWN = {"forces_train": "train", "speed_kmh": "speed [km/h]",
          "transfer": "transfer file", "band_hz": "band of the transfer functions [Hz]",
          "dt_s": "time step [s]", "duration_s": "record with its tail [s]",
          "soil_E_pa": "soil E [Pa]", "soil_rho_kgm3": "soil ρ [kg/m³]", "soil_nu": "soil ν",
-         "soil_beta_s": "soil hysteretic damping β [s]"}
+         "soil_beta_s": "soil damping β, stiffness-proportional: E* = E(1 + iωβ) [s]"}
 
 
 def _order(summary) -> np.ndarray:
