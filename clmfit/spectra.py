@@ -212,8 +212,10 @@ def check_direction(spectra: Spectra) -> None:
 def asymmetry(spectra: Spectra) -> tuple[float, float]:
     """How much the two sides of the spectra differ, in terms of the sums P1, P2 use.
 
-    max over ω of |Σ_{j>0} s_j X_j − Σ_{j<0} s_j X_j| / |Σ_j s_j X_j| with s_j = 1 (P1) and
-    s_j = (−1)^j (P2): the part of each sum that is not symmetric.
+    The median over ω of |Σ_{j>0} s_j X_j − Σ_{j<0} s_j X_j| / |Σ_j s_j X_j| (the larger of
+    s_j = 1, P1, and s_j = (−1)^j, P2): the part of each sum that is not symmetric. The median,
+    not the largest: shifted positions or a lopsided mesh show at every frequency, while noise
+    on the X_j is large only where a sum nearly cancels (0.2 % noise reaches 5 % there).
 
     Returns
     -------
@@ -232,7 +234,7 @@ def asymmetry(spectra: Spectra) -> tuple[float, float]:
             r = np.abs(Xs[:, n + 1:].sum(axis=1) - Xs[:, :n].sum(axis=1)) / np.abs(Xs.sum(axis=1))
         worst = np.maximum(worst, np.where(np.isfinite(r), r, 0.0))
     k = int(np.argmax(worst))
-    return float(worst[k]), float(f[k])
+    return float(np.median(worst)), float(f[k])
 
 
 def check_symmetry(spectra: Spectra) -> None:
@@ -246,8 +248,9 @@ def check_symmetry(spectra: Spectra) -> None:
     value, f = asymmetry(spectra)
     if value <= SYMMETRY_WARNING:
         return
-    text = (f"{spectra.source}: the spectra are not symmetric: at {f:g} Hz the receivers at "
-            f"x > 0 and at x < 0 differ by {100 * value:.3g} % of the sum of X_j")
+    text = (f"{spectra.source}: the spectra are not symmetric: the receivers at x > 0 and at "
+            f"x < 0 differ by {100 * value:.3g} % of the sum of X_j (the median over the "
+            f"frequencies; most at {f:g} Hz)")
     if value > SYMMETRY_TOLERANCE:
         raise InputError(
             f"{text}, above {100 * SYMMETRY_TOLERANCE:g} %; a foundation loaded at the centre "
