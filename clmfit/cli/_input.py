@@ -18,7 +18,6 @@ from clmfit.errors import InputError
 from clmfit.fit import DEFAULT_FMAX_HZ, WEIGHTINGS
 from clmfit.io import load_spectra
 from clmfit.io.units import FREQ_UNITS
-from clmfit.soil.geometry import check_length
 from clmfit.spectra import Spectra
 
 INPUT_HELP = (
@@ -88,6 +87,8 @@ def spacing_option(args) -> float | None:
     """``--spacing`` [m], checked as ``clmfit soil`` checks it (60, in cm, gets "did you mean")."""
     if args.spacing is None:
         return None
+    from clmfit.soil.geometry import check_length  # calibrate does not load the soil solver
+
     return check_length("spacing_m", args.spacing, "--spacing")
 
 
