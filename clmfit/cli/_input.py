@@ -89,7 +89,7 @@ def spacing_option(args) -> float | None:
         return None
     from clmfit.soil.geometry import check_length  # calibrate does not load the soil solver
 
-    return check_length("spacing_m", args.spacing, "--spacing")
+    return check_length("track_pitch", args.spacing, "--spacing")
 
 
 def load_input(args, paths) -> Spectra:

@@ -21,7 +21,13 @@ from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spect
 from clmfit.soil.cost import MAX_MEMORY_BYTES, MAX_SECONDS, check_cost, estimate_soil_cost
 from clmfit.soil.footprint import DEFAULT_BALLAST_DEPTH_M, DEFAULT_SPREAD_SLOPE
 from clmfit.soil.foundations import Foundations
-from clmfit.soil.geometry import LENGTH_LIMITS_M, MAX_N, SPACING_LIMITS_M, table_progress
+from clmfit.soil.geometry import (
+    LENGTH_LIMITS_M,
+    MAX_N,
+    SPACING_LIMITS_M,
+    check_length,
+    table_progress,
+)
 from clmfit.soil.profile import MAX_LAYERS, THICK_LAYER_M
 from clmfit.soil.properties import RANGES
 from clmfit.soil.solver import FREQ_LIMITS_HZ, MAX_FREQUENCIES
@@ -273,6 +279,7 @@ def run(args) -> int:
 
 def geometry_from_args(args) -> Foundations:
     """The validated foundations of the options (footprint, model, receiver, row)."""
+    check_length("track_pitch", args.spacing, "--spacing")  # a track's: 60 (cm) is refused
     geometry = foundations_from_args(args, args.spacing, args.n, args.patch_x, args.patch_y,
                                      GEOMETRY_OPTIONS)
     if args.transfer is not None and geometry.foundation != "flexible":

@@ -29,16 +29,18 @@ from clmfit.errors import InputError
 from clmfit.soil.properties import LENGTH_SLIPS, slip_hint
 from clmfit.track.parameters import PLAUSIBLE_RANGES
 
-#: Accepted lengths of the foundations' sides [m]: a sleeper is 0.2–3 m.
+#: Accepted lengths of the pitch and of the foundations' sides [m]: a sleeper is 0.2–3 m.
 LENGTH_LIMITS_M = (1e-3, 100.0)
-#: Accepted pitch [m], the plausible sleeper spacing of a track file: 60 (cm) is refused.
+#: Pitch a ``--spacing`` option takes [m], the plausible sleeper spacing of a track file:
+#: 60 (cm) is refused there (the library takes isolated foundations farther apart).
 SPACING_LIMITS_M = PLAUSIBLE_RANGES["spacing"][:2]
 #: Each length's accepted range [m], what it is, and the range a unit slip must land in to be
 #: suggested ("did you mean 0.6 m (the value in cm)?") [m].
 _LENGTHS = {
-    "spacing_m": (SPACING_LIMITS_M, "the pitch of a track's sleepers", (0.3, 1.5)),
+    "spacing_m": (LENGTH_LIMITS_M, "foundations of a track", (0.3, 1.5)),
     "patch_x_m": (LENGTH_LIMITS_M, "foundations of a track", (0.05, 3.0)),
     "patch_y_m": (LENGTH_LIMITS_M, "foundations of a track", (0.05, 3.0)),
+    "track_pitch": (SPACING_LIMITS_M, "the pitch of a track's sleepers", (0.3, 1.5)),
 }
 
 #: Most receivers each side of the loaded foundation.
@@ -50,8 +52,9 @@ def check_length(field: str, value, name: str, prefix: str = "") -> float:
 
     Parameters
     ----------
-    field : {"spacing_m", "patch_x_m", "patch_y_m"}
-        Which length.
+    field : {"spacing_m", "patch_x_m", "patch_y_m", "track_pitch"}
+        Which length; ``track_pitch`` is the pitch of a ``--spacing`` option, checked against
+        :data:`SPACING_LIMITS_M` (its error's ``field`` is ``spacing_m``).
     value : float
         The length [m].
     name : str
@@ -73,7 +76,8 @@ def check_length(field: str, value, name: str, prefix: str = "") -> float:
             shown = f"{v:g} m"
             hint = slip_hint(v, LENGTH_SLIPS, *guesses, "m")
         raise InputError(f"{prefix}{name} = {shown}: expected a length from {lo:g} to "
-                         f"{hi:g} m ({what}){hint}", field=field)
+                         f"{hi:g} m ({what}){hint}",
+                         field="spacing_m" if field == "track_pitch" else field)
     return float(v)
 
 
@@ -113,7 +117,7 @@ class FoundationGeometry:
         """
         names = names or {}
         prefix = f"{source}: " if source else ""
-        for field in _LENGTHS:
+        for field in ("spacing_m", "patch_x_m", "patch_y_m"):
             check_length(field, getattr(self, field), names.get(field, field), prefix)
         n, name = self.n, names.get("n", "n")
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= n <= MAX_N:
