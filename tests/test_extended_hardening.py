@@ -73,7 +73,7 @@ def test_poles_far_beyond_a_soils_range_are_one_line_and_exit_2(pole, command, t
     assert main([command, "--foundation", "clm-extended", "--params", str(x), *extra,
                  "-o", str(out)]) == 2
     line = _one_line_error(capsys)
-    assert "poles.json" in line and "outside the 0.001 to 1e+09 rad/s" in line
+    assert "poles.json" in line and "expected |a| from 1e-06 to 1e+09 rad/s" in line
     assert not out.exists()
 
 

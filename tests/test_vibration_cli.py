@@ -95,25 +95,26 @@ def test_huge_forces_are_refused_in_one_line_not_written_as_nan(files, capsys, t
               str(out[0]), "--spectra", str(out[1])], capsys, "expected at most 1e+09 N", out)
 
 
-def test_levels_of_a_huge_response_are_finite_and_scale_exactly(files):
-    """The RMS and one-third-octave levels are computed on the velocity scaled by its peak, so
-    a response of 1e170 times the size (a transfer in wrong units) squares without overflow:
-    every measure scales by exactly 1e170 (+3400 dB), none is NaN."""
+def test_a_response_of_absurd_size_is_one_line_without_numpy_warnings(files):
+    """A transfer in wrong units (H × 1e170) once overflowed the RMS to NaN with
+    RuntimeWarnings: the velocities are computed with overflow silenced and refused in one
+    line above 1000 m/s, which no ground vibration reaches."""
     import dataclasses
     import warnings
 
     from clmfit import ground_vibration, load_forces, load_transfer
+    from clmfit.errors import InputError
 
     _d, transfer, forces = files
     F, T = load_forces(forces), load_transfer(transfer)
-    base = ground_vibration(F, T)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        big = ground_vibration(F, dataclasses.replace(T, H=T.H * 1e170))
-    np.testing.assert_allclose(big.ppv_mms, base.ppv_mms * 1e170, rtol=1e-12)
-    np.testing.assert_allclose(big.rms_max_mms, base.rms_max_mms * 1e170, rtol=1e-12)
-    assert np.isfinite(base.levels_db).all()
-    np.testing.assert_allclose(big.levels_db, base.levels_db + 3400.0, rtol=0, atol=1e-9)
+    assert ground_vibration(F, T).ppv_mms.max() < 1e3  # mm/s: of a train
+    for scale in (1e170, 1e300):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with pytest.raises(InputError, match=r"give velocities .* m/s \(more than 1000 m/s "
+                               r"is no ground vibration\)") as e:
+                ground_vibration(F, dataclasses.replace(T, H=T.H * scale))
+        assert "\n" not in str(e.value)
 
 
 def test_ground_vibration_reads_the_files_it_is_given_as_paths(files):
@@ -215,3 +216,44 @@ def test_soil_transfer_counts_the_writing_in_its_estimate(monkeypatch):
     cost = CostEstimate(1.0, 1e6, 0.0, 0.0, 1.0, "x")
     assert soil_cli.with_writing(cost, 10**6).seconds == pytest.approx(1.0 + 1e6 * WRITE_ROW_S)
     assert soil_cli.with_writing(cost, 10**6).memory_bytes >= 64e6  # the table written
+
+
+def _vibration(files, receivers, tmp_path):
+    _d, transfer, forces = files
+    out = tmp_path / "v.json"
+    argv = ["vibration", "--forces", str(forces), "--transfer", str(transfer),
+            "--receivers", receivers, "--json", str(out)]
+    return main(argv), out
+
+
+def test_a_negative_x_takes_the_option_form_and_y_below_the_axis_is_mirrored(files, tmp_path,
+                                                                              capsys):
+    # "-2:-4" begins with "-": it was taken for an option ("expected one argument")
+    code, out = _vibration(files, "-2:-4,-2:8", tmp_path)
+    assert code == 0
+    err = capsys.readouterr().err
+    warned = [line for line in err.splitlines() if "warning" in line]
+    assert len(warned) == 1 and "mirror image" in warned[0] and "-2:-4 as -2:4" in warned[0]
+    mirrored = json.loads(out.read_text())["receivers"]
+    assert [(r["x_m"], r["y_m"]) for r in mirrored] == [(-2.0, 4.0), (-2.0, 8.0)]
+    code, out = _vibration(files, "-2:4", tmp_path)
+    assert code == 0 and "warning" not in capsys.readouterr().err
+    # the same field: the mirror image reads what the receiver on this side reads
+    same = json.loads(out.read_text())["receivers"][0]
+    assert same["ppv_mms"] == pytest.approx(mirrored[0]["ppv_mms"], rel=1e-12)
+
+
+@pytest.mark.parametrize("receivers, words", [
+    ("0:0.1", ["receiver 0:0.1 is on the track", "x = -3.125 to 3.125 m, |y| <= 0.2 m",
+               "distances (4, 8 m)"]),
+    ("1:-0", ["receiver 1:-0 is on the track"]),
+    ("0:4,1:8,0:4", ["receiver 0:4 is given twice"]),
+    ("0:4,0:-4", ["receivers 0:4 and 0:-4 are one point", "symmetric"]),
+])
+def test_receivers_on_the_track_or_given_twice_are_refused(files, tmp_path, capsys, receivers,
+                                                           words):
+    code, out = _vibration(files, receivers, tmp_path)
+    assert code == 2 and not out.exists()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and all(w in err[0] for w in words), err
+

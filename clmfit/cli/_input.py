@@ -83,10 +83,19 @@ def input_files(args, paths) -> list:
     return [*paths, *([args.nodes] if getattr(args, "nodes", None) else [])]
 
 
+def spacing_option(args) -> float | None:
+    """``--spacing`` [m], checked as ``clmfit soil`` checks it (60, in cm, gets "did you mean")."""
+    if args.spacing is None:
+        return None
+    from clmfit.soil.geometry import check_length  # calibrate does not load the soil solver
+
+    return check_length("track_pitch", args.spacing, "--spacing")
+
+
 def load_input(args, paths) -> Spectra:
     """Read the spectra named on the command line (warnings go through :mod:`warnings`)."""
     return load_spectra(
-        paths, nodes=args.nodes, spacing_m=args.spacing, freq_unit=args.freq_unit,
+        paths, nodes=args.nodes, spacing_m=spacing_option(args), freq_unit=args.freq_unit,
         force_n=args.force, columns=args.columns,
     )
 

@@ -28,7 +28,7 @@ from clmfit.extended.fit_core import fit_fixed, free_terms
 from clmfit.extended.model import theta_factors
 from clmfit.extended.result import Candidate, ExtendedCalibrationResult
 from clmfit.extended.track_error import phases, point_receptances, receptance_errors
-from clmfit.spectra import Spectra, check_direction
+from clmfit.spectra import Spectra, check_direction, check_symmetry
 
 #: Most coupling orders K and most poles tried when the user leaves them open.
 MAX_NEIGHBOURS = 6
@@ -47,6 +47,12 @@ DEFAULT_FMAX_HZ = 100.0
 MAX_FIT_BYTES = 2 * 2**30
 FIT_COPIES = 12
 PASSIVITY_ROWS = 190_000
+
+#: Fewest frequencies of the band, and its least top-to-bottom ratio (an octave): the size is
+#: chosen, and the tolerance judged, on the band's frequencies alone, and 3 frequencies of a
+#: narrow band are met by almost any chain.
+MIN_FREQUENCIES = 10
+MIN_BAND_RATIO = 2.0
 WEIGHTING = ("relative impedance error |P - 1/C|/|1/C| (to first order that of the compliance), "
              "uniform over the band's frequencies and theta in [0, pi]")
 
@@ -64,10 +70,14 @@ def _checked(spectra: Spectra, fmin, fmax, neighbours, order, tolerance) -> Spec
         raise InputError(f"fit_fmin_hz {fmin:g}: must be below fit_fmax_hz {fmax:g} [Hz]",
                          field="fit_fmin_hz")
     band = spectra.select(fmin, fmax)
-    if band.freq_hz.size < 3:
+    f = band.freq_hz
+    if f.size < MIN_FREQUENCIES or f[-1] < MIN_BAND_RATIO * f[0]:
+        held = f" ({f[0]:g}–{f[-1]:g} Hz)" if f.size else ""
         raise InputError(f"fit_fmin_hz {fmin:g}: the band {fmin:g}–{fmax:g} Hz of "
-                         f"{spectra.source} holds {band.freq_hz.size} frequencies, expected at "
-                         "least 3", field="fit_fmin_hz")
+                         f"{spectra.source} holds {f.size} frequencies{held}, too few or too "
+                         f"close to judge the track error on; expected at least {MIN_FREQUENCIES} "
+                         f"frequencies over at least an octave (top >= {MIN_BAND_RATIO:g} x "
+                         "bottom)", field="fit_fmin_hz")
     if spectra.n < 1:
         raise InputError(f"{spectra.source}: only the loaded foundation is given; the extended "
                          "CLM needs receivers at x = ±pitch, ±2 pitch, …")
@@ -85,6 +95,7 @@ def _checked(spectra: Spectra, fmin, fmax, neighbours, order, tolerance) -> Spec
     if np.any(~np.isfinite(band.X)) or np.any(C == 0):
         raise InputError(f"{spectra.source}: the spectra hold non-finite or zero compliances "
                          "in the band")
+    check_symmetry(band)
     return band
 
 

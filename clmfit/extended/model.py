@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from clmfit.errors import InputError
+from clmfit.io.json_params import check_keys, json_number
 from clmfit.model import CLMParameters
 
 
@@ -83,32 +84,49 @@ def theta_factors(theta, K: int) -> np.ndarray:
     return np.column_stack([np.ones_like(t)] + [2 * (1 - np.cos(k * t)) for k in range(1, K + 1)])
 
 
+#: Accepted pole magnitudes |a| [rad/s]: a chain fitted on 0.001 Hz to 100 kHz (the soil
+#: solver's band) has its poles within a factor 1000 of it; beyond, |a|² under- or overflows
+#: in the element terms (a pole of 1e-300 rad/s divided by zero).
+POLE_LIMITS_RAD_S = (1e-6, 1e9)
+
+
 def check_poles(poles) -> np.ndarray:
-    """The poles as a complex array, refused unless stable (Re < 0) with Im ≥ 0."""
+    """The poles as a complex array, refused unless stable (Re < 0) with Im ≥ 0 and
+    |a| within :data:`POLE_LIMITS_RAD_S`."""
     a = np.asarray(poles, dtype=complex).ravel()
     if np.any(~np.isfinite(a)) or np.any(a.real >= 0) or np.any(a.imag < 0):
         raise InputError("extended CLM poles: expected finite poles with Re < 0 (stable) and "
                          "Im >= 0 (one of each complex pair) [rad/s]")
+    check_pole_range(a, "extended CLM poles")
     return a
 
 
-#: Pole magnitudes |a| [rad/s] of an extended chain read from elsewhere (1.6e-4 Hz to 160 MHz):
-#: a track-soil system resonates between about 0.1 Hz and a few kHz, and a pole far outside
-#: these decades is a unit or editing error whose terms overflow or vanish in double precision.
-POLE_RANGE_RAD_S = (1e-3, 1e9)
-
-
 def check_pole_range(poles, source: str) -> None:
-    """Raise :class:`InputError` unless every |a| lies in :data:`POLE_RANGE_RAD_S` [rad/s]."""
-    lo, hi = POLE_RANGE_RAD_S
-    size = np.abs(np.asarray(poles, dtype=complex))
+    """Raise :class:`InputError`, naming ``source`` and the pole, unless every |a| lies in
+    :data:`POLE_LIMITS_RAD_S` [rad/s]."""
+    lo, hi = POLE_LIMITS_RAD_S
+    a = np.asarray(poles, dtype=complex).ravel()
+    size = np.abs(a)
     bad = np.flatnonzero((size < lo) | (size > hi))
     if bad.size:
-        a = complex(np.asarray(poles).ravel()[bad[0]])
-        raise InputError(f"{source}: pole {a.real:.4g}{a.imag:+.4g}i rad/s (|a| = "
-                         f"{size[bad[0]]:.3g} rad/s) is outside the {lo:g} to {hi:g} rad/s an "
-                         "extended CLM of a track's soil can have: a physically meaningless "
-                         "range (check the units, rad/s)")
+        n = int(bad[0])
+        raise InputError(f"{source}: poles[{n}] = {complex(a[n]):.4g} rad/s, |a| = "
+                         f"{size[n]:.4g} rad/s; expected |a| from {lo:g} to {hi:g} rad/s (a "
+                         "chain fitted on 0.001 Hz to 100 kHz has its poles there; check the "
+                         "units, rad/s)")
+
+
+#: The keys of an extended CLM's ``parameters`` object (:meth:`ExtendedCLM.as_dict`).
+PARAMETER_KEYS = ("m_f", "poles", "terms")
+
+
+def _entries(obj: dict, keys, where: str) -> list[float]:
+    """The numbers of ``obj`` under ``keys``, each required, no other key, JSON numbers only."""
+    check_keys(obj, keys, where)
+    missing = [k for k in keys if k not in obj]
+    if missing:
+        raise InputError(f"{where}: missing key(s) {', '.join(missing)}")
+    return [json_number(obj[k], f"{where}.{k}") for k in keys]
 
 
 @dataclass(frozen=True)
@@ -188,20 +206,29 @@ class ExtendedCLM:
 
     @classmethod
     def from_dict(cls, d: dict, source: str = "extended CLM") -> ExtendedCLM:
-        """Inverse of :meth:`as_dict`; malformed content is an :class:`InputError`."""
+        """Inverse of :meth:`as_dict`, read as strictly as a train file: unknown or missing
+        keys, and values that are not JSON numbers (``"1e6"``, ``true``), are an
+        :class:`InputError` naming the key."""
+        shape = "expected m_f, poles [{re, im}], terms [{k, d, ...}]"
+        if not isinstance(d, dict):
+            raise InputError(f"{source}: expected an object; {shape}")
+        check_keys(d, PARAMETER_KEYS, source)
+        missing = [k for k in PARAMETER_KEYS if k not in d]
+        if missing:
+            raise InputError(f"{source}: missing key(s) {', '.join(missing)}; {shape}")
+        for key in ("poles", "terms"):
+            if not (isinstance(d[key], list) and all(isinstance(x, dict) for x in d[key])):
+                raise InputError(f"{source}: {key}: expected a list of objects; {shape}")
         try:
-            poles = np.array([complex(float(p["re"]), float(p["im"])) for p in d["poles"]],
-                             dtype=complex)
+            poles = np.array([complex(*_entries(p, ("re", "im"), f"{source}: poles[{i}]"))
+                              for i, p in enumerate(d["poles"])], dtype=complex)
             names = ["k", "d", *term_names(check_poles(poles))]
-            check_pole_range(poles, "poles")
-            rows = [[float(t[n]) for n in names] for t in d["terms"]]
-            return cls(float(d["m_f"]), poles,
+            rows = [_entries(t, names, f"{source}: terms[{i}]") for i, t in enumerate(d["terms"])]
+            return cls(json_number(d["m_f"], f"{source}: m_f", "a mass [kg]"), poles,
                        np.array(rows, dtype=float).reshape(len(rows), len(names)))
         except InputError as exc:
-            raise InputError(f"{source}: {exc}") from None
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(f"{source}: malformed extended CLM ({exc!r}); expected m_f, "
-                             "poles [{re, im}], terms [{k, d, ...}]") from None
+            text = str(exc)
+            raise InputError(text if text.startswith(source) else f"{source}: {text}") from None
 
     def __repr__(self) -> str:
         return (f"<ExtendedCLM K={self.K}, order {self.order}, m_f={self.m_f:.4g} kg, "

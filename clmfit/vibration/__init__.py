@@ -6,7 +6,8 @@
 """
 
 from clmfit.vibration.forces import SoilForces, load_forces
-from clmfit.vibration.response import GroundVibration, default_receivers, ground_vibration
+from clmfit.vibration.receivers import default_receivers
+from clmfit.vibration.response import GroundVibration, ground_vibration
 
 __all__ = ["GroundVibration", "SoilForces", "default_receivers", "ground_vibration",
            "load_forces"]

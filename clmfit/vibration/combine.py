@@ -6,7 +6,9 @@ speed is not that of its own soil (the delays are wrong), a table that starts ab
 frequency step (the lines below it, where the train's quasi-static load lies, are held at the
 first one's value), and a force record that does not start and end near zero (a cut copy:
 its ends are steps, which radiate). :func:`check_belong` refuses each with one line, or warns
-when the user asks for it (``allow_mismatch``).
+when the user asks for it (``allow_mismatch``). After the superposition, :func:`check_velocities`
+refuses a response that is no ground vibration; :func:`vibration_provenance` is the record of
+the response.
 """
 
 from __future__ import annotations
@@ -86,3 +88,34 @@ def check_belong(forces, transfer, allow_mismatch: bool = False) -> None:
             raise InputError(f"{text} (--allow-mismatch, or allow_mismatch=True in Python, "
                              "uses them anyway)")
         warnings.warn(f"{text}; used as asked (allow_mismatch)", ClmfitWarning, stacklevel=2)
+
+
+def vibration_provenance(forces, transfer):
+    """The provenance of a free-field response: the soil and run of the forces, the transfer's
+    band and both files."""
+    from clmfit.provenance import file_record
+
+    fp, tp = forces.provenance, transfer.provenance
+    inputs = [file_record(s, k) for s, k in ((forces.source, "forces"),
+                                              (transfer.source, "transfer")) if s]
+    return fp.with_(kind="vibration", soil=fp.soil or tp.soil, band_hz=tp.band_hz,
+                    inputs=tuple(inputs))
+
+
+#: Largest velocity [m/s] taken as ground vibration: a train's PPV is mm/s; km/s comes from
+#: forces in the wrong unit (and its squares would overflow the RMS).
+MAX_VELOCITY_MS = 1e3
+
+
+def check_velocities(V: np.ndarray, forces) -> None:
+    """Refuse velocities that overflowed or exceed :data:`MAX_VELOCITY_MS`, naming the forces'
+    largest value [N]."""
+    with np.errstate(invalid="ignore"):
+        peak = float(np.max(np.abs(V))) if V.size else 0.0
+    if not (math.isfinite(peak) and peak <= MAX_VELOCITY_MS):
+        what = (f"velocities of {peak:.3g} m/s" if math.isfinite(peak)
+                else "velocities that overflow")
+        raise InputError(f"{forces.source or 'forces'}: forces up to "
+                         f"{float(np.max(np.abs(forces.F_N))):.3g} N give {what} (more than "
+                         f"{MAX_VELOCITY_MS:g} m/s is no ground vibration): are the forces in "
+                         "N, from a run of a train (about 1e5 N a foundation)?")

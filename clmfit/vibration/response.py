@@ -19,8 +19,11 @@ convolution of length N is the linear one and the response is complete (``pad`` 
 N: doubling it changes nothing beyond round-off, see the tests). The outputs cover the record
 plus n_max + P/2 steps.
 
-Refused (one line): another spacing than the transfer's, a receiver whose distance is not
-one of the transfer's or whose offsets to some foundation exceed its x range, a time step
+Receivers across the axis (y < 0) are taken at their mirror image (the field is symmetric
+about the axis), with a warning. Refused (one line): another spacing than the transfer's, a
+receiver on the track (within the foundations' half-width of the axis), one given twice (or
+with its mirror image), a receiver whose distance is not one of the transfer's or whose
+offsets to some foundation exceed its x range, a time step
 whose Nyquist frequency is below f_top (the forces would alias the band), and a time step
 that does not divide 1/df.
 """
@@ -48,6 +51,7 @@ from clmfit.vibration.metrics import (
     running_rms_max_mms,
     third_octave_levels,
 )
+from clmfit.vibration.receivers import check_receivers, default_receivers
 
 #: Relative tolerance on matching spacings, distances, and on P = 1/(df·dt) being an integer.
 MATCH_TOLERANCE = 1e-6
@@ -186,13 +190,6 @@ class GroundVibration:
         return self.summary().to_dict()
 
 
-def default_receivers(forces: SoilForces, transfer: TransferFunctions) -> np.ndarray:
-    """The foundation nearest the middle of the forces' foundations, at every distance."""
-    x = forces.x_m
-    xm = x[int(np.argmin(np.abs(x - 0.5 * (x[0] + x[-1]))))]
-    return np.array([(xm, y) for y in transfer.y_m])
-
-
 def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> dict:
     """Refuse inputs the superposition cannot use (see the module docstring); return the grid
     facts ``{"df", "K", "P", "y_index"}``."""
@@ -276,7 +273,7 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
         :func:`clmfit.vibration.combine.check_belong`), or too costly a run.
     """
     from clmfit.soil.transfer_result import load_transfer
-    from clmfit.vibration.combine import check_belong
+    from clmfit.vibration.combine import check_belong, check_velocities, vibration_provenance
     from clmfit.vibration.forces import load_forces
 
     forces = check_object(forces, "forces", SoilForces, load=load_forces)
@@ -290,6 +287,7 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
         if rec.ndim != 2 or rec.shape[1] != 2 or rec.shape[0] == 0:
             raise InputError(f"receivers = {shown(receivers)}: expected a list of (x, y) "
                              "positions [m]", field="receivers")
+        rec = check_receivers(rec, forces, transfer)
     g = check_inputs(forces, transfer, rec)
     dt = forces.dt_s
     half = g["P"] // 2
@@ -300,11 +298,9 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
     check_cost(vibration_cost(forces.F_N.shape, len(rec), transfer.H.shape, g["P"], n_fft,
                               n_out, len(_bands(transfer, dt))), max_bytes, max_seconds)
     check_belong(forces, transfer, allow_mismatch)
-    V = _velocities(forces, transfer, rec, g, shifts, n_fft, n_out)
-    if not np.isfinite(V).all():
-        raise InputError(f"{transfer.source or 'transfer'}: the velocities overflow (forces up "
-                         f"to {np.abs(forces.F_N).max():g} N through H up to "
-                         f"{np.abs(transfer.H).max():g} m/N); check both files' units")
+    with np.errstate(over="ignore", invalid="ignore"):  # absurd inputs: checked below
+        V = _velocities(forces, transfer, rec, g, shifts, n_fft, n_out)
+    check_velocities(V, forces)
     t = forces.t_s[0] + dt * np.arange(n_out)
     centres = _bands(transfer, dt)
     meta = {"method": "frequency-domain superposition of every foundation's force through H",
@@ -326,18 +322,6 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
     meta[PROVENANCE_KEY] = vibration_provenance(forces, transfer).to_text()
     return GroundVibration(t, rec, V, ppv_mms(V), running_rms_max_mms(V, dt), centres,
                            third_octave_levels(V, dt, centres), meta)
-
-
-def vibration_provenance(forces: SoilForces, transfer: TransferFunctions):
-    """The provenance of a free-field response: the soil and run of the forces, the transfer's
-    band and both files."""
-    from clmfit.provenance import file_record
-
-    fp, tp = forces.provenance, transfer.provenance
-    inputs = [file_record(s, k) for s, k in ((forces.source, "forces"),
-                                              (transfer.source, "transfer")) if s]
-    return fp.with_(kind="vibration", soil=fp.soil or tp.soil, band_hz=tp.band_hz,
-                    inputs=tuple(inputs))
 
 
 def _bands(transfer, dt: float) -> np.ndarray:
