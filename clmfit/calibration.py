@@ -188,20 +188,14 @@ class CalibrationResult:
         """Where the calibration came from (:class:`clmfit.provenance.Provenance`): the soil of
         its spectra, the set, the pitch, the band it was fitted on (also the band it holds
         for, ``valid``), the spectra file."""
-        from clmfit.provenance import Provenance, file_record, soil_from_metadata
+        from clmfit.provenance import of_calibration
 
-        rec = Provenance.from_dict(self.recorded_provenance, "calibration")
         lo, hi, _ = self.band_hz
-        band = (lo, hi) if math.isfinite(lo) and math.isfinite(hi) else None
-        inputs = rec.inputs or ((file_record(self.source, "spectra"),) if self.source else ())
-        model = {"name": self.model, "values": self.parameters.as_dict(),
-                 "source": self.loaded_from or rec.model.get("source")
-                 or (f"fitted to {self.source}" if self.source else "fitted here")}
-        return Provenance(
-            "calibration", rec.soil or soil_from_metadata(self.metadata), model,
-            self.spacing_m if math.isfinite(self.spacing_m) else None, band, None, {}, inputs,
-            {"band_hz": list(band)} if band else {},
-            rec.clmfit_version or Provenance("calibration").clmfit_version)
+        return of_calibration(
+            "calibration", self.recorded_provenance,
+            {"name": self.model, "values": self.parameters.as_dict()}, source=self.source,
+            loaded_from=self.loaded_from, metadata=self.metadata, spacing_m=self.spacing_m,
+            band=(lo, hi) if math.isfinite(lo) and math.isfinite(hi) else None)
 
     @property
     def held(self) -> frozenset:

@@ -307,3 +307,39 @@ def stored(metadata: dict, kind: str) -> Provenance:
     if not p.soil:
         p = p.with_(soil=soil_from_metadata({k: v for k, v in metadata.items() if k != KEY}))
     return p.with_(kind=kind) if kind else p
+
+
+def of_calibration(kind: str, recorded, model: dict, *, source: str, loaded_from: str,
+                   metadata: dict, spacing_m: float, band, track=None) -> Provenance:
+    """The provenance of a calibration (plain or extended): what its file recorded, completed
+    from the result itself.
+
+    Parameters
+    ----------
+    kind : str
+        ``calibration`` or ``extended-calibration``.
+    recorded : dict
+        The ``provenance`` its file held (empty for a fit made here).
+    model : dict
+        ``name`` and the values or sizes of the set; ``source`` is added.
+    source, loaded_from : str
+        The spectra fitted, and the file the calibration was read from (``""``: none).
+    metadata : dict
+        The spectra's header (the soil, when nothing was recorded).
+    spacing_m : float
+        Sleeper pitch [m] (NaN: not known).
+    band : (float, float) or None
+        The band fitted [Hz]: also the band the set holds for.
+    track : dict, optional
+        The track it was fitted for [SI].
+    """
+    rec = Provenance.from_dict(recorded, kind)
+    inputs = rec.inputs or ((file_record(source, "spectra"),) if source else ())
+    origin = loaded_from or rec.model.get("source") or (
+        f"fitted to {source}" if source else "fitted here")
+    return Provenance(kind, rec.soil or soil_from_metadata(metadata),
+                      {**model, "source": origin},
+                      spacing_m if math.isfinite(spacing_m) else None, band, None,
+                      dict(track or {}), inputs, {"band_hz": list(band)} if band else {},
+                      rec.clmfit_version or _version())
+

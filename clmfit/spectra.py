@@ -260,7 +260,7 @@ def check_symmetry(spectra: Spectra) -> None:
     value, f = asymmetry(spectra)
     if value <= SYMMETRY_WARNING:
         return
-    text = (f"{spectra.source}: the spectra are not symmetric: the receivers at x > 0 and at "
+    text = (f"{spectra.source or 'spectra'}: not symmetric: the receivers at x > 0 and at "
             f"x < 0 differ by {100 * value:.3g} % of the sum of X_j (the median over the "
             f"frequencies; most at {f:g} Hz)")
     if value > SYMMETRY_TOLERANCE:

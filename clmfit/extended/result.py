@@ -108,23 +108,17 @@ class ExtendedCalibrationResult:
 
     @property
     def provenance(self):
-        """Where the calibration came from (:class:`clmfit.provenance.Provenance`): the soil of
-        its spectra, the chain, the pitch, the band it was fitted on (also the band it holds
-        for, ``valid``), the spectra file."""
-        from clmfit.provenance import Provenance, file_record, soil_from_metadata
+        """Where the calibration came from (:func:`clmfit.provenance.of_calibration`): the
+        soil, the chain, the pitch, the band fitted (the band it holds for), the spectra."""
+        from clmfit.provenance import of_calibration
 
-        rec = Provenance.from_dict(self.recorded_provenance, "extended-calibration")
         f = self.freq_hz[np.isfinite(self.freq_hz)]
-        band = (float(f.min()), float(f.max())) if f.size else None
-        inputs = rec.inputs or ((file_record(self.source, "spectra"),) if self.source else ())
-        model = {"name": MODEL, "K": int(self.model.K), "order": int(self.model.order),
-                 "source": self.loaded_from or rec.model.get("source")
-                 or (f"fitted to {self.source}" if self.source else "fitted here")}
-        return Provenance(
-            "extended-calibration", rec.soil or soil_from_metadata(self.metadata), model,
-            self.spacing_m if math.isfinite(self.spacing_m) else None, band, None,
-            dict(self.track), inputs, {"band_hz": list(band)} if band else {},
-            rec.clmfit_version or Provenance("x").clmfit_version)
+        return of_calibration(
+            "extended-calibration", self.recorded_provenance,
+            {"name": MODEL, "K": int(self.model.K), "order": int(self.model.order)},
+            source=self.source, loaded_from=self.loaded_from, metadata=self.metadata,
+            spacing_m=self.spacing_m, band=(float(f.min()), float(f.max())) if f.size else None,
+            track=self.track)
 
     @classmethod
     def from_fit(cls, core, candidates, chosen, band, tolerance, weighting, track, met,
