@@ -15,14 +15,32 @@ import warnings
 from clmfit.errors import ClmfitWarning, InputError
 from clmfit.provenance import (
     MATCH_RTOL,
+    SOIL_KEYS,
     TABLE1_SET,
     TABLE1_SOIL,
     Provenance,
+    describe_soil,
     file_record,
     plain,
     provenance_of,
-    soil_difference,
 )
+
+
+def soil_difference(a: dict, b: dict) -> str | None:
+    """How two soils differ, in a few words; None when they are the same or either is unknown."""
+    if not a or not b:
+        return None
+    if a.get("profile_sha256") and b.get("profile_sha256"):
+        if a["profile_sha256"] == b["profile_sha256"]:
+            return None
+        return f"{describe_soil(a)} against {describe_soil(b)}"
+    keys = [k for k in SOIL_KEYS if k in a and k in b]
+    if not keys:
+        return None
+    for k in keys:
+        if abs(a[k] - b[k]) > MATCH_RTOL * max(abs(a[k]), abs(b[k])):
+            return f"{describe_soil(a)} against {describe_soil(b)}"
+    return None
 
 
 def check_together(named, *, allow_mismatch: bool = False, what: str = "these inputs",

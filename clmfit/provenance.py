@@ -19,6 +19,9 @@ import math
 import os
 from dataclasses import dataclass, field, replace
 
+from clmfit.checks import shown
+from clmfit.errors import InputError
+
 #: Header key (CSV) and document key (JSON) of the provenance.
 KEY = "provenance"
 #: Header keys of a homogeneous soil, as ``clmfit soil`` writes them.
@@ -107,35 +110,75 @@ class Provenance:
                           allow_nan=False)
 
     @classmethod
-    def from_dict(cls, d, kind: str = "") -> Provenance:
-        """The provenance of a document (unknown keys ignored, malformed values dropped)."""
+    def from_dict(cls, d, kind: str = "", where: str = "") -> Provenance:
+        """The provenance of a document (unknown keys ignored: a later version may add some).
+
+        Raises
+        ------
+        InputError
+            One line naming ``where`` (a file) and the key: a record that is not an object, a
+            soil value, pitch, speed or band that is not a finite number, a field of the wrong
+            type. A record clmfit wrote never has one; an edited or broken file may.
+        """
+        name = f"{where}: provenance" if where else "provenance"
         if not isinstance(d, dict):
-            return cls(kind)
+            raise InputError(f"{name}: expected the JSON object clmfit writes")
 
-        def num(v):
-            return float(v) if isinstance(v, int | float) and not isinstance(v, bool) and \
-                math.isfinite(v) else None
+        def num(key, v, unit):
+            if v is None and key in ("spacing_m", "speed_kmh"):
+                return None
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(
+                    float(v) if isinstance(v, float) or abs(v) < 1e308 else math.inf):
+                raise InputError(f"{name}: {key}: {shown(v)}, expected a finite number "
+                                 f"[{unit}]")
+            return float(v)
 
+        def obj(key, kinds=dict):
+            v = d.get(key, kinds())
+            if not isinstance(v, kinds):
+                raise InputError(f"{name}: {key}: expected "
+                                 f"{'an object' if kinds is dict else 'a list'}")
+            return v
+
+        soil = dict(obj("soil"))
+        for key, unit in zip(SOIL_KEYS, ("Pa", "kg/m3", "-", "s"), strict=True):
+            if key in soil:
+                soil[key] = num(f"soil.{key}", soil[key], unit)
+        for key in ("profile", "profile_sha256"):
+            if key in soil and not isinstance(soil[key], str):
+                raise InputError(f"{name}: soil.{key}: {shown(soil[key])}, expected a string")
         band = d.get("band_hz")
-        band = (tuple(float(v) for v in band) if isinstance(band, list) and len(band) == 2
-                and all(num(v) is not None for v in band) else None)
-        inputs = tuple(dict(i) for i in d.get("inputs", ()) if isinstance(i, dict)) \
-            if isinstance(d.get("inputs"), list) else ()
-        return cls(str(d.get("kind") or kind),
-                   *(d.get(k) if isinstance(d.get(k), dict) else {} for k in ("soil", "model")),
-                   num(d.get("spacing_m")), band, num(d.get("speed_kmh")),
-                   d.get("track") if isinstance(d.get("track"), dict) else {}, inputs,
-                   d.get("valid") if isinstance(d.get("valid"), dict) else {},
+        if band is not None:
+            if not (isinstance(band, list) and len(band) == 2):
+                raise InputError(f"{name}: band_hz: {shown(band)}, expected [lowest, highest] "
+                                 "in Hz")
+            band = tuple(num("band_hz", v, "Hz") for v in band)
+        inputs = obj("inputs", list)
+        if not all(isinstance(i, dict) for i in inputs):
+            raise InputError(f"{name}: inputs: expected a list of objects (file, sha256, kind)")
+        return cls(str(d.get("kind") or kind), soil, dict(obj("model")),
+                   num("spacing_m", d.get("spacing_m"), "m"), band,
+                   num("speed_kmh", d.get("speed_kmh"), "km/h"), dict(obj("track")),
+                   tuple(dict(i) for i in inputs), dict(obj("valid")),
                    str(d.get("clmfit_version", "")))
 
     @classmethod
-    def from_text(cls, text: str, kind: str = "") -> Provenance:
-        """The provenance of a header value (:meth:`to_text`); an unreadable one gives an empty
-        provenance of ``kind`` (the file's other keys still say what they say)."""
+    def from_text(cls, text: str, kind: str = "", where: str = "") -> Provenance:
+        """The provenance of a header value (:meth:`to_text`).
+
+        Raises
+        ------
+        InputError
+            Text that is not the compact JSON object clmfit writes, or a malformed record
+            (:meth:`from_dict`).
+        """
         try:
-            return cls.from_dict(json.loads(text), kind)
+            d = json.loads(text)
         except (TypeError, ValueError):
-            return cls(kind)
+            raise InputError(f"{where + ': ' if where else ''}provenance: not the JSON object "
+                             "clmfit writes (an edited header line?); remove the line or write "
+                             "the file again") from None
+        return cls.from_dict(d, kind, where)
 
     def with_(self, **changes) -> Provenance:
         """A copy with some fields changed."""
@@ -201,12 +244,12 @@ def soil_of_profile_text(text: str) -> dict:
     return {"profile": key, "profile_sha256": hashlib.sha256(key.encode()).hexdigest()[:16]}
 
 
-def soil_from_metadata(metadata: dict) -> dict:
+def soil_from_metadata(metadata: dict, where: str = "") -> dict:
     """The soil a file's header states (``E_pa``, ``rho_kgm3``, ``nu``, ``beta_s``,
     ``soil_profile``), or its provenance's soil; empty when it states none."""
     stored = metadata.get(KEY)
     if isinstance(stored, str):
-        soil = Provenance.from_text(stored).soil
+        soil = Provenance.from_text(stored, where=where).soil
         if soil:
             return dict(soil)
     soil = {}
@@ -248,23 +291,6 @@ def describe_model(model: dict) -> str:
     return head + (": " + values if values else "")
 
 
-def soil_difference(a: dict, b: dict) -> str | None:
-    """How two soils differ, in a few words; None when they are the same or either is unknown."""
-    if not a or not b:
-        return None
-    if a.get("profile_sha256") and b.get("profile_sha256"):
-        if a["profile_sha256"] == b["profile_sha256"]:
-            return None
-        return f"{describe_soil(a)} against {describe_soil(b)}"
-    keys = [k for k in SOIL_KEYS if k in a and k in b]
-    if not keys:
-        return None
-    for k in keys:
-        if abs(a[k] - b[k]) > MATCH_RTOL * max(abs(a[k]), abs(b[k])):
-            return f"{describe_soil(a)} against {describe_soil(b)}"
-    return None
-
-
 # --- the inputs -----------------------------------------------------------------------------
 
 def file_record(path, kind: str = "") -> dict:
@@ -294,14 +320,20 @@ def provenance_of(obj) -> Provenance | None:
     return p if isinstance(p, Provenance) else None
 
 
-def stored(metadata: dict, kind: str) -> Provenance:
+def stored(metadata: dict, kind: str, where: str = "") -> Provenance:
     """The provenance stored in a header or document (``metadata["provenance"]``), with the
-    soil of the other header keys where it states none."""
+    soil of the other header keys where it states none.
+
+    Raises
+    ------
+    InputError
+        A malformed record (:meth:`Provenance.from_dict`), naming ``where`` (the file).
+    """
     value = metadata.get(KEY)
     if isinstance(value, dict):
-        p = Provenance.from_dict(value, kind)
+        p = Provenance.from_dict(value, kind, where)
     elif isinstance(value, str):
-        p = Provenance.from_text(value, kind)
+        p = Provenance.from_text(value, kind, where)
     else:
         p = Provenance(kind)
     if not p.soil:
@@ -333,7 +365,7 @@ def of_calibration(kind: str, recorded, model: dict, *, source: str, loaded_from
     track : dict, optional
         The track it was fitted for [SI].
     """
-    rec = Provenance.from_dict(recorded, kind)
+    rec = Provenance.from_dict(recorded, kind, loaded_from)
     inputs = rec.inputs or ((file_record(source, "spectra"),) if source else ())
     origin = loaded_from or rec.model.get("source") or (
         f"fitted to {source}" if source else "fitted here")
@@ -342,4 +374,13 @@ def of_calibration(kind: str, recorded, model: dict, *, source: str, loaded_from
                       spacing_m if math.isfinite(spacing_m) else None, band, None,
                       dict(track or {}), inputs, {"band_hz": list(band)} if band else {},
                       rec.clmfit_version or _version())
+
+
+def recorded_provenance(doc: dict, where: str) -> dict:
+    """The ``provenance`` object of a JSON document, checked (:meth:`Provenance.from_dict`);
+    ``{}`` when it has none (written before provenance existed)."""
+    if KEY not in doc:
+        return {}
+    Provenance.from_dict(doc[KEY], where=where)
+    return dict(doc[KEY])
 

@@ -85,7 +85,7 @@ class Spectra:
 
         band = (float(self.freq_hz.min()), float(self.freq_hz.max())) if self.freq_hz.size \
             else None
-        return stored(self.metadata, "spectra").with_(spacing_m=float(self.spacing_m),
+        return stored(self.metadata, "spectra", self.source).with_(spacing_m=float(self.spacing_m),
                                                       band_hz=band)
 
     @property

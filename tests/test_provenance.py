@@ -238,3 +238,40 @@ def test_files_written_before_provenance_existed_still_load_with_their_soil(made
     back = load_calibration(tmp_path / "clm_old.json")
     assert back.parameters == load_calibration(made["clm"]).parameters
     assert back.provenance.model["name"] == "clm"
+
+
+@pytest.mark.parametrize("record, words", [
+    ("{not json", ["provenance: not the JSON object clmfit writes"]),
+    ('{"kind":"transfer","soil":{"E_pa":"x","rho_kgm3":1600,"nu":0.3}}',
+     ["provenance: soil.E_pa: 'x', expected a finite number [Pa]"]),
+    ('{"kind":"transfer","soil":{"E_pa":NaN}}', ["soil.E_pa: nan"]),
+    ('{"kind":"transfer","soil":{"E_pa":1' + "0" * 400 + "}}", ["soil.E_pa: a int"]),
+    ('{"kind":"transfer","soil":[1,2]}', ["provenance: soil: expected an object"]),
+    ('{"kind":"transfer","band_hz":["a",2]}', ["band_hz: 'a'"]),
+    ('{"kind":"transfer","soil":{"profile":"x","profile_sha256":123}}',
+     ["soil.profile_sha256: 123, expected a string"]),
+], ids=["json", "string", "nan", "huge", "list", "band", "hash"])
+def test_an_edited_provenance_record_is_one_line_naming_the_file_and_key(
+        made, tmp_path, capsys, record, words):
+    # an edited or broken record once gave a TypeError (exit 1) or was dropped without a word
+    text = made["t160"].read_text()
+    line = next(x for x in text.splitlines() if x.startswith("# provenance: "))
+    bad = tmp_path / "t.csv"
+    bad.write_text(text.replace(line, "# provenance: " + record))
+    out = tmp_path / "v.json"
+    assert main(["vibration", "--forces", str(made["forces"]), "--transfer", str(bad),
+                 "--json", str(out)]) == 2
+    _one_line(capsys, str(bad), *words)
+    assert not out.exists()
+
+
+def test_an_edited_provenance_in_a_calibration_is_refused_where_it_is_read(made, tmp_path):
+    from clmfit.errors import InputError
+
+    doc = json.loads(made["clm"].read_text())
+    doc["provenance"]["soil"]["nu"] = "0.3"
+    bad = tmp_path / "clm.json"
+    bad.write_text(json.dumps(doc))
+    with pytest.raises(InputError, match=r"clm.json: provenance: soil.nu: '0.3', expected a "
+                       r"finite number \[-\]"):
+        load_calibration(bad)

@@ -19,6 +19,7 @@ from clmfit.calibration import _num
 from clmfit.errors import InputError
 from clmfit.extended.model import ExtendedCLM
 from clmfit.io.calibration_json import EXTENDED_MODEL
+from clmfit.provenance import recorded_provenance
 
 MODEL = EXTENDED_MODEL
 #: Phases [rad] :meth:`ExtendedCalibrationResult.plot` draws (the nearest of the fit grid).
@@ -76,14 +77,13 @@ class ExtendedCalibrationResult:
         Requested band [Hz].
     n : int
         Receivers on each side in the spectra; spacing_m their pitch [m].
-    source : str
-    metadata : dict
+    source, metadata : str, dict
     track : dict
         The track of the error estimate (SI).
     warnings : tuple of str
     loaded_from : str
     recorded_provenance : dict
-        For a result read from a file: the provenance the file records; empty otherwise.
+        The provenance its file records (read from one; else empty).
     """
 
     model: ExtendedCLM
@@ -376,7 +376,7 @@ class ExtendedCalibrationResult:
                    int(fit.get("n", 0)), _float(fit.get("spacing_m"), math.nan),
                    str(origin.get("file", "")), dict(origin.get("metadata") or {}),
                    dict(fit.get("track") or {}), tuple(doc.get("warnings") or ()), name,
-                   doc["provenance"] if isinstance(doc.get("provenance"), dict) else {})
+                   recorded_provenance(doc, name))
 
 
 def load_extended_calibration(path) -> ExtendedCalibrationResult:

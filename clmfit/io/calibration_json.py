@@ -31,6 +31,7 @@ from clmfit.checks import check_object, check_path
 from clmfit.errors import InputError
 from clmfit.io.json_params import numeric_fields, read_json_object
 from clmfit.model import PARAMETER_NAMES, CLMParameters
+from clmfit.provenance import recorded_provenance
 
 MODELS = tuple(MODEL_PARAMETERS)
 _MODEL_NAMES = MODEL_LABELS
@@ -159,7 +160,7 @@ def calibration_from_doc(doc: dict, name: str, model: str | None = None) -> Cali
         warnings=tuple(warnings),
         loaded_from=name,
         recorded_band=recorded,
-        recorded_provenance=doc["provenance"] if isinstance(doc.get("provenance"), dict) else {},
+        recorded_provenance=recorded_provenance(doc, name),
     )
 
 

@@ -75,7 +75,7 @@ class TransferFunctions:
         from clmfit.provenance import stored
 
         band = (float(self.freq_hz[0]), float(self.freq_hz[-1])) if self.freq_hz.size else None
-        return stored(self.metadata, "transfer").with_(spacing_m=float(self.spacing_m),
+        return stored(self.metadata, "transfer", self.source).with_(spacing_m=float(self.spacing_m),
                                                        band_hz=band)
 
     @property

@@ -92,7 +92,7 @@ class SoilForces:
         foundation set of the run, the pitch, the speed."""
         from clmfit.provenance import stored
 
-        p = stored(self.metadata, "forces").with_(spacing_m=float(self.spacing_m))
+        p = stored(self.metadata, "forces", self.source).with_(spacing_m=float(self.spacing_m))
         if math.isfinite(self.speed_ms):
             p = p.with_(speed_kmh=3.6 * float(self.speed_ms))
         return p

@@ -100,7 +100,7 @@ class VibrationSummary:
         meta = doc.get("metadata", {})
         meta = {str(k): str(v) for k, v in meta.items()} if isinstance(meta, dict) else {}
         if isinstance(doc.get(PROVENANCE_KEY), dict):
-            meta[PROVENANCE_KEY] = Provenance.from_dict(doc[PROVENANCE_KEY]).to_text()
+            meta[PROVENANCE_KEY] = Provenance.from_dict(doc[PROVENANCE_KEY], where=name).to_text()
         return cls(np.array([v[:2] for v, _ in rows]), np.array([v[2] for v, _ in rows]),
                    np.array([v[3] for v, _ in rows]), np.array(bands),
                    np.array([lv for _, lv in rows]).reshape(len(rows), len(bands)),
@@ -115,7 +115,7 @@ class VibrationSummary:
         the ``soil_*`` metadata, its speed from ``speed_kmh``)."""
         soil = {k.removeprefix("soil_"): v for k, v in self.metadata.items()
                 if k.startswith("soil_")}
-        p = stored({**soil, **self.metadata}, "vibration")
+        p = stored({**soil, **self.metadata}, "vibration", self.source)
         if p.speed_kmh is None:
             try:
                 p = p.with_(speed_kmh=float(self.metadata["speed_kmh"]))
