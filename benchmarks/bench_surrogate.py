@@ -36,6 +36,12 @@ def bench_predict(model, n=1_000_000):
           f"{unchecked / base:5.1f}x")
     print(f"predict {n:,} soils (with input check)         {checked:7.3f} s "
           f"{checked / base:5.1f}x   target < 1 s")
+    if model.fit_quality is not None:  # what clmfit predict adds: is the direct fit poor?
+        from clmfit.surrogate.fit_quality import expected_misfit
+
+        quality = best_of(lambda: expected_misfit(model.fit_quality, soils), 3)
+        print(f"direct-fit misfit estimate, {n:,} soils (k-d tree) {quality:7.3f} s "
+              f"{quality / base:5.1f}x")
 
 
 def bench_sweep(n_soils):
