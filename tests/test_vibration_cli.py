@@ -42,7 +42,9 @@ def test_soil_transfer_and_vibration_happy_path(files, capsys):
     assert [r["y_m"] for r in summary["receivers"]] == [4.0, 8.0]
     assert summary["receivers"][0]["ppv_mms"] > summary["receivers"][1]["ppv_mms"] > 0
     assert out["png"].stat().st_size > 1000
-    assert out["csv"].read_text().splitlines()[2].startswith("t_s,v_ms@0:4,v_ms@0:8")
+    lines = out["csv"].read_text().splitlines()
+    assert lines[2].startswith("# provenance: {") and lines[3].startswith("t_s,v_ms@0:4,v_ms@0:8")
+    assert spectra.read_text().splitlines()[2].startswith("# provenance: {")
     assert spectra.read_text().count("\n") > 5
 
 

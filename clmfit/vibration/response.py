@@ -157,8 +157,8 @@ class GroundVibration:
 
         head = ",".join(f"v_ms@{x:g}:{y:g}" for x, y in self.receivers_m)
         with atomic_write(path) as fh:
-            fh.write("# clmfit-vibration: 1\n# quantity: vertical velocity [m/s]\n")
-            fh.write(f"t_s,{head}\n")
+            fh.write("# clmfit-vibration: 1\n# quantity: vertical velocity [m/s]\n"
+                     f"# provenance: {self.provenance.to_text()}\nt_s,{head}\n")
             np.savetxt(fh, np.column_stack([self.t_s, self.velocity_ms.T]),
                        fmt=["%.10g"] + ["%.9e"] * len(self.receivers_m), delimiter=",")
 
@@ -169,8 +169,8 @@ class GroundVibration:
         head = ",".join(f"Lv_db@{x:g}:{y:g}" for x, y in self.receivers_m)
         with atomic_write(path) as fh:
             fh.write("# clmfit-vibration-spectra: 1\n"
-                     f"# quantity: one-third-octave velocity level [dB re {V_REF:g} m/s]\n")
-            fh.write(f"band_hz,{head}\n")
+                     f"# quantity: one-third-octave velocity level [dB re {V_REF:g} m/s]\n"
+                     f"# provenance: {self.provenance.to_text()}\nband_hz,{head}\n")
             np.savetxt(fh, np.column_stack([self.band_hz, self.levels_db.T]),
                        fmt="%.6g", delimiter=",")
 
