@@ -186,3 +186,10 @@ def extrapolation_line(name: str, mark: dict) -> str:
     source = f" ({mark['source']})" if mark.get("source") else ""
     return (f"{name}{source} was fitted on {a:g}–{b:g} Hz; its results at {lo:g}–{hi:g} Hz "
             "outside that band are extrapolated")
+
+
+def with_extrapolation(p: Provenance, sets, lo_hz: float, hi_hz: float) -> Provenance:
+    """``p`` with the sets used beyond their fitted band marked in ``valid`` (each warned of
+    in one line, :func:`extrapolated`)."""
+    return p.with_(valid={**p.valid, **extrapolated(sets, lo_hz, hi_hz)})
+

@@ -265,11 +265,6 @@ def soil_from_metadata(metadata: dict, where: str = "") -> dict:
     return soil
 
 
-def soil_of_profile(profile) -> dict:
-    """The provenance soil of a :class:`clmfit.soil.profile.SoilProfile`."""
-    return soil_from_metadata(profile.metadata())
-
-
 def describe_soil(soil: dict) -> str:
     """The soil in a few words: ``E = 20 MPa, ρ = 1800 kg/m³, ν = 0.35, β = 0.0004 s`` or the
     profile."""

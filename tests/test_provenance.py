@@ -154,7 +154,7 @@ def test_inputs_that_do_not_belong_together_are_refused_or_combined_when_asked(
         return  # the runs with --allow-mismatch are the simulate cases' business
     assert main([*argv, *out, "-q", "--allow-mismatch"]) == 0
     err = capsys.readouterr().err
-    assert "combined as asked" in err or "used as asked" in err
+    assert "combined as asked" in err
     if argv[0] == "report":
         html = (tmp_path / "r" / "report.html").read_text()
         assert "combined as asked" in html  # on page 1, among the warnings

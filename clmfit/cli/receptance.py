@@ -10,7 +10,7 @@ from pathlib import Path
 from clmfit.cli._input import INPUT_HELP, add_allow_mismatch, add_input_args, load_input
 from clmfit.cli._output import check_outputs
 from clmfit.cli._track import add_track_args, track_from_args
-from clmfit.combination import extrapolated
+from clmfit.combination import with_extrapolation
 from clmfit.errors import ClmfitWarning, InputError
 from clmfit.fit import DEFAULT_FMAX_HZ
 from clmfit.io.atomic import STDOUT, check_output_path
@@ -291,9 +291,8 @@ def receptance_provenance(args, wanted, files, spectra, track, freq):
     lo, hi = float(freq[0]), float(freq[-1])
     provenance = sets_provenance("receptance", sets, track, args.allow_mismatch,
                                  band_hz=(lo, hi))
-    provenance = provenance.with_(valid={**provenance.valid, **extrapolated(
-        [(n, files.get(n)) for n in ("lysmer", "clm", EXTENDED) if n in wanted], lo, hi)})
-    return provenance
+    return with_extrapolation(provenance, [(n, files.get(n)) for n in ("lysmer", "clm", EXTENDED)
+                                           if n in wanted], lo, hi)
 
 
 def _params_text(p, name):

@@ -102,12 +102,12 @@ def _file_parameters(files) -> dict:
 def _receptance_provenance(cals, track, freq_hz):
     """The report receptance's provenance: its sets, the band computed, and the sets used beyond
     the band they were fitted on (warned about, and marked extrapolated)."""
-    from clmfit.combination import combined, extrapolated
+    from clmfit.combination import combined, with_extrapolation
 
     lo, hi = float(freq_hz[0]), float(freq_hz[-1])
     p = combined("receptance", [(c.loaded_from or c.model, c.provenance) for c in cals],
                  spacing_m=float(track.spacing), band_hz=(lo, hi), track=track.as_dict())
-    return p.with_(valid={**p.valid, **extrapolated([(c.model, c) for c in cals], lo, hi)})
+    return with_extrapolation(p, [(c.model, c) for c in cals], lo, hi)
 
 
 def _report_simulation(track, params: dict, origin: str, speed_kmh: float, n_sleepers: int,

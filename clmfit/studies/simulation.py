@@ -125,22 +125,9 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
                            float(clearance_m), origin, why,
                            lysmer_set if "lysmer" in soils else None, run)
 
-def _parameters(params, name: str = "params") -> CLMParameters | None:
-    """CLMParameters from themselves, from a result that holds them (``.parameters``) or from
-    the path of its calibration JSON; None stays None."""
-    from clmfit.calibration import CalibrationResult
-    from clmfit.io.calibration_json import load_calibration
-
-    if params is None:
-        return None
-    params = check_object(params, name, (CLMParameters, CalibrationResult),
-                          load=load_calibration)
-    return getattr(params, "parameters", params)
-
-
 def _given(obj, name: str, extended: bool = False):
-    """What the user gave for a set, a path read into its calibration (whose provenance the
-    run keeps); None stays None."""
+    """What the user gave for a set, checked, a path read into its calibration (whose
+    provenance the run keeps); None stays None."""
     from clmfit.calibration import CalibrationResult
     from clmfit.extended.model import ExtendedCLM
     from clmfit.extended.result import ExtendedCalibrationResult, load_extended_calibration
@@ -154,16 +141,17 @@ def _given(obj, name: str, extended: bool = False):
     return check_object(obj, name, (CLMParameters, CalibrationResult), load=load_calibration)
 
 
+def _parameters(params, name: str = "params") -> CLMParameters | None:
+    """CLMParameters from themselves, from a result that holds them (``.parameters``) or from
+    the path of its calibration JSON; None stays None."""
+    params = _given(params, name)
+    return getattr(params, "parameters", params)
+
+
 def _extended(model, name: str = "extended"):
     """An ExtendedCLM from itself, from the result that holds it (``.model``) or from the path
     of its calibration JSON; None stays None."""
-    from clmfit.extended.model import ExtendedCLM
-    from clmfit.extended.result import ExtendedCalibrationResult, load_extended_calibration
-
-    if model is None:
-        return None
-    model = check_object(model, name, (ExtendedCLM, ExtendedCalibrationResult),
-                         load=load_extended_calibration)
+    model = _given(model, name, extended=True)
     return getattr(model, "model", model)
 
 

@@ -14,12 +14,11 @@ the response.
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 
-from clmfit.combination import check_together
-from clmfit.errors import ClmfitWarning, InputError
+from clmfit.combination import check_together, settle
+from clmfit.errors import InputError
 
 #: Largest relative difference between a transfer header's Rayleigh speed and its soil's.
 RAYLEIGH_RTOL = 1e-3
@@ -29,10 +28,12 @@ END_FORCE_SHARE = 1e-3
 
 
 def rayleigh_speed(E_pa: float, rho_kgm3: float, nu: float) -> float:
-    """Rayleigh-wave speed of an elastic half-space [m/s]."""
+    """Rayleigh-wave speed of an elastic half-space [m/s], as ``clmfit soil --transfer``
+    writes it (c_s of the layer times the Rayleigh ratio)."""
+    from clmfit.soil.profile import Layer
     from clmfit.soil.solver import rayleigh_speed_ratio
 
-    return math.sqrt(E_pa / (2.0 * (1.0 + nu) * rho_kgm3)) * rayleigh_speed_ratio(nu)
+    return Layer(math.inf, E_pa, rho_kgm3, nu).cs_ms * rayleigh_speed_ratio(nu)
 
 
 def problems(forces, transfer) -> list[str]:
@@ -79,15 +80,12 @@ def check_belong(forces, transfer, allow_mismatch: bool = False) -> None:
     InputError
         One line, unless ``allow_mismatch``.
     """
+    what = "the forces and the transfer functions"
     check_together([(forces.source or "the forces", forces.provenance),
                     (transfer.source or "the transfer functions", transfer.provenance)],
-                   allow_mismatch=allow_mismatch, what="the forces and the transfer functions",
+                   allow_mismatch=allow_mismatch, what=what,
                    spacing=False)  # a pitch that differs is refused by check_inputs
-    for text in problems(forces, transfer):
-        if not allow_mismatch:
-            raise InputError(f"{text} (--allow-mismatch, or allow_mismatch=True in Python, "
-                             "uses them anyway)")
-        warnings.warn(f"{text}; used as asked (allow_mismatch)", ClmfitWarning, stacklevel=2)
+    settle(problems(forces, transfer), what, allow_mismatch)
 
 
 def vibration_provenance(forces, transfer):
