@@ -26,12 +26,12 @@ import time
 import numpy as np
 import timing  # noqa: F401  (first: puts this checkout's clmfit on the path)
 
-from clmfit.track.contact import hertz_constant
-from clmfit.track.fe import assemble_track
+from clmfit.run.contact import hertz_constant
+from clmfit.run.fe import assemble_track
+from clmfit.run.integrate import BandedCholesky, choose_time_step, integrate, local_modes
+from clmfit.run.vehicle import VehicleParameters
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.simulate import BandedCholesky, choose_time_step, local_modes, simulate
 from clmfit.track.soil_scaling import TABLE1_MANUAL
-from clmfit.track.vehicle import VehicleParameters
 
 SPEED = 300 / 3.6
 #: Real-time factor to reach per number of sleepers.
@@ -49,7 +49,7 @@ def run(n_sleepers: int, method: str = "auto", repeat: int = 3, clearance: float
     fe, veh, dt = _track(n_sleepers)
     best = None
     for _ in range(repeat):
-        res = simulate(fe, veh, SPEED, dt, clearance, fe.length - clearance, method=method)
+        res = integrate(fe, veh, SPEED, dt, clearance, fe.length - clearance, method=method)
         if best is None or res.wall_s < best.wall_s:
             best = res
     return best
@@ -139,9 +139,9 @@ def train_ratio(n_sleepers: int = 400) -> dict:
     x0 = 6.0 + offsets[-1]
     single = train = np.inf
     for _ in range(3):
-        res = simulate(fe, veh, SPEED, dt, x0, fe.length - 6.0)
+        res = integrate(fe, veh, SPEED, dt, x0, fe.length - 6.0)
         single = min(single, res.wall_s / res.steps)
-        res = simulate(fe, veh, SPEED, dt, x0, fe.length - 6.0, vehicles=[veh] * len(offsets),
+        res = integrate(fe, veh, SPEED, dt, x0, fe.length - 6.0, vehicles=[veh] * len(offsets),
                        axle_offsets=offsets, soil_force_sleepers=np.arange(fe.n_sleepers))
         train = min(train, res.wall_s / res.steps)
     return {"axles": len(offsets), "single_step_s": single, "train_step_s": train}
@@ -174,7 +174,7 @@ def extended_ratio(path: str, n_sleepers: int = 100, repeat: int = 2) -> dict:
     for _ in range(repeat):
         for method in ("compiled", "numpy"):
             for name, fe in tracks.items():
-                res = simulate(fe, veh, SPEED, dt, 6.0, fe.length - 6.0, method=method)
+                res = integrate(fe, veh, SPEED, dt, 6.0, fe.length - 6.0, method=method)
                 key = (name, method)
                 best[key] = min(best.get(key, np.inf), res.wall_s / res.steps)
     return {"K": model.K, "order": model.order, "n_dof": tracks["clm-extended"].n_dof,
@@ -189,7 +189,7 @@ def extended_train_ratio(path: str, n_sleepers: int = 400, repeat: int = 2) -> d
     best = {}
     for _ in range(repeat):
         for name, fe in tracks.items():
-            res = simulate(fe, veh, SPEED, dt, 6.0 + offsets[-1], fe.length - 6.0,
+            res = integrate(fe, veh, SPEED, dt, 6.0 + offsets[-1], fe.length - 6.0,
                            vehicles=[veh] * len(offsets), axle_offsets=offsets)
             best[name] = min(best.get(name, np.inf), res.wall_s / res.steps)
     return best

@@ -1,5 +1,5 @@
 """The one line a cold numba cache prints before the time-stepping kernels compile
-(:func:`clmfit.track.kernels.jit`), and the cache check behind it."""
+(:func:`clmfit.run.kernels.jit`), and the cache check behind it."""
 
 import os
 import subprocess
@@ -18,7 +18,7 @@ def _python(code, cache_dir):
 
 
 def test_a_cold_cache_announces_the_compilation_in_one_line(tmp_path):
-    out, err = _python("from clmfit.track import kernels; kernels.jit(); kernels.jit()",
+    out, err = _python("from clmfit.run import kernels; kernels.jit(); kernels.jit()",
                        tmp_path)
     assert out == ""
     assert err.splitlines() == [
@@ -29,7 +29,7 @@ def test_a_cold_cache_announces_the_compilation_in_one_line(tmp_path):
 def test_the_cache_check_tells_a_compiled_kernel_from_a_new_one(tmp_path):
     (tmp_path / "toy.py").write_text("def twice(x):\n    return 2 * x\n")
     code = (f"import sys, numba; sys.path.insert(0, {str(tmp_path)!r}); import toy\n"
-            "from clmfit.track.kernels import cached\n"
+            "from clmfit.run.kernels import cached\n"
             "d = numba.njit(cache=True)(toy.twice)\n"
             "print(cached(d), d(3), cached(d), cached(numba.njit(cache=True)(toy.twice)))")
     out, _ = _python(code, tmp_path / "cache")

@@ -1,8 +1,8 @@
 """The compiled solve of a ``clm-extended`` track with its internal dofs condensed out
-(:func:`clmfit.track.condense.condense`), against independent solves.
+(:func:`clmfit.run.condense.condense`), against independent solves.
 
 Reference: scipy's sparse LU (SuperLU) of the same effective Newmark matrix, and the
-reference loop of :func:`clmfit.track.simulate.simulate` (banded LU of the whole matrix), so
+reference loop of :func:`clmfit.run.integrate.integrate` (banded LU of the whole matrix), so
 only round-off separates them. The tolerances are a decade or more above what was measured
 (noted at each check), far below any physical effect.
 """
@@ -14,12 +14,12 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from clmfit.track import kernels, stepping
-from clmfit.track.blocks import sparse_pairs
-from clmfit.track.fe import assemble_track
+from clmfit.run import kernels, stepping
+from clmfit.run.blocks import sparse_pairs
+from clmfit.run.fe import assemble_track
+from clmfit.run.integrate import block_band, block_size, condensed_dofs, integrate
+from clmfit.run.vehicle import VehicleParameters
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.simulate import block_band, block_size, condensed_dofs, simulate
-from clmfit.track.vehicle import VehicleParameters
 
 pytest.importorskip("numba")
 
@@ -112,7 +112,7 @@ def test_sparse_pairs_is_the_product_of_a_non_symmetric_matrix():
 def test_compiled_equals_reference_on_the_layered_chain(layered):
     fe = layered
     xr = fe.x_sleepers[15]
-    ref, fast = (simulate(fe, VehicleParameters(), 300 / 3.6, DT, xr - 2.0, xr + 2.0,
+    ref, fast = (integrate(fe, VehicleParameters(), 300 / 3.6, DT, xr - 2.0, xr + 2.0,
                           method=m) for m in ("numpy", "compiled"))
     for name in ("rail_ref", "sleeper_ref", "foundation_ref", "rail_wheel", "contact_force"):
         a, b = getattr(ref, name), getattr(fast, name)

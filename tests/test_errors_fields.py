@@ -13,12 +13,13 @@ from clmfit import extended
 from clmfit.cli import main
 from clmfit.cli._fields import FILE_KEYS, GEOMETRY_FIELDS, OPTIONS, SOIL_FIELDS, option_of
 from clmfit.errors import InputError
+from clmfit.run import runs, time_step, vehicle
+from clmfit.run.contact import hertz_constant
+from clmfit.run.time_step import LocalModes, check_time_step, choose_time_step
 from clmfit.soil import FoundationGeometry, properties
-from clmfit.track import parameters, receptance_size, runs, time_step, vehicle
-from clmfit.track.contact import hertz_constant
+from clmfit.track import parameters, receptance_size
 from clmfit.track.parameters import load_track
 from clmfit.track.receptance_size import check_receptance_size
-from clmfit.track.time_step import LocalModes, check_time_step, choose_time_step
 
 #: Every list of fields the library exports: those set from options, and those read from files.
 OPTION_FIELDS = (*properties.FIELDS, *time_step.FIELDS, *receptance_size.FIELDS, *runs.FIELDS,

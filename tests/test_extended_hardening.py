@@ -18,7 +18,7 @@ from clmfit.extended.finite import banded, below
 from clmfit.extended.fit_core import CHECK_BAND_RAD_S
 from clmfit.extended.model import ExtendedCLM
 from clmfit.extended.passivity import passivity_violation
-from clmfit.track.fe import assemble_track
+from clmfit.run.fe import assemble_track
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE1 = ROOT / "datasets" / "table1_soil.csv"
@@ -169,7 +169,7 @@ def _dense(ab) -> np.ndarray:
 def test_a_run_that_blows_up_anyway_is_refused_not_written(tmp_path, capsys, monkeypatch):
     # the finite-track check switched off, the end-mode chain runs to a contact force of
     # ~1e41 N (the fuzzing's case): the results are refused in one line, nothing written
-    import clmfit.track.runs as runs
+    import clmfit.run.runs as runs
 
     monkeypatch.setattr(runs, "check_extended_tracks", lambda cases, n: None)
     x = tmp_path / "ends.json"
@@ -185,7 +185,7 @@ def test_a_run_that_blows_up_anyway_is_refused_not_written(tmp_path, capsys, mon
 
 def test_an_ordinary_run_is_well_within_the_plausible_bounds(tmp_path):
     # the paper's CLM track at 300 km/h: contact force 1.01 x static, deflection 1.03 x
-    from clmfit.track.plausibility import DEFLECTION_FACTOR, FORCE_FACTOR
+    from clmfit.run.plausibility import DEFLECTION_FACTOR, FORCE_FACTOR
 
     assert main(["simulate", *RUN, "--json", str(tmp_path / "r.json")]) == 0
     doc = json.loads((tmp_path / "r.json").read_text())

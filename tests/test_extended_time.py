@@ -10,7 +10,7 @@ References, all independent of the FE assembly:
 - the energy identity of the Newmark average-acceleration scheme (ΔE = −dt v̄ᵀ C v̄), for the
   free decay on the fitted extended chain of the layered soil in its network form (symmetric
   matrices, a mechanical energy), with a non-passive chain as the negative control;
-- the network form itself, against the default states form (:mod:`clmfit.track.fe_extended`):
+- the network form itself, against the default states form (:mod:`clmfit.run.fe_extended`):
   the same trajectory step by step, so the states form never gains energy either.
 """
 
@@ -23,14 +23,14 @@ import scipy.sparse as sp
 import clmfit
 from clmfit.extended.model import ExtendedCLM
 from clmfit.extended.realisation import elements, network_stiffness
-from clmfit.track.fe import assemble_track
-from clmfit.track.fe_extended import internal_names
+from clmfit.run.fe import assemble_track
+from clmfit.run.fe_extended import internal_names
+from clmfit.run.integrate import integrate
+from clmfit.run.newmark import banded_factor
+from clmfit.run.vehicle import VehicleParameters
 from clmfit.track.foundations import Foundation
-from clmfit.track.newmark import banded_factor
 from clmfit.track.parameters import TrackParameters
 from clmfit.track.receptance import track_receptance
-from clmfit.track.simulate import simulate
-from clmfit.track.vehicle import VehicleParameters
 
 TRACK = TrackParameters()
 
@@ -198,7 +198,7 @@ def test_quasi_static_run_is_the_static_receptance(table1):
     over it, deflects by the wheel load times the static receptance of the infinite track."""
     fe = assemble_track(TRACK, "clm-extended", table1, 61, 2)
     x_ref = fe.x_sleepers[30]
-    res = simulate(fe, VehicleParameters(), 5 / 3.6, 1e-4, x_ref - 0.3, x_ref + 0.3)
+    res = integrate(fe, VehicleParameters(), 5 / 3.6, 1e-4, x_ref - 0.3, x_ref + 0.3)
     rec = track_receptance(TRACK, Foundation("clm-extended", extended=table1), [0.01],
                            positions=("sleeper",))
     static = res.static_wheel_load * complex(np.ravel(rec.point["sleeper"])[0]).real
@@ -286,7 +286,7 @@ def test_extended_chain_of_the_clm_runs_as_the_clm():
         fe = assemble_track(TRACK, kind, soil, 24, 2)
         assert fe.n_dof == 24 * 6 - 2 * 1  # rail w, θ per node; sleeper and foundation
         xr = fe.x_sleepers[12]
-        runs.append(simulate(fe, VehicleParameters(), 300 / 3.6, 1e-4, xr - 2.5, xr + 2.5))
+        runs.append(integrate(fe, VehicleParameters(), 300 / 3.6, 1e-4, xr - 2.5, xr + 2.5))
     for name in ("rail_ref", "foundation_ref", "contact_force"):
         a, b = getattr(runs[0], name), getattr(runs[1], name)
         assert np.abs(a - b).max() <= 1e-12 * np.abs(a).max(), name
@@ -296,8 +296,8 @@ def test_time_step_sees_the_extended_cell():
     """The extended cell's local mode reduces to the CLM's √((k_b + k_f + 4k_c)/m_f)/2π for
     the chain of today's CLM, and to the pole's |a|/2π when a heavy foundation mass makes the
     mass mode slow."""
+    from clmfit.run.time_step import extended_cell_hz, local_modes
     from clmfit.track.soil_scaling import TABLE1_MANUAL
-    from clmfit.track.time_step import extended_cell_hz, local_modes
 
     veh = VehicleParameters()
     clm = local_modes(assemble_track(TRACK, "clm", TABLE1_MANUAL, 5, 1), veh, 9.4e10)

@@ -227,7 +227,7 @@ def _track_json():
 
 
 def _vehicle_json():
-    from clmfit.track.vehicle import VehicleParameters
+    from clmfit.run.vehicle import VehicleParameters
 
     return VehicleParameters().as_dict()
 

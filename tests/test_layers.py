@@ -22,7 +22,7 @@ BOTTOM = {"io", "plotting", "errors", "checks", "progress", "provenance", "combi
 #: The data objects that io reads into and writes from (frozen parameter and result classes).
 DATA = {
     "clmfit", "clmfit.model", "clmfit.spectra", "clmfit.calibration", "clmfit.soil.profile",
-    "clmfit.soil.properties", "clmfit.soil.transfer_result", "clmfit.vibration.forces",
+    "clmfit.soil.properties", "clmfit.soil.transfer_result", "clmfit.run.forces",
 }
 
 
@@ -89,8 +89,8 @@ def test_the_rule_catches_an_upward_import(tmp_path):
                     "    from clmfit.model import CLMParameters\n")
     found = [(line, t) for line, t in _imports(fake)]
     assert found == [(2, "clmfit.report"), (3, "clmfit.model")]
-    assert _layer(_part("clmfit.report")) > _layer(_part("clmfit.track.fe"))
-    assert _layer(_part("clmfit.model")) <= _layer(_part("clmfit.track.fe"))
+    assert _layer(_part("clmfit.report")) > _layer(_part("clmfit.run.fe"))
+    assert _layer(_part("clmfit.model")) <= _layer(_part("clmfit.run.fe"))
 
 
 @pytest.mark.parametrize("path", sorted((PACKAGE / "cli").glob("*.py")), ids=lambda p: p.name)

@@ -1,4 +1,4 @@
-"""Several axles on the track at once (:func:`clmfit.track.simulate.simulate` with ``vehicles``
+"""Several axles on the track at once (:func:`clmfit.run.integrate.integrate` with ``vehicles``
 and ``axle_offsets``) and the soil forces a run records.
 
 References used here: the static equilibrium of the whole track (the ballast carries every
@@ -16,13 +16,13 @@ import pytest
 from scipy.sparse.linalg import splu
 
 from clmfit.errors import InputError
-from clmfit.track import stepping
-from clmfit.track.fe import assemble_track, hermite
-from clmfit.track.irregularity import Irregularity
+from clmfit.run import stepping
+from clmfit.run.fe import assemble_track, hermite
+from clmfit.run.integrate import integrate
+from clmfit.run.irregularity import Irregularity
+from clmfit.run.vehicle import VehicleParameters
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.simulate import simulate
 from clmfit.track.soil_scaling import TABLE1_MANUAL
-from clmfit.track.vehicle import VehicleParameters
 
 SPEED = 300 / 3.6  # [m/s]
 DT = 1e-4  # [s]
@@ -40,7 +40,7 @@ def _rough(fe):
 
 def _run(fe, offsets, x0, x1, method="auto", irregularity=None, vehicles=None):
     v = VehicleParameters()
-    return simulate(fe, v, SPEED, DT, x0, x1, vehicles=vehicles or [v] * len(offsets),
+    return integrate(fe, v, SPEED, DT, x0, x1, vehicles=vehicles or [v] * len(offsets),
                     axle_offsets=offsets, irregularity=irregularity,
                     soil_force_sleepers=np.arange(fe.n_sleepers), method=method)
 
@@ -148,6 +148,6 @@ def test_axles_off_the_rail_are_refused():
     with pytest.raises(InputError, match="behind the lead axle"):
         _run(fe, [0.0, 9.0], 6.0, 12.0)
     with pytest.raises(InputError, match="one offset per axle"):
-        simulate(fe, VehicleParameters(), SPEED, DT, 10.0, 12.0, axle_offsets=[0.0, 1.0])
+        integrate(fe, VehicleParameters(), SPEED, DT, 10.0, 12.0, axle_offsets=[0.0, 1.0])
     with pytest.raises(InputError, match="do not decrease"):
         _run(fe, [0.0, 3.0, 2.0], 10.0, 12.0)

@@ -308,11 +308,11 @@ def test_massless_foundation_runs_as_the_limit_of_a_light_one():
     # reference: the limit m_f -> 0, the same track with m_f = 0.05 kg (mode at 8 kHz) run with
     # the time step that mode needs, 1e-5 s, 10 times finer. Measured 2.2e-4 of the peak
     # (6e-5 against dt = 2e-6 s); tolerance 1e-3.
-    from clmfit.track.contact import hertz_constant
-    from clmfit.track.fe import assemble_track
+    from clmfit.run.contact import hertz_constant
+    from clmfit.run.fe import assemble_track
+    from clmfit.run.integrate import choose_time_step, integrate, local_modes
+    from clmfit.run.vehicle import VehicleParameters
     from clmfit.track.parameters import TrackParameters
-    from clmfit.track.simulate import choose_time_step, local_modes, simulate
-    from clmfit.track.vehicle import VehicleParameters
 
     track, vehicle = TrackParameters(), VehicleParameters()
     c_h = hertz_constant(vehicle.wheel_radius, vehicle.rail_radius)
@@ -320,7 +320,7 @@ def test_massless_foundation_runs_as_the_limit_of_a_light_one():
     for m_f in (0.0, 0.05):
         fe = assemble_track(track, "clm", CLMParameters(m_f, 39.6e6, 103e3, 8.5e6, -17.7e3), 30)
         dt = choose_time_step(local_modes(fe, vehicle, c_h))
-        runs.append(simulate(fe, vehicle, 300 / 3.6, dt, 6.0, fe.length - 6.0, c_h=c_h))
+        runs.append(integrate(fe, vehicle, 300 / 3.6, dt, 6.0, fe.length - 6.0, c_h=c_h))
     massless, light = runs
     assert massless.dt == 1e-4 and light.dt == 1e-5
     ref = np.interp(massless.t, light.t, light.rail_ref)

@@ -18,13 +18,13 @@ from conftest import table_lines
 
 import clmfit.cli as cli
 from clmfit.errors import InputError
-from clmfit.track.contact import hertz_constant, linearised_stiffness, solve_contact
-from clmfit.track.fe import assemble_track
-from clmfit.track.irregularity import GERMAN_PSD, Irregularity, german_psd, random_profile
+from clmfit.run.contact import hertz_constant, linearised_stiffness, solve_contact
+from clmfit.run.fe import assemble_track
+from clmfit.run.integrate import check_time_step, choose_time_step, integrate, local_modes
+from clmfit.run.irregularity import GERMAN_PSD, Irregularity, german_psd, random_profile
+from clmfit.run.vehicle import GRAVITY, VehicleParameters, load_vehicle
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.simulate import check_time_step, choose_time_step, local_modes, simulate
 from clmfit.track.soil_scaling import TABLE1_MANUAL, comparison_soils, factor_for_ratio
-from clmfit.track.vehicle import GRAVITY, VehicleParameters, load_vehicle
 
 V300 = 300 / 3.6
 
@@ -64,7 +64,7 @@ def test_hertz_constant_is_the_exact_elliptic_value():
 
 
 def test_contact_ellipse_ratio_against_hamrock_brewe():
-    from clmfit.track.contact import contact_ellipse_ratio
+    from clmfit.run.contact import contact_ellipse_ratio
 
     # Hamrock & Brewe (1983)'s curve fit k ≈ 1.0339 (B/A)^0.636: within 3 % over the radius
     # ratios of wheels on rails (measured 2.1 % at 1.5; it drifts to 6 % by 100)
@@ -117,7 +117,7 @@ def _run(n_sleepers, dt, speed=V300, half_run=3.0, foundation="clm", ne=4, track
     t = track or TrackParameters()
     fe = assemble_track(t, foundation, TABLE1_MANUAL, n_sleepers, ne)
     xr = fe.x_sleepers[n_sleepers // 2]
-    return simulate(fe, vehicle or VehicleParameters(), speed, dt, xr - half_run, xr + half_run,
+    return integrate(fe, vehicle or VehicleParameters(), speed, dt, xr - half_run, xr + half_run,
                     **kw), fe
 
 
@@ -163,7 +163,7 @@ def test_rigid_rail_bounce_frequencies():
     xb = np.arange(0.0, 0.0101, 0.0005)
     bump = Irregularity(x=2.0 + xb, z=0.5e-8 * (1 - np.cos(2 * np.pi * xb / 0.01)), source="bump")
     fe = assemble_track(track, "winkler", None, n_sleepers=16, elements_per_bay=1)
-    res = simulate(fe, veh, 2.0, 1e-4, 1.5, 1.5 + 2.0 * 3.0, irregularity=bump)
+    res = integrate(fe, veh, 2.0, 1e-4, 1.5, 1.5 + 2.0 * 3.0, irregularity=bump)
     # independent 3-DOF model: half the axle on one rail
     m = np.diag([13.4e3, 1.6e3, 2e3]) / 2
     k1, k2 = 0.61e6 / 2, 1.05e6 / 2

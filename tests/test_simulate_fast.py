@@ -1,4 +1,4 @@
-"""The compiled time stepping (:mod:`clmfit.track.stepping`) against the reference loop.
+"""The compiled time stepping (:mod:`clmfit.run.stepping`) against the reference loop.
 
 Both run the same Newmark scheme and contact solve; they differ only in the order of floating
 point operations (block elimination instead of banded Cholesky, the step written as a second
@@ -13,20 +13,20 @@ import numpy as np
 import pytest
 
 from clmfit.errors import InputError, SolverError
-from clmfit.track import kernels, stepping
-from clmfit.track.blocks import sparse_pairs
-from clmfit.track.fe import assemble_track
-from clmfit.track.irregularity import Irregularity
-from clmfit.track.parameters import TrackParameters
-from clmfit.track.simulate import (
+from clmfit.run import kernels, stepping
+from clmfit.run.blocks import sparse_pairs
+from clmfit.run.fe import assemble_track
+from clmfit.run.integrate import (
     BandedCholesky,
     block_band,
     block_size,
     condensed_dofs,
-    simulate,
+    integrate,
 )
+from clmfit.run.irregularity import Irregularity
+from clmfit.run.vehicle import VehicleParameters
+from clmfit.track.parameters import TrackParameters
 from clmfit.track.soil_scaling import TABLE1_MANUAL
-from clmfit.track.vehicle import VehicleParameters
 
 pytest.importorskip("numba")
 
@@ -38,7 +38,7 @@ HISTORIES = ("rail_ref", "sleeper_ref", "foundation_ref", "rail_wheel", "contact
 def _both(foundation, ne, n_sleepers=24, speed=300 / 3.6, **kw):
     fe = assemble_track(TrackParameters(), foundation, TABLE1_MANUAL, n_sleepers, ne)
     xr = fe.x_sleepers[n_sleepers // 2]
-    runs = [simulate(fe, VehicleParameters(), speed, 1e-4, xr - 2.5, xr + 2.5, method=m, **kw)
+    runs = [integrate(fe, VehicleParameters(), speed, 1e-4, xr - 2.5, xr + 2.5, method=m, **kw)
             for m in ("numpy", "compiled")]
     return runs
 
@@ -76,7 +76,7 @@ def test_compiled_equals_reference_with_loss_of_contact():
 def test_compiled_reports_progress_in_chunks():
     calls = []
     fe = assemble_track(TrackParameters(), "clm", TABLE1_MANUAL, 30, 2)
-    fast = simulate(fe, VehicleParameters(), 50 / 3.6, 1e-4, 6.0, 11.0, progress=calls.append,
+    fast = integrate(fe, VehicleParameters(), 50 / 3.6, 1e-4, 6.0, 11.0, progress=calls.append,
                     method="compiled")
     assert sum(calls) == fast.steps
     assert max(calls) <= stepping.CHUNK
@@ -110,7 +110,7 @@ def test_block_solve_equals_banded_cholesky():
 def test_unknown_method_is_refused():
     fe = assemble_track(TrackParameters(), "winkler", None, 10, 1)
     with pytest.raises(InputError, match="method 'fast'"):
-        simulate(fe, VehicleParameters(), 20.0, 1e-4, 1.0, 2.0, method="fast")
+        integrate(fe, VehicleParameters(), 20.0, 1e-4, 1.0, 2.0, method="fast")
 
 
 @pytest.fixture(scope="module")
@@ -125,7 +125,7 @@ def extended_table1():
 def test_compiled_equals_reference_on_the_extended_chain(extended_table1):
     fe = assemble_track(TrackParameters(), "clm-extended", extended_table1, 24, 2)
     xr = fe.x_sleepers[12]
-    ref, fast = (simulate(fe, VehicleParameters(), 300 / 3.6, 1e-4, xr - 2.5, xr + 2.5,
+    ref, fast = (integrate(fe, VehicleParameters(), 300 / 3.6, 1e-4, xr - 2.5, xr + 2.5,
                           method=m, n_frames=4) for m in ("numpy", "compiled"))
     _assert_same(ref, fast)
     factor = stepping.prepare(fe.K + 2e4 * fe.C + 4e8 * fe.M, fe.K, fe.C, fe.n_dof,
@@ -175,7 +175,7 @@ def test_compiled_equals_reference_with_a_real_pole():
                                   [4.0e6, 1.0e3, 1.0e6, 5.0e5, 2.0e5]]))
     fe = assemble_track(TrackParameters(), "clm-extended", chain, 24, 2)
     xr = fe.x_sleepers[12]
-    ref, fast = (simulate(fe, VehicleParameters(), 300 / 3.6, 1e-4, xr - 2.5, xr + 2.5,
+    ref, fast = (integrate(fe, VehicleParameters(), 300 / 3.6, 1e-4, xr - 2.5, xr + 2.5,
                           method=m, n_frames=4) for m in ("numpy", "compiled"))
     _assert_same(ref, fast)
 
@@ -191,6 +191,6 @@ def test_compiled_equals_reference_on_a_track_shorter_than_the_chain(n_sleepers)
     c[1:] = [1e6, 1e2]
     fe = assemble_track(TrackParameters(), "clm-extended",
                         ExtendedCLM(20.0, np.zeros(0, dtype=complex), c), n_sleepers, 2)
-    ref, fast = (simulate(fe, VehicleParameters(), 10.0, 1e-4, 0.2, fe.length - 0.2, method=m)
+    ref, fast = (integrate(fe, VehicleParameters(), 10.0, 1e-4, 0.2, fe.length - 0.2, method=m)
                  for m in ("numpy", "compiled"))
     _assert_same(ref, fast)

@@ -76,10 +76,10 @@ def test_simulate_takes_a_calibration_result_and_refuses_an_unknown_foundation()
 def test_report_study_returns_typed_results():
     from clmfit.fit import CalibrationResult
     from clmfit.io import read_spectra
+    from clmfit.run.vehicle_run import VehicleRun
     from clmfit.studies import ReceptanceStudy, SimulationStudy
     from clmfit.studies.report import ReportInputs, report_study
     from clmfit.track.parameters import TrackParameters
-    from clmfit.track.vehicle_run import VehicleRun
 
     stages = []
     spectra = read_spectra(ROOT / "datasets" / "table1_soil.csv")

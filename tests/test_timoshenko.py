@@ -15,8 +15,8 @@ import pytest
 from scipy.linalg import eigh
 
 from clmfit.errors import InputError
+from clmfit.run.fe import assemble_track
 from clmfit.track import beam, timoshenko
-from clmfit.track.fe import assemble_track
 from clmfit.track.foundations import Foundation
 from clmfit.track.parameters import TrackParameters, load_track
 from clmfit.track.receptance import track_receptance
@@ -135,10 +135,10 @@ def test_rail_model_is_checked():
 
 
 def test_vehicle_run_on_a_timoshenko_rail():
-    from clmfit.track import stepping
-    from clmfit.track.simulate import simulate
+    from clmfit.run import stepping
+    from clmfit.run.integrate import integrate
+    from clmfit.run.vehicle import VehicleParameters
     from clmfit.track.soil_scaling import TABLE1_MANUAL
-    from clmfit.track.vehicle import VehicleParameters
 
     fe = assemble_track(RAIL, "clm", TABLE1_MANUAL, 31, 4)
     assert fe.phi == pytest.approx(timoshenko.shear_parameter(EI, KGA, 0.15))
@@ -149,7 +149,7 @@ def test_vehicle_run_on_a_timoshenko_rail():
                                positions=("sleeper",)).point["sleeper"][0]
     assert static == pytest.approx(floquet.real, rel=1e-3)  # 18 m of track (measured 2e-5)
     methods = ("numpy", "compiled") if stepping.available() else ("numpy",)
-    runs = [simulate(fe, VehicleParameters(), 5 / 3.6, 1e-4, x_ref - 0.6, x_ref + 0.6, method=m)
+    runs = [integrate(fe, VehicleParameters(), 5 / 3.6, 1e-4, x_ref - 0.6, x_ref + 0.6, method=m)
             for m in methods]
     slow = runs[0]
     # at 5 km/h the run is the statics of the same track (the quasi-static check, 1 %)

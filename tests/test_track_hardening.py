@@ -182,9 +182,9 @@ def test_dash_is_standard_output(capsys, tmp_path, monkeypatch):
 def test_cli_and_report_chain_give_the_same_numbers_and_name_the_lysmer_set(sets, tmp_path,
                                                                             capsys):
     from clmfit.model import CLMParameters
+    from clmfit.run.run_cases import LYSMER_FITTED, LYSMER_SETS, LYSMER_UNCOUPLED
     from clmfit.studies import simulation_study
     from clmfit.track.parameters import TrackParameters
-    from clmfit.track.run_cases import LYSMER_FITTED, LYSMER_SETS, LYSMER_UNCOUPLED
 
     clm, lys = CLMParameters(**CLM), CLMParameters(**LYSMER)
     for lysmer_args, soils, which in (
@@ -208,7 +208,7 @@ def test_cli_and_report_chain_give_the_same_numbers_and_name_the_lysmer_set(sets
 
 def test_one_sign_positive_down_in_csv_json_and_figures(tmp_path):
     from clmfit.cli.simulate import CSV_COLUMNS
-    from clmfit.track.simulate_plots import DEFLECTION_LABEL
+    from clmfit.run.plots import DEFLECTION_LABEL
 
     out, js = tmp_path / "r.csv", tmp_path / "r.json"
     assert main(["simulate", *SHORT, "-o", str(out), "--json", str(js)]) == 0

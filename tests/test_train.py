@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 
 from clmfit.errors import InputError
-from clmfit.track.fe import assemble_track
+from clmfit.run.fe import assemble_track
+from clmfit.run.pass_window import decay_distance, pass_layout, static_margin
+from clmfit.run.run_cases import comparison_cases
+from clmfit.run.soil_forces import RAILS, decimate, output_steps, soil_forces
+from clmfit.run.train import Train, load_train
+from clmfit.run.vehicle import GRAVITY, VehicleParameters
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.pass_window import decay_distance, pass_layout, static_margin
-from clmfit.track.run_cases import comparison_cases
-from clmfit.track.soil_forces import RAILS, decimate, output_steps, soil_forces
 from clmfit.track.soil_scaling import TABLE1_MANUAL
-from clmfit.track.train import Train, load_train
-from clmfit.track.vehicle import GRAVITY, VehicleParameters
 
 THALYS = "datasets/trains/thalys.json"
 
@@ -127,7 +127,7 @@ def test_the_static_decay_of_a_winkler_track_is_that_of_a_beam_on_elastic_founda
 
 
 def test_beyond_the_margin_the_clm_static_force_is_below_1e_4_of_its_peak_on_a_longer_track():
-    from clmfit.track.pass_window import ballast_forces
+    from clmfit.run.pass_window import ballast_forces
 
     tr = TrackParameters()
     cases = comparison_cases(TABLE1_MANUAL, ["clm"], [], tr.k_b)
@@ -191,7 +191,7 @@ def test_soil_forces_double_the_one_rail_force_on_the_tracks_grid():
 
 
 def _plan(**options):
-    from clmfit.track.runs import plan_runs
+    from clmfit.run.runs import plan_runs
 
     tr = TrackParameters()
     return plan_runs(tr, comparison_cases(TABLE1_MANUAL, ["clm"], [], tr.k_b), **options)
@@ -216,7 +216,7 @@ def test_a_pass_whose_recorded_forces_exceed_the_memory_limit_is_refused_with_it
 
 
 def test_the_edge_taper_fades_the_window_ends_and_keeps_its_middle():
-    from clmfit.track.soil_forces import edge_taper
+    from clmfit.run.soil_forces import edge_taper
 
     w = edge_taper(121, 0.5, 15.0)  # 60 m window, 15 m fades
     x = 0.5 * np.arange(121)

@@ -13,8 +13,8 @@ import pytest
 
 import clmfit
 from clmfit.errors import InputError
+from clmfit.run.vehicle import load_vehicle
 from clmfit.track.parameters import load_track
-from clmfit.track.vehicle import load_vehicle
 
 TABLE1 = {"m_f": 1.8e4, "k_f": 3.6e7, "d_f": 6.7e5, "k_c": 1.2e7, "d_c": -4.0e4}
 

@@ -132,8 +132,8 @@ def test_a_tiny_forces_file_with_a_tiny_time_step_is_refused_before_any_work(fil
                                                                             tmp_path):
     """300 bytes of forces at dt = 1e-7 s once took gigabytes: the time step is checked
     against the one range clmfit writes and reads (simulate --forces-dt's too)."""
-    from clmfit.track.runs import MAX_FORCES_DT_S, MIN_FORCES_DT_S
-    from clmfit.vibration.forces import DT_LIMITS_S
+    from clmfit.run.forces import DT_LIMITS_S
+    from clmfit.run.runs import MAX_FORCES_DT_S, MIN_FORCES_DT_S
 
     _d, transfer, _forces = files
     assert (MIN_FORCES_DT_S, MAX_FORCES_DT_S) == DT_LIMITS_S

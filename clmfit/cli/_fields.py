@@ -11,8 +11,8 @@ is the field itself: :data:`FILE_KEYS`.
 
 from __future__ import annotations
 
+from clmfit.run.vehicle import FIELDS as VEHICLE_FIELDS
 from clmfit.track.parameters import FIELDS as TRACK_FIELDS
-from clmfit.track.vehicle import FIELDS as VEHICLE_FIELDS
 
 #: Library field → option.
 OPTIONS = {
@@ -27,10 +27,10 @@ OPTIONS = {
     "n": "--n",
     "patch_x_m": "--patch-x",
     "patch_y_m": "--patch-y",
-    # time step of a vehicle run (clmfit.track.time_step.FIELDS): clmfit simulate
+    # time step of a vehicle run (clmfit.run.time_step.FIELDS): clmfit simulate
     "dt": "--dt",
     "dt_fmax_hz": "--dt-fmax",
-    # the soil forces of a vehicle run (clmfit.track.runs, clmfit.track.soil_forces)
+    # the soil forces of a vehicle run (clmfit.run.runs, clmfit.run.soil_forces)
     "forces_dt": "--forces-dt",
     "forces_length_m": "--forces-length",
     "forces_taper_m": "--forces-taper",

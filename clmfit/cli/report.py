@@ -21,9 +21,9 @@ from clmfit.cli._input import (
 from clmfit.cli._track import add_track_args, track_from_args
 from clmfit.errors import ClmfitWarning, InputError
 from clmfit.report.build import MAX_TITLE_CHARS
+from clmfit.run.runs import speed_in_range
 from clmfit.studies.report import DEFAULT_WEIGHTS, simulation_cost_s
 from clmfit.track.frequencies import frequency_count, frequency_grid, receptance_band
-from clmfit.track.runs import speed_in_range
 
 HELP = "write the HTML and PDF report of one soil (calibration to vehicle run)"
 DESCRIPTION = """\

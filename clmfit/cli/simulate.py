@@ -18,8 +18,8 @@ from clmfit.io.atomic import STDOUT
 from clmfit.io.simulation_files import CSV_COLUMNS  # noqa: F401 (the columns, named here too)
 from clmfit.progress import Progress
 from clmfit.provenance import TABLE1_SET
+from clmfit.run.pass_window import FORCES_LENGTH_M
 from clmfit.studies import FOUNDATION_NAMES
-from clmfit.track.pass_window import FORCES_LENGTH_M
 
 HELP = "time-domain run of a vehicle or a train over the track (Hertz contact, Newmark)"
 DESCRIPTION = """\
@@ -187,7 +187,7 @@ def _sets(args) -> dict:
 
 def _irregularity(args):
     """The rail profile of --irregularity: a CSV read here, or the name of a random one."""
-    from clmfit.track.irregularity import Irregularity
+    from clmfit.run.irregularity import Irregularity
 
     if not args.irregularity:
         return None
@@ -203,7 +203,7 @@ def _train(args, vehicle):
     """The train of --train (None: the single half-bogie of --vehicle)."""
     if not args.train:
         return None
-    from clmfit.track.train import load_train
+    from clmfit.run.train import load_train
 
     return load_train(args.train)
 
@@ -211,8 +211,8 @@ def _train(args, vehicle):
 def run(args) -> int:
     """Run ``clmfit simulate``."""
     from clmfit.plotting import save_figure
+    from clmfit.run.vehicle import load_vehicle
     from clmfit.studies import simulate
-    from clmfit.track.vehicle import load_vehicle
 
     inputs = [p for p in (*args.params, args.lysmer_params, args.track, args.vehicle,
                           args.irregularity, args.train) if p]
@@ -241,7 +241,7 @@ def run(args) -> int:
     if args.plot:
         save_figure(result.plot(), args.plot)
     if args.animate:
-        from clmfit.track.simulate_plots import animate_run
+        from clmfit.run.plots import animate_run
 
         animate_run(result.results[-1], args.animate)
         if len(result.results) > 1:

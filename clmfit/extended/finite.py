@@ -4,7 +4,7 @@ Under n sleepers the chain's dynamic stiffness is the n × n matrix
 
     P_n(ω) = P_0(ω) I + Σ_{k=1..K} P_k(ω) L_k,
 
-L_k the Laplacian of the pairs (j, j + k) on the track (:func:`clmfit.track.fe_extended.laplacian`,
+L_k the Laplacian of the pairs (j, j + k) on the track (:func:`clmfit.run.fe_extended.laplacian`,
 the matrices the finite track is assembled from, in either form). It is symmetric, so the
 power a displacement u e^{iωt} puts into the chain is ½ ω uᴴ Im P_n u: the chain is passive on
 that track when Im P_n(ω) ⪰ 0 at every ω, P_n(0) ⪰ 0 and the damping matrices of the limits

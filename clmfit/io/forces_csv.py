@@ -35,7 +35,7 @@ from clmfit.io.csvtext import (
 )
 from clmfit.io.text import read_text
 from clmfit.provenance import KEY as PROVENANCE_KEY
-from clmfit.vibration.forces import SoilForces
+from clmfit.run.forces import SoilForces
 
 FORMAT_KEY = "clmfit-forces"
 FORMAT_VERSION = "1"
@@ -64,7 +64,7 @@ def write_forces(path, forces: SoilForces) -> None:
 
 
 def read_forces(path) -> SoilForces:
-    """Read a forces CSV v1 into a validated :class:`~clmfit.vibration.forces.SoilForces`.
+    """Read a forces CSV v1 into a validated :class:`~clmfit.run.forces.SoilForces`.
 
     Raises
     ------

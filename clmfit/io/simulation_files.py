@@ -28,9 +28,9 @@ def write_simulation_csv(path, cases, results, provenance=None) -> None:
     ----------
     path : str or os.PathLike
         Output file (``-``: standard output).
-    cases : sequence of clmfit.track.run_cases.RunCase
+    cases : sequence of clmfit.run.run_cases.RunCase
         With several, a first column ``case`` holds each row's case label.
-    results : sequence of clmfit.track.simulate.SimulationResult
+    results : sequence of clmfit.run.integrate.SimulationResult
         One per case.
     provenance : clmfit.provenance.Provenance, optional
         Written first, on a ``# provenance:`` line, with one ``# set:`` line per case (the set
@@ -60,11 +60,11 @@ def simulation_summary(cases, results, comparison, wall_s: float, irregularity=N
     Parameters
     ----------
     cases, results : sequences of RunCase and SimulationResult
-    comparison : sequence of clmfit.track.vehicle_run.RunComparison
+    comparison : sequence of clmfit.run.vehicle_run.RunComparison
     wall_s : float
         Wall time of all runs [s].
-    irregularity : clmfit.track.irregularity.Irregularity, optional
-    train : clmfit.track.train.Train, optional
+    irregularity : clmfit.run.irregularity.Irregularity, optional
+    train : clmfit.run.train.Train, optional
         With several axles: its layout (``train``).
     """
     multi = train is not None and train.n_axles > 1

@@ -137,7 +137,7 @@ def receptance_blocks(study) -> list:
 
 def _lysmer_paragraph(study, clm, lys) -> Paragraph:
     """CLM against the Lysmer run, naming which Lysmer set that is and what it measures."""
-    from clmfit.track.run_cases import LYSMER_FITTED, LYSMER_SETS
+    from clmfit.run.run_cases import LYSMER_FITTED, LYSMER_SETS
 
     diff = (clm.max_rail_deflection - lys.max_rail_deflection) / lys.max_rail_deflection
     peak = max(clm.max_rail_deflection, lys.max_rail_deflection)
@@ -161,7 +161,7 @@ def _lysmer_paragraph(study, clm, lys) -> Paragraph:
 
 
 def _column(study, name: str) -> str:
-    from clmfit.track.run_cases import LYSMER_FITTED
+    from clmfit.run.run_cases import LYSMER_FITTED
 
     if name != "lysmer" or study.lysmer_set is None:
         return name
@@ -170,7 +170,7 @@ def _column(study, name: str) -> str:
 
 def simulation_blocks(study) -> list:
     """The vehicle run: Figure 11 for this soil and the table of maxima."""
-    from clmfit.track.simulate_plots import passage_figure
+    from clmfit.run.plots import passage_figure
 
     cases = study.cases
     first = cases[0]

@@ -9,7 +9,7 @@ recomputing anything; the command line calls these and only parses, prints and w
 - :func:`receptance_study`: rail receptance on several foundations, with the deviation from the
   half-space when it is one of them (:class:`ReceptanceStudy`, :mod:`clmfit.studies.receptance`);
 - :func:`simulate`: the library entry of ``clmfit simulate`` (a
-  :class:`clmfit.track.vehicle_run.VehicleRun`), and :func:`simulation_study`, the report's
+  :class:`clmfit.run.vehicle_run.VehicleRun`), and :func:`simulation_study`, the report's
   runs on Lysmer and CLM foundations (:class:`SimulationStudy`, :mod:`clmfit.studies.simulation`);
 - :func:`network_study`: the networks' prediction next to a direct calibration of the soil's own
   spectra, for a homogeneous soil (:class:`NetworkStudy`), and :func:`sensitivity_study`, the

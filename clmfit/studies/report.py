@@ -126,7 +126,7 @@ def _report_simulation(track, params: dict, origin: str, speed_kmh: float, n_sle
     if extended is not None:
         soils["clm-extended"] = extended
         origin += "; extended CLM: the chain of the extended-CLM section"
-    ref = n_sleepers // 2  # the reference sleeper of clmfit.track.simulate.simulate
+    ref = n_sleepers // 2  # the reference sleeper of clmfit.run.integrate.integrate
     half = min(ref, n_sleepers - 1 - ref) * track.spacing
     why = SLEEPERS_WHY.format(n=n_sleepers, c=SIM_CLEARANCE_M, half=half)
     # the extended chain's step costs up to about twice the CLM's (docs/extended.md)

@@ -1,6 +1,6 @@
 """The vehicle-run studies: :func:`simulate` (the library entry of ``clmfit simulate``) and
 :func:`simulation_study` (the report's runs on Lysmer and CLM foundations); both set the runs up
-through :func:`clmfit.track.vehicle_run.run_vehicle`."""
+through :func:`clmfit.run.vehicle_run.run_vehicle`."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ class SimulationStudy:
 
     Attributes
     ----------
-    cases : tuple of clmfit.track.simulate.SimulationResult
+    cases : tuple of clmfit.run.integrate.SimulationResult
         One per foundation.
     parameters : dict
         Foundation name → CLMParameters of the run (``lysmer`` with k_c = d_c = 0).
@@ -46,9 +46,9 @@ class SimulationStudy:
     why : str
         Why this track length was chosen.
     lysmer_set : str or None
-        Which Lysmer set the lysmer run uses: a key of :data:`clmfit.track.run_cases.LYSMER_SETS`
+        Which Lysmer set the lysmer run uses: a key of :data:`clmfit.run.run_cases.LYSMER_SETS`
         (None without a lysmer run).
-    run : clmfit.track.vehicle_run.VehicleRun
+    run : clmfit.run.vehicle_run.VehicleRun
         The run itself (plan, comparison, wall time).
     """
 
@@ -69,7 +69,7 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
                      extended=None) -> SimulationStudy:
     """Run the default vehicle at ``speed_kmh`` over the track on each foundation of ``soils``.
 
-    The set-up is :func:`clmfit.track.vehicle_run.run_vehicle`, the one of ``clmfit simulate``:
+    The set-up is :func:`clmfit.run.vehicle_run.run_vehicle`, the one of ``clmfit simulate``:
     the same track, sets and options give the same numbers as ``clmfit simulate --compare
     lysmer,clm --params CLM.json [--lysmer-params LYSMER.json] --sleepers N``.
 
@@ -90,7 +90,7 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
     progress : callable, optional
         ``progress(name)`` is called before each run.
     lysmer_set : str, optional
-        Which set ``soils["lysmer"]`` is (:data:`clmfit.track.run_cases.LYSMER_SETS`); by default
+        Which set ``soils["lysmer"]`` is (:data:`clmfit.run.run_cases.LYSMER_SETS`); by default
         ``uncoupled`` when it equals ``soils["clm"]`` (the CLM set run without its coupling),
         ``fitted`` otherwise.
     extended : ExtendedCLM or ExtendedCalibrationResult, optional
@@ -101,8 +101,8 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
     SimulationStudy
         The time step is the one ``clmfit simulate`` chooses for the stiffest case.
     """
-    from clmfit.track.run_cases import LYSMER_FITTED, LYSMER_UNCOUPLED, comparison_cases
-    from clmfit.track.vehicle_run import run_vehicle
+    from clmfit.run.run_cases import LYSMER_FITTED, LYSMER_UNCOUPLED, comparison_cases
+    from clmfit.run.vehicle_run import run_vehicle
 
     if "lysmer" in soils and lysmer_set is None:
         same = soils.get("clm") is not None and soils["lysmer"] == soils["clm"]
@@ -157,7 +157,7 @@ def _extended(model, name: str = "extended"):
 
 def _vehicle(vehicle, name: str = "vehicle"):
     """None, or the VehicleParameters given or read from the path of a vehicle JSON."""
-    from clmfit.track.vehicle import VehicleParameters, load_vehicle
+    from clmfit.run.vehicle import VehicleParameters, load_vehicle
 
     return None if vehicle is None else check_object(vehicle, name, VehicleParameters,
                                                      load=load_vehicle)
@@ -165,7 +165,7 @@ def _vehicle(vehicle, name: str = "vehicle"):
 
 def _train(train, name: str = "train"):
     """None, or the Train given or read from the path of a train JSON."""
-    from clmfit.track.train import Train, load_train
+    from clmfit.run.train import Train, load_train
 
     return None if train is None else check_object(train, name, Train, load=load_train)
 
@@ -198,8 +198,8 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
         The default ballasted track by default.
     vehicle : VehicleParameters, optional
         The paper's axle by default.
-    train : clmfit.track.train.Train, optional
-        Several axles (:func:`clmfit.track.train.load_train`); the single ``vehicle`` by
+    train : clmfit.run.train.Train, optional
+        Several axles (:func:`clmfit.run.train.load_train`); the single ``vehicle`` by
         default.
     speed_kmh : float
         Vehicle speed [km/h].
@@ -226,7 +226,7 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
         Where the sets come from, for messages.
     forces_length_m : float, optional
         Record the soil forces under a window of this length [m]
-        (:meth:`~clmfit.track.vehicle_run.VehicleRun.soil_forces`); the track is sized so
+        (:meth:`~clmfit.run.vehicle_run.VehicleRun.soil_forces`); the track is sized so
         that the window sees the whole pass.
     forces_dt : float
         Output step of the soil forces [s].
@@ -243,7 +243,7 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
 
     Returns
     -------
-    clmfit.track.vehicle_run.VehicleRun
+    clmfit.run.vehicle_run.VehicleRun
         With its ``provenance``: the soil and the sets it ran, their files, the speed, the
         track.
 
@@ -255,10 +255,10 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
     ['lysmer', 'clm']
     """
     from clmfit.provenance import TABLE1_SET
+    from clmfit.run.run_cases import comparison_cases
+    from clmfit.run.vehicle_run import run_vehicle
     from clmfit.track.parameters import track_arg
-    from clmfit.track.run_cases import comparison_cases
     from clmfit.track.soil_scaling import TABLE1_MANUAL
-    from clmfit.track.vehicle_run import run_vehicle
 
     names = [foundations] if isinstance(foundations, str) else foundations
     if not isinstance(names, list | tuple):
@@ -270,7 +270,7 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
                              f"{', '.join(FOUNDATION_NAMES)}", field="foundations")
     track = track_arg(track, default=True)
     vehicle, train = _vehicle(vehicle), _train(train)
-    # the types here; the ranges where the run is planned (clmfit.track.runs), named alike
+    # the types here; the ranges where the run is planned (clmfit.run.runs), named alike
     speed_kmh = check_number(speed_kmh, "speed_kmh", unit="km/h")
     if n_sleepers is not None:
         n_sleepers = check_integer(n_sleepers, "n_sleepers")

@@ -1,4 +1,4 @@
-"""Track models: parameters, receptances on several foundations, and vehicle runs."""
+"""The track in the frequency domain: parameters, foundations per Floquet mode and receptances."""
 
 from clmfit.track.parameters import TrackParameters, load_track
 

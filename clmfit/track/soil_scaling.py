@@ -56,12 +56,12 @@ def comparison_soils(base: CLMParameters, foundations, ratios, k_b: float,
                      lysmer: CLMParameters | None = None) -> list[dict]:
     """The foundation of every case of a comparison, as dicts.
 
-    The cases of :func:`clmfit.track.runs.comparison_cases` (same parameters), each as a dict
+    The cases of :func:`clmfit.run.runs.comparison_cases` (same parameters), each as a dict
     with the keys ``foundation``, ``ratio`` (None for the base soil), ``scale`` (modulus factor
     s), ``soil`` (CLMParameters or None), ``note`` (where the set comes from) and
-    ``lysmer_set`` (which of :data:`clmfit.track.run_cases.LYSMER_SETS`, None but for lysmer).
+    ``lysmer_set`` (which of :data:`clmfit.run.run_cases.LYSMER_SETS`, None but for lysmer).
     """
-    from clmfit.track.run_cases import comparison_cases
+    from clmfit.run.run_cases import comparison_cases
 
     return [{"foundation": c.foundation, "ratio": c.ratio, "scale": c.scale, "soil": c.soil,
              "note": c.note, "lysmer_set": c.lysmer_set}

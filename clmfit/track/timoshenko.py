@@ -14,7 +14,7 @@ For a UIC60 rail (κ ≈ 0.4 in vertical bending) shear lowers the pinned–pinn
 - :func:`element_matrices` is the finite element of the time-domain track: the interdependent
   interpolation element [2]_ (exact static stiffness for any shear parameter Φ, consistent
   translational and rotary mass); its displacement interpolation is
-  :func:`clmfit.track.fe.hermite` with the element's Φ. Φ = 0 gives the Euler–Bernoulli
+  :func:`clmfit.run.fe.hermite` with the element's Φ. Φ = 0 gives the Euler–Bernoulli
   element's stiffness and translational mass, and Hermite cubics.
 
 References

@@ -5,7 +5,7 @@
 .transfer_functions`, and measures the result (PPV, running RMS, one-third octaves).
 """
 
-from clmfit.vibration.forces import SoilForces, load_forces
+from clmfit.run.forces import SoilForces, load_forces
 from clmfit.vibration.receivers import default_receivers
 from clmfit.vibration.response import GroundVibration, ground_vibration
 

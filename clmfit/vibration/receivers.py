@@ -14,8 +14,8 @@ import warnings
 import numpy as np
 
 from clmfit.errors import ClmfitWarning, InputError
+from clmfit.run.forces import SoilForces
 from clmfit.soil.transfer import TransferFunctions
-from clmfit.vibration.forces import SoilForces
 
 
 def _footprint(forces: SoilForces, transfer: TransferFunctions) -> tuple | None:

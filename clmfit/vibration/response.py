@@ -40,9 +40,9 @@ from clmfit.checks import as_array, check_integer, check_object, shown
 from clmfit.errors import InputError
 from clmfit.plotting import plain_log_ticks
 from clmfit.provenance import KEY as PROVENANCE_KEY
+from clmfit.run.forces import SoilForces
 from clmfit.soil.transfer import TransferFunctions
 from clmfit.vibration.cost import MAX_MEMORY_BYTES, MAX_SECONDS, check_cost, vibration_cost
-from clmfit.vibration.forces import SoilForces
 from clmfit.vibration.metrics import (
     RMS_WINDOW_S,
     V_REF,
@@ -272,9 +272,9 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
         Inputs that do not fit together (see the module docstring and
         :func:`clmfit.vibration.combine.check_belong`), or too costly a run.
     """
+    from clmfit.run.forces import load_forces
     from clmfit.soil.transfer_result import load_transfer
     from clmfit.vibration.combine import check_belong, check_velocities, vibration_provenance
-    from clmfit.vibration.forces import load_forces
 
     forces = check_object(forces, "forces", SoilForces, load=load_forces)
     transfer = check_object(transfer, "transfer", TransferFunctions, load=load_transfer)

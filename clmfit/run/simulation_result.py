@@ -1,4 +1,4 @@
-"""The result of a vehicle run (:func:`clmfit.track.simulate.simulate`): its time histories,
+"""The result of a vehicle run (:func:`clmfit.run.integrate.integrate`): its time histories,
 snapshots and summary."""
 
 from __future__ import annotations

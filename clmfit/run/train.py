@@ -1,6 +1,6 @@
 """A train: several axles at fixed distances behind the lead axle, all on the track at once.
 
-Each axle is an independent copy of the paper's half-bogie (:class:`~clmfit.track.vehicle
+Each axle is an independent copy of the paper's half-bogie (:class:`~clmfit.run.vehicle
 .VehicleParameters`: wheelset m_w, bogie-frame share m_b, car-body share m_c, primary and
 secondary suspension). Its car-body share is set so that the static axle load is the file's:
 m_c = Q/g − m_b − m_w. The simplification: no car-body pitch and no bogie frame linking two
@@ -22,7 +22,7 @@ end, backwards [m]. An axle may lie outside its vehicle's length only as one of 
 axles of a bogie shared by two cars (a Jacobs bogie of an articulated train), centred on
 their joint: it is given once, on either car, at its position. Axle loads are per axle, both
 rails [kN]: one number for every axle of the vehicle, or one each, from 20 to 400 kN
-(:data:`~clmfit.track.vehicle.AXLE_LOAD_RANGE_N`).
+(:data:`~clmfit.run.vehicle.AXLE_LOAD_RANGE_N`).
 ``suspension`` (and a vehicle's own ``suspension``) override the paper's half-bogie values of
 m_b, m_w, k_1, d_1, k_2, d_2 and the contact radii (SI); m_c is never given, it follows from
 the load.
@@ -37,7 +37,7 @@ import numpy as np
 
 from clmfit.errors import InputError
 from clmfit.io.json_params import check_keys, json_number, json_numbers, read_json_object
-from clmfit.track.vehicle import (
+from clmfit.run.vehicle import (
     GRAVITY,
     PLAUSIBLE_RANGES,
     VehicleParameters,
@@ -149,7 +149,7 @@ def axle_vehicle(suspension: VehicleParameters, load_n: float, where: str
     Raises
     ------
     InputError
-        A load outside :data:`clmfit.track.vehicle.AXLE_LOAD_RANGE_N`, or at or below the
+        A load outside :data:`clmfit.run.vehicle.AXLE_LOAD_RANGE_N`, or at or below the
         weight of wheelset and bogie-frame share.
     """
     check_axle_load(load_n, where)

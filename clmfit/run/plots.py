@@ -1,6 +1,6 @@
 """Figures of vehicle runs: time histories, the paper's Figure 11 and the Figure 12 animation.
 
-Plotting only: every function takes :class:`clmfit.track.simulate.SimulationResult` objects and
+Plotting only: every function takes :class:`clmfit.run.integrate.SimulationResult` objects and
 a file name, and imports matplotlib (Agg backend) when called.
 """
 

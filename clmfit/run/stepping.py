@@ -1,6 +1,6 @@
-"""Compiled time stepping of :func:`clmfit.track.simulate.simulate` (numba, when installed).
+"""Compiled time stepping of :func:`clmfit.run.integrate.integrate` (numba, when installed).
 
-The same implicit Newmark scheme as the reference loop in :mod:`clmfit.track.simulate`, with the
+The same implicit Newmark scheme as the reference loop in :mod:`clmfit.run.integrate`, with the
 same contact treatment, written as one compiled loop, so that no Python runs per step, and
 reformulated so that a step is a few passes along the track that vectorise:
 
@@ -13,13 +13,13 @@ reformulated so that a step is a few passes along the track that vectorise:
   (:func:`block_factor`) turns a solve into products with the inverted Schur complements for
   all blocks at once, plus two short recurrences on the coupled unknowns: a banded Cholesky
   back-substitution is instead one long chain of dependent scalar operations;
-- on a ``clm-extended`` track (:mod:`clmfit.track.fe_extended`), whose matrices are not
+- on a ``clm-extended`` track (:mod:`clmfit.run.fe_extended`), whose matrices are not
   symmetric (the states form) or indefinite (the network form), the cells' internal dofs and
   the rail's nodes between sleepers, which join only their own bay's dofs in small groups, are
-  first condensed out of A (:func:`~clmfit.track.condense.condense`). What is left is
+  first condensed out of A (:func:`~clmfit.run.condense.condense`). What is left is
   symmetric, four dofs per bay (the rail's sleeper node, the sleeper, the foundation), and
   couples bays up to K apart: the blocks stay one bay and are eliminated as a banded matrix
-  (:func:`~clmfit.track.band_blocks.band_factor`), whose recurrences run on the rail's node and
+  (:func:`~clmfit.run.band_blocks.band_factor`), whose recurrences run on the rail's node and
   the foundation; each solve recovers the condensed dofs by two sparse products;
 - vectors are stored block-major (entry p of every block contiguous), so every product is a
   loop along the track, and the interior blocks, identical to a few ulps, share one set of
@@ -39,18 +39,18 @@ import numpy as np
 import scipy.sparse as sp
 
 from clmfit.errors import SolverError
-from clmfit.track import kernels
-from clmfit.track.band_blocks import band_factor
-from clmfit.track.blocks import (
+from clmfit.run import kernels
+from clmfit.run.band_blocks import band_factor
+from clmfit.run.blocks import (
     BlockLayout,
     BlockTridiagonal,
     block_factor,
     is_symmetric,
     sparse_pairs,
 )
-from clmfit.track.condense import condense
-from clmfit.track.kernels import available, jit
-from clmfit.track.newmark import CHECK_PARAMETERS, STEP_EQUATIONS
+from clmfit.run.condense import condense
+from clmfit.run.kernels import available, jit
+from clmfit.run.newmark import CHECK_PARAMETERS, STEP_EQUATIONS
 
 __all__ = ["CHUNK", "BlockTridiagonal", "available", "block_factor", "jit", "march", "prepare"]
 
@@ -104,25 +104,25 @@ def prepare(a, k, c, nt: int, m: int, dt: float, definite: bool = True,
         Time step [s].
     definite : bool
         Whether A must be positive definite (False: symmetric indefinite is factorised too,
-        see :func:`~clmfit.track.blocks.block_factor`). K, C and A need not be symmetric
+        see :func:`~clmfit.run.blocks.block_factor`). K, C and A need not be symmetric
         where ``eliminate`` leaves a symmetric A on the other dofs (the states form of a
-        ``clm-extended`` track, :mod:`clmfit.track.fe_extended`).
+        ``clm-extended`` track, :mod:`clmfit.run.fe_extended`).
     eliminate : numpy.ndarray of int, optional
         Track dofs eliminated from A before the block elimination and recovered after it in
-        every solve (:func:`~clmfit.track.condense.condense`): the internal dofs of a
+        every solve (:func:`~clmfit.run.condense.condense`): the internal dofs of a
         ``clm-extended`` track, the same positions in every bay (if they are not the same in
         every block, nothing is condensed).
     band : int
         How many blocks apart the blocks of A couple: 1 (block tridiagonal,
-        :func:`~clmfit.track.blocks.block_factor`), or K for the one-bay blocks of a chain
-        coupled to K neighbours (:func:`~clmfit.track.band_blocks.band_factor`).
+        :func:`~clmfit.run.blocks.block_factor`), or K for the one-bay blocks of a chain
+        coupled to K neighbours (:func:`~clmfit.run.band_blocks.band_factor`).
 
     Returns
     -------
     tuple
         (blocks, factor, stiffness, damping, vehicle): the :class:`BlockTridiagonal` of A (a
-        :class:`~clmfit.track.blocks.BlockLayout` when ``band`` > 1), its factor, −4K and
-        −(4/dt) C as :func:`clmfit.track.kernels._apply` takes them, and (−4K_v, −(4/dt) C_v,
+        :class:`~clmfit.run.blocks.BlockLayout` when ``band`` > 1), its factor, −4K and
+        −(4/dt) C as :func:`clmfit.run.kernels._apply` takes them, and (−4K_v, −(4/dt) C_v,
         A_v⁻¹) of the vehicles, each of shape (axles, 3, 3).
 
     Raises
@@ -168,16 +168,16 @@ def prepare(a, k, c, nt: int, m: int, dt: float, definite: bool = True,
 
 
 def march(run):
-    """The compiled time stepping of a run set up by :func:`clmfit.track.simulate.simulate`.
+    """The compiled time stepping of a run set up by :func:`clmfit.run.integrate.integrate`.
 
     Parameters
     ----------
-    run : clmfit.track.newmark._Marching
+    run : clmfit.run.newmark._Marching
 
     Returns
     -------
     (hist, w_wheel, force, elong, frames, max_it, lost, load_s)
-        As :func:`clmfit.track.newmark._march_reference`, and the wall time of loading (or
+        As :func:`clmfit.run.newmark._march_reference`, and the wall time of loading (or
         compiling) the kernels in this call [s].
     """
     t_load = time.perf_counter()

@@ -1,19 +1,19 @@
 """Time-domain run of the one-rail vehicle over the finite track, with Hertz contact.
 
-Track (:mod:`clmfit.track.fe`) and vehicle (:mod:`clmfit.track.vehicle`) are integrated together
+Track (:mod:`clmfit.run.fe`) and vehicle (:mod:`clmfit.run.vehicle`) are integrated together
 by the implicit Newmark scheme with average acceleration [1]_ (γ = 1/2, β = 1/4:
 unconditionally stable, second order, no numerical damping, no Rayleigh damping; all damping is
 physical). The effective matrix A = K + 2C/dt + 4M/dt² does not change during the run, so it is
-factorised once: by a banded Cholesky for the reference loop (:mod:`clmfit.track.newmark`; a
+factorised once: by a banded Cholesky for the reference loop (:mod:`clmfit.run.newmark`; a
 banded LU on a ``clm-extended`` track, whose A is indefinite), by blocks for the compiled one
-(:mod:`clmfit.track.stepping`). Only the contact couples track and
+(:mod:`clmfit.run.stepping`). Only the contact couples track and
 vehicle. Per step,
 
 1. the step without the new contact force is one solve, u*;
 2. the response g to a unit contact pair (down on the rail at the wheel, up on the wheelset) is
    a combination of four precomputed columns of A⁻¹, recomputed when the wheel enters a new
    element, so the contact reduces to one scalar equation δ = δ* − h C_H δ^{3/2} (Hertz [2]_),
-   solved by Newton's method (:func:`clmfit.track.contact.solve_contact`, monotone
+   solved by Newton's method (:func:`clmfit.run.contact.solve_contact`, monotone
    convergence);
 3. u = u* − F g.
 
@@ -21,8 +21,8 @@ The run starts in static equilibrium under gravity (vehicle weights on the track
 start position); the step before the start is the static state one step back, so the track
 starts with the velocities of its static deflection convected at the vehicle speed. The
 rail's own weight is left out: displacements are measured from the unloaded track, positive
-downwards. The time step is chosen and checked in :mod:`clmfit.track.time_step`; the result is
-a :class:`~clmfit.track.simulation_result.SimulationResult`.
+downwards. The time step is chosen and checked in :mod:`clmfit.run.time_step`; the result is
+a :class:`~clmfit.run.simulation_result.SimulationResult`.
 
 References
 ----------
@@ -42,12 +42,12 @@ import numpy as np
 import scipy.sparse as sp
 
 from clmfit.errors import InputError
-from clmfit.track import stepping
-from clmfit.track.contact import hertz_constant
-from clmfit.track.fe import FETrack
-from clmfit.track.newmark import BandedCholesky, _march_reference, _Marching, banded_factor
-from clmfit.track.simulation_result import SimulationResult
-from clmfit.track.time_step import (
+from clmfit.run import stepping
+from clmfit.run.contact import hertz_constant
+from clmfit.run.fe import FETrack
+from clmfit.run.newmark import BandedCholesky, _march_reference, _Marching, banded_factor
+from clmfit.run.simulation_result import SimulationResult
+from clmfit.run.time_step import (
     FMAX_HZ,
     MIN_STEPS_HIGHEST_MODE,
     STEPS_PER_PERIOD,
@@ -56,11 +56,21 @@ from clmfit.track.time_step import (
     choose_time_step,
     local_modes,
 )
-from clmfit.track.vehicle import VehicleParameters
+from clmfit.run.vehicle import VehicleParameters
 
-__all__ = ["FMAX_HZ", "MIN_STEPS_HIGHEST_MODE", "STEPS_PER_PERIOD", "BandedCholesky",
-           "LocalModes", "SimulationResult", "check_time_step", "choose_time_step",
-           "local_modes", "simulate", "step_count"]
+__all__ = [
+    "FMAX_HZ",
+    "MIN_STEPS_HIGHEST_MODE",
+    "STEPS_PER_PERIOD",
+    "BandedCholesky",
+    "LocalModes",
+    "SimulationResult",
+    "check_time_step",
+    "choose_time_step",
+    "integrate",
+    "local_modes",
+    "step_count",
+]
 
 
 def step_count(x_start: float, x_end: float, speed: float, dt: float) -> int:
@@ -114,10 +124,10 @@ def _check_axles(vehicle, vehicles, axle_offsets, x_start) -> tuple:
     return vehicles, offsets
 
 
-def simulate(
+def integrate(
     fe: FETrack,
     vehicle: VehicleParameters,
-    speed: float,
+    speed_ms: float,
     dt: float,
     x_start: float,
     x_end: float,
@@ -133,7 +143,7 @@ def simulate(
     soil_force_sleepers=None,
 ) -> SimulationResult:
     """Run the vehicle (one axle, or several at fixed distances) from ``x_start`` to ``x_end``
-    at constant ``speed``.
+    at constant ``speed_ms``.
 
     Parameters
     ----------
@@ -141,8 +151,8 @@ def simulate(
         The track.
     vehicle : VehicleParameters
         The axle (its one-rail half is used); the lead axle when ``vehicles`` is given.
-    speed : float
-        Speed [m/s], > 0.
+    speed_ms : float
+        Speed [m/s], > 0 (the public :func:`clmfit.simulate` takes km/h).
     dt : float
         Time step [s], checked by :func:`check_time_step` for every axle.
     x_start, x_end : float
@@ -162,7 +172,7 @@ def simulate(
         Called with the number of steps done since the last call.
     method : str
         ``numpy``: the reference loop, one Python iteration per step; ``compiled``: the same
-        scheme compiled by numba (:mod:`clmfit.track.stepping`), equal to round-off;
+        scheme compiled by numba (:mod:`clmfit.run.stepping`), equal to round-off;
         ``auto``: compiled when numba is installed.
     vehicles : sequence of VehicleParameters, optional
         One per axle, the lead axle first (default: ``(vehicle,)``). Every axle is its own
@@ -185,8 +195,9 @@ def simulate(
         raise InputError(f"method {method!r}: expected auto, compiled or numpy", field="method")
     if method == "compiled" and not stepping.available():
         raise InputError("method 'compiled' needs numba, which is not installed")
-    if not (speed > 0 and math.isfinite(speed)):
-        raise InputError(f"speed {speed!r} m/s: expected a positive speed", field="speed")
+    if not (speed_ms > 0 and math.isfinite(speed_ms)):
+        raise InputError(f"speed_ms = {speed_ms!r} m/s: expected a positive speed",
+                         field="speed_ms")
     vehicles, offsets = _check_axles(vehicle, vehicles, axle_offsets, x_start)
     if c_h is None:
         c_h = hertz_constant(vehicles[0].wheel_radius, vehicles[0].rail_radius)
@@ -202,9 +213,9 @@ def simulate(
                          field="reference_sleeper")
     soil = _soil_force_sleepers(fe, soil_force_sleepers)
 
-    n_steps = step_count(x_start, x_end, speed, dt)
+    n_steps = step_count(x_start, x_end, speed_ms, dt)
     t = np.arange(n_steps + 1) * dt
-    x = x_start + speed * t
+    x = x_start + speed_ms * t
     na = len(vehicles)
     r = np.zeros((n_steps + 1, na))
     if irregularity is not None:
@@ -240,7 +251,7 @@ def simulate(
     loads = np.array([v.static_wheel_load for v in vehicles])
     x_ref = float(fe.x_sleepers[ref])
     xs0 = x[0] - offsets
-    xs_back = np.maximum(xs0 - speed * dt, 0.0)
+    xs_back = np.maximum(xs0 - speed_ms * dt, 0.0)
     r_back = (np.zeros(na) if irregularity is None
               else np.asarray(irregularity(xs_back), dtype=float))
     # one factorisation of K: unit loads at every wheel, at the start and one step back, and at
@@ -279,7 +290,7 @@ def simulate(
     frames_t, frames_rail, frames_found = frames
     u_rec = hist + rec_s
     return SimulationResult(
-        foundation=fe.foundation, speed=float(speed), dt=float(dt), t=t, x_wheel=x,
+        foundation=fe.foundation, speed=float(speed_ms), dt=float(dt), t=t, x_wheel=x,
         rail_ref=u_rec[:, 0].copy(), sleeper_ref=u_rec[:, 1].copy(),
         foundation_ref=u_rec[:, 2].copy() if has_f else np.zeros(n_steps + 1),
         rail_wheel=w_wheel, contact_force=force[:, 0].copy(), z_vehicle=u_rec[:, -3:].copy(),

@@ -3,10 +3,10 @@
 Longer than 400 lines because numba's compiled kernels call each other through this module's
 globals (:func:`jit` binds them here), so they live in one module.
 
-The loops of :func:`clmfit.track.stepping.march`, written so that numba compiles them
+The loops of :func:`clmfit.run.stepping.march`, written so that numba compiles them
 (:func:`jit`) and so that they vectorise: :func:`_apply` (a block-banded product, see
-:func:`clmfit.track.blocks._operator_pairs`), :func:`_sweep` and :func:`_block_solve` (a solve
-with the factor of :func:`clmfit.track.blocks.block_factor`), :func:`_unit_column` (a column
+:func:`clmfit.run.blocks._operator_pairs`), :func:`_sweep` and :func:`_block_solve` (a solve
+with the factor of :func:`clmfit.run.blocks.block_factor`), :func:`_unit_column` (a column
 of A⁻¹ over a window around the load) and :func:`_steps` (the Newmark steps with the Hertz
 contact). Uncompiled they are plain Python on numpy arrays, with the same results.
 
@@ -23,8 +23,8 @@ import sys
 
 import numpy as np
 
-from clmfit.track.contact import solve_contact
-from clmfit.track.fe import hermite
+from clmfit.run.contact import solve_contact
+from clmfit.run.fe import hermite
 
 #: The kernels, compiled by :func:`jit`: name → whether products and sums may fuse (LLVM's
 #: ``contract``, nothing else of fast-math; half the operations in the long loops).
@@ -92,7 +92,7 @@ def cached(dispatcher) -> bool:
 
 def _apply(op, v, out, k0, k1):
     """out[i, k] += c(k) v[j, k + shift] for every pair of ``op`` (see
-    :func:`clmfit.track.blocks._operator_pairs`)
+    :func:`clmfit.run.blocks._operator_pairs`)
     and the out blocks k0 ≤ k < k1.
 
     Vectors are block-major, shape (m, nb): entry p of every block in one contiguous row, so
@@ -170,8 +170,8 @@ def _sweep(coef, rows, x, k0, k1, step):
 
 
 def _block_solve(factor, b, x, k0, k1):
-    """x = A⁻¹ b for the factor of :func:`~clmfit.track.blocks.block_factor` (or
-    :func:`~clmfit.track.band_blocks.band_factor`); b, x block-major (m, nb), distinct.
+    """x = A⁻¹ b for the factor of :func:`~clmfit.run.blocks.block_factor` (or
+    :func:`~clmfit.run.band_blocks.band_factor`); b, x block-major (m, nb), distinct.
 
     Only the blocks k0 ≤ k < k1 are computed (all of them: k0 = 0, k1 = nb), x being zero
     outside: exact when b vanishes outside and x is negligible there. With condensed dofs q,
@@ -181,7 +181,7 @@ def _block_solve(factor, b, x, k0, k1):
     if not condensed.shape[0]:
         _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1)
         return
-    # condensed (see clmfit.track.condense.condense): b_t − G b_q first, in place (G maps the
+    # condensed (see clmfit.run.condense.condense): b_t − G b_q first, in place (G maps the
     # rows q into the others, so b_q is still there for x_q below)
     _apply(g_op, b, b, k0, k1)
     _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1)
@@ -205,11 +205,11 @@ def _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1):
 
 
 def _band_sweeps(band, keep, x, k0, k1):
-    """The two recurrences of a :func:`~clmfit.track.band_blocks.band_factor` solve, on x = S⁻¹ b
+    """The two recurrences of a :func:`~clmfit.run.band_blocks.band_factor` solve, on x = S⁻¹ b
     (block-major, the blocks k0 ≤ k < k1, zero outside):
     forward x_k −= S_k⁻¹[:, P] t_k, t_k = Σ_d W_{k,k−d}[P, R] x_{k−d}[R],
     backward x_k −= S_k⁻¹[:, R] u_k, u_k = Σ_d W_{k+d,k}[P, R]ᵀ x_{k+d}[P]
-    (see :func:`~clmfit.track.band_blocks._band_sweep_data` for the shapes).
+    (see :func:`~clmfit.run.band_blocks._band_sweep_data` for the shapes).
 
     Only the rows the recurrences read (R forward, P backward) are updated as they run, with
     t and u held in registers: this is the sequential part of a solve. The other rows follow
@@ -383,10 +383,10 @@ def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, win, e_cur,
     """Steps i0 to i1 − 1 of the run (see the module docstring); every array is updated in place.
 
     Vectors hold the track block-major and padded to whole blocks (see
-    :meth:`clmfit.track.blocks.BlockTridiagonal.index`, which every dof index here already went
+    :meth:`clmfit.run.blocks.BlockTridiagonal.index`, which every dof index here already went
     through), then the vehicles (z_c, z_b, z_w of each axle); ``stiff`` and ``damp`` are −4K
     and −(4/dt) C as :func:`_apply` takes them, ``factor`` is A's from
-    :func:`~clmfit.track.blocks.block_factor`, ``veh`` = (−4K_v, −(4/dt) C_v, A_v⁻¹), each of
+    :func:`~clmfit.run.blocks.block_factor`, ``veh`` = (−4K_v, −(4/dt) C_v, A_v⁻¹), each of
     shape (axles, 3, 3). ``f_const`` is −4 times the static contact pairs.
     ``state[(i − 1) % 2]`` holds Δu_{i−1} and ``state[i % 2]`` Δu_{i−2}, overwritten by Δu_i.
     ``past_*`` hold every axle's contact (dofs, shape functions, force) at the two previous
@@ -395,7 +395,7 @@ def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, win, e_cur,
     ``win[a, k, 1]``. ``x`` is the lead wheel's position, ``offsets`` each axle's distance
     behind it, ``r`` the irregularity under each wheel. ``soil_top``/``soil_below`` are the
     ballast ends whose compression goes to ``elong`` (below −1: the ground); ``phi`` is the
-    rail elements' shear parameter (0: Euler–Bernoulli, see :func:`clmfit.track.fe.hermite`).
+    rail elements' shear parameter (0: Euler–Bernoulli, see :func:`clmfit.run.fe.hermite`).
     ``counters`` = (most Newton iterations, steps with a wheel off the rail, frames stored);
     ``delta`` holds the last penetrations, Newton's first guesses.
     """
@@ -541,7 +541,7 @@ def _contacts(c_h, d_star, h, delta, f):
     """The contact forces of several wheels that feel each other through the track.
 
     Solves δ_a = δ*_a − Σ_b h_ab F(δ_b), F = C_H δ^{3/2} (0 for δ ≤ 0), by sweeps over the
-    wheels, each a scalar :func:`~clmfit.track.contact.solve_contact` with the other wheels'
+    wheels, each a scalar :func:`~clmfit.run.contact.solve_contact` with the other wheels'
     latest forces (nonlinear Gauss–Seidel: h is symmetric positive definite, so the sweeps
     descend a strictly convex function and converge; one sweep is exact for one wheel, and
     the couplings through the track's A⁻¹, which decays within metres, are small).

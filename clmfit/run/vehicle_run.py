@@ -2,8 +2,8 @@
 
 :func:`run_vehicle` is the one set-up of vehicle runs: :func:`clmfit.studies.simulate` (and
 through it ``clmfit simulate``) and :func:`clmfit.studies.simulation_study` (the report) both
-plan with :func:`clmfit.track.runs.plan_runs`, run every case with
-:func:`clmfit.track.runs.run_case` and compare the foundations here, so the same inputs give the
+plan with :func:`clmfit.run.runs.plan_runs`, run every case with
+:func:`clmfit.run.runs.run_case` and compare the foundations here, so the same inputs give the
 same numbers everywhere. :class:`VehicleRun` prints itself (the lines ``clmfit simulate``
 prints), shows in a notebook, plots and saves (:mod:`clmfit.io.simulation_files`).
 """
@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from clmfit.track.run_cases import LYSMER_SETS
-from clmfit.track.runs import RunPlan, plan_runs, run_case
+from clmfit.run.run_cases import LYSMER_SETS
+from clmfit.run.runs import RunPlan, plan_runs, run_case
 
 
 @dataclass(frozen=True)
@@ -29,7 +29,7 @@ class RunComparison:
     soil_ratio : float or None
         Soil ratio k_b/k_f (None: the base soil).
     lysmer_set : str or None
-        Key of :data:`clmfit.track.run_cases.LYSMER_SETS` of the Lysmer case.
+        Key of :data:`clmfit.run.run_cases.LYSMER_SETS` of the Lysmer case.
     lysmer_set_name : str
         What that set is.
     clm_max_down_m, lysmer_max_down_m : float
@@ -65,8 +65,8 @@ def compare_runs(cases, results) -> tuple:
 
     Parameters
     ----------
-    cases : sequence of clmfit.track.run_cases.RunCase
-    results : sequence of clmfit.track.simulate.SimulationResult
+    cases : sequence of clmfit.run.run_cases.RunCase
+    results : sequence of clmfit.run.integrate.SimulationResult
         One per case.
 
     Returns
@@ -95,15 +95,15 @@ class VehicleRun:
 
     Attributes
     ----------
-    plan : clmfit.track.runs.RunPlan
+    plan : clmfit.run.runs.RunPlan
         The checked set-up: cases, assembled tracks, vehicle, time step and why, run range.
-    results : tuple of clmfit.track.simulate.SimulationResult
+    results : tuple of clmfit.run.integrate.SimulationResult
         One per case of the plan.
     comparison : tuple of RunComparison
         CLM against Lysmer for every soil that has both.
     wall_s : float
         Wall time of all runs [s].
-    irregularity : clmfit.track.irregularity.Irregularity or None
+    irregularity : clmfit.run.irregularity.Irregularity or None
         The rail profile of the runs.
     provenance : clmfit.provenance.Provenance or None
         Where the foundation sets came from (soil, sets, files), the speed and the track.
@@ -118,13 +118,13 @@ class VehicleRun:
 
     @property
     def cases(self) -> tuple:
-        """The cases (:class:`clmfit.track.run_cases.RunCase`), one per result."""
+        """The cases (:class:`clmfit.run.run_cases.RunCase`), one per result."""
         return self.plan.cases
 
     @property
     def train(self):
-        """The axles of the runs (:class:`clmfit.track.train.Train`)."""
-        from clmfit.track.train import Train
+        """The axles of the runs (:class:`clmfit.run.train.Train`)."""
+        from clmfit.run.train import Train
 
         return self.plan.train or Train.single(self.plan.vehicle)
 
@@ -193,7 +193,7 @@ class VehicleRun:
 
     def soil_forces(self, k: int = 0):
         """The soil forces of case ``k`` (both rails, on the plan's output step): a
-        :class:`~clmfit.vibration.forces.SoilForces` (:func:`clmfit.track.soil_forces
+        :class:`~clmfit.run.forces.SoilForces` (:func:`clmfit.run.soil_forces
         .soil_forces`).
 
         Raises
@@ -204,7 +204,7 @@ class VehicleRun:
         from dataclasses import replace
 
         from clmfit.provenance import KEY
-        from clmfit.track.soil_forces import soil_forces
+        from clmfit.run.soil_forces import soil_forces
 
         forces = soil_forces(self.results[k], self.plan.fes[k], self.plan.forces_dt,
                              self.train.name, self.plan.forces_taper_m)
@@ -240,15 +240,15 @@ class VehicleRun:
         return f"<table><caption>{caption}</caption><tr>{head}</tr>{rows}</table>"
 
     def plot(self, ax=None):
-        """The run's figure: :func:`~clmfit.track.simulate_plots.run_figure` for one case,
-        Figure 11 (:func:`~clmfit.track.simulate_plots.comparison_figure`) for several; with
+        """The run's figure: :func:`~clmfit.run.plots.run_figure` for one case,
+        Figure 11 (:func:`~clmfit.run.plots.comparison_figure`) for several; with
         ``ax``, the rail deflection of every case drawn into those axes.
 
         Returns
         -------
         matplotlib.figure.Figure
         """
-        from clmfit.track import simulate_plots as plots
+        from clmfit.run import plots
 
         if ax is not None:
             plots.draw_rail_deflection(ax, [(c.legend, r) for c, r in
@@ -316,7 +316,7 @@ def run_vehicle(track, cases, *, irregularity=None, seed: int = 0, progress=None
     Parameters
     ----------
     track : clmfit.track.parameters.TrackParameters
-    cases : sequence of clmfit.track.run_cases.RunCase
+    cases : sequence of clmfit.run.run_cases.RunCase
     irregularity : Irregularity or str, optional
         A rail profile, or the name of a random one (``german-low``, ``german-high``) drawn
         with ``seed`` over the whole track.
@@ -326,19 +326,19 @@ def run_vehicle(track, cases, *, irregularity=None, seed: int = 0, progress=None
         ``progress(n_steps, label=...)`` returns a context manager with an ``update(steps)``
         method for each case (e.g. :class:`clmfit.progress.Progress`).
     **options
-        Passed to :func:`clmfit.track.runs.plan_runs` (vehicle, sizes, speed, time step, Hertz
+        Passed to :func:`clmfit.run.runs.plan_runs` (vehicle, sizes, speed, time step, Hertz
         constant, frames).
 
     Raises
     ------
     InputError
-        Whatever :func:`~clmfit.track.runs.plan_runs` refuses, before any run.
+        Whatever :func:`~clmfit.run.runs.plan_runs` refuses, before any run.
     SolverError
         A run produced a non-finite value.
     """
     plan = plan_runs(track, cases, **options)
     if isinstance(irregularity, str):
-        from clmfit.track.irregularity import random_profile
+        from clmfit.run.irregularity import random_profile
 
         irregularity = random_profile(irregularity, (plan.n_sleepers - 1) * track.spacing,
                                       seed=seed)

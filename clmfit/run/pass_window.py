@@ -25,7 +25,7 @@ from clmfit.errors import InputError
 #: The static foundation force of one axle counts as gone below this share of its peak.
 DECAY = 1e-4
 #: Default length of the recorded window [m]: with its quarter-length fades
-#: (:data:`clmfit.track.runs.TAPER_SHARE`), PPV and running RMS of the Thalys at 300 km/h at
+#: (:data:`clmfit.run.runs.TAPER_SHARE`), PPV and running RMS of the Thalys at 300 km/h at
 #: 8, 16 and 32 m beside its middle are within 2 % of a 480 m window's (docs/vibration.md).
 FORCES_LENGTH_M = 360.0
 #: Sleepers of the first probe track of :func:`static_margin` (doubled until it decays).
@@ -86,7 +86,7 @@ def static_margin(track, cases, elements_per_bay: int, max_sleepers: int) -> flo
     InputError
         The force has not decayed on a track of ``max_sleepers`` sleepers.
     """
-    from clmfit.track.fe import assemble_track
+    from clmfit.run.fe import assemble_track
 
     margin = 0.0
     for c in cases:

@@ -40,7 +40,7 @@ def check_plausible(res, label: str) -> None:
 
     Parameters
     ----------
-    res : clmfit.track.simulation_result.SimulationResult
+    res : clmfit.run.simulation_result.SimulationResult
     label : str
         The case, for the message.
     """

@@ -1,8 +1,8 @@
 """The block LDLᵀ elimination of a track whose sleeper bays couple up to K bays apart (the
-extended CLM chain, :mod:`clmfit.track.fe_extended`), for the compiled stepping
-(:func:`clmfit.track.kernels._band_sweeps`).
+extended CLM chain, :mod:`clmfit.run.fe_extended`), for the compiled stepping
+(:func:`clmfit.run.kernels._band_sweeps`).
 
-:func:`clmfit.track.blocks.block_factor` eliminates a block-tridiagonal matrix; taking K bays
+:func:`clmfit.run.blocks.block_factor` eliminates a block-tridiagonal matrix; taking K bays
 per block would make a chain coupled to K neighbours block tridiagonal too, but each solve
 would then multiply by dense inverses of K bays. Here the blocks stay one bay, and the few
 rows that carry the couplings (the rail's end nodes and the foundation) make two short
@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from clmfit.track.blocks import BlockLayout, _close, _inverse, kept_inverse_pairs
+from clmfit.run.blocks import BlockLayout, _close, _inverse, kept_inverse_pairs
 
 
 def _dense_blocks_of(a, layout: BlockLayout, band: int) -> tuple:
@@ -40,7 +40,7 @@ def band_factor(a, m: int, band: int, definite: bool = True, keep=None,
                 eliminated=None) -> tuple:
     """Block LDLᵀ elimination of a symmetric matrix whose blocks of ``m`` dofs (one sleeper
     bay) couple up to ``band`` blocks apart (the K neighbours of an extended CLM chain), for
-    :func:`clmfit.track.kernels._block_solve`.
+    :func:`clmfit.run.kernels._block_solve`.
 
     With W_{k+d,k} the coupling of blocks k + d and k left by the elimination of the blocks
     before k (fill included) and S_k the Schur complement of block k,
@@ -52,8 +52,8 @@ def band_factor(a, m: int, band: int, definite: bool = True, keep=None,
     x_k = z_k − S_k⁻¹ Σ_d W_{k+d,k}ᵀ x_{k+d} backward. Only a few rows P and columns R of a
     bay carry the W (rail end nodes and foundations, which is what makes this cheaper than
     eliminating K bays at a time): the products with S_k⁻¹ run along the track for all blocks
-    at once (:func:`~clmfit.track.blocks._operator_pairs`) and the two recurrences on P and R
-    (:func:`clmfit.track.kernels._band_sweeps`).
+    at once (:func:`~clmfit.run.blocks._operator_pairs`) and the two recurrences on P and R
+    (:func:`clmfit.run.kernels._band_sweeps`).
 
     Parameters
     ----------
@@ -61,15 +61,15 @@ def band_factor(a, m: int, band: int, definite: bool = True, keep=None,
         Symmetric, shape (nt, nt).
     m, band : int
     definite : bool
-        As :func:`~clmfit.track.blocks.block_factor`.
+        As :func:`~clmfit.run.blocks.block_factor`.
     keep, eliminated :
-        As :func:`~clmfit.track.blocks.block_factor` (the dofs of ``a`` outside ``keep`` sit
+        As :func:`~clmfit.run.blocks.block_factor` (the dofs of ``a`` outside ``keep`` sit
         on a unit diagonal with no coupling).
 
     Returns
     -------
     tuple
-        As :func:`~clmfit.track.blocks.block_factor`, its sweeps left empty, and ``band`` as
+        As :func:`~clmfit.run.blocks.block_factor`, its sweeps left empty, and ``band`` as
         :func:`_band_sweep_data` makes it.
 
     Raises
@@ -114,7 +114,7 @@ def band_factor(a, m: int, band: int, definite: bool = True, keep=None,
 
 def _band_sweep_data(w: np.ndarray, inv: np.ndarray, keep: np.ndarray) -> tuple:
     """The ``band`` entry of :func:`band_factor`'s result from its W (w[d, k] = W_{k+d,k})
-    and S⁻¹, in the shape :func:`clmfit.track.kernels._band_sweeps` takes.
+    and S⁻¹, in the shape :func:`clmfit.run.kernels._band_sweeps` takes.
 
     The W of the next block (d = 1) join the rows P of a block to its columns R; the farther
     ones (d ≥ 2) only one row of P, the foundation, to the columns P (the chain). R lists P

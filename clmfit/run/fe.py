@@ -15,7 +15,7 @@ sleeper to the foundation, and the foundation itself:
 - ``clm-extended``: the extended chain (:class:`clmfit.extended.model.ExtendedCLM`): the
   foundations coupled to j ± k, k ≤ K, through one internal dof per pole and sleeper (the
   default states form), or through each cell's network of springs, dashpots, masses and
-  inerters (:mod:`clmfit.track.fe_extended`).
+  inerters (:mod:`clmfit.run.fe_extended`).
 
 The rail ends are free and lie at the first and last sleeper. Degrees of freedom are numbered
 along the track (rail w, θ, then sleeper, foundation and the foundation's internal dofs at
@@ -41,7 +41,7 @@ import scipy.sparse as sp
 from clmfit.errors import InputError
 from clmfit.extended.model import ExtendedCLM
 from clmfit.model import CLMParameters
-from clmfit.track.fe_extended import REALISATIONS, extended_links, internal_names, state_links
+from clmfit.run.fe_extended import REALISATIONS, extended_links, internal_names, state_links
 from clmfit.track.parameters import TrackParameters
 from clmfit.track.timoshenko import element_matrices, shear_parameter
 
@@ -78,9 +78,9 @@ class FETrack:
         Degree of freedom of each foundation mass (empty for ``winkler``).
     internal_dof : numpy.ndarray of int, shape (n_sleepers, nq)
         The internal dofs of each sleeper's extended cell, in the order of
-        :func:`clmfit.track.fe_extended.internal_names` (nq = 0 but for ``clm-extended``).
+        :func:`clmfit.run.fe_extended.internal_names` (nq = 0 but for ``clm-extended``).
     realisation : str
-        The form of an extended chain (:data:`clmfit.track.fe_extended.REALISATIONS`):
+        The form of an extended chain (:data:`clmfit.run.fe_extended.REALISATIONS`):
         ``states`` (M, C, K not symmetric) or ``network``; ``states`` for the others.
     """
 
@@ -250,7 +250,7 @@ def assemble_track(track: TrackParameters, foundation: str = "clm",
     elements_per_bay : int
         Beam elements per sleeper bay (≥ 1).
     realisation : str
-        How an extended chain enters the matrices (:mod:`clmfit.track.fe_extended`):
+        How an extended chain enters the matrices (:mod:`clmfit.run.fe_extended`):
         ``states``, one internal dof per pole and sleeper (the default, fewest dofs), or
         ``network``, its element network (symmetric matrices with a mechanical energy).
 

@@ -1,7 +1,7 @@
 """The time step of a vehicle run: the highest local modes of track and contact, and a step that
 resolves them.
 
-The implicit Newmark scheme of :func:`clmfit.track.simulate.simulate` is unconditionally stable,
+The implicit Newmark scheme of :func:`clmfit.run.integrate.integrate` is unconditionally stable,
 but only accurate for modes resolved by enough steps per period: :func:`local_modes` estimates
 the highest ones (the wheelset on the linearised Hertz spring, the sleeper, the foundation
 mass), :func:`choose_time_step` picks a step for them and a highest frequency of interest, and
@@ -14,9 +14,9 @@ import math
 from dataclasses import dataclass
 
 from clmfit.errors import InputError
-from clmfit.track.contact import linearised_stiffness
-from clmfit.track.fe import FETrack
-from clmfit.track.vehicle import VehicleParameters
+from clmfit.run.contact import linearised_stiffness
+from clmfit.run.fe import FETrack
+from clmfit.run.vehicle import VehicleParameters
 
 #: Default highest frequency of interest [Hz] and steps per period there.
 FMAX_HZ = 500.0

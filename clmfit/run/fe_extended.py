@@ -1,6 +1,6 @@
 """The extended CLM under the finite track, in one of two equivalent forms.
 
-Each sleeper j of a ``clm-extended`` track (:func:`clmfit.track.fe.assemble_track`) carries its
+Each sleeper j of a ``clm-extended`` track (:func:`clmfit.run.fe.assemble_track`) carries its
 foundation dof and, right after it, the internal dofs of its cell, in the order of
 :func:`internal_names`. The numbering runs along the track, so the matrices stay banded
 (bandwidth about K sleepers' dofs). Both forms give the chain's P(θ, ω) exactly, and the same
@@ -18,7 +18,7 @@ B″u = (1 − 4α²/ω₀²)(u − z) + (2α/ω₀²) u̇ − (2α/ω₀²)(2 �
 filter equation times k_0 (a force balance [N]), is driven by u but does not act back on it
 through itself: the matrices are not symmetric. Eliminated from the Newmark matrix, the states
 leave a symmetric matrix on the track's own dofs (each adds a multiple of T_n), which is what
-the compiled stepping factorises (:func:`clmfit.track.condense.condense`).
+the compiled stepping factorises (:func:`clmfit.run.condense.condense`).
 
 **Network.** The element network of :func:`clmfit.extended.realisation.elements` (springs into
 K, dashpots into C, masses and inerters into M; every element adds its value times [1 −1; −1 1]

@@ -1,5 +1,5 @@
 """The effective Newmark matrix of a track as a block-tridiagonal matrix, and its block LDLᵀ
-elimination, in the form the compiled kernels (:mod:`clmfit.track.kernels`) take.
+elimination, in the form the compiled kernels (:mod:`clmfit.run.kernels`) take.
 
 Numbered along the track, the matrix has one block per sleeper bay and only a few unknowns of
 a block couple to the next one. :class:`BlockTridiagonal` holds the blocks,
@@ -7,7 +7,7 @@ a block couple to the next one. :class:`BlockTridiagonal` holds the blocks,
 recurrences), and :func:`_operator_pairs` / :func:`sparse_pairs` write a product with such a
 matrix as a list of (source row, destination row, block shift, coefficients) along the track,
 the interior blocks, identical to a few ulps, sharing one set of coefficients. Plain numpy,
-run once per simulation (:func:`clmfit.track.stepping.prepare`).
+run once per simulation (:func:`clmfit.run.stepping.prepare`).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ class BlockLayout:
 
     def index(self, dofs) -> np.ndarray:
         """Positions of track degrees of freedom in a block-major vector (see
-        :func:`clmfit.track.kernels._apply`):
+        :func:`clmfit.run.kernels._apply`):
         dof k m + p is at p nb + k."""
         dofs = np.asarray(dofs, dtype=np.int64)
         return (dofs % self.m) * self.nb + dofs // self.m
@@ -100,7 +100,7 @@ MIN_VARYING = 6
 
 def _operator_pairs(j, i, shift, vals) -> tuple:
     """A block-banded operator out[i, k] += c(k) v[j, k + shift] in the form
-    :func:`clmfit.track.kernels._apply` takes.
+    :func:`clmfit.run.kernels._apply` takes.
 
     Parameters
     ----------
@@ -194,7 +194,7 @@ DENSE_BLOCK = 24
 def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
                  eliminated=None) -> tuple:
     """Block LDLᵀ elimination of an SPD block-tridiagonal matrix, for
-    :func:`clmfit.track.kernels._block_solve`; with ``definite`` False, of a symmetric
+    :func:`clmfit.run.kernels._block_solve`; with ``definite`` False, of a symmetric
     indefinite one (the Schur complements are then inverted as they are, without a Cholesky
     factor: the effective matrix of a ``clm-extended`` track with elements of negative value).
 
@@ -215,11 +215,11 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
     definite : bool
     keep : numpy.ndarray of int, optional
         The positions in a block that are solved for (default all). The others carry a unit
-        diagonal and no coupling in ``a`` (the dofs :func:`~clmfit.track.condense.condense`
+        diagonal and no coupling in ``a`` (the dofs :func:`~clmfit.run.condense.condense`
         eliminated): their rows of S⁻¹ are left out of the products, and the solve fills them
         from ``eliminated``.
     eliminated : tuple, optional
-        (−G, A_qq⁻¹, −H) of :func:`~clmfit.track.condense.condense` as :func:`sparse_pairs`,
+        (−G, A_qq⁻¹, −H) of :func:`~clmfit.run.condense.condense` as :func:`sparse_pairs`,
         and a one-element array (an empty one: nothing condensed).
 
     Returns
@@ -228,12 +228,12 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
         (S⁻¹, forward, backward, R, Cs, S⁻¹ by block, keep, eliminated, band): the products
         with S⁻¹ as :func:`_operator_pairs` and, for blocks of :data:`DENSE_BLOCK` unknowns or
         more, as the inverses themselves, shape (nb, m, m), which
-        :func:`clmfit.track.kernels._dense_blocks` multiplies block by block (else shape
-        (0, 0, 0)); the two recurrences as :func:`clmfit.track.kernels._sweep` takes them
+        :func:`clmfit.run.kernels._dense_blocks` multiplies block by block (else shape
+        (0, 0, 0)); the two recurrences as :func:`clmfit.run.kernels._sweep` takes them
         (``forward[k]`` = S_k⁻¹[:, Cs] E_kᵀ, ``backward[k]`` = S_k⁻¹[:, R] E_{k+1}), R and Cs
         padded to three rows; without ``eliminated``, three times the first product and an
         empty array in its place; ``band`` is :data:`NO_BAND` (see
-        :func:`~clmfit.track.band_blocks.band_factor`).
+        :func:`~clmfit.run.band_blocks.band_factor`).
 
     Raises
     ------
@@ -291,7 +291,7 @@ def kept_inverse_pairs(inv: np.ndarray, keep: np.ndarray, eliminated=None) -> tu
 
 
 #: The ``band`` entry of a block-tridiagonal factor (those of
-#: :func:`~clmfit.track.band_blocks.band_factor` are not empty).
+#: :func:`~clmfit.run.band_blocks.band_factor` are not empty).
 NO_BAND = (*(np.zeros((0, 0, 0)) for _ in range(8)), *(np.zeros(0, dtype=np.int64)
                                                        for _ in range(4)),
            np.zeros((0, 0)), np.zeros((0, 0)), np.zeros(1, dtype=np.int64))
@@ -322,7 +322,7 @@ def _three(coef: np.ndarray) -> np.ndarray:
     ------
     ValueError
         More than three coupled unknowns (blocks coupled through more than the rail's node and
-        one foundation: see :func:`clmfit.track.band_blocks.band_factor`).
+        one foundation: see :func:`clmfit.run.band_blocks.band_factor`).
     """
     n = coef.shape[2]
     if n > 3:

@@ -6,7 +6,7 @@ A run records, under the sleepers of a window, the force of the ballast on the f
 seats lumped on the track axis, where the transfer functions load (their patch is centred on
 the axis). It is then low-pass filtered and decimated to the output step by
 :func:`decimate` (zero phase), faded in and out over ``taper_m`` at both ends of the window
-(:func:`edge_taper`), and handed over as :class:`~clmfit.vibration.forces.SoilForces` on the
+(:func:`edge_taper`), and handed over as :class:`~clmfit.run.forces.SoilForces` on the
 track's pitch, x measured from the track's first sleeper.
 
 Why the taper: a window cuts the train's loads off at its ends. For the soil each axle's load
@@ -27,7 +27,7 @@ import numpy as np
 
 from clmfit.checks import check_number, check_object, shown
 from clmfit.errors import InputError
-from clmfit.vibration.forces import SoilForces
+from clmfit.run.forces import SoilForces
 
 #: Rails of the track the one-rail model stands for.
 RAILS = 2
@@ -97,10 +97,10 @@ def soil_forces(result, fe, output_dt: float = 1e-3, train_name: str = "",
 
     Parameters
     ----------
-    result : clmfit.track.simulation_result.SimulationResult
+    result : clmfit.run.simulation_result.SimulationResult
         A run with ``soil_force`` recorded under contiguous sleepers
         (``soil_force_sleepers``).
-    fe : clmfit.track.fe.FETrack
+    fe : clmfit.run.fe.FETrack
         The run's track.
     output_dt : float
         Output time step [s], a whole multiple of the run's (:func:`output_steps`).
@@ -121,7 +121,7 @@ def soil_forces(result, fe, output_dt: float = 1e-3, train_name: str = "",
         No soil forces recorded, sleepers not contiguous, an output step that is not a
         multiple of the run's.
     """
-    from clmfit.track.fe import FETrack
+    from clmfit.run.fe import FETrack
 
     if not hasattr(result, "soil_force_sleepers"):
         raise InputError(f"result = {shown(result)}: expected the SimulationResult of a run",

@@ -1,6 +1,6 @@
 """Static condensation of the internal dofs of a track (the extended CLM's, which fall apart
 into small groups): the Schur complement on the others and the products that recover them.
-Plain numpy, run once per simulation (:func:`clmfit.track.stepping.prepare`).
+Plain numpy, run once per simulation (:func:`clmfit.run.stepping.prepare`).
 """
 
 from __future__ import annotations

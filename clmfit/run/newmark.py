@@ -6,9 +6,9 @@ along the track), so :class:`BandedCholesky` factorises it once (LAPACK ``dpbtrf
 solve is one banded back-substitution (``dpbtrs``); on a ``clm-extended`` track, whose A is
 not symmetric (the default states form) or symmetric but indefinite (the network form),
 :func:`banded_factor` falls back to a banded LU (:class:`BandedLU`).
-:func:`_march_reference` steps a run set up by :func:`clmfit.track.simulate.simulate` (a
+:func:`_march_reference` steps a run set up by :func:`clmfit.run.integrate.integrate` (a
 :class:`_Marching`) one Python iteration per step;
-the compiled stepping (:mod:`clmfit.track.stepping`) runs the same scheme and agrees with it to
+the compiled stepping (:mod:`clmfit.run.stepping`) runs the same scheme and agrees with it to
 round-off.
 
 References
@@ -27,10 +27,10 @@ import scipy.sparse as sp
 from scipy.linalg import lapack
 
 from clmfit.errors import SolverError
-from clmfit.track import kernels
-from clmfit.track.blocks import is_symmetric
-from clmfit.track.contact import solve_contact
-from clmfit.track.fe import FETrack, hermite
+from clmfit.run import kernels
+from clmfit.run.blocks import is_symmetric
+from clmfit.run.contact import solve_contact
+from clmfit.run.fe import FETrack, hermite
 
 #: What the factorised matrix A = K + 2C/dt + 4M/dt² is, in a user's words, for messages.
 STEP_EQUATIONS = "the track's equations of one time step (K + 2C/dt + 4M/dt²)"
@@ -141,7 +141,7 @@ class _Marching:
     ``past``: the contacts (dofs (axles, 4), shape functions (axles, 4), forces (axles,) [N]) at
     steps −1 and 0; ``delta0``: the static penetrations [m]; ``M``, ``K``, ``C``: the global
     matrices; ``solver``: A factorised for the path that runs (a :class:`BandedCholesky`, or
-    :func:`clmfit.track.stepping.prepare`'s); ``f_const``: −4 times the static contact pairs;
+    :func:`clmfit.run.stepping.prepare`'s); ``f_const``: −4 times the static contact pairs;
     ``rec``: the recorded dofs; ``soil_sleepers``: the sleepers of the
     recorded ballast compressions; ``frame_dofs``: rail deflections and the chain (foundation
     or sleeper) of a snapshot.

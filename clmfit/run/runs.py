@@ -5,10 +5,10 @@ the run's options into assembled tracks, the Hertz constant, the time step (and 
 the run's start and end, checking every size against a documented limit with the estimated cost
 before any work; :func:`run_case` runs one case of the plan. ``clmfit simulate`` and
 :func:`clmfit.studies.simulation_study` both use them through
-:func:`clmfit.track.vehicle_run.run_vehicle`, so the same inputs give the
+:func:`clmfit.run.vehicle_run.run_vehicle`, so the same inputs give the
 same numbers on the command line and in the report.
 
-The cases themselves (and the two Lysmer sets) are :mod:`clmfit.track.run_cases`.
+The cases themselves (and the two Lysmer sets) are :mod:`clmfit.run.run_cases`.
 """
 
 from __future__ import annotations
@@ -17,12 +17,24 @@ import math
 from dataclasses import dataclass
 
 from clmfit.errors import InputError
-from clmfit.track.contact import hertz_constant
-from clmfit.track.fe import assemble_track
-from clmfit.track.parameters import TrackParameters
-from clmfit.track.plausibility import check_plausible
-from clmfit.track.run_cases import check_extended_case, check_extended_tracks
-from clmfit.track.run_cost import (  # noqa: F401 (the cost model, named here too)
+from clmfit.run.contact import hertz_constant
+from clmfit.run.fe import assemble_track
+from clmfit.run.forces import DT_LIMITS_S
+from clmfit.run.integrate import (
+    FMAX_HZ,
+    MIN_STEPS_HIGHEST_MODE,
+    STEPS_PER_PERIOD,
+    LocalModes,
+    SimulationResult,
+    check_time_step,
+    choose_time_step,
+    integrate,
+    local_modes,
+    step_count,
+)
+from clmfit.run.plausibility import check_plausible
+from clmfit.run.run_cases import check_extended_case, check_extended_tracks
+from clmfit.run.run_cost import (  # noqa: F401 (the cost model, named here too)
     BYTES_PER_STEP,
     MAX_HISTORY_BYTES,
     check_couplings,
@@ -31,21 +43,9 @@ from clmfit.track.run_cost import (  # noqa: F401 (the cost model, named here to
     history_bytes,
     step_seconds,
 )
-from clmfit.track.simulate import (
-    FMAX_HZ,
-    MIN_STEPS_HIGHEST_MODE,
-    STEPS_PER_PERIOD,
-    LocalModes,
-    SimulationResult,
-    check_time_step,
-    choose_time_step,
-    local_modes,
-    simulate,
-    step_count,
-)
-from clmfit.track.train import Train
-from clmfit.track.vehicle import VehicleParameters
-from clmfit.vibration.forces import DT_LIMITS_S
+from clmfit.run.train import Train
+from clmfit.run.vehicle import VehicleParameters
+from clmfit.track.parameters import TrackParameters
 
 #: Most sleepers of a run's track (1.2 km at 0.6 m; ~20 000 degrees of freedom).
 MAX_SLEEPERS = 2000
@@ -64,7 +64,7 @@ MAX_FORCES_LENGTH_M = 1000.0
 FIELDS = ("forces_dt", "forces_length_m", "forces_taper_m", "speed_kmh", "n_sleepers",
           "elements_per_bay", "clearance_m", "c_h")
 #: Default fade-in and fade-out of the soil forces at each end of the window, as a share of
-#: its length (:mod:`clmfit.track.soil_forces` explains why).
+#: its length (:mod:`clmfit.run.soil_forces` explains why).
 TAPER_SHARE = 0.25
 #: Highest speed [km/h] the quasi-static start and the Hertz contact model are meant for.
 MAX_SPEED_KMH = 1000.0
@@ -108,10 +108,10 @@ class RunPlan:
         Output step of the soil forces [s], a whole number of time steps.
     margin_m : float
         Static decay distance of one axle's foundation force [m]
-        (:func:`clmfit.track.pass_window.static_margin`; 0 without soil forces).
+        (:func:`clmfit.run.pass_window.static_margin`; 0 without soil forces).
     forces_taper_m : float
         Fade-in and fade-out of the soil forces at each end of the window [m]
-        (:func:`clmfit.track.soil_forces.edge_taper`).
+        (:func:`clmfit.run.soil_forces.edge_taper`).
     """
 
     cases: tuple
@@ -215,9 +215,9 @@ def _check_forces(forces_length_m, forces_dt: float, forces_taper_m) -> float:
 
 def _layout(track, cases, train: Train, n_sleepers, elements_per_bay: int, clearance_m: float,
             forces_length_m):
-    """The pass on the track (:func:`clmfit.track.pass_window.pass_layout`), or None for the
+    """The pass on the track (:func:`clmfit.run.pass_window.pass_layout`), or None for the
     single-axle run without soil forces (its track is ``n_sleepers``, 100 by default)."""
-    from clmfit.track.pass_window import pass_layout, static_margin
+    from clmfit.run.pass_window import pass_layout, static_margin
 
     _check_track_size(track, 3 if n_sleepers is None else n_sleepers, elements_per_bay,
                       clearance_m, length_check=False)
@@ -274,7 +274,7 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     n_sleepers : int, optional
         The finite track (at most :data:`MAX_SLEEPERS`). By default 100 for a single axle
         without soil forces, else the fewest the pass needs
-        (:func:`clmfit.track.pass_window.pass_layout`).
+        (:func:`clmfit.run.pass_window.pass_layout`).
     elements_per_bay : int
         Rail elements per bay (at most :data:`MAX_ELEMENTS_PER_BAY`).
     clearance_m : float
@@ -282,7 +282,7 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     speed_kmh : float
         Vehicle speed [km/h].
     dt : float, optional
-        Time step [s]; by default :func:`clmfit.track.simulate.choose_time_step` at
+        Time step [s]; by default :func:`clmfit.run.integrate.choose_time_step` at
         ``dt_fmax_hz`` [Hz] for the stiffest case; with soil forces shrunk to a whole number
         of steps per ``forces_dt``.
     c_h : float, optional
@@ -380,14 +380,14 @@ def run_case(plan: RunPlan, k: int, irregularity=None, progress=None) -> Simulat
     ------
     SolverError
         The run produced a non-finite or physically impossible value (nothing is written
-        from it; :func:`clmfit.track.plausibility.check_plausible`).
+        from it; :func:`clmfit.run.plausibility.check_plausible`).
     """
     more = {}
     if plan.train is not None and plan.train.n_axles > 1:
         more.update(vehicles=plan.train.vehicles, axle_offsets=plan.train.offsets_m)
     if plan.force_sleepers:
         more["soil_force_sleepers"] = plan.force_sleepers
-    res = simulate(plan.fes[k], plan.vehicle, plan.speed, plan.dt, plan.x_start, plan.x_end,
+    res = integrate(plan.fes[k], plan.vehicle, plan.speed, plan.dt, plan.x_start, plan.x_end,
                    irregularity=irregularity, c_h=plan.c_h, n_frames=plan.n_frames,
                    progress=progress, **more)
     check_plausible(res, plan.cases[k].label)

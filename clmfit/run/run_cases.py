@@ -2,7 +2,7 @@
 
 Two different foundation sets go under the name "Lysmer" (see :data:`LYSMER_SETS`); every case
 says which one it is. :func:`comparison_cases` builds the cases of ``clmfit simulate --compare``
-(and of its soil ratios); :func:`clmfit.track.runs.plan_runs` turns them into runs.
+(and of its soil ratios); :func:`clmfit.run.runs.plan_runs` turns them into runs.
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ class RunCase:
 
 def extended_note(model: ExtendedCLM) -> str:
     """What an extended chain is, for the printout and the JSON: its size and dofs."""
-    from clmfit.track.fe_extended import internal_names
+    from clmfit.run.fe_extended import internal_names
 
     n = len(internal_names(model))
     return (f"extended CLM, K = {model.K} neighbours, order {model.order} "

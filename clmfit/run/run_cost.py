@@ -1,6 +1,6 @@
 """The cost model of a vehicle run: wall time per step and memory of the recorded histories.
 
-:func:`clmfit.track.runs.plan_runs` states both in a refusal before any work; the numbers are
+:func:`clmfit.run.runs.plan_runs` states both in a refusal before any work; the numbers are
 the slow end of ``benchmarks/bench_simulate.py`` on a loaded 2-core machine.
 """
 
@@ -43,7 +43,7 @@ def step_seconds(n_dof: int, n_axles: int = 1, couplings: int = 0) -> float:
     """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom, ``n_axles``
     axles and ``couplings`` = K × sleepers of an extended chain (compiled stepping when numba
     is installed, else the reference loop)."""
-    from clmfit.track import stepping
+    from clmfit.run import stepping
 
     extra = STEP_PER_COUPLING_S * couplings
     if stepping.available():
