@@ -1,29 +1,131 @@
-"""The package's layers import only downward (the design notes' "Where the house goes next").
+"""The package's layers import only downward, and no module imports itself round a circle.
 
-From the top: ``cli`` → ``report`` → ``studies`` → physics (``fit``, ``lsq``, ``soil``,
-``track``, ``surrogate``, ``vibration``, …) → ``io`` and ``plotting``. ``io`` reads files into,
-and writes them from, the package's data objects (:data:`DATA`: parameters, spectra, results),
-and may import those modules and no other physics. Every import of every module is read with
-:mod:`ast`, those inside functions included (the package imports lazily), so a deferred upward
-import counts as much as one at the top.
+The order (``docs/design.md``, "Layers"), from the bottom:
+
+0. base: errors, checks, progress, provenance, combination, plotting and ``files`` (atomic
+   writes, text, CSV and JSON helpers, the format registry), which know no physics;
+1. core: the CLM model, spectra, least squares, the fit and its result;
+2. the soil (layered half-space) and the extended CLM model;
+3. the track in the frequency domain (parameters, foundations, receptance);
+4. time-domain runs (``run``), the surrogate networks and the free-field vibration;
+5. ``io``: the file formats of clmfit's objects (each format module imports its class; a class
+   saves and loads itself through the registry of ``clmfit.files``, never by importing its
+   format);
+6. studies, 7. the report, 8. the command line.
+
+A module may import its own layer or lower. Packages of one layer may import each other one
+way only: the graph of packages, and the graph of modules, has no circle. Every import of every
+module is read with :mod:`ast`, those inside functions included (the package imports lazily),
+so a deferred import counts as much as one at the top.
 """
 
 import ast
+from collections import defaultdict
 from pathlib import Path
 
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "clmfit"
 
-#: Layer of each top-level part of the package; a module may import its own layer or lower.
-LAYERS = {"cli": 4, "__main__": 4, "report": 3, "studies": 2}
-#: The bottom layer: files, figures, errors, the shared checks and the provenance records.
-BOTTOM = {"io", "plotting", "errors", "checks", "progress", "provenance", "combination"}
-#: The data objects that io reads into and writes from (frozen parameter and result classes).
-DATA = {
-    "clmfit", "clmfit.model", "clmfit.spectra", "clmfit.calibration", "clmfit.soil.profile",
-    "clmfit.soil.properties", "clmfit.soil.transfer_result", "clmfit.run.forces",
+#: The layer of each top-level part of the package.
+LAYERS = {
+    "errors": 0, "checks": 0, "progress": 0, "provenance": 0, "combination": 0,
+    "plotting": 0, "files": 0,
+    "model": 1, "tables": 1, "spectra": 1, "lsq": 1, "fit": 1, "calibration": 1,
+    "fit_plots": 1,
+    "soil": 2, "extended": 2,
+    "track": 3,
+    "run": 4, "surrogate": 4, "vibration": 4,
+    "io": 5,
+    "studies": 6,
+    "report": 7,
+    "cli": 8, "__main__": 8,
 }
+
+#: Imports against the order that are still to be removed ("module -> target"), and module
+#: circles still to be broken (each a frozenset of modules). Both only shrink.
+KNOWN_UPWARD: set[str] = {
+    'clmfit.calibration -> clmfit.io.calibration_json',
+    'clmfit.extended.document -> clmfit.io.json_params',
+    'clmfit.extended.fit -> clmfit.io.load',
+    'clmfit.extended.fit -> clmfit.surrogate.mlp',
+    'clmfit.extended.fit -> clmfit.track.parameters',
+    'clmfit.extended.model -> clmfit.io.json_params',
+    'clmfit.extended.result -> clmfit.io.atomic',
+    'clmfit.extended.result -> clmfit.io.calibration_json',
+    'clmfit.extended.result -> clmfit.io.json_params',
+    'clmfit.extended.track_error -> clmfit.track.receptance',
+    'clmfit.fit -> clmfit.io.load',
+    'clmfit.plotting -> clmfit.io.atomic',
+    'clmfit.provenance -> clmfit.model',
+    'clmfit.run.forces -> clmfit.io.forces_csv',
+    'clmfit.run.plots -> clmfit.io.atomic',
+    'clmfit.run.train -> clmfit.io.json_params',
+    'clmfit.run.vehicle -> clmfit.io.json_params',
+    'clmfit.run.vehicle_run -> clmfit.io.simulation_files',
+    'clmfit.soil -> clmfit.io.profile_csv',
+    'clmfit.soil.geometry -> clmfit.track.parameters',
+    'clmfit.soil.transfer_result -> clmfit.io.transfer_csv',
+    'clmfit.spectra -> clmfit.io.spectra_csv',
+    'clmfit.surrogate.dataset -> clmfit.io.atomic',
+    'clmfit.surrogate.dataset -> clmfit.io.dataset_table',
+    'clmfit.surrogate.export -> clmfit.io.atomic',
+    'clmfit.surrogate.sweep -> clmfit.io.dataset_table',
+    'clmfit.surrogate.weights -> clmfit.io.atomic',
+    'clmfit.surrogate.weights -> clmfit.io.text',
+    'clmfit.track.foundations -> clmfit.io.calibration_json',
+    'clmfit.track.foundations -> clmfit.io.json_params',
+    'clmfit.track.parameters -> clmfit.io.json_params',
+    'clmfit.track.receptance -> clmfit.io.receptance_csv',
+    'clmfit.track.soil_scaling -> clmfit.run.run_cases',
+    'clmfit.vibration.response -> clmfit.io.atomic',
+    'clmfit.vibration.summary -> clmfit.io.atomic',
+    'clmfit.vibration.summary -> clmfit.io.text',
+}
+KNOWN_CIRCLES: list[frozenset] = [
+    frozenset({'clmfit.model', 'clmfit.tables'}),
+    frozenset({'clmfit.calibration', 'clmfit.io.calibration_json'}),
+    frozenset({'clmfit.io.spectra_csv', 'clmfit.io.spectra_records', 'clmfit.spectra'}),
+    frozenset({'clmfit.soil.cost', 'clmfit.soil.radial', 'clmfit.soil.rigid', 'clmfit.soil.solver'}),  # noqa: E501
+    frozenset({'clmfit.surrogate.predictor', 'clmfit.surrogate.weights'}),
+    frozenset({'clmfit.surrogate.plots', 'clmfit.surrogate.sensitivity'}),
+    frozenset({'clmfit.run.run_cases', 'clmfit.track.soil_scaling'}),
+    frozenset({'clmfit.extended.document', 'clmfit.extended.result'}),
+    frozenset({'clmfit.io.forces_csv', 'clmfit.run.forces'}),
+    frozenset({'clmfit.io.transfer_csv', 'clmfit.soil.transfer_result'}),
+]
+#: Package circles still to be broken.
+KNOWN_PACKAGE_CIRCLES: list[frozenset] = [
+    frozenset({'model', 'tables'}),
+    frozenset({'calibration', 'extended', 'fit', 'fit_plots', 'io', 'plotting', 'run', 'soil', 'spectra', 'surrogate', 'track'}),  # noqa: E501
+]
+
+
+def _module_name(path: Path) -> str:
+    name = ".".join(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    return name.removesuffix(".__init__")
+
+
+MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))
+           if "__pycache__" not in p.parts}
+
+
+def _imports(path: Path):
+    """``(line, module)`` for every clmfit module that ``path`` imports."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            for alias in node.names:
+                sub = f"{node.module}.{alias.name}"
+                if node.module == "clmfit" and alias.name.startswith("__"):
+                    yield node.lineno, "clmfit"  # ``from clmfit import __version__``
+                elif sub in MODULES:
+                    yield node.lineno, sub  # ``from clmfit.track import receptance``
+                else:
+                    yield node.lineno, node.module
 
 
 def _part(module: str) -> str:
@@ -31,66 +133,131 @@ def _part(module: str) -> str:
     return parts[1] if len(parts) > 1 else ""
 
 
-def _layer(part: str) -> int:
-    if part in LAYERS:
-        return LAYERS[part]
-    return 0 if part in BOTTOM else 1
+def _edges():
+    """``(module, line, target)`` for every import of one clmfit module by another.
 
-
-def _imports(path: Path):
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            for alias in node.names:
-                yield node.lineno, alias.name
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            if node.module == "clmfit":  # ``from clmfit import studies`` names a module
-                for alias in node.names:
-                    yield node.lineno, ("clmfit" if alias.name.startswith("__")
-                                        else f"clmfit.{alias.name}")
-            else:
-                yield node.lineno, node.module
-
-
-def _module_name(path: Path) -> str:
-    return ".".join(path.relative_to(PACKAGE.parent).with_suffix("").parts)
-
-
-MODULES = sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
-
-
-def test_the_layers_are_known():
-    parts = {_part(_module_name(p)) for p in MODULES}
-    assert {"cli", "report", "studies", "io", "plotting", "fit", "track", "soil"} <= parts
-
-
-@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
-def test_no_upward_import(path):
-    name = _module_name(path)
-    own = _part(name)
-    if own == "__init__":
-        pytest.skip("the top-level namespace re-exports every layer (lazily)")
-    upward = []
-    for line, target in _imports(path):
-        if not target.startswith("clmfit"):
+    The top-level namespace (``clmfit/__init__.py``) re-exports every layer lazily and is not a
+    source; ``from clmfit import __version__`` (the package's version) is not a target.
+    """
+    for name, path in MODULES.items():
+        if name == "clmfit":
             continue
-        other = _part(target)
-        if own in BOTTOM and target in DATA:
+        for line, target in _imports(path):
+            if target.startswith("clmfit.") and target != name:
+                yield name, line, target
+
+
+def _upward():
+    found = {}
+    for name, line, target in _edges():
+        own, other = _part(name), _part(target)
+        if own != other and LAYERS[other] > LAYERS[own]:
+            found.setdefault(f"{name} -> {target}", line)
+    return found
+
+
+def _circles(graph) -> list[set]:
+    """The strongly connected components of more than one node (Tarjan, iteratively)."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+    counter = 0
+    for root in list(graph):
+        if root in index:
             continue
-        if other != own and _layer(other) > _layer(own):
-            upward.append(f"line {line}: {target}")
-    assert not upward, f"{name} (layer {_layer(own)}) imports upward: {upward}"
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on.add(root)
+        while work:
+            v, it = work[-1]
+            w = next(it, None)
+            if w is not None:
+                if w not in index:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on.add(w)
+                    work.append((w, iter(sorted(graph[w]))))
+                elif w in on:
+                    low[v] = min(low[v], index[w])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[v])
+            if low[v] == index[v]:
+                comp = set()
+                while True:
+                    w = stack.pop()
+                    on.discard(w)
+                    comp.add(w)
+                    if w == v:
+                        break
+                if len(comp) > 1:
+                    out.append(comp)
+    return out
 
 
-def test_the_rule_catches_an_upward_import(tmp_path):
-    """The check itself: a physics module importing the report is caught, a data import is not."""
+def _module_graph():
+    graph = defaultdict(set)
+    for name, _, target in _edges():
+        graph[name].add(target)
+        graph[target]
+    return graph
+
+
+def _package_graph():
+    graph = defaultdict(set)
+    for name, _, target in _edges():
+        if _part(name) != _part(target):
+            graph[_part(name)].add(_part(target))
+            graph[_part(target)]
+    return graph
+
+
+def test_every_part_has_a_layer():
+    parts = {_part(name) for name in MODULES if name != "clmfit"}
+    assert parts <= set(LAYERS), f"parts without a layer: {sorted(parts - set(LAYERS))}"
+
+
+def test_no_import_against_the_layer_order():
+    found = _upward()
+    new = {edge: line for edge, line in found.items() if edge not in KNOWN_UPWARD}
+    assert not new, f"imports against the layer order: {new}"
+
+
+def test_the_list_of_known_upward_imports_only_shrinks():
+    stale = KNOWN_UPWARD - set(_upward())
+    assert not stale, f"remove from KNOWN_UPWARD, they are gone: {sorted(stale)}"
+
+
+def test_no_circle_between_packages():
+    new = [sorted(c) for c in _circles(_package_graph())
+           if not any(c <= known for known in KNOWN_PACKAGE_CIRCLES)]
+    assert not new, f"packages importing each other round a circle: {new}"
+
+
+def test_no_circle_between_modules():
+    new = [sorted(c) for c in _circles(_module_graph())
+           if not any(c <= known for known in KNOWN_CIRCLES)]
+    assert not new, f"modules importing each other round a circle: {new}"
+
+
+def test_the_rules_catch_what_they_forbid():
+    """The checks themselves: a deferred upward import is read, a circle is found."""
+    fake = PACKAGE / "track" / "receptance.py"
+    assert (next(t for _, t in _imports(fake) if t == "clmfit.track.foundations")
+            == "clmfit.track.foundations")
+    assert LAYERS[_part("clmfit.report.build")] > LAYERS[_part("clmfit.run.fe")]
+    assert LAYERS[_part("clmfit.model")] < LAYERS[_part("clmfit.run.fe")]
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+    assert _circles(graph) == [{"a", "b", "c"}]
+
+
+def test_a_function_level_import_is_read(tmp_path):
     fake = tmp_path / "mod.py"
     fake.write_text("def f():\n    from clmfit.report import build_report\n"
                     "    from clmfit.model import CLMParameters\n")
-    found = [(line, t) for line, t in _imports(fake)]
-    assert found == [(2, "clmfit.report"), (3, "clmfit.model")]
-    assert _layer(_part("clmfit.report")) > _layer(_part("clmfit.run.fe"))
-    assert _layer(_part("clmfit.model")) <= _layer(_part("clmfit.run.fe"))
+    assert list(_imports(fake)) == [(2, "clmfit.report"), (3, "clmfit.model")]
 
 
 @pytest.mark.parametrize("path", sorted((PACKAGE / "cli").glob("*.py")), ids=lambda p: p.name)
