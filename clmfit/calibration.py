@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from clmfit.frames import calibration_frame
 from clmfit.model import PARAMETER_NAMES, CLMParameters, p1, p2
 
 #: Name and version written into, and checked in, every calibration JSON.
@@ -382,6 +383,8 @@ class CalibrationResult:
                 "covariance": [[_num(v) for v in row] for row in np.atleast_2d(self.covariance)],
             }
         return doc
+
+    to_dataframe = calibration_frame
 
 
 def _num(v):

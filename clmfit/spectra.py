@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from clmfit.errors import ClmfitWarning, InputError
+from clmfit.frames import spectra_frame
 
 #: Largest :func:`asymmetry` of spectra that are calibrated (a row of foundations loaded at
 #: its centre answers symmetrically; FE meshes not quite symmetric about the load differ by
@@ -189,6 +190,8 @@ class Spectra:
             self.freq_hz, self.j[cut], self.X[:, cut], self.spacing_m,
             dict(self.metadata), self.mirrored, self.source,
         )
+
+    to_dataframe = spectra_frame
 
 
 def direction_problem(spectra: Spectra) -> str | None:

@@ -33,6 +33,7 @@ LAYERS = {
     "plotting": 0, "files": 0,
     "model": 1, "tables": 1, "spectra": 1, "lsq": 1, "fit": 1, "calibration": 1,
     "fit_plots": 1,
+    "frames": 1,
     "soil": 2, "extended": 2,
     "track": 3,
     "run": 4, "surrogate": 4, "vibration": 4,

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clmfit.run.frames import histories_frame
 from clmfit.run.run_cases import LYSMER_SETS
 from clmfit.run.runs import RunPlan, plan_runs, run_case
 
@@ -295,6 +296,8 @@ class VehicleRun:
             self.save_json(path)
         else:
             self.save_csv(path)
+
+    to_dataframe = histories_frame
 
 
 def max_axle_force(res) -> tuple[int, float]:

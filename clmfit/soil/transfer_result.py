@@ -11,6 +11,7 @@ import numpy as np
 from clmfit.checks import MAX_FREQ_HZ, as_array, check_fields, check_path
 from clmfit.errors import InputError
 from clmfit.plotting import plain_log_ticks
+from clmfit.soil.frames import transfer_frame
 
 
 @dataclass(frozen=True)
@@ -137,6 +138,8 @@ class TransferFunctions:
         from clmfit.io.transfer_csv import write_transfer
 
         write_transfer(path, self)
+
+    to_dataframe = transfer_frame
 
 
 def load_transfer(path) -> TransferFunctions:

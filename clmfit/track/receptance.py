@@ -41,6 +41,7 @@ from clmfit.checks import (
 from clmfit.errors import InputError
 from clmfit.plotting import plain_log_ticks
 from clmfit.track.foundations import Foundation, check_pitch, spectra_interpolated
+from clmfit.track.frames import receptance_frame
 from clmfit.track.frequencies import MAX_RECEPTANCE_HZ
 from clmfit.track.parameters import TrackParameters, track_arg
 from clmfit.track.receptance_size import MAX_N_THETA, check_receptance_size
@@ -167,6 +168,8 @@ class TrackReceptance:
         from clmfit.io.receptance_csv import write_receptance
 
         write_receptance(path, [self])
+
+    to_dataframe = receptance_frame
 
 
 def cell_response(track: TrackParameters, omega, compliance, theta, offset_m: float) -> dict:

@@ -43,6 +43,7 @@ from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.run.forces import SoilForces
 from clmfit.soil.transfer import TransferFunctions
 from clmfit.vibration.cost import MAX_MEMORY_BYTES, MAX_SECONDS, check_cost, vibration_cost
+from clmfit.vibration.frames import velocity_frame
 from clmfit.vibration.metrics import (
     RMS_WINDOW_S,
     V_REF,
@@ -188,6 +189,8 @@ class GroundVibration:
         without signal, −inf dB, as null): :meth:`VibrationSummary.to_dict` of
         :meth:`summary`."""
         return self.summary().to_dict()
+
+    to_dataframe = velocity_frame
 
 
 def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> dict:

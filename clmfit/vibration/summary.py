@@ -17,6 +17,7 @@ from clmfit.errors import InputError
 from clmfit.plotting import plain_log_ticks
 from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.provenance import Provenance, stored
+from clmfit.vibration.frames import summary_frame
 from clmfit.vibration.metrics import nominal_centre
 
 #: Most receivers and bands a summary may hold.
@@ -201,6 +202,8 @@ class VibrationSummary:
             "metadata": {k: v for k, v in self.metadata.items() if k != PROVENANCE_KEY},
             PROVENANCE_KEY: self.provenance.to_dict(),
         }
+
+    to_dataframe = summary_frame
 
 
 def _number(v, where: str, finite: bool = True) -> float:
