@@ -112,10 +112,10 @@ def test_receptance_frame_point_and_transfer():
     f = np.array([5.0, 40.0, 120.0])
     rec = track_receptance(track, Foundation("clm", TABLE1), f, n_transfer=2, n_theta=64)
     df = rec.to_dataframe()
-    assert list(df.columns) == ["position", "offset_m", "freq_hz", "n_theta",
+    assert list(df.columns) == ["foundation", "position", "offset_m", "freq_hz", "n_theta",
                                 *parts("receptance", "m_per_n")]
     assert df.attrs["units"]["receptance_re_m_per_n"] == "m/N"
-    assert df.attrs["foundation"] == "clm"
+    assert set(df.foundation) == {"clm"}
     for name in ("sleeper", "midspan"):
         one = df[df.position == name]
         np.testing.assert_array_equal(one.freq_hz, f)
@@ -123,7 +123,7 @@ def test_receptance_frame_point_and_transfer():
         np.testing.assert_array_equal(one.n_theta, rec.n_theta)
         assert_complex(one, "receptance", "m_per_n", rec.point[name])
     tr = rec.to_dataframe(transfer=True)
-    assert list(tr.columns) == ["position", "offset_m", "j", "x_m", "freq_hz",
+    assert list(tr.columns) == ["foundation", "position", "offset_m", "j", "x_m", "freq_hz",
                                 *parts("rail", "m_per_n"), *parts("sleeper", "m_per_n"),
                                 *parts("ground", "m_per_n")]
     assert len(tr) == 2 * rec.j.size * f.size

@@ -347,6 +347,9 @@ def test_readme_python_snippet_runs(tmp_path, monkeypatch):
     assert (tmp_path / "clm.json").is_file()
     assert scope["p"].k_f == pytest.approx(scope["r"].parameters.k_f, rel=0.02)
     assert scope["rec"].freq_hz.tolist() == [1, 10, 50]
+    assert scope["df"].freq_hz.tolist() == [1, 10, 50] * 2  # sleeper, midspan
+    np.testing.assert_array_equal(scope["df"].receptance_re_m_per_n[:3],
+                                  scope["rec"].point["sleeper"].real)
     assert scope["run"].results[0].max_rail_deflection > 0
 
 

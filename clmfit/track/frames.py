@@ -11,7 +11,8 @@ def receptance_frame(self, transfer: bool = False):
     """The receptances as a long :class:`pandas.DataFrame`, one row per load position and
     frequency (positions in their order, frequencies increasing within each).
 
-    Columns: ``position`` (the load position's name), ``offset_m`` (the load's distance past
+    Columns: ``foundation`` (its name: frames of several foundations concatenate into one
+    table), ``position`` (the load position's name), ``offset_m`` (the load's distance past
     sleeper 0 [m]), ``freq_hz`` [Hz], ``n_theta`` (Floquet phases used [-]) and the rail
     receptance at the loaded point as ``receptance_re_m_per_n``, ``receptance_im_m_per_n``,
     ``receptance_abs_m_per_n`` [m/N] and ``receptance_phase_deg`` [deg].
@@ -20,19 +21,21 @@ def receptance_frame(self, transfer: bool = False):
     ----------
     transfer : bool
         Instead, the transfer receptances: one row per position, sleeper j and frequency, with
-        the columns ``position``, ``offset_m``, ``j`` (sleeper index [-]), ``x_m`` (its position
-        j·spacing [m]), ``freq_hz`` and, for each of ``rail`` (above sleeper j), ``sleeper`` and
-        ``ground`` (the foundation under it, zero for ``winkler``), the four columns
-        ``rail_re_m_per_n``, ``rail_im_m_per_n``, ``rail_abs_m_per_n``, ``rail_phase_deg``.
+        the columns ``foundation``, ``position``, ``offset_m``, ``j`` (sleeper index [-]),
+        ``x_m`` (its position j·spacing [m]), ``freq_hz`` and, for each of ``rail`` (above
+        sleeper j), ``sleeper`` and ``ground`` (the foundation under it, zero for
+        ``winkler``), the four columns ``rail_re_m_per_n``, ``rail_im_m_per_n``,
+        ``rail_abs_m_per_n``, ``rail_phase_deg`` [m/N, deg].
 
     Returns
     -------
     pandas.DataFrame
-        ``attrs["units"]`` gives each column's unit, ``attrs["foundation"]`` the foundation.
+        ``attrs["units"]`` gives each column's unit.
     """
     names, nf = list(self.point), self.freq_hz.size
     reps = nf * (self.j.size if transfer else 1)
-    columns = [("position", np.repeat(names, reps), LABEL),
+    columns = [("foundation", np.repeat(self.foundation, reps * len(names)), LABEL),
+               ("position", np.repeat(names, reps), LABEL),
                ("offset_m", np.repeat([self.offset_m[p] for p in names], reps), "m")]
     if transfer:
         nj = self.j.size
@@ -47,6 +50,4 @@ def receptance_frame(self, transfer: bool = False):
                     ("n_theta", np.tile(self.n_theta, len(names)), NUMBER),
                     *complex_columns("receptance", np.concatenate([self.point[p] for p in names]),
                                      "m_per_n", "m/N")]
-    df = frame(columns)
-    df.attrs["foundation"] = self.foundation
-    return df
+    return frame(columns)

@@ -2,7 +2,8 @@
 
 The transfer functions H(x, y, f) of the Table 1 soil carry the force on each foundation to the
 free field; a 100 kN load moving at 300 km/h along 60 m of track (brought in and out over
-15 m: no shock at the ends) stands in for the forces a vehicle run writes.
+15 m: no shock at the ends) stands in for the forces a vehicle run writes. The PPVs are read
+from the measures' pandas table.
 Usage: ``python docs/examples/ground_vibration.py [OUTPUT_FOLDER]``.
 """
 
@@ -25,9 +26,10 @@ share = np.exp(-(((x[None, :] - load[:, None]) / spacing) ** 2)) / np.sqrt(np.pi
 forces = clmfit.SoilForces(t, 0.0, spacing, 100e3 * ramp[:, None] * share)  # no step at the ends
 field = clmfit.ground_vibration(forces, transfer, [(30.0, 8.0), (30.0, 16.0)])
 print(field)
-for (_, y), ppv in zip(field.receivers_m, field.ppv_mms, strict=True):
-    print(f"ppv at {y:g} m = {ppv:.6g} mm/s")
-field.save(out / "vibration.csv")  # the velocity histories; field.to_dict() is the summary
+measures = field.summary().to_dataframe()  # pandas: x_m, y_m, ppv_mm_per_s, rms_max_mm_per_s
+for row in measures.itertuples():
+    print(f"ppv at {row.y_m:g} m = {row.ppv_mm_per_s:.6g} mm/s")
+field.save(out / "vibration.csv")  # the velocity histories (in pandas: field.to_dataframe())
 field.plot().savefig(out / "vibration.png", dpi=80)
 print("wrote", out / "vibration.csv")
 print("wrote", out / "vibration.png")

@@ -25,8 +25,9 @@ print(f"summed soil force {forces.F_N[k].sum() / 1e3:.6g} kN at t = {forces.t_s[
 soil = clmfit.SoilProfile.homogeneous(E=160e6, rho=1600, nu=0.3, beta=4e-4)
 transfer = clmfit.transfer_functions(soil, [8.0, 16.0], 40.0, freq_hz=np.arange(1.0, 51.0))
 field = clmfit.ground_vibration(forces, transfer)
-for (_, y), ppv in zip(field.receivers_m, field.ppv_mms, strict=True):
-    print(f"ppv at {y:g} m = {ppv:.6g} mm/s")
+measures = field.summary().to_dataframe()  # pandas: x_m, y_m, ppv_mm_per_s, rms_max_mm_per_s
+for row in measures.itertuples():
+    print(f"ppv at {row.y_m:g} m = {row.ppv_mm_per_s:.6g} mm/s")
 forces.save(out / "forces.csv")
 field.summary().save(out / "vibration.json")  # what clmfit report --vibration shows
 field.summary().plot().savefig(out / "vibration.png", dpi=80)
