@@ -32,7 +32,8 @@ COMPUTE = functools.partial(calibrate_soil, spectra_fn=standin_spectra)
 
 def table(path):
     """The data rows of a dataset file without the timing columns, in file order."""
-    lines = [ln for ln in open(path, encoding="utf-8") if not ln.startswith("#")]
+    with open(path, encoding="utf-8") as fh:
+        lines = [ln for ln in fh if not ln.startswith("#")]
     rows = list(csv.DictReader(lines))
     assert list(rows[0]) == list(COLUMNS)
     return [{k: v for k, v in r.items() if k not in TIMING_COLUMNS} for r in rows]

@@ -52,6 +52,9 @@ def test_absolute_weighting_also_recovers(table1_spectra):
     np.testing.assert_allclose(r.parameters.as_array(), TABLE1.as_array(), rtol=1e-6)
 
 
+# independent noise on the two sides makes the spectra asymmetric by ~1.5 %: every seed warns
+# (above SYMMETRY_WARNING), which is not what this test is about
+@pytest.mark.filterwarnings("ignore:.*not symmetric:clmfit.errors.ClmfitWarning")
 def test_noisy_spectra_true_values_within_three_standard_errors():
     """Seeded complex noise: coverage of the 3σ intervals and calibration of σ itself.
 

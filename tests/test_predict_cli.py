@@ -116,10 +116,10 @@ def test_the_heldout_dataset_keeps_its_direct_fit_apart(tmp_path, capsys):
     # the held-out soils whose direct fit is poor are named (tests/test_fit_quality.py)
     assert "soils (rows " in err and "be poor" in err
     assert out.read_text().startswith("# provenance: {")
-    rows = list(csv.DictReader(ln for ln in open(out, encoding="utf-8")
+    rows = list(csv.DictReader(ln for ln in out.read_text(encoding="utf-8").splitlines()
                                if not ln.startswith("#")))
-    inputs = [r for r in csv.DictReader(ln for ln in open(HELDOUT, encoding="utf-8")
-                                        if not ln.startswith("#"))]
+    held = HELDOUT.read_text(encoding="utf-8").splitlines()
+    inputs = list(csv.DictReader(ln for ln in held if not ln.startswith("#")))
     assert len(rows) == len(inputs) == 64
     cols = list(rows[0])
     # every direct-fit column renamed, each predicted parameter once, at the end

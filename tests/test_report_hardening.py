@@ -143,6 +143,8 @@ def test_sigterm_while_writing_leaves_no_temporary_file_and_no_report(tmp_path, 
     finally:
         if proc.poll() is None:
             proc.kill()
+            proc.wait()
+        proc.stderr.close()
     text = "".join(lines)
     assert "writing the report" in text and code == 143, text  # killed mid-run, not finished
     assert lines[-1] == "clmfit report: terminated; nothing half-written was left\n", text

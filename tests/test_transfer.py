@@ -62,6 +62,7 @@ def point_field(f, r):
     return c / (2 * np.pi * r) + total / (2 * np.pi)
 
 
+# the reference's quad on the oscillating real-axis tail may report slow convergence
 @pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
 def test_against_an_independent_wavenumber_integral():
     T = transfer_functions(PROFILE, [8.0, 16.0], x_max_m=0.0, freq_hz=[5.0, 20.0, 60.0],
@@ -170,6 +171,7 @@ def test_tabulated_path_against_the_direct_path_on_the_default_grid():
     assert (np.abs(fast.H - same_rule.H) / peak).max() < 1e-5
 
 
+# the reference's quad on the oscillating real-axis tail may report slow convergence
 @pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
 def test_tabulated_path_against_an_independent_wavenumber_integral():
     # as test_against_an_independent_wavenumber_integral, through the tables (which the
