@@ -84,7 +84,7 @@ def save_figure(fig, path) -> None:
     InputError
         A format matplotlib cannot write.
     """
-    from clmfit.io.atomic import atomic_write
+    from clmfit.files.atomic import atomic_write
 
     fmt = Path(path).suffix.lstrip(".").lower() or "png"
     try:

@@ -43,7 +43,7 @@ def test_a_real_bug_is_still_an_internal_error(monkeypatch, capsys):
     assert "internal error: ImportError: a missing module" in capsys.readouterr().err
 
 
-# --- the contract every subcommand shares (clmfit/cli/__init__.py, clmfit/io/atomic.py) ------
+# --- the contract every subcommand shares (clmfit/cli/__init__.py, clmfit/files/atomic.py) ------
 
 CHAIN = os.path.join(os.path.dirname(__file__), "..", "datasets", "clm_chain_table1.csv")
 
@@ -75,7 +75,7 @@ def test_a_signal_while_held_leaves_no_signal_blocked(monkeypatch, capsys):
     """SIGTERM while signals are held (a file being created) ends the run with 143 when the
     block ends, and the thread's signal mask is as before: a blocked SIGTERM would be inherited
     by every process started afterwards, which could then not be stopped."""
-    from clmfit.io.atomic import signals_held
+    from clmfit.files.atomic import signals_held
 
     def run(args):
         with signals_held():
@@ -97,7 +97,7 @@ def test_a_signal_while_a_file_is_written_in_a_held_block_leaves_nothing(tmp_pat
                                                                          capsys):
     """The report's case: files written inside a held block, SIGTERM meanwhile. Exit 143, no
     file and no temporary file left, and no signal blocked afterwards (also after collection)."""
-    from clmfit.io.atomic import atomic_write, signals_held
+    from clmfit.files.atomic import atomic_write, signals_held
 
     def run(args):
         with signals_held():
@@ -117,7 +117,7 @@ def test_a_signal_while_a_file_is_written_in_a_held_block_leaves_nothing(tmp_pat
 
 
 def test_held_blocks_nest_and_a_deferred_signal_is_raised_once_at_the_outermost_end():
-    from clmfit.io.atomic import raise_or_defer, signals_held
+    from clmfit.files.atomic import raise_or_defer, signals_held
 
     order = []
     with pytest.raises(KeyboardInterrupt):
@@ -140,7 +140,7 @@ def test_a_signal_once_the_renames_began_ends_with_every_output_and_exit_0(tmp_p
                                                                            capsys):
     """SIGTERM between the renames of the batch: the outputs are final from the first rename
     on, so the run ends as it would have (exit 0, both files) and says so in one line."""
-    import clmfit.io.atomic as atomic
+    import clmfit.files.atomic as atomic
 
     real = os.replace
 
@@ -229,10 +229,10 @@ def test_a_temporary_file_left_by_a_killed_process_is_removed_by_the_next_write(
     import subprocess
     import sys
 
-    from clmfit.io.atomic import HOST_TAG
+    from clmfit.files.atomic import HOST_TAG
 
     killed = subprocess.Popen(
-        [sys.executable, "-c", "import os, signal\nfrom clmfit.io.atomic import atomic_write\n"
+        [sys.executable, "-c", "import os, signal\nfrom clmfit.files.atomic import atomic_write\n"
          f"with atomic_write({str(tmp_path / 'big.csv')!r}) as fh:\n"
          "    fh.write('x' * 1000); fh.flush(); os.kill(os.getpid(), signal.SIGKILL)"])
     assert killed.wait() == -signal.SIGKILL

@@ -1,4 +1,4 @@
-"""The registry of file formats (clmfit.io.formats) and the dataset table (io.dataset_table)."""
+"""The registry of file formats (clmfit.files.formats) and the dataset table (io.dataset_table)."""
 
 import shutil
 import subprocess
@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import clmfit.io.formats as registry
+import clmfit.files.formats as registry
 from clmfit.errors import InputError
+from clmfit.files.formats import find_format, format_names, formats, register_format
 from clmfit.io.dataset_table import COLUMNS, FAILED, format_row, header_text, read_dataset
-from clmfit.io.formats import find_format, format_names, formats, register_format
 from clmfit.io.load import load_spectra
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -94,7 +94,7 @@ def test_a_file_no_format_claims_is_one_line(tmp_path, monkeypatch):
 def test_finding_a_format_imports_only_what_it_needs():
     code = (
         "import sys\n"
-        "from clmfit.io.formats import find_format\n"
+        "from clmfit.files.formats import find_format\n"
         "assert find_format('datasets/table1_soil.csv').name == 'spectra-csv'\n"
         "assert find_format('datasets/abaqus/ssd-u3.rpt').name == 'abaqus'\n"
         "print(sorted(m for m in ('pandas', 'scipy', 'cvxpy', 'matplotlib', 'clmfit.soil',"

@@ -114,7 +114,7 @@ def test_refusals(transfer, tmp_path):
 def test_the_fast_reader_reads_what_the_line_by_line_reader_reads(tmp_path):
     # numpy's C parser reads plain rows; any other row falls back to the line-by-line
     # reader, which names the line and column of a fault: both give the same numbers
-    from clmfit.io.csvtext import fast_number_array, header_and_rows, number_array, table_parts
+    from clmfit.files.csvtext import fast_number_array, header_and_rows, number_array, table_parts
 
     t = np.arange(0.0, 0.2, 0.005)
     forces = SoilForces(t, -1.2, 0.6, np.random.default_rng(1).normal(size=(t.size, 5)) * 1e4)

@@ -1,6 +1,6 @@
 """An output that cannot be written (disk full, quota, no permission to rename) ends a command
 with one line, ``clmfit CMD: error: cannot write PATH: REASON``, exit 2, and no temporary file
-left: :func:`clmfit.io.atomic.atomic_write` and :func:`clmfit.io.atomic.write_batch`."""
+left: :func:`clmfit.files.atomic.atomic_write` and :func:`clmfit.files.atomic.write_batch`."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-import clmfit.io.atomic as atomic
+import clmfit.files.atomic as atomic
 from clmfit.cli import main
 from clmfit.errors import InputError
 

@@ -3,7 +3,7 @@
 ``main(argv)`` returns the exit code instead of exiting, so tests call it directly. A user's
 mistake (:class:`clmfit.errors.ClmfitError`) becomes one line on stderr and exit code 2. Every
 subcommand's files are written as one batch (all or nothing, see
-:func:`clmfit.io.atomic.write_batch`) and each file written is named on stderr unless
+:func:`clmfit.files.atomic.write_batch`) and each file written is named on stderr unless
 ``--quiet``. Ctrl-C gives exit code 130 and SIGTERM 143, each with one line, and then no output
 was written (nor any file left half-written), from the first import on. The exit code says
 which: once the batch's renames begin the outputs are final, and a signal after that point is
@@ -25,7 +25,7 @@ import warnings
 
 from clmfit import __version__, progress
 from clmfit.errors import ClmfitError, ClmfitWarning
-from clmfit.io.atomic import raise_or_defer, write_batch
+from clmfit.files.atomic import raise_or_defer, write_batch
 
 #: Subcommand name → module under clmfit.cli; each module has HELP, add_args(parser), run(args).
 SUBCOMMANDS = {

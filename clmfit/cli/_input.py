@@ -15,9 +15,9 @@ import math
 
 from clmfit.cli._aliases import deprecated_alias
 from clmfit.errors import InputError
+from clmfit.files.units import FREQ_UNITS
 from clmfit.fit import DEFAULT_FMAX_HZ, WEIGHTINGS
 from clmfit.io import load_spectra
-from clmfit.io.units import FREQ_UNITS
 from clmfit.spectra import Spectra
 
 INPUT_HELP = (

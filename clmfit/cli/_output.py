@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import FIGURE_SUFFIXES, STDOUT, check_output_path, file_key
+from clmfit.files.atomic import FIGURE_SUFFIXES, STDOUT, check_output_path, file_key
 
 
 def check_outputs(args, options: dict, figures=(), suffixes: dict | None = None,

@@ -18,8 +18,8 @@ from clmfit.cli._input import (
 )
 from clmfit.cli._output import check_outputs
 from clmfit.errors import ClmfitWarning, InputError
+from clmfit.files.atomic import STDOUT
 from clmfit.fit import MISFIT_GOOD, MISFIT_WARNING, fit_clm, fit_lysmer
-from clmfit.io.atomic import STDOUT
 from clmfit.io.calibration_json import save_calibration
 from clmfit.io.spectra_csv import MAX_RECEIVERS_EACH_SIDE
 from clmfit.model import PARAMETER_NAMES

@@ -8,9 +8,9 @@ import warnings
 from clmfit.cli._input import INPUT_HELP, add_input_args, input_files, spacing_option
 from clmfit.cli._output import check_outputs
 from clmfit.errors import ClmfitWarning
+from clmfit.files.atomic import STDOUT
+from clmfit.files.formats import format_names
 from clmfit.io import load_spectra, write_spectra
-from clmfit.io.atomic import STDOUT
-from clmfit.io.formats import format_names
 from clmfit.spectra import direction_problem
 
 HELP = "convert FE exports (ABAQUS XY reports, tables) to the spectra CSV v1"

@@ -152,8 +152,8 @@ def _provenance(model, args, soil=None, inputs=()):
 
 def _one(model, soil, args) -> int:
     from clmfit import __version__
+    from clmfit.files.atomic import STDOUT, atomic_write
     from clmfit.fit import CALIBRATION_FORMAT, CALIBRATION_VERSION
-    from clmfit.io.atomic import STDOUT, atomic_write
     from clmfit.model import PARAMETER_NAMES, CLMParameters
     from clmfit.surrogate.predictor import INPUT_NAMES
     from clmfit.tables import parameter_lines
@@ -185,7 +185,7 @@ def _one(model, soil, args) -> int:
 
 
 def _many(model, path, header, rows, soils, args) -> int:
-    from clmfit.io.atomic import STDOUT, atomic_write
+    from clmfit.files.atomic import STDOUT, atomic_write
     from clmfit.model import PARAMETER_NAMES
 
     values = model.predict(soils, check=False)  # checked by read_soils_csv
@@ -206,7 +206,7 @@ def _many(model, path, header, rows, soils, args) -> int:
 
 
 def _table1(model, soil, save) -> int:
-    from clmfit.io.atomic import STDOUT, atomic_write
+    from clmfit.files.atomic import STDOUT, atomic_write
     from clmfit.surrogate.compare import TABLE1_SOIL, compare, comparison_table
 
     cmp = compare(model, tuple(soil) if soil else TABLE1_SOIL)

@@ -12,8 +12,8 @@ from clmfit.cli._output import check_outputs
 from clmfit.cli._track import add_track_args, track_from_args
 from clmfit.combination import with_extrapolation
 from clmfit.errors import ClmfitWarning, InputError
+from clmfit.files.atomic import STDOUT, check_output_path
 from clmfit.fit import DEFAULT_FMAX_HZ
-from clmfit.io.atomic import STDOUT, check_output_path
 from clmfit.io.receptance_csv import write_receptance, write_transfer
 from clmfit.io.receptance_summary import write_receptance_summary
 from clmfit.plotting import save_figure

@@ -200,7 +200,7 @@ def _read_info_file(path: str) -> dict:
     import os
     import tomllib
 
-    from clmfit.io.text import parse_json, read_text
+    from clmfit.files.text import parse_json, read_text
 
     suffix = Path(path).suffix.lower()
     if suffix not in (".json", ".toml"):
@@ -289,7 +289,7 @@ def _model(args):
     """The networks of --weights (the shipped ones by default); None with --no-networks."""
     if args.no_networks:
         return None
-    from clmfit.io.text import read_json
+    from clmfit.files.text import read_json
     from clmfit.surrogate.weights import load_weights
 
     if args.weights:  # the bounded reader first: size, nesting and number length

@@ -14,7 +14,7 @@ from clmfit.cli._input import add_allow_mismatch
 from clmfit.cli._output import check_outputs
 from clmfit.cli._track import add_track_args, track_from_args
 from clmfit.errors import ClmfitWarning, InputError
-from clmfit.io.atomic import STDOUT
+from clmfit.files.atomic import STDOUT
 from clmfit.io.simulation_files import CSV_COLUMNS  # noqa: F401 (the columns, named here too)
 from clmfit.progress import Progress
 from clmfit.provenance import TABLE1_SET

@@ -14,8 +14,8 @@ from clmfit.cli._fields import GEOMETRY_FIELDS, SOIL_FIELDS, option_names
 from clmfit.cli._footprint import add_footprint_args, foundations_from_args
 from clmfit.cli._output import check_outputs
 from clmfit.errors import InputError
+from clmfit.files.atomic import STDOUT
 from clmfit.io import read_profile, write_spectra
-from clmfit.io.atomic import STDOUT
 from clmfit.io.spectra_csv import MIN_FREQUENCIES
 from clmfit.io.transfer_csv import WRITE_ROW_BYTES, WRITE_ROW_S, check_transfer_rows
 from clmfit.progress import Progress

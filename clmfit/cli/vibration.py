@@ -5,7 +5,7 @@ from __future__ import annotations
 from clmfit.cli._input import add_allow_mismatch
 from clmfit.cli._output import check_outputs
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
+from clmfit.files.atomic import atomic_write
 from clmfit.io.forces_csv import read_forces
 from clmfit.io.transfer_csv import read_transfer
 from clmfit.vibration import ground_vibration

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from clmfit.errors import InputError
 from clmfit.extended.result import CANDIDATE_KEYS
-from clmfit.io.json_params import check_keys, json_number
+from clmfit.files.json_params import check_keys, json_number
 
 #: The keys of the calibration JSON (:meth:`ExtendedCalibrationResult.to_dict`), of its fit
 #: block and their kinds; a reader refuses any other key, as the train files' reader does.

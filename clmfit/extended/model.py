@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.json_params import check_keys, json_number
+from clmfit.files.json_params import check_keys, json_number
 from clmfit.model import CLMParameters
 
 

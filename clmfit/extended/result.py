@@ -315,7 +315,7 @@ class ExtendedCalibrationResult:
         """Write the calibration JSON atomically (``-`` for standard output)."""
         import json
 
-        from clmfit.io.atomic import atomic_write
+        from clmfit.files.atomic import atomic_write
 
         with atomic_write(path) as fh:
             json.dump(self.to_dict(curves=curves), fh, indent=2, allow_nan=False)
@@ -381,7 +381,7 @@ class ExtendedCalibrationResult:
 
 def load_extended_calibration(path) -> ExtendedCalibrationResult:
     """The extended CLM calibration of a calibration JSON with ``"model": "clm-extended"``."""
-    from clmfit.io.json_params import read_json_object
+    from clmfit.files.json_params import read_json_object
 
     return ExtendedCalibrationResult.from_dict(
         read_json_object(path, "calibration results"), str(path))

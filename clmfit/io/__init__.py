@@ -2,7 +2,7 @@
 
 Readers map the columns of a file to the standard names and SI units and return the same objects
 the numerics use; writers write atomically so an interrupted run leaves no half-written file.
-:func:`load_spectra` picks the reader from the registry of :mod:`clmfit.io.formats` (spectra CSV
+:func:`load_spectra` picks the reader from the registry of :mod:`clmfit.files.formats` (spectra CSV
 v1, ABAQUS XY report, generic table); :func:`find_format` and :func:`register_format` are its
 interface.
 
@@ -12,25 +12,25 @@ does not load every reader (the soil-profile reader loads the soil solver).
 
 import importlib
 
-#: Public name → module under clmfit.io that defines it.
+#: Public name → the module that defines it (the generic helpers live in clmfit.files).
 _HOME = {
-    "NodeTable": "nodes",
-    "atomic_write": "atomic",
-    "Format": "formats",
-    "detect_format": "load",
-    "find_format": "formats",
-    "format_names": "formats",
-    "load_spectra": "load",
-    "parse_columns": "table",
-    "read_abaqus_report": "abaqus",
-    "read_node_table": "nodes",
-    "read_profile": "profile_csv",
-    "read_spectra": "spectra_csv",
-    "read_table": "table",
-    "spectra_from_records": "spectra_csv",
-    "register_format": "formats",
-    "write_abaqus_report": "abaqus_writer",
-    "write_spectra": "spectra_csv",
+    "NodeTable": "clmfit.io.nodes",
+    "atomic_write": "clmfit.files.atomic",
+    "Format": "clmfit.files.formats",
+    "detect_format": "clmfit.io.load",
+    "find_format": "clmfit.files.formats",
+    "format_names": "clmfit.files.formats",
+    "load_spectra": "clmfit.io.load",
+    "parse_columns": "clmfit.io.table",
+    "read_abaqus_report": "clmfit.io.abaqus",
+    "read_node_table": "clmfit.io.nodes",
+    "read_profile": "clmfit.io.profile_csv",
+    "read_spectra": "clmfit.io.spectra_csv",
+    "read_table": "clmfit.io.table",
+    "spectra_from_records": "clmfit.io.spectra_csv",
+    "register_format": "clmfit.files.formats",
+    "write_abaqus_report": "clmfit.io.abaqus_writer",
+    "write_spectra": "clmfit.io.spectra_csv",
 }
 
 __all__ = sorted(_HOME)
@@ -39,7 +39,7 @@ __all__ = sorted(_HOME)
 def __getattr__(name):
     if name not in _HOME:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{_HOME[name]}"), name)
+    value = getattr(importlib.import_module(_HOME[name]), name)
     globals()[name] = value
     return value
 

@@ -38,12 +38,10 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.csvtext import check_last_line
-from clmfit.io.formats import as_paths
-from clmfit.io.nodes import NodeTable, foundation_means
-from clmfit.io.spectra_records import spectra_from_records
-from clmfit.io.text import read_text
-from clmfit.io.units import (
+from clmfit.files.csvtext import check_last_line
+from clmfit.files.formats import as_paths
+from clmfit.files.text import read_text
+from clmfit.files.units import (
     check_frequency_unit,
     header_force,
     normalise_freq_unit,
@@ -51,6 +49,8 @@ from clmfit.io.units import (
     resolve_force,
     to_hz,
 )
+from clmfit.io.nodes import NodeTable, foundation_means
+from clmfit.io.spectra_records import spectra_from_records
 from clmfit.spectra import Spectra
 
 FORMAT_NAME = "abaqus-xy-report"

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from clmfit.io.atomic import atomic_write
+from clmfit.files.atomic import atomic_write
 
 
 def write_abaqus_report(path, tables, header: dict | None = None, title: str = "") -> None:

@@ -29,7 +29,7 @@ from clmfit.calibration import (
 )
 from clmfit.checks import check_object, check_path
 from clmfit.errors import InputError
-from clmfit.io.json_params import numeric_fields, read_json_object
+from clmfit.files.json_params import numeric_fields, read_json_object
 from clmfit.model import PARAMETER_NAMES, CLMParameters
 from clmfit.provenance import recorded_provenance
 
@@ -53,7 +53,7 @@ def save_calibration(result: CalibrationResult, path, curves: bool = True) -> No
         Also write the ``curves`` block (frequencies, measured impedances, residuals,
         covariance), so that :func:`load_calibration` gives a result that can plot.
     """
-    from clmfit.io.atomic import atomic_write
+    from clmfit.files.atomic import atomic_write
 
     check_object(result, "result", CalibrationResult)
     with atomic_write(check_path(path)) as fh:

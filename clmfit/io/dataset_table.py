@@ -34,9 +34,9 @@ import numpy as np
 
 from clmfit import __version__
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
-from clmfit.io.csvtext import read_header
-from clmfit.io.text import is_number, read_text
+from clmfit.files.atomic import atomic_write
+from clmfit.files.csvtext import read_header
+from clmfit.files.text import is_number, read_text
 from clmfit.model import PARAMETER_NAMES
 from clmfit.soil.properties import INPUT_NAMES, validate_soils
 

@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
-from clmfit.io.csvtext import (
+from clmfit.files.atomic import atomic_write
+from clmfit.files.csvtext import (
     check_format,
     check_last_line,
     fast_number_array,
@@ -33,7 +33,7 @@ from clmfit.io.csvtext import (
     one_line,
     table_parts,
 )
-from clmfit.io.text import read_text
+from clmfit.files.text import read_text
 from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.run.forces import SoilForces
 

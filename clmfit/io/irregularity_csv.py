@@ -14,8 +14,8 @@ import math
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.csvtext import data_lines
-from clmfit.io.text import read_text
+from clmfit.files.csvtext import data_lines
+from clmfit.files.text import read_text
 
 COLUMNS = ("x_m", "z_m")
 

@@ -1,6 +1,6 @@
 """One entry point for every spectra input: the format comes from the registry.
 
-:func:`clmfit.io.formats.find_format` picks it (an explicit ``format=``, the suffix, the first
+:func:`clmfit.files.formats.find_format` picks it (an explicit ``format=``, the suffix, the first
 lines): a spectra CSV v1 (``# clmfit-spectra: 1`` or a ``freq_hz`` header), an ABAQUS XY report
 (``.rpt``, or a table heading ``X`` then ``U:U3`` curves; needs a node table), or a generic table
 read with a column map.
@@ -13,9 +13,9 @@ from pathlib import Path
 
 from clmfit.checks import check_object
 from clmfit.errors import InputError
-from clmfit.io.formats import as_paths, find_format
+from clmfit.files.formats import as_paths, find_format
+from clmfit.files.units import normalise_freq_unit
 from clmfit.io.nodes import read_node_table
-from clmfit.io.units import normalise_freq_unit
 from clmfit.spectra import Spectra
 
 
@@ -49,7 +49,7 @@ def load_spectra(
         The input; several files only for a format that reads several (ABAQUS reports, one
         file per part).
     format : str, optional
-        A name of :func:`clmfit.io.formats.format_names` (default: from the suffix and the
+        A name of :func:`clmfit.files.formats.format_names` (default: from the suffix and the
         content; ``"table"`` when ``columns`` is given).
     nodes : str, os.PathLike or NodeTable, optional
         The node table ``node,x_m[,y_m]`` (needed for ABAQUS reports and for tables with a

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.csvtext import data_lines, parse_number
-from clmfit.io.text import read_text
+from clmfit.files.csvtext import data_lines, parse_number
+from clmfit.files.text import read_text
 
 #: Two node positions closer than this [m] are the same foundation.
 SAME_POSITION_M = 1e-6

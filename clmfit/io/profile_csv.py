@@ -18,8 +18,8 @@ import math
 from pathlib import Path
 
 from clmfit.errors import InputError
-from clmfit.io.csvtext import data_lines, parse_number
-from clmfit.io.text import read_text
+from clmfit.files.csvtext import data_lines, parse_number
+from clmfit.files.text import read_text
 from clmfit.soil.profile import DAMPING_FIELDS, MAX_LAYERS, Layer, SoilProfile
 
 REQUIRED = ("thickness_m", "E_pa", "rho_kgm3", "nu")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from clmfit.io.atomic import atomic_write
+from clmfit.files.atomic import atomic_write
 
 POINT_COLUMNS = ("freq_hz", "foundation", "position", "re", "im", "mag", "phase_deg")
 TRANSFER_COLUMNS = ("freq_hz", "foundation", "position", "component", "j", "x_m", "re", "im")

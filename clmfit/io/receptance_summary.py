@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 
-from clmfit.io.atomic import atomic_write
+from clmfit.files.atomic import atomic_write
 
 
 def receptance_summary(track, parameters: dict, results, summary, provenance=None) -> dict:
@@ -50,6 +50,6 @@ def write_receptance_summary(path, track, parameters: dict, results, summary,
 
 def read_receptance_summary(path) -> dict:
     """A receptance summary read back (bounded reader; no NaN or Infinity)."""
-    from clmfit.io.text import read_json
+    from clmfit.files.text import read_json
 
     return read_json(path, "receptance summary")

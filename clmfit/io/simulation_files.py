@@ -1,7 +1,7 @@
 """The files of a vehicle run: the time-history CSV and the JSON summary (``clmfit simulate``).
 
 Deflections and vehicle displacements are positive down in both; the irregularity height is
-positive up. Both are written through :func:`clmfit.io.atomic.atomic_write` (``-``: standard
+positive up. Both are written through :func:`clmfit.files.atomic.atomic_write` (``-``: standard
 output).
 """
 
@@ -11,7 +11,7 @@ import csv
 import json
 
 from clmfit.errors import SolverError
-from clmfit.io.atomic import atomic_write
+from clmfit.files.atomic import atomic_write
 
 #: Columns of the time-history CSV; deflections positive down, the irregularity positive up.
 CSV_COLUMNS = ("t_s", "x_wheel_m", "rail_deflection_down_m", "sleeper_deflection_down_m",
@@ -116,6 +116,6 @@ def write_simulation_json(path, summary: dict) -> None:
 
 def read_simulation_json(path) -> dict:
     """A run's JSON summary, read back (bounded reader; no NaN or Infinity)."""
-    from clmfit.io.text import read_json
+    from clmfit.files.text import read_json
 
     return read_json(path, "vehicle-run summary")

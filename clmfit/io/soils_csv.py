@@ -19,7 +19,7 @@ import warnings
 import numpy as np
 
 from clmfit.errors import ClmfitWarning, InputError
-from clmfit.io.csvtext import data_lines, parse_number
+from clmfit.files.csvtext import data_lines, parse_number
 
 #: Prefix of the input columns that hold a direct calibration, in the output CSV.
 DIRECT_PREFIX = "direct_"
@@ -55,7 +55,7 @@ def read_soils_csv(path):
     soils : numpy.ndarray, shape (n, 4)
         E [Pa], ρ [kg/m³], ν [-], β [s] of each row.
     """
-    from clmfit.io.text import read_text
+    from clmfit.files.text import read_text
     from clmfit.soil.properties import INPUT_NAMES, check_property
 
     name = str(path)

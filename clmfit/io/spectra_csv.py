@@ -16,7 +16,7 @@ Wide layout (one pair of columns per receiver)::
 The records are arranged and checked by :func:`clmfit.io.spectra_records.spectra_from_records`
 (its limits apply). A file whose last line has no newline and whose last value is not written as
 the values above it are (fewer digits, no exponent) was cut short and is refused
-(:func:`clmfit.io.csvtext.check_last_line`).
+(:func:`clmfit.files.csvtext.check_last_line`).
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
-from clmfit.io.csvtext import (
+from clmfit.files.atomic import atomic_write
+from clmfit.files.csvtext import (
     check_last_line,
     comment_pair,
     format_float,
@@ -38,7 +38,9 @@ from clmfit.io.csvtext import (
     one_line,
     parse_number,
 )
-from clmfit.io.formats import as_paths
+from clmfit.files.formats import as_paths
+from clmfit.files.text import read_text
+from clmfit.files.units import check_frequency_unit, per_newton
 from clmfit.io.spectra_records import (  # noqa: F401 (the limits, re-exported)
     MAX_FREQUENCIES,
     MAX_FREQUENCY_HZ,
@@ -46,8 +48,6 @@ from clmfit.io.spectra_records import (  # noqa: F401 (the limits, re-exported)
     MIN_FREQUENCIES,
     spectra_from_records,
 )
-from clmfit.io.text import read_text
-from clmfit.io.units import check_frequency_unit, per_newton
 from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.spectra import Spectra
 

@@ -21,12 +21,10 @@ import re
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.csvtext import check_last_line, comment_pair, parse_number
-from clmfit.io.formats import as_paths
-from clmfit.io.nodes import NodeTable, foundation_means, node_key
-from clmfit.io.spectra_records import spectra_from_records
-from clmfit.io.text import is_number, read_text
-from clmfit.io.units import (
+from clmfit.files.csvtext import check_last_line, comment_pair, parse_number
+from clmfit.files.formats import as_paths
+from clmfit.files.text import is_number, read_text
+from clmfit.files.units import (
     check_frequency_unit,
     header_force,
     normalise_freq_unit,
@@ -34,6 +32,8 @@ from clmfit.io.units import (
     resolve_force,
     to_hz,
 )
+from clmfit.io.nodes import NodeTable, foundation_means, node_key
+from clmfit.io.spectra_records import spectra_from_records
 from clmfit.spectra import Spectra
 
 FORMAT_NAME = "table"
@@ -228,7 +228,7 @@ def read_table(
 def sniff(head: str) -> bool:
     """Whether a file holds anything a column map could read: a line not blank nor ``#``.
 
-    The fallback of :func:`clmfit.io.formats.find_format`: taken only when no other format
+    The fallback of :func:`clmfit.files.formats.find_format`: taken only when no other format
     claims the file.
     """
     return any(line.strip() and not line.lstrip().startswith("#") for line in head.splitlines())

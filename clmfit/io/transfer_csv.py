@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
-from clmfit.io.csvtext import (
+from clmfit.files.atomic import atomic_write
+from clmfit.files.csvtext import (
     check_format,
     check_last_line,
     data_lines,
@@ -36,8 +36,8 @@ from clmfit.io.csvtext import (
     one_line,
     table_parts,
 )
+from clmfit.files.text import read_text
 from clmfit.io.spectra_records import PITCH_TOLERANCE
-from clmfit.io.text import read_text
 from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.soil.transfer_result import TransferFunctions
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from clmfit import __version__
 from clmfit.checks import check_object, check_path, shown
 from clmfit.errors import InputError
-from clmfit.io.atomic import (
+from clmfit.files.atomic import (
     STDOUT,
     atomic_write,
     check_output_path,

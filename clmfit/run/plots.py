@@ -150,7 +150,7 @@ def animate_run(result, path, rail_scale: float = 500.0, foundation_scale: float
 
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from clmfit.io.atomic import atomic_write
+    from clmfit.files.atomic import atomic_write
 
     if len(result.frames_t) == 0:
         raise ValueError("the run kept no snapshots (n_frames = 0)")

@@ -36,7 +36,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.json_params import check_keys, json_number, json_numbers, read_json_object
+from clmfit.files.json_params import check_keys, json_number, json_numbers, read_json_object
 from clmfit.run.vehicle import (
     GRAVITY,
     PLAUSIBLE_RANGES,

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.json_params import check_physical, numeric_fields, read_json_object
+from clmfit.files.json_params import check_physical, numeric_fields, read_json_object
 
 #: Standard gravity [m/s^2].
 GRAVITY = 9.81

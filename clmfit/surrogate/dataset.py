@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write, check_output_path
+from clmfit.files.atomic import atomic_write, check_output_path
 from clmfit.io.dataset_table import (
     COLUMNS,
     FAILED,

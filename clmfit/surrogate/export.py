@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
+from clmfit.files.atomic import atomic_write
 from clmfit.model import PARAMETER_NAMES
 from clmfit.surrogate.predictor import INPUT_NAMES, Surrogate
 

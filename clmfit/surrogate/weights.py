@@ -32,8 +32,8 @@ import numpy as np
 
 from clmfit import __version__
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
-from clmfit.io.text import parse_json, read_json
+from clmfit.files.atomic import atomic_write
+from clmfit.files.text import parse_json, read_json
 from clmfit.model import PARAMETER_NAMES
 from clmfit.surrogate.mlp import Network
 from clmfit.surrogate.predictor import INPUT_NAMES, Surrogate
@@ -157,7 +157,7 @@ def surrogate_from_dict(d, source: str = "weights") -> Surrogate:
 def load_weights(path=None) -> Surrogate:
     """Read a weights file; without a path, the weights shipped with clmfit.
 
-    The file is read with :func:`clmfit.io.text.read_json` (bounded size, line length, nesting
+    The file is read with :func:`clmfit.files.text.read_json` (bounded size, line length, nesting
     and number length).
 
     Raises

@@ -196,7 +196,7 @@ def read_extended_calibration(path, option: str):
     """The extended calibration of a JSON (its warnings repeated), or None when the file is of
     another model (see :func:`read_extended_set`)."""
     from clmfit.extended.result import MODEL, ExtendedCalibrationResult
-    from clmfit.io.json_params import read_json_object
+    from clmfit.files.json_params import read_json_object
 
     doc = read_json_object(path, "calibration results")
     fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}

@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 from clmfit.checks import check_object
 from clmfit.errors import InputError
-from clmfit.io.json_params import check_physical, numeric_fields, read_json_object
+from clmfit.files.json_params import check_physical, numeric_fields, read_json_object
 
 #: The rail models: the paper's Euler–Bernoulli rail (the default) and a Timoshenko rail.
 RAIL_MODELS = ("euler-bernoulli", "timoshenko")

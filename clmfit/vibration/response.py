@@ -153,7 +153,7 @@ class GroundVibration:
 
     def save(self, path) -> None:
         """Write the velocity time histories as CSV: ``t_s,v@X:Y,...`` [m/s]."""
-        from clmfit.io.atomic import atomic_write
+        from clmfit.files.atomic import atomic_write
 
         head = ",".join(f"v_ms@{x:g}:{y:g}" for x, y in self.receivers_m)
         with atomic_write(path) as fh:
@@ -164,7 +164,7 @@ class GroundVibration:
 
     def save_spectra(self, path) -> None:
         """Write the one-third-octave levels as CSV: ``band_hz,Lv_db@X:Y,...``."""
-        from clmfit.io.atomic import atomic_write
+        from clmfit.files.atomic import atomic_write
 
         head = ",".join(f"Lv_db@{x:g}:{y:g}" for x, y in self.receivers_m)
         with atomic_write(path) as fh:

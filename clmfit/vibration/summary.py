@@ -180,7 +180,7 @@ class VibrationSummary:
         """Write the summary back as JSON (the format of ``clmfit vibration --json``)."""
         import json
 
-        from clmfit.io.atomic import atomic_write
+        from clmfit.files.atomic import atomic_write
 
         with atomic_write(path) as fh:
             json.dump(self.to_dict(), fh, indent=2, allow_nan=False)
@@ -220,7 +220,7 @@ def _numbers(v, where: str, most: int, finite: bool = True) -> list[float]:
 
 def load_vibration_summary(path) -> VibrationSummary:
     """Read the JSON of ``clmfit vibration --json`` (bounded reader; one-line errors)."""
-    from clmfit.io.text import read_json
+    from clmfit.files.text import read_json
 
     return VibrationSummary.from_dict(read_json(path, "a vibration summary (clmfit vibration "
                                                       "--json)"), str(path))

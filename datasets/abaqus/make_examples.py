@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from clmfit.files.atomic import atomic_write
 from clmfit.io.abaqus_writer import write_abaqus_report
-from clmfit.io.atomic import atomic_write
 from clmfit.io.spectra_csv import write_spectra
 from clmfit.io.spectra_records import spectra_from_records
 from clmfit.model import CLMParameters, infinite_chain_compliance

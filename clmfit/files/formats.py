@@ -5,7 +5,7 @@ named by ``"module:function"`` and imported when first used, so that this module
 a format) loads no reader it does not need. :func:`find_format` picks a format by explicit
 name, then by suffix, then by sniffing the first lines of the file::
 
-    >>> from clmfit.io.formats import find_format
+    >>> from clmfit.files.formats import find_format
     >>> find_format("datasets/table1_soil.csv").name
     'spectra-csv'
 
@@ -161,7 +161,7 @@ def as_paths(path) -> list:
 
 
 def _head(path, what: str) -> str:
-    from clmfit.io.text import read_text
+    from clmfit.files.text import read_text
 
     lines = read_text(path, what).splitlines()[:SNIFF_LINES]
     return "\n".join(lines)

@@ -7,7 +7,7 @@ from dataclasses import fields
 
 from clmfit.checks import check_fields
 from clmfit.errors import InputError
-from clmfit.io.text import read_json
+from clmfit.files.text import read_json
 
 
 def read_json_object(path, what: str) -> dict:
