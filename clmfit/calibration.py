@@ -23,6 +23,8 @@ from clmfit.model import PARAMETER_NAMES, CLMParameters, p1, p2
 #: Name and version written into, and checked in, every calibration JSON.
 CALIBRATION_FORMAT = "clmfit-calibration"
 CALIBRATION_VERSION = 1
+#: The model name of an extended CLM calibration (the same format, its own reader).
+EXTENDED_MODEL = "clm-extended"
 #: Relative RMS misfit up to which a fit is good, and above which it is poor and carries a
 #: warning (see :mod:`clmfit.fit`).
 MISFIT_GOOD = 0.10
@@ -321,11 +323,12 @@ class CalibrationResult:
     # --- files -------------------------------------------------------------------------------
 
     def save(self, path, curves: bool = True) -> None:
-        """Write the calibration JSON atomically (:func:`clmfit.io.calibration_json.
-        save_calibration`); with ``curves`` the measured impedances too, so a reload plots."""
-        from clmfit.io.calibration_json import save_calibration
+        """Write the calibration JSON atomically (format ``clmfit-calibration``,
+        :func:`clmfit.io.calibration_json.save_calibration`); with ``curves`` the measured
+        impedances too, so a reload plots."""
+        from clmfit.files.formats import get_format
 
-        save_calibration(self, path, curves=curves)
+        get_format("clmfit-calibration").write(path, self, curves=curves)
 
     @classmethod
     def from_dict(cls, doc: dict, name: str = "calibration") -> CalibrationResult:
@@ -333,9 +336,9 @@ class CalibrationResult:
 
         Checked as :func:`clmfit.io.calibration_json.load_calibration` checks a file.
         """
-        from clmfit.io.calibration_json import calibration_from_doc
+        from clmfit.files.formats import get_format
 
-        return calibration_from_doc(doc, name)
+        return get_format("clmfit-calibration").decode(doc, name)
 
     def to_dict(self, curves: bool = False) -> dict:
         """The calibration JSON: ``parameters`` (SI) and ``fit`` (band, misfits, solver, …);

@@ -43,10 +43,15 @@ from clmfit.calibration import (  # noqa: F401 (the result and its constants, re
 )
 from clmfit.checks import check_integer, check_number
 from clmfit.errors import InputError
-from clmfit.io.load import spectra_arg
 from clmfit.lsq import covariance, solve_constrained_lstsq
 from clmfit.model import CONSTRAINTS, PARAMETER_NAMES, CLMParameters
-from clmfit.spectra import Spectra, check_direction, check_symmetry, spectra_impedances
+from clmfit.spectra import (
+    Spectra,
+    check_direction,
+    check_symmetry,
+    spectra_arg,
+    spectra_impedances,
+)
 
 WEIGHTINGS = ("relative", "absolute")
 DEFAULT_FMAX_HZ = 100.0

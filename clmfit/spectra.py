@@ -163,10 +163,11 @@ class Spectra:
 
     def save(self, path, one_sided: bool = False) -> None:
         """Write the spectra CSV, version 1, atomically
-        (:func:`clmfit.io.spectra_csv.write_spectra`; ``one_sided`` writes x ≥ 0 only)."""
-        from clmfit.io.spectra_csv import write_spectra
+        (format ``spectra-csv``, :func:`clmfit.io.spectra_csv.write_spectra`; ``one_sided``
+        writes x ≥ 0 only)."""
+        from clmfit.files.formats import get_format
 
-        write_spectra(path, self, one_sided=one_sided)
+        get_format("spectra-csv").write(path, self, one_sided=one_sided)
 
     def at(self, j: int) -> np.ndarray:
         """X_j(ω) for one foundation index [m/N]."""
@@ -295,3 +296,18 @@ def impedance_sums(X, j) -> tuple[np.ndarray, np.ndarray]:
 def spectra_impedances(spectra: Spectra) -> tuple[np.ndarray, np.ndarray]:
     """P1(ω), P2(ω) [N/m] of a :class:`Spectra` (see :func:`impedance_sums`)."""
     return impedance_sums(spectra.X, spectra.j)
+
+
+def spectra_arg(value, name: str = "spectra") -> Spectra:
+    """``value`` if it is a :class:`Spectra`, the spectra of the file if it is a path (any
+    spectra format, through the registry's ``load_spectra``); :class:`InputError` naming
+    ``name`` otherwise."""
+    from clmfit.checks import check_object
+
+    return check_object(value, name, Spectra, load=_load_spectra)
+
+
+def _load_spectra(path) -> Spectra:
+    from clmfit.files.formats import loader
+
+    return loader("spectra")(path)

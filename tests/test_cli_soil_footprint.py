@@ -149,7 +149,7 @@ def test_the_report_of_rigid_spectra_says_why_it_has_no_network_prediction(rigid
 def test_a_dataset_of_rigid_sleepers_records_its_foundation_model(tmp_path):
     from pathlib import Path
 
-    from clmfit.io.dataset_table import read_raw
+    from clmfit.surrogate.dataset_table import read_raw
 
     out = tmp_path / "d.csv"
     assert main(["dataset", "--samples", "1", "--workers", "1", "--foundation", "rigid",

@@ -22,8 +22,8 @@ from surrogate_standin import (
 
 from clmfit.cli import main
 from clmfit.errors import InputError
-from clmfit.io.dataset_table import COLUMNS, TIMING_COLUMNS, read_dataset
 from clmfit.surrogate.dataset import sweep
+from clmfit.surrogate.dataset_table import COLUMNS, TIMING_COLUMNS, read_dataset
 from clmfit.surrogate.sampling import SoilRanges, sample_soils
 from clmfit.surrogate.sweep import calibrate_soil
 

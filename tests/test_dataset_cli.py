@@ -20,8 +20,8 @@ from surrogate_standin import SETTINGS, Interrupt, standin_spectra
 
 from clmfit.cli import main
 from clmfit.errors import InputError
-from clmfit.io.dataset_table import read_dataset
 from clmfit.surrogate.dataset import sweep
+from clmfit.surrogate.dataset_table import read_dataset
 from clmfit.surrogate.sweep import calibrate_soil
 
 COMPUTE = functools.partial(calibrate_soil, spectra_fn=standin_spectra)

@@ -79,7 +79,9 @@ def test_the_calibration_json_round_trips(case, tmp_path):
     assert back.chosen == fit.chosen
     assert read_extended_set(path, "--params").m_f == fit.model.m_f
     with pytest.raises(InputError, match="extended CLM calibration"):
-        clmfit.load_calibration(path)
+        clmfit.load_calibration(path, model="clm")  # a five-parameter one asked for
+    again = clmfit.load_calibration(path)  # one loader for every model of the format
+    assert isinstance(again, type(back)) and again.to_dict() == back.to_dict()
     assert str(back).splitlines()[1:] == str(fit).splitlines()[1:]
 
 

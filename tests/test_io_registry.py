@@ -1,4 +1,5 @@
-"""The registry of file formats (clmfit.files.formats) and the dataset table (io.dataset_table)."""
+"""The registry of file formats (clmfit.files.formats) and the dataset table
+(clmfit.surrogate.dataset_table)."""
 
 import shutil
 import subprocess
@@ -11,8 +12,8 @@ import pytest
 import clmfit.files.formats as registry
 from clmfit.errors import InputError
 from clmfit.files.formats import find_format, format_names, formats, register_format
-from clmfit.io.dataset_table import COLUMNS, FAILED, format_row, header_text, read_dataset
 from clmfit.io.load import load_spectra
+from clmfit.surrogate.dataset_table import COLUMNS, FAILED, format_row, header_text, read_dataset
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "datasets" / "abaqus"
@@ -24,11 +25,37 @@ SHIPPED = {
     "table": (EXAMPLES / "table.csv", "spectra"),
     "clmfit-dataset": (ROOT / "datasets" / "training.csv", "dataset"),
 }
+#: The results clmfit writes: a file of each (written by the commit the folder names).
+WRITTEN = ROOT / "tests" / "data" / "old_formats" / "1022ad8"
+RESULTS = {
+    "clmfit-calibration": (WRITTEN / "clm.json", "calibration"),
+    "clmfit-calibration-extended": (WRITTEN / "extended.json", "calibration"),
+    "clmfit-transfer": (WRITTEN / "transfer.csv", "transfer"),
+    "clmfit-forces": (WRITTEN / "forces.csv", "forces"),
+    "soil-profile": (ROOT / "datasets" / "soft_over_stiff_layers.csv", "profile"),
+    "receptance-csv": (WRITTEN / "receptance.csv", "receptance"),
+    "receptance-summary": (WRITTEN / "receptance_summary.json", "receptance"),
+    "run-csv": (WRITTEN / "run.csv", "run"),
+    "run-json": (WRITTEN / "run.json", "run"),
+}
 
 
 def test_every_registered_format_has_a_shipped_file():
-    assert {f.name for f in formats(None)} == set(SHIPPED)
+    assert {f.name for f in formats(None)} == set(SHIPPED) | set(RESULTS)
     assert format_names() == ("spectra-csv", "abaqus", "table")
+
+
+@pytest.mark.parametrize("name", sorted(RESULTS))
+def test_a_result_is_found_among_its_kind_by_suffix_or_sniffing(name, tmp_path):
+    """Kinds compete apart (a transfer CSV has a freq_hz column, which a spectra CSV's
+    sniffer claims), so a result file is looked for among its own kind."""
+    path, kind = RESULTS[name]
+    assert find_format(path, kind=kind).name == name
+    renamed = tmp_path / f"{path.stem}.unknown-suffix"
+    shutil.copyfile(path, renamed)
+    assert find_format(renamed, kind=kind).name == name
+    for other in set(RESULTS) - {name}:
+        assert not registry.get_format(other).claims(path.read_text()), other
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))
@@ -98,7 +125,7 @@ def test_finding_a_format_imports_only_what_it_needs():
         "assert find_format('datasets/table1_soil.csv').name == 'spectra-csv'\n"
         "assert find_format('datasets/abaqus/ssd-u3.rpt').name == 'abaqus'\n"
         "print(sorted(m for m in ('pandas', 'scipy', 'cvxpy', 'matplotlib', 'clmfit.soil',"
-        " 'clmfit.io.abaqus', 'clmfit.io.table', 'clmfit.io.dataset_table')"
+        " 'clmfit.io.abaqus', 'clmfit.io.table', 'clmfit.surrogate.dataset_table')"
         " if m in sys.modules))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,

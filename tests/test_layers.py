@@ -45,42 +45,25 @@ LAYERS = {
 #: Imports against the order that are still to be removed ("module -> target"), and module
 #: circles still to be broken (each a frozenset of modules). Both only shrink.
 KNOWN_UPWARD: set[str] = {
-    'clmfit.calibration -> clmfit.io.calibration_json',
-    'clmfit.extended.fit -> clmfit.io.load',
     'clmfit.extended.fit -> clmfit.surrogate.mlp',
     'clmfit.extended.fit -> clmfit.track.parameters',
-    'clmfit.extended.result -> clmfit.io.calibration_json',
     'clmfit.extended.track_error -> clmfit.track.receptance',
-    'clmfit.fit -> clmfit.io.load',
     'clmfit.provenance -> clmfit.model',
-    'clmfit.run.forces -> clmfit.io.forces_csv',
-    'clmfit.run.vehicle_run -> clmfit.io.simulation_files',
-    'clmfit.soil -> clmfit.io.profile_csv',
     'clmfit.soil.geometry -> clmfit.track.parameters',
-    'clmfit.soil.transfer_result -> clmfit.io.transfer_csv',
-    'clmfit.spectra -> clmfit.io.spectra_csv',
-    'clmfit.surrogate.dataset -> clmfit.io.dataset_table',
-    'clmfit.surrogate.sweep -> clmfit.io.dataset_table',
-    'clmfit.track.foundations -> clmfit.io.calibration_json',
-    'clmfit.track.receptance -> clmfit.io.receptance_csv',
     'clmfit.track.soil_scaling -> clmfit.run.run_cases',
 }
 KNOWN_CIRCLES: list[frozenset] = [
     frozenset({'clmfit.model', 'clmfit.tables'}),
-    frozenset({'clmfit.calibration', 'clmfit.io.calibration_json'}),
-    frozenset({'clmfit.io.spectra_csv', 'clmfit.io.spectra_records', 'clmfit.spectra'}),
     frozenset({'clmfit.soil.cost', 'clmfit.soil.radial', 'clmfit.soil.rigid', 'clmfit.soil.solver'}),  # noqa: E501
     frozenset({'clmfit.surrogate.predictor', 'clmfit.surrogate.weights'}),
     frozenset({'clmfit.surrogate.plots', 'clmfit.surrogate.sensitivity'}),
     frozenset({'clmfit.run.run_cases', 'clmfit.track.soil_scaling'}),
     frozenset({'clmfit.extended.document', 'clmfit.extended.result'}),
-    frozenset({'clmfit.io.forces_csv', 'clmfit.run.forces'}),
-    frozenset({'clmfit.io.transfer_csv', 'clmfit.soil.transfer_result'}),
 ]
 #: Package circles still to be broken.
 KNOWN_PACKAGE_CIRCLES: list[frozenset] = [
     frozenset({'model', 'tables'}),
-    frozenset({'calibration', 'extended', 'fit', 'fit_plots', 'io', 'plotting', 'run', 'soil', 'spectra', 'surrogate', 'track'}),  # noqa: E501
+    frozenset({'extended', 'run', 'soil', 'surrogate', 'track'}),
 ]
 
 

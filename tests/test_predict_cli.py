@@ -14,9 +14,9 @@ import pytest
 from clmfit.cli import main
 from clmfit.errors import InputError
 from clmfit.io.calibration_json import load_calibration
-from clmfit.io.dataset_table import RESULT_COLUMNS
 from clmfit.model import PARAMETER_NAMES
 from clmfit.surrogate import load_weights, validate_soils
+from clmfit.surrogate.dataset_table import RESULT_COLUMNS
 
 HELDOUT = Path(__file__).resolve().parents[1] / "datasets" / "heldout.csv"
 SOIL = {"--E": "160e6", "--rho": "1600", "--nu": "0.3", "--beta": "4e-4"}

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from clmfit.cli import main
-from clmfit.io.dataset_table import read_dataset
 from clmfit.model import PARAMETER_NAMES
 from clmfit.soil import DEFAULT_FREQ_HZ, FoundationGeometry
+from clmfit.surrogate.dataset_table import read_dataset
 from clmfit.surrogate.training import error_summary
 from clmfit.surrogate.weights import load_weights
 

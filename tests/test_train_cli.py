@@ -76,7 +76,7 @@ def test_train_shows_a_progress_bar_on_a_terminal_and_not_with_no_progress(data,
 
 
 def test_training_progress_adds_up_to_every_iteration_of_every_run(data):
-    from clmfit.io.dataset_table import read_dataset
+    from clmfit.surrogate.dataset_table import read_dataset
     from clmfit.surrogate.training import train_surrogate
 
     d = read_dataset(data)

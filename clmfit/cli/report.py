@@ -264,18 +264,18 @@ def _band(args) -> tuple:
 def _read_params(args) -> list:
     """The calibrations of --params and --lysmer-params (CalibrationResult, ``loaded_from``
     their file), each checked for its model."""
-    from clmfit.io.calibration_json import load_calibration
+    from clmfit.io.calibration_json import read_calibration
 
     files = []
     for path in args.params or ():
-        f = load_calibration(path)
+        f = read_calibration(path)
         if f.model == "lysmer":
             warnings.warn(f"--params {path}: a Lysmer calibration; give it with "
                           "--lysmer-params (--params takes it for one more release)",
                           ClmfitWarning, stacklevel=2)
         files.append(f)
     if args.lysmer_params:
-        f = load_calibration(args.lysmer_params)
+        f = read_calibration(args.lysmer_params)
         if f.model != "lysmer":
             raise InputError(f"--lysmer-params {args.lysmer_params}: a {f.model} calibration "
                              "(fit.model), expected a Lysmer one; give it with --params")

@@ -83,7 +83,7 @@ def check_args(args) -> None:
 
 def run(args) -> int:
     from clmfit import progress
-    from clmfit.io.dataset_table import read_dataset
+    from clmfit.surrogate.dataset_table import read_dataset
     from clmfit.surrogate.training import (
         check_training_data,
         error_summary,

@@ -169,7 +169,7 @@ def fit_clm_extended(spectra: Spectra, neighbours: int | None = None, order: int
     InputError
         A band, size or tolerance out of range, or spectra that cannot be inverted.
     """
-    from clmfit.io.load import spectra_arg
+    from clmfit.spectra import spectra_arg
     from clmfit.surrogate.mlp import single_threaded_blas
     from clmfit.track.parameters import track_arg
 

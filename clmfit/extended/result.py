@@ -15,10 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from clmfit.calibration import _num
+from clmfit.calibration import EXTENDED_MODEL, _num
 from clmfit.errors import InputError
 from clmfit.extended.model import ExtendedCLM
-from clmfit.io.calibration_json import EXTENDED_MODEL
 from clmfit.provenance import recorded_provenance
 
 MODEL = EXTENDED_MODEL
@@ -380,11 +379,11 @@ class ExtendedCalibrationResult:
 
 
 def load_extended_calibration(path) -> ExtendedCalibrationResult:
-    """The extended CLM calibration of a calibration JSON with ``"model": "clm-extended"``."""
-    from clmfit.files.json_params import read_json_object
+    """The extended CLM calibration of a calibration JSON with ``"model": "clm-extended"``
+    (what :func:`clmfit.load_calibration` gives for such a file)."""
+    from clmfit.files.formats import get_format
 
-    return ExtendedCalibrationResult.from_dict(
-        read_json_object(path, "calibration results"), str(path))
+    return get_format("clmfit-calibration-extended").read(path)
 
 
 def _pc(v) -> str:

@@ -300,3 +300,15 @@ def _shape(token: str) -> tuple:
     mant, e, exp = t.partition("e")
     decimals = len(mant.partition(".")[2]) if "." in mant else -1
     return (bool(e), len(exp.lstrip("+-")) if e else 0, decimals)
+
+
+def has_key(head: str, key: str) -> bool:
+    """Whether the first lines of a file hold a ``# key: value`` comment (a sniffer's test)."""
+    return any(pair is not None and pair[0] == key
+               for pair in map(comment_pair, head.split("\n")))
+
+
+def first_columns(head: str) -> list[str]:
+    """The fields of the first line that is neither blank nor a comment ([] when none)."""
+    lines = data_lines(head)
+    return [c.strip() for c in lines[0][1].split(",")] if lines else []

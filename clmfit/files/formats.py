@@ -11,6 +11,11 @@ name, then by suffix, then by sniffing the first lines of the file::
 
 Another package adds a format with :func:`register_format` (callables are accepted as well as
 ``"module:function"`` strings).
+
+This is how a class of clmfit saves and loads itself without importing its file format (which
+imports the class, a layer above it): it asks for its format by name, :func:`get_format`, and
+the format module is imported only then; :func:`loader` gives the one entry point of a kind
+(``load_spectra``, ``load_calibration``).
 """
 
 from __future__ import annotations
@@ -25,7 +30,11 @@ from clmfit.errors import InputError
 #: Lines of a file its sniffers see.
 SNIFF_LINES = 200
 #: What the formats of each kind return, for messages.
-KIND_WHAT = {"spectra": "a spectra file", "dataset": "a clmfit dataset CSV"}
+KIND_WHAT = {"spectra": "a spectra file", "dataset": "a clmfit dataset CSV",
+             "calibration": "a calibration JSON", "transfer": "a transfer CSV",
+             "forces": "a forces CSV", "profile": "a soil profile CSV",
+             "soils": "a soils CSV", "receptance": "a receptance file",
+             "run": "a vehicle-run file", "irregularity": "an irregularity CSV"}
 
 
 @dataclass(frozen=True)
@@ -54,6 +63,9 @@ class Format:
         Taken only when no other format's sniffer claims the file (a generic table).
     several : bool
         Whether one object is read from several files (an ABAQUS report per part).
+    decoder : str, callable or None
+        ``"module:function"``: ``decoder(doc, name)``, the object of a JSON document already
+        read (``name`` for messages).
     """
 
     name: str
@@ -65,6 +77,7 @@ class Format:
     kind: str = "spectra"
     fallback: bool = False
     several: bool = False
+    decoder: object = None
 
     def __repr__(self) -> str:
         return f"Format({self.name!r}, kind={self.kind!r}, suffixes={self.suffixes!r})"
@@ -72,6 +85,17 @@ class Format:
     def read(self, path, **options):
         """The object in ``path`` (see the reader for the options)."""
         return _resolve(self.reader)(path, **options)
+
+    @property
+    def reader_function(self):
+        """The reader itself (imported on first use)."""
+        return _resolve(self.reader)
+
+    def decode(self, doc: dict, name: str):
+        """The object of a document already read (``name`` for messages)."""
+        if self.decoder is None:
+            raise InputError(f"format {self.name}: clmfit reads it from a file only")
+        return _resolve(self.decoder)(doc, name)
 
     def write(self, path, obj, **options) -> None:
         """Write ``obj`` to ``path`` in this format."""
@@ -85,16 +109,37 @@ class Format:
 
 
 _REGISTRY: dict[str, Format] = {}
+#: The one entry point of each kind, ``"module:function"`` (see :func:`loader`).
+_LOADERS: dict[str, object] = {}
 
 
 def register_format(name: str, description: str, suffixes, reader, writer=None, sniff=None,
                     kind: str = "spectra", fallback: bool = False,
-                    several: bool = False) -> Format:
+                    several: bool = False, decoder=None) -> Format:
     """Add (or replace) a format; returns its record (see :class:`Format`)."""
     fmt = Format(name, description, tuple(s.lower() for s in suffixes), reader, writer, sniff,
-                 kind, fallback, several)
+                 kind, fallback, several, decoder)
     _REGISTRY[name] = fmt
     return fmt
+
+
+def get_format(name: str) -> Format:
+    """The registered format called ``name``, of any kind."""
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        raise InputError(f"format {name!r}: unknown; known formats: "
+                         f"{_known(formats())}") from None
+
+
+def register_loader(kind: str, ref) -> None:
+    """Name the one entry point of a kind: ``ref(path, **options)``, ``"module:function"``."""
+    _LOADERS[kind] = ref
+
+
+def loader(kind: str):
+    """The entry point that reads any file of ``kind`` (imported on first use)."""
+    return _resolve(_LOADERS[kind])
 
 
 def formats(kind: str | None = None) -> tuple[Format, ...]:
@@ -190,5 +235,43 @@ register_format("table", "generic table of nodal displacements, read with --colu
                 (".csv", ".tsv", ".dat"), "clmfit.io.table:load", None,
                 "clmfit.io.table:sniff", fallback=True)
 register_format("clmfit-dataset", "the training dataset of clmfit dataset", (".csv",),
-                "clmfit.io.dataset_table:read_dataset", None, "clmfit.io.dataset_table:sniff",
-                kind="dataset")
+                "clmfit.surrogate.dataset_table:read_dataset", None,
+                "clmfit.surrogate.dataset_table:sniff", kind="dataset")
+
+# The results clmfit writes, one kind each (the calibration JSON has two models, one reader).
+_CAL = "clmfit.io.calibration_json"
+register_format("clmfit-calibration", "calibration JSON of a CLM or Lysmer fit", (".json",),
+                f"{_CAL}:read_calibration", f"{_CAL}:write_calibration", f"{_CAL}:sniff",
+                kind="calibration", decoder=f"{_CAL}:calibration_from_doc")
+register_format("clmfit-calibration-extended", "calibration JSON of an extended CLM fit",
+                (".json",), f"{_CAL}:read_extended", f"{_CAL}:write_calibration",
+                f"{_CAL}:sniff_extended", kind="calibration", decoder=f"{_CAL}:extended_from_doc")
+register_format("clmfit-transfer", "transfer CSV v1, what clmfit soil --transfer writes",
+                (".csv",), "clmfit.io.transfer_csv:read_transfer",
+                "clmfit.io.transfer_csv:write_transfer", "clmfit.io.transfer_csv:sniff",
+                kind="transfer")
+register_format("clmfit-forces", "forces CSV v1, what clmfit simulate --forces writes",
+                (".csv",), "clmfit.io.forces_csv:read_forces", "clmfit.io.forces_csv:write_forces",
+                "clmfit.io.forces_csv:sniff", kind="forces")
+register_format("soil-profile", "soil profile CSV (layers.csv), one row per layer", (".csv",),
+                "clmfit.io.profile_csv:read_profile", None, "clmfit.io.profile_csv:sniff",
+                kind="profile")
+register_format("receptance-csv", "point receptances, what clmfit receptance -o writes",
+                (".csv",), "clmfit.io.receptance_csv:read_receptance",
+                "clmfit.io.receptance_csv:write_receptance", "clmfit.io.receptance_csv:sniff",
+                kind="receptance")
+register_format("receptance-summary", "deviation from the half-space, what clmfit receptance "
+                "--summary writes", (".json",),
+                "clmfit.io.receptance_summary:read_receptance_summary", None,
+                "clmfit.io.receptance_summary:sniff", kind="receptance")
+register_format("run-csv", "time histories of a vehicle run, what clmfit simulate -o writes",
+                (".csv",), "clmfit.io.simulation_files:read_simulation_csv",
+                "clmfit.io.simulation_files:write_run_csv",
+                "clmfit.io.simulation_files:sniff_csv", kind="run")
+register_format("run-json", "summary of a vehicle run, what clmfit simulate --json writes",
+                (".json",), "clmfit.io.simulation_files:read_simulation_json",
+                "clmfit.io.simulation_files:write_run_json",
+                "clmfit.io.simulation_files:sniff_json", kind="run")
+
+register_loader("spectra", "clmfit.io.load:load_spectra")
+register_loader("calibration", f"{_CAL}:load_calibration")

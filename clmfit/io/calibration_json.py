@@ -1,5 +1,7 @@
 """The calibration JSON (format ``clmfit-calibration``, version 1): save and load a
-:class:`clmfit.calibration.CalibrationResult`.
+:class:`clmfit.calibration.CalibrationResult`; :func:`load_calibration` reads the extended CLM
+model's file of the same format too (``"model": "clm-extended"``,
+:mod:`clmfit.extended.result`).
 
 Every parameter of the model named in the file is required: m_f, k_f, d_f, k_c and d_c for
 ``fit.model: "clm"`` (the default when absent), m_f, k_f and d_f for ``"lysmer"`` (whose k_c and
@@ -23,6 +25,7 @@ import numpy as np
 from clmfit.calibration import (
     CALIBRATION_FORMAT,
     CALIBRATION_VERSION,
+    EXTENDED_MODEL,
     MODEL_LABELS,
     MODEL_PARAMETERS,
     CalibrationResult,
@@ -35,9 +38,6 @@ from clmfit.provenance import recorded_provenance
 
 MODELS = tuple(MODEL_PARAMETERS)
 _MODEL_NAMES = MODEL_LABELS
-#: The model name of an extended CLM calibration (read by
-#: :func:`clmfit.extended.result.load_extended_calibration`, refused here with a pointer to it).
-EXTENDED_MODEL = "clm-extended"
 #: The impedances of each model's curves.
 MODEL_IMPEDANCES = {"clm": ("P1", "P2"), "lysmer": ("P0",)}
 
@@ -51,7 +51,7 @@ def save_calibration(result: CalibrationResult, path, curves: bool = True) -> No
     path : str or os.PathLike
     curves : bool
         Also write the ``curves`` block (frequencies, measured impedances, residuals,
-        covariance), so that :func:`load_calibration` gives a result that can plot.
+        covariance), so that :func:`read_calibration` gives a result that can plot.
     """
     from clmfit.files.atomic import atomic_write
 
@@ -61,8 +61,49 @@ def save_calibration(result: CalibrationResult, path, curves: bool = True) -> No
         fh.write("\n")
 
 
-def load_calibration(path, model: str | None = None) -> CalibrationResult:
-    """The calibration of a calibration JSON.
+def write_calibration(path, result, curves: bool = True) -> None:
+    """The registry's writer of both calibration formats: :func:`save_calibration` for a
+    :class:`CalibrationResult`, :meth:`ExtendedCalibrationResult.save
+    <clmfit.extended.result.ExtendedCalibrationResult.save>` for an extended one."""
+    from clmfit.extended.result import ExtendedCalibrationResult
+
+    if isinstance(result, ExtendedCalibrationResult):
+        result.save(path, curves=curves)
+    else:
+        save_calibration(result, path, curves=curves)
+
+
+def load_calibration(path, model: str | None = None):
+    """The calibration of a calibration JSON, of whichever model the file holds.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A calibration JSON (``clmfit calibrate``, ``clmfit calibrate --extended``).
+    model : {"clm", "lysmer"}, optional
+        The model the caller needs; a file of another model (an extended one among them) is
+        refused. None accepts every model.
+
+    Returns
+    -------
+    CalibrationResult or clmfit.extended.result.ExtendedCalibrationResult
+        As :func:`read_calibration` reads a five-parameter file (CLM, Lysmer), or as
+        :func:`clmfit.extended.result.load_extended_calibration` reads an extended CLM one
+        (``"model": "clm-extended"``).
+
+    Raises
+    ------
+    InputError
+        What either reader refuses.
+    """
+    doc = read_json_object(path, "calibration results")
+    if model is None and is_extended(doc):
+        return extended_from_doc(doc, str(path))
+    return calibration_from_doc(doc, str(path), model)
+
+
+def read_calibration(path, model: str | None = None) -> CalibrationResult:
+    """The five-parameter calibration of a calibration JSON (an extended one is refused).
 
     Parameters
     ----------
@@ -81,15 +122,44 @@ def load_calibration(path, model: str | None = None) -> CalibrationResult:
     Raises
     ------
     InputError
-        Missing file, invalid JSON, another format or version, a file of the other model,
-        missing or unknown keys, values that are not finite JSON numbers, a malformed
-        ``curves`` block.
+        Missing file, invalid JSON, another format or version, a file of the other model or
+        an extended one, missing or unknown keys, values that are not finite JSON numbers, a
+        malformed ``curves`` block.
     """
     return calibration_from_doc(read_json_object(path, "calibration results"), str(path), model)
 
 
+def read_extended(path):
+    """The extended CLM calibration of a calibration JSON (the registry's reader)."""
+    return extended_from_doc(read_json_object(path, "calibration results"), str(path))
+
+
+def extended_from_doc(doc: dict, name: str):
+    """The extended CLM calibration of a document already read (``name`` for messages)."""
+    from clmfit.extended.result import ExtendedCalibrationResult
+
+    return ExtendedCalibrationResult.from_dict(doc, name)
+
+
+def is_extended(doc: dict) -> bool:
+    """Whether a calibration document is of the extended CLM model."""
+    fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
+    return EXTENDED_MODEL in (fit.get("model"), doc.get("model"))
+
+
+def sniff(head: str) -> bool:
+    """Whether the first lines of a file look like a five-parameter calibration JSON."""
+    return (head.lstrip().startswith("{") and '"parameters"' in head
+            and f'"{EXTENDED_MODEL}"' not in head)
+
+
+def sniff_extended(head: str) -> bool:
+    """Whether the first lines of a file look like an extended CLM calibration JSON."""
+    return head.lstrip().startswith("{") and f'"model": "{EXTENDED_MODEL}"' in head
+
+
 def calibration_from_doc(doc: dict, name: str, model: str | None = None) -> CalibrationResult:
-    """:func:`load_calibration` of a document already read (``name`` for the messages)."""
+    """:func:`read_calibration` of a document already read (``name`` for the messages)."""
     if model is not None and model not in MODELS:
         raise ValueError(f"model {model!r}: expected one of {', '.join(MODELS)}")
     if "version" in doc and (

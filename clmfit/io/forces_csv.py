@@ -106,3 +106,10 @@ def read_forces(path) -> SoilForces:
                         metadata.get("foundation_model", ""), metadata.get("origin", ""),
                         extra, name)
     return forces.validate(name)
+
+
+def sniff(head: str) -> bool:
+    """Whether the first lines of a file carry the ``# clmfit-forces`` key."""
+    from clmfit.files.csvtext import has_key
+
+    return has_key(head, FORMAT_KEY)

@@ -11,24 +11,17 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from clmfit.checks import check_object
 from clmfit.errors import InputError
 from clmfit.files.formats import as_paths, find_format
 from clmfit.files.units import normalise_freq_unit
 from clmfit.io.nodes import read_node_table
-from clmfit.spectra import Spectra
+from clmfit.spectra import Spectra, spectra_arg  # noqa: F401 (spectra_arg re-exported)
 
 
 def detect_format(path) -> str:
     """The registry's name of one spectra input's format (``"spectra-csv"``, ``"abaqus"``,
     ``"table"``, …)."""
     return find_format(path).name
-
-
-def spectra_arg(value, name: str = "spectra") -> Spectra:
-    """``value`` if it is a :class:`~clmfit.spectra.Spectra`, the spectra of the file if it is
-    a path; :class:`InputError` naming ``name`` otherwise."""
-    return check_object(value, name, Spectra, load=load_spectra)
 
 
 def load_spectra(

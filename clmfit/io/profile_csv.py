@@ -107,3 +107,9 @@ def read_profile(path) -> SoilProfile:
     # Every row was checked (and warned about) above, with its line.
     return SoilProfile(tuple(layers), damping).validate(name, warn=False)
 
+
+def sniff(head: str) -> bool:
+    """Whether the first data line of a file is a soil profile's header (``thickness_m``, …)."""
+    from clmfit.files.csvtext import first_columns
+
+    return set(REQUIRED) <= set(first_columns(head))

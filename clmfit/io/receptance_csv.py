@@ -1,10 +1,20 @@
-"""Write track receptances as CSV: point receptances and transfer receptances."""
+"""Track receptances as CSV: point receptances (written and read) and transfer receptances.
+
+The point CSV (format ``receptance-csv``) reads back as a :class:`ReceptanceFile`: every
+foundation's :class:`~clmfit.track.receptance.TrackReceptance` as far as the file holds it, with
+the file's provenance.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from clmfit.errors import InputError
 from clmfit.files.atomic import atomic_write
+from clmfit.files.csvtext import comment_pair, data_lines, first_columns, parse_number
+from clmfit.track.receptance import TrackReceptance
 
 POINT_COLUMNS = ("freq_hz", "foundation", "position", "re", "im", "mag", "phase_deg")
 TRANSFER_COLUMNS = ("freq_hz", "foundation", "position", "component", "j", "x_m", "re", "im")
@@ -64,3 +74,78 @@ def write_transfer(path, results, provenance=None) -> None:
                                 f"{r.freq_hz[k]:.10g},{r.foundation},{pos},{comp},{jj},"
                                 f"{x[c]:.10g},{v.real:.9e},{v.imag:.9e}\n"
                             )
+
+
+@dataclass(frozen=True)
+class ReceptanceFile:
+    """A point-receptance CSV read back.
+
+    Attributes
+    ----------
+    results : tuple of TrackReceptance
+        One per foundation, in the file's order: ``freq_hz`` [Hz], ``foundation`` and ``point``
+        (position → receptance [m/N]) as written. The file does not hold the transfer
+        receptances (``rail``, ``sleeper``, ``ground`` are empty, ``j`` has no index), the load
+        offsets (``offset_m`` empty), the Floquet phases used (``n_theta`` empty), the track
+        (``track`` is None) or the notes; the receptance summary JSON holds the track and the
+        notes.
+    provenance : clmfit.provenance.Provenance or None
+        The ``# provenance:`` line (None in a file written without one).
+    source : str
+        The file.
+    """
+
+    results: tuple
+    provenance: object
+    source: str
+
+
+def read_receptance(path) -> ReceptanceFile:
+    """Read a point-receptance CSV (:func:`write_receptance`) back.
+
+    Raises
+    ------
+    InputError
+        A missing file, another header, a row that is not ``POINT_COLUMNS`` numbers, or
+        foundations and positions on different frequency grids: one line naming the file.
+    """
+    from clmfit.files.text import read_text
+    from clmfit.provenance import KEY, Provenance
+
+    name = str(path)
+    text = read_text(path, "a receptance CSV")
+    provenance = None
+    for line in text.split("\n"):
+        pair = comment_pair(line)
+        if pair is not None and pair[0] == KEY:
+            provenance = Provenance.from_text(pair[1], where=name)
+    lines = data_lines(text)
+    if not lines or first_columns(lines[0][1]) != list(POINT_COLUMNS):
+        raise InputError(f"{name}: expected a receptance CSV with the header "
+                         f"{','.join(POINT_COLUMNS)}")
+    curves: dict = {}
+    for lineno, line in lines[1:]:
+        cells = [c.strip() for c in line.split(",")]
+        if len(cells) != len(POINT_COLUMNS):
+            raise InputError(f"{name}: line {lineno}: {len(cells)} fields, expected "
+                             f"{len(POINT_COLUMNS)}")
+        f, re, im = (parse_number(cells[k], f"{name}: line {lineno}") for k in (0, 3, 4))
+        curves.setdefault(cells[1], {}).setdefault(cells[2], []).append((f, complex(re, im)))
+    return ReceptanceFile(tuple(_receptance(k, v, name) for k, v in curves.items()),
+                          provenance, name)
+
+
+def _receptance(foundation: str, positions: dict, name: str) -> TrackReceptance:
+    grids = {p: np.array([f for f, _ in rows]) for p, rows in positions.items()}
+    freq = next(iter(grids.values()))
+    if any(g.shape != freq.shape or not np.array_equal(g, freq) for g in grids.values()):
+        raise InputError(f"{name}: foundation {foundation}: its positions have different "
+                         "frequencies")
+    point = {p: np.array([a for _, a in rows]) for p, rows in positions.items()}
+    return TrackReceptance(freq, foundation, point, {}, {}, {}, np.zeros(0, dtype=int), {},
+                           np.zeros(0, dtype=int), None)
+
+
+def sniff(head: str) -> bool:
+    """Whether the first data line of a file is the point-receptance header."""
+    return first_columns(head) == list(POINT_COLUMNS)

@@ -53,3 +53,8 @@ def read_receptance_summary(path) -> dict:
     from clmfit.files.text import read_json
 
     return read_json(path, "receptance summary")
+
+
+def sniff(head: str) -> bool:
+    """Whether the first lines of a file look like a receptance summary JSON."""
+    return head.lstrip().startswith("{") and '"n_theta_max"' in head

@@ -1,5 +1,9 @@
 """The files of a vehicle run: the time-history CSV and the JSON summary (``clmfit simulate``).
 
+Formats ``run-csv`` and ``run-json``: :meth:`clmfit.run.vehicle_run.VehicleRun.save_csv` and
+``save_json`` write them through the registry; :func:`read_simulation_csv` reads the time
+histories back as a :class:`RunFile` and :func:`read_simulation_json` the summary as a dict.
+
 Deflections and vehicle displacements are positive down in both; the irregularity height is
 positive up. Both are written through :func:`clmfit.files.atomic.atomic_write` (``-``: standard
 output).
@@ -9,16 +13,18 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import dataclass
 
-from clmfit.errors import SolverError
+import numpy as np
+
+from clmfit.errors import InputError, SolverError
 from clmfit.files.atomic import atomic_write
+from clmfit.run.run_summary import SIGN_CONVENTION, simulation_summary  # noqa: F401
 
 #: Columns of the time-history CSV; deflections positive down, the irregularity positive up.
 CSV_COLUMNS = ("t_s", "x_wheel_m", "rail_deflection_down_m", "sleeper_deflection_down_m",
                "foundation_deflection_down_m", "rail_under_wheel_down_m", "contact_force_n",
                "z_body_down_m", "z_bogie_down_m", "z_wheel_down_m", "irregularity_height_up_m")
-#: The sign convention, as the JSON summary states it.
-SIGN_CONVENTION = "deflections and vehicle displacements positive down"
 
 
 def write_simulation_csv(path, cases, results, provenance=None) -> None:
@@ -53,50 +59,6 @@ def write_simulation_csv(path, cases, results, provenance=None) -> None:
                 w.writerow(([c.label] if multi else []) + vals)
 
 
-def simulation_summary(cases, results, comparison, wall_s: float, irregularity=None,
-                       train=None) -> dict:
-    """The JSON summary of a run: one case's figures, or every case's and the comparison.
-
-    Parameters
-    ----------
-    cases, results : sequences of RunCase and SimulationResult
-    comparison : sequence of clmfit.run.vehicle_run.RunComparison
-    wall_s : float
-        Wall time of all runs [s].
-    irregularity : clmfit.run.irregularity.Irregularity, optional
-    train : clmfit.run.train.Train, optional
-        With several axles: its layout (``train``).
-    """
-    multi = train is not None and train.n_axles > 1
-
-    def one(c, r):
-        d = r.summary()
-        d["soil_ratio"] = c.ratio
-        d["soil_note"] = c.note
-        d["lysmer_set"] = c.lysmer_set
-        d["soil"] = c.soil.as_dict() if c.soil is not None else None
-        return d
-
-    items = [one(c, r) for c, r in zip(cases, results, strict=True)]
-    if len(items) == 1:
-        data = items[0]
-    else:
-        data = {"cases": items, "comparison": [row.as_dict() for row in comparison],
-                "dt_s": results[0].dt, "simulated_s": sum(r.simulated_s for r in results),
-                "wall_s": wall_s, "static_wheel_load_n": results[0].static_wheel_load,
-                "max_rail_deflection_down_m": max(r.max_rail_deflection for r in results),
-                "max_contact_force_n": max(r.max_contact_force for r in results)}
-    if multi:
-        data["train"] = {"name": train.name, "axles": train.n_axles,
-                         "offsets_m": list(train.offsets_m),
-                         "axle_loads_n": list(train.axle_loads_n), "length_m": train.length_m,
-                         "source": train.source}
-    data["sign_convention"] = SIGN_CONVENTION
-    if irregularity is not None:
-        data["irregularity"] = {"source": irregularity.source, "seed": irregularity.seed}
-    return data
-
-
 def write_simulation_json(path, summary: dict) -> None:
     """Write a run's summary (:func:`simulation_summary`) as indented JSON.
 
@@ -114,8 +76,105 @@ def write_simulation_json(path, summary: dict) -> None:
         fh.write(text + "\n")
 
 
+def write_run_csv(path, run) -> None:
+    """The registry's writer of format ``run-csv``: a :class:`~clmfit.run.vehicle_run.VehicleRun`'s
+    time histories (:func:`write_simulation_csv`)."""
+    write_simulation_csv(path, run.cases, run.results, run.provenance)
+
+
+def write_run_json(path, run) -> None:
+    """The registry's writer of format ``run-json``: a run's :meth:`summary`."""
+    write_simulation_json(path, run.summary())
+
+
 def read_simulation_json(path) -> dict:
     """A run's JSON summary, read back (bounded reader; no NaN or Infinity)."""
     from clmfit.files.text import read_json
 
     return read_json(path, "vehicle-run summary")
+
+
+@dataclass(frozen=True)
+class RunFile:
+    """The time-history CSV of a vehicle run, read back.
+
+    What a :class:`~clmfit.run.vehicle_run.VehicleRun` keeps of its runs as far as the file
+    holds it. Not stored, and so not here: the plan (tracks, vehicle, train, time step and
+    why), the results' other fields (the full state histories, the settled window), the
+    CLM-against-Lysmer comparison and the wall time (the JSON summary holds the figures of
+    each case and the comparison).
+
+    Attributes
+    ----------
+    cases : dict
+        Case label (``""`` for a file of one case written without a ``# set:`` line) →
+        {column of :data:`CSV_COLUMNS` → numpy.ndarray} [SI; deflections positive down].
+    notes : dict
+        Case label → where its set comes from (the ``# set:`` lines).
+    provenance : clmfit.provenance.Provenance or None
+        The ``# provenance:`` line.
+    source : str
+        The file.
+    """
+
+    cases: dict
+    notes: dict
+    provenance: object
+    source: str
+
+
+def read_simulation_csv(path) -> RunFile:
+    """Read a run's time-history CSV (:func:`write_simulation_csv`) back.
+
+    Raises
+    ------
+    InputError
+        A missing file, another header or a cell that is not a number (one line naming the
+        file and the line).
+    """
+    from clmfit.files.csvtext import comment_pair, data_lines, parse_number
+    from clmfit.files.text import read_text
+    from clmfit.provenance import KEY, Provenance
+
+    name = str(path)
+    text = read_text(path, "a vehicle-run CSV")
+    provenance, notes = None, {}
+    for line in text.split("\n"):
+        pair = comment_pair(line)
+        if pair is not None and pair[0] == KEY:
+            provenance = Provenance.from_text(pair[1], where=name)
+        elif pair is not None and pair[0] == "set":
+            label, _, note = pair[1].partition(": ")
+            notes[label] = note
+    lines = data_lines(text)
+    header = next(csv.reader([lines[0][1]])) if lines else []
+    multi = header[:1] == ["case"]
+    if header[int(multi):] != list(CSV_COLUMNS):
+        raise InputError(f"{name}: expected a vehicle-run CSV with the header "
+                         f"{','.join(CSV_COLUMNS)}")
+    rows: dict = {}
+    for lineno, line in lines[1:]:
+        cells = next(csv.reader([line]))
+        label = cells[0] if multi else next(iter(notes), "")
+        values = [parse_number(c, f"{name}: line {lineno}") for c in cells[int(multi):]]
+        if len(values) != len(CSV_COLUMNS):
+            raise InputError(f"{name}: line {lineno}: {len(values)} values, expected "
+                             f"{len(CSV_COLUMNS)}")
+        rows.setdefault(label, []).append(values)
+    cases = {label: dict(zip(CSV_COLUMNS, np.array(v).T, strict=True))
+             for label, v in rows.items()}
+    return RunFile(cases, notes, provenance, name)
+
+
+def sniff_csv(head: str) -> bool:
+    """Whether the first data line of a file is a vehicle-run CSV's header."""
+    from clmfit.files.csvtext import first_columns
+
+    columns = first_columns(head)
+    return columns[-len(CSV_COLUMNS):] == list(CSV_COLUMNS) and len(columns) <= len(CSV_COLUMNS) + 1
+
+
+def sniff_json(head: str) -> bool:
+    """Whether the first lines of a file look like a vehicle run's JSON summary."""
+    return head.lstrip().startswith("{") and '"max_rail_deflection_down_m"' in head
+

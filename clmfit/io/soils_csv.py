@@ -7,7 +7,7 @@
 
 All SI (E [Pa], ρ [kg/m³], ν [-], β [s]); other columns are kept and written back next to the
 prediction. Lines starting with ``#`` are comments. The columns of a direct calibration (those
-of a clmfit dataset, :data:`clmfit.io.dataset_table.RESULT_COLUMNS`) are renamed
+of a clmfit dataset, :data:`clmfit.surrogate.dataset_table.RESULT_COLUMNS`) are renamed
 ``direct_<name>`` in the output (:func:`output_columns`), so that no row mixes two sources.
 """
 
@@ -28,7 +28,7 @@ DIRECT_PREFIX = "direct_"
 def output_columns(header, source: str) -> list:
     """The input columns as the output CSV names them: a direct calibration's get
     :data:`DIRECT_PREFIX`."""
-    from clmfit.io.dataset_table import RESULT_COLUMNS
+    from clmfit.surrogate.dataset_table import RESULT_COLUMNS
 
     out = [f"{DIRECT_PREFIX}{c}" if c in RESULT_COLUMNS else c for c in header]
     clash = sorted({c for c in out if out.count(c) > 1})

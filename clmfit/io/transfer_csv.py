@@ -177,3 +177,10 @@ def _assemble(name, data, lines, force, spacing, speed, metadata) -> TransferFun
                          "force on a soil always moves it")
     return TransferFunctions(freqs, np.arange(nx) * spacing, ys, H, spacing, speed,
                              dict(metadata), name)
+
+
+def sniff(head: str) -> bool:
+    """Whether the first lines of a file carry the ``# clmfit-transfer`` key."""
+    from clmfit.files.csvtext import has_key
+
+    return has_key(head, FORMAT_KEY)

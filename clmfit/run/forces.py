@@ -137,10 +137,10 @@ class SoilForces:
                 f"x = {self.x_m[0]:g}..{self.x_m[-1]:g} m, peak {np.abs(self.F_N).max():.4g} N)")
 
     def save(self, path) -> None:
-        """Write the forces CSV v1 (:mod:`clmfit.io.forces_csv`)."""
-        from clmfit.io.forces_csv import write_forces
+        """Write the forces CSV v1 (format ``clmfit-forces``, :mod:`clmfit.io.forces_csv`)."""
+        from clmfit.files.formats import get_format
 
-        write_forces(path, self)
+        get_format("clmfit-forces").write(path, self)
 
 
 def check_uniform_time(t, source: str) -> float:
@@ -160,6 +160,6 @@ def check_uniform_time(t, source: str) -> float:
 
 def load_forces(path) -> SoilForces:
     """Read a forces CSV v1 (:func:`clmfit.io.forces_csv.read_forces`)."""
-    from clmfit.io.forces_csv import read_forces
+    from clmfit.files.formats import get_format
 
-    return read_forces(check_path(path))
+    return get_format("clmfit-forces").read(check_path(path))

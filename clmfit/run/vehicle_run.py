@@ -5,7 +5,8 @@ through it ``clmfit simulate``) and :func:`clmfit.studies.simulation_study` (the
 plan with :func:`clmfit.run.runs.plan_runs`, run every case with
 :func:`clmfit.run.runs.run_case` and compare the foundations here, so the same inputs give the
 same numbers everywhere. :class:`VehicleRun` prints itself (the lines ``clmfit simulate``
-prints), shows in a notebook, plots and saves (:mod:`clmfit.io.simulation_files`).
+prints), shows in a notebook, plots and saves (formats ``run-csv`` and ``run-json`` of
+:mod:`clmfit.io.simulation_files`).
 """
 
 from __future__ import annotations
@@ -263,7 +264,7 @@ class VehicleRun:
         """The JSON summary of ``clmfit simulate --json`` (SI, deflections positive down; with
         a train its layout and, per case, the largest contact force over all axles,
         ``max_contact_force_all_axles_n`` at ``max_contact_force_axle``, 1 the lead)."""
-        from clmfit.io.simulation_files import simulation_summary
+        from clmfit.run.run_summary import simulation_summary
 
         data = simulation_summary(self.cases, self.results, self.comparison, self.wall_s,
                                   self.irregularity, self.train)
@@ -279,15 +280,15 @@ class VehicleRun:
 
     def save_csv(self, path) -> None:
         """Write the time histories (``clmfit simulate -o``; ``-``: standard output)."""
-        from clmfit.io.simulation_files import write_simulation_csv
+        from clmfit.files.formats import get_format
 
-        write_simulation_csv(path, self.cases, self.results, self.provenance)
+        get_format("run-csv").write(path, self)
 
     def save_json(self, path) -> None:
         """Write :meth:`summary` (``clmfit simulate --json``; ``-``: standard output)."""
-        from clmfit.io.simulation_files import write_simulation_json
+        from clmfit.files.formats import get_format
 
-        write_simulation_json(path, self.summary())
+        get_format("run-json").write(path, self)
 
     def save(self, path) -> None:
         """Write the summary (a ``.json`` path) or the time histories (any other)."""

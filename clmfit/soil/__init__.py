@@ -20,10 +20,10 @@ __all__ = [
 
 
 def __getattr__(name):
-    # The layers.csv reader lives with the other readers in clmfit.io, which imports this
-    # package: re-export it lazily to keep the import order free.
+    # The layers.csv reader lives with the other formats in clmfit.io, which imports this
+    # package: the registry names it, so that this package imports no format.
     if name == "read_profile":
-        from clmfit.io.profile_csv import read_profile
+        from clmfit.files.formats import get_format
 
-        return read_profile
+        return get_format("soil-profile").reader_function
     raise AttributeError(f"module 'clmfit.soil' has no attribute {name!r}")

@@ -133,17 +133,17 @@ class TransferFunctions:
         return ax.figure
 
     def save(self, path) -> None:
-        """Write the transfer CSV v1 (see :mod:`clmfit.io.transfer_csv`)."""
-        from clmfit.io.transfer_csv import write_transfer
+        """Write the transfer CSV v1 (format ``clmfit-transfer``, :mod:`clmfit.io.transfer_csv`)."""
+        from clmfit.files.formats import get_format
 
-        write_transfer(path, self)
+        get_format("clmfit-transfer").write(path, self)
 
 
 def load_transfer(path) -> TransferFunctions:
     """Read a transfer CSV v1 (:func:`clmfit.io.transfer_csv.read_transfer`)."""
-    from clmfit.io.transfer_csv import read_transfer
+    from clmfit.files.formats import get_format
 
-    return read_transfer(check_path(path))
+    return get_format("clmfit-transfer").read(check_path(path))
 
 
 def _list(values) -> str:

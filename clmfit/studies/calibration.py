@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from clmfit.fit import DEFAULT_FMAX_HZ
-from clmfit.io.load import spectra_arg
+from clmfit.spectra import spectra_arg
 
 
 @dataclass(frozen=True)

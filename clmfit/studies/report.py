@@ -245,7 +245,7 @@ def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
 
     from clmfit.checks import check_flag, check_frequencies
     from clmfit.errors import ClmfitWarning
-    from clmfit.io.load import spectra_arg
+    from clmfit.spectra import spectra_arg
     from clmfit.track.foundations import Foundation
     from clmfit.track.frequencies import MAX_RECEPTANCE_HZ
     from clmfit.track.parameters import track_arg

@@ -131,14 +131,14 @@ def _given(obj, name: str, extended: bool = False):
     from clmfit.calibration import CalibrationResult
     from clmfit.extended.model import ExtendedCLM
     from clmfit.extended.result import ExtendedCalibrationResult, load_extended_calibration
-    from clmfit.io.calibration_json import load_calibration
+    from clmfit.io.calibration_json import read_calibration
 
     if obj is None:
         return None
     if extended:
         return check_object(obj, name, (ExtendedCLM, ExtendedCalibrationResult),
                             load=load_extended_calibration)
-    return check_object(obj, name, (CLMParameters, CalibrationResult), load=load_calibration)
+    return check_object(obj, name, (CLMParameters, CalibrationResult), load=read_calibration)
 
 
 def _parameters(params, name: str = "params") -> CLMParameters | None:

@@ -3,7 +3,7 @@
 A sweep draws ``n`` soils (:func:`clmfit.surrogate.sampling.sample_soils`), computes for each the
 foundation spectra and the CLM calibration (:func:`clmfit.surrogate.sweep.calibrate_soil`,
 replaceable by any function of the same signature) and appends one row per soil to the dataset
-table (:mod:`clmfit.io.dataset_table`) as soon as it is finished.
+table (:mod:`clmfit.surrogate.dataset_table`) as soon as it is finished.
 
 Restarted with the same arguments, a sweep computes only the soils missing from the file; a soil
 whose computation raised is recorded with ``status`` ``failed`` and the error, and the sweep goes
@@ -32,7 +32,7 @@ import numpy as np
 
 from clmfit.errors import InputError
 from clmfit.files.atomic import atomic_write, check_output_path
-from clmfit.io.dataset_table import (
+from clmfit.surrogate.dataset_table import (
     COLUMNS,
     FAILED,
     FORMAT_KEY,

@@ -17,7 +17,7 @@ import numpy as np
 from clmfit import __version__
 from clmfit.errors import InputError
 from clmfit.fit import _CLM_CONSTRAINTS, DEFAULT_FMAX_HZ, MIN_BAND_FREQUENCIES, fit_clm
-from clmfit.io.dataset_table import FAILED, RELEASED_MASS, RESULT_COLUMNS
+from clmfit.surrogate.dataset_table import FAILED, RELEASED_MASS, RESULT_COLUMNS
 from clmfit.surrogate.predictor import INPUT_NAMES
 
 

@@ -157,9 +157,10 @@ def read_calibration_set(path, option: str, model: str, also: str | None = None)
     the calibration recorded (a poor fit, say) is warned again, one line naming the file, so
     that every command that uses the file says it.
     """
-    from clmfit.io.calibration_json import load_calibration
+    from clmfit.files.formats import get_format
 
-    calibration = load_calibration(path)  # the model checked here, to name the option
+    # the five-parameter reader; the model is checked here, to name the option
+    calibration = get_format("clmfit-calibration").read(path)
     found = calibration.model
     if found not in (model, also):
         raise InputError(f"{option} {path}: a {found} calibration (fit.model {found!r}); "

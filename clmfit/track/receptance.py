@@ -162,11 +162,11 @@ class TrackReceptance:
         return ax.figure
 
     def save(self, path) -> None:
-        """Write the point receptances as CSV
-        (:func:`clmfit.io.receptance_csv.write_receptance`)."""
-        from clmfit.io.receptance_csv import write_receptance
+        """Write the point receptances as CSV (format ``receptance-csv``,
+        :func:`clmfit.io.receptance_csv.write_receptance`)."""
+        from clmfit.files.formats import get_format
 
-        write_receptance(path, [self])
+        get_format("receptance-csv").write(path, [self])
 
 
 def cell_response(track: TrackParameters, omega, compliance, theta, offset_m: float) -> dict:
