@@ -25,7 +25,8 @@ SHIPPED = {
     "table": (EXAMPLES / "table.csv", "spectra"),
     "clmfit-dataset": (ROOT / "datasets" / "training.csv", "dataset"),
 }
-#: The results clmfit writes: a file of each (written by the commit the folder names).
+#: The results clmfit writes (by the commit the folder names) and the inputs it reads: a file of
+#: each.
 WRITTEN = ROOT / "tests" / "data" / "old_formats" / "1022ad8"
 RESULTS = {
     "clmfit-calibration": (WRITTEN / "clm.json", "calibration"),
@@ -37,6 +38,8 @@ RESULTS = {
     "receptance-summary": (WRITTEN / "receptance_summary.json", "receptance"),
     "run-csv": (WRITTEN / "run.csv", "run"),
     "run-json": (WRITTEN / "run.json", "run"),
+    "soils-csv": (ROOT / "tests" / "data" / "inputs" / "soils.csv", "soils"),
+    "irregularity-csv": (ROOT / "tests" / "data" / "inputs" / "irregularity.csv", "irregularity"),
 }
 
 

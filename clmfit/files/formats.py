@@ -272,6 +272,13 @@ register_format("run-json", "summary of a vehicle run, what clmfit simulate --js
                 (".json",), "clmfit.io.simulation_files:read_simulation_json",
                 "clmfit.io.simulation_files:write_run_json",
                 "clmfit.io.simulation_files:sniff_json", kind="run")
+register_format("soils-csv", "soils, one a row (E_pa,rho_kgm3,nu,beta_s), what clmfit predict "
+                "--csv reads (and writes, the parameters added)", (".csv",),
+                "clmfit.io.soils_csv:read_soils_csv", None, "clmfit.io.soils_csv:sniff",
+                kind="soils")
+register_format("irregularity-csv", "rail irregularity profile (x_m,z_m), what clmfit simulate "
+                "--irregularity reads", (".csv",), "clmfit.io.irregularity_csv:read_irregularity",
+                None, "clmfit.io.irregularity_csv:sniff", kind="irregularity")
 
 register_loader("spectra", "clmfit.io.load:load_spectra")
 register_loader("calibration", f"{_CAL}:load_calibration")

@@ -70,3 +70,10 @@ def read_irregularity(path) -> tuple[np.ndarray, np.ndarray]:
     if bad.size:
         raise InputError(f"{name}: x_m must increase strictly (row {bad[0] + 2} of the data)")
     return x, np.array(zs)
+
+
+def sniff(head: str) -> bool:
+    """Whether the first data line of a file is the irregularity header ``x_m,z_m``."""
+    from clmfit.files.csvtext import first_columns
+
+    return tuple(first_columns(head)) == COLUMNS

@@ -25,6 +25,11 @@ from clmfit.run.run_summary import SIGN_CONVENTION, simulation_summary  # noqa: 
 CSV_COLUMNS = ("t_s", "x_wheel_m", "rail_deflection_down_m", "sleeper_deflection_down_m",
                "foundation_deflection_down_m", "rail_under_wheel_down_m", "contact_force_n",
                "z_body_down_m", "z_bogie_down_m", "z_wheel_down_m", "irregularity_height_up_m")
+#: The same columns as clmfit wrote them before they named their sign (commit 220770c); the
+#: values were the same, and are read as :data:`CSV_COLUMNS`.
+OLD_CSV_COLUMNS = ("t_s", "x_wheel_m", "rail_deflection_m", "sleeper_m", "foundation_m",
+                   "rail_under_wheel_m", "contact_force_n", "z_body_m", "z_bogie_m", "z_wheel_m",
+                   "irregularity_m")
 
 
 def write_simulation_csv(path, cases, results, provenance=None) -> None:
@@ -108,7 +113,8 @@ class RunFile:
     ----------
     cases : dict
         Case label (``""`` for a file of one case written without a ``# set:`` line) →
-        {column of :data:`CSV_COLUMNS` → numpy.ndarray} [SI; deflections positive down].
+        {column of :data:`CSV_COLUMNS` → numpy.ndarray} [SI; deflections positive down]; an
+        old file's columns (:data:`OLD_CSV_COLUMNS`) under their current names.
     notes : dict
         Case label → where its set comes from (the ``# set:`` lines).
     provenance : clmfit.provenance.Provenance or None
@@ -149,7 +155,7 @@ def read_simulation_csv(path) -> RunFile:
     lines = data_lines(text)
     header = next(csv.reader([lines[0][1]])) if lines else []
     multi = header[:1] == ["case"]
-    if header[int(multi):] != list(CSV_COLUMNS):
+    if header[int(multi):] not in (list(CSV_COLUMNS), list(OLD_CSV_COLUMNS)):
         raise InputError(f"{name}: expected a vehicle-run CSV with the header "
                          f"{','.join(CSV_COLUMNS)}")
     rows: dict = {}
@@ -171,10 +177,12 @@ def sniff_csv(head: str) -> bool:
     from clmfit.files.csvtext import first_columns
 
     columns = first_columns(head)
-    return columns[-len(CSV_COLUMNS):] == list(CSV_COLUMNS) and len(columns) <= len(CSV_COLUMNS) + 1
+    return (columns[-len(CSV_COLUMNS):] in (list(CSV_COLUMNS), list(OLD_CSV_COLUMNS))
+            and len(columns) <= len(CSV_COLUMNS) + 1)
 
 
 def sniff_json(head: str) -> bool:
     """Whether the first lines of a file look like a vehicle run's JSON summary."""
-    return head.lstrip().startswith("{") and '"max_rail_deflection_down_m"' in head
+    return head.lstrip().startswith("{") and any(
+        f'"{key}"' in head for key in ("max_rail_deflection_down_m", "max_rail_deflection_m"))
 

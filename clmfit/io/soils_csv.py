@@ -101,3 +101,15 @@ def read_soils_csv(path):
         warnings.warn(f"{message}{f' (and {more} more row(s))' if more else ''}", ClmfitWarning,
                       stacklevel=2)
     return header, [fields for _, fields in rows], soils
+
+
+def sniff(head: str) -> bool:
+    """Whether a file looks like a soils CSV (what ``clmfit predict --csv`` reads, and writes
+    with the parameters added): the four soil columns, no layer thickness, no clmfit key."""
+    from clmfit.files.csvtext import first_columns
+    from clmfit.soil.properties import INPUT_NAMES
+
+    columns = first_columns(head)
+    return (set(INPUT_NAMES) <= set(columns) and "thickness_m" not in columns
+            and not any(line.lstrip("# ").startswith("clmfit-") for line in head.splitlines()
+                        if line.startswith("#")))
