@@ -184,3 +184,36 @@ def test_the_registry_knows_each_old_file_by_its_content(path, tmp_path):
     renamed = tmp_path / f"{path.stem}.unknown-suffix"
     renamed.write_bytes(path.read_bytes())
     assert find_format(renamed, kind=kind).name == name
+
+
+def test_a_format_is_asked_for_by_name_and_an_unknown_name_is_one_line():
+    from clmfit.errors import InputError
+
+    assert get_format("clmfit-forces").kind == "forces"
+    with pytest.raises(InputError, match=r"format 'forces': unknown; known formats: .*forces"):
+        get_format("forces")
+    with pytest.raises(InputError, match="reads it from a file only"):
+        get_format("clmfit-forces").decode({}, "x")
+
+
+def test_a_calibration_document_decodes_as_its_file_loads():
+    path = OLD / "1022ad8" / "clm.json"
+    doc = json.loads(path.read_text())
+    assert (clmfit.CalibrationResult.from_dict(doc, str(path)).to_dict(curves=True)
+            == clmfit.load_calibration(path).to_dict(curves=True))
+
+
+@pytest.mark.parametrize(("fmt", "text", "words"), [
+    ("receptance-csv", "freq_hz,foundation,position,re\n1,clm,sleeper,1\n", "with the header"),
+    ("receptance-csv", "freq_hz,foundation,position,re,im,mag,phase_deg\n1,clm,sleeper,x,0,0,0\n",
+     "line 2"),
+    ("run-csv", "t_s,x_wheel_m\n0,0\n", "with the header"),
+])
+def test_a_malformed_result_file_is_one_line_naming_it(fmt, text, words, tmp_path):
+    from clmfit.errors import InputError
+
+    bad = tmp_path / "bad.csv"
+    bad.write_text(text)
+    with pytest.raises(InputError, match=words) as info:
+        get_format(fmt).read(bad)
+    assert str(bad) in str(info.value) and "\n" not in str(info.value)

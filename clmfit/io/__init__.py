@@ -1,4 +1,8 @@
-"""Every reader and writer of clmfit: spectra CSV, FE exports, JSON results.
+"""The file formats of clmfit's objects: spectra CSV, FE exports, calibration JSON, transfer,
+forces, receptance and run files. Each format module imports its class; the classes save and
+load themselves through the registry of :mod:`clmfit.files.formats`, which names every reader
+and writer here. The generic helpers (atomic writes, text, CSV and JSON helpers) are in
+:mod:`clmfit.files`.
 
 Readers map the columns of a file to the standard names and SI units and return the same objects
 the numerics use; writers write atomically so an interrupted run leaves no half-written file.
