@@ -88,6 +88,8 @@ def test_extended_calibration(path, tmp_path):
     mine, theirs = back.to_dict(), r.to_dict()
     assert mine.pop("provenance")["soil"] == theirs.pop("provenance")["soil"]  # source: the file
     assert mine == theirs
+    get_format("clmfit-calibration-extended").write(tmp_path / "via.json", r)
+    assert (tmp_path / "via.json").read_text() == (tmp_path / "again.json").read_text()
 
 
 @pytest.mark.parametrize("path", _files("transfer.csv"))

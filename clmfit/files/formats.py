@@ -244,7 +244,7 @@ register_format("clmfit-calibration", "calibration JSON of a CLM or Lysmer fit",
                 f"{_CAL}:read_calibration", f"{_CAL}:write_calibration", f"{_CAL}:sniff",
                 kind="calibration", decoder=f"{_CAL}:calibration_from_doc")
 register_format("clmfit-calibration-extended", "calibration JSON of an extended CLM fit",
-                (".json",), f"{_CAL}:read_extended", f"{_CAL}:write_calibration",
+                (".json",), f"{_CAL}:read_extended", f"{_CAL}:write_extended",
                 f"{_CAL}:sniff_extended", kind="calibration", decoder=f"{_CAL}:extended_from_doc")
 register_format("clmfit-transfer", "transfer CSV v1, what clmfit soil --transfer writes",
                 (".csv",), "clmfit.io.transfer_csv:read_transfer",

@@ -61,16 +61,15 @@ def save_calibration(result: CalibrationResult, path, curves: bool = True) -> No
         fh.write("\n")
 
 
-def write_calibration(path, result, curves: bool = True) -> None:
-    """The registry's writer of both calibration formats: :func:`save_calibration` for a
-    :class:`CalibrationResult`, :meth:`ExtendedCalibrationResult.save
-    <clmfit.extended.result.ExtendedCalibrationResult.save>` for an extended one."""
-    from clmfit.extended.result import ExtendedCalibrationResult
+def write_calibration(path, result: CalibrationResult, curves: bool = True) -> None:
+    """The registry's writer of format ``clmfit-calibration`` (:func:`save_calibration`)."""
+    save_calibration(result, path, curves=curves)
 
-    if isinstance(result, ExtendedCalibrationResult):
-        result.save(path, curves=curves)
-    else:
-        save_calibration(result, path, curves=curves)
+
+def write_extended(path, result, curves: bool = True) -> None:
+    """The registry's writer of format ``clmfit-calibration-extended``
+    (:meth:`~clmfit.extended.result.ExtendedCalibrationResult.save`, which encodes itself)."""
+    result.save(path, curves=curves)
 
 
 def load_calibration(path, model: str | None = None):
