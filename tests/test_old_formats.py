@@ -219,3 +219,16 @@ def test_a_malformed_result_file_is_one_line_naming_it(fmt, text, words, tmp_pat
     with pytest.raises(InputError, match=words) as info:
         get_format(fmt).read(bad)
     assert str(bad) in str(info.value) and "\n" not in str(info.value)
+
+
+def test_one_load_for_every_kind():
+    from clmfit.files.formats import load
+
+    d = OLD / "1022ad8"
+    assert isinstance(load(d / "extended.json", "calibration"), clmfit.ExtendedCalibrationResult)
+    assert load(d / "clm.json", "calibration").model == "clm"
+    assert load(d / "spectra.csv", "spectra").freq_hz.size == 20
+    assert set(load(d / "run.csv", "run").cases) == {"clm", "lysmer"}
+    assert load(d / "run.json", "run") == json.loads((d / "run.json").read_text())
+    assert load(d / "receptance.csv", "receptance").results[0].foundation == "lysmer"
+    assert load(d / "forces.csv", "forces").F_N.shape[1] == 3

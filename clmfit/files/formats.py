@@ -15,7 +15,7 @@ Another package adds a format with :func:`register_format` (callables are accept
 This is how a class of clmfit saves and loads itself without importing its file format (which
 imports the class, a layer above it): it asks for its format by name, :func:`get_format`, and
 the format module is imported only then; :func:`loader` gives the one entry point of a kind
-(``load_spectra``, ``load_calibration``).
+(``load_spectra``, ``load_calibration``) and :func:`load` reads a file of any kind.
 """
 
 from __future__ import annotations
@@ -140,6 +140,15 @@ def register_loader(kind: str, ref) -> None:
 def loader(kind: str):
     """The entry point that reads any file of ``kind`` (imported on first use)."""
     return _resolve(_LOADERS[kind])
+
+
+def load(path, kind: str, **options):
+    """The object of one file of ``kind`` (``"transfer"``, ``"run"``, ...): the kind's entry
+    point where it has one (:func:`loader`: spectra, calibration), else the reader of the
+    format :func:`find_format` finds among the kind's."""
+    if kind in _LOADERS:
+        return loader(kind)(path, **options)
+    return find_format(path, kind=kind).read(path, **options)
 
 
 def formats(kind: str | None = None) -> tuple[Format, ...]:
