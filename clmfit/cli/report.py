@@ -200,7 +200,7 @@ def _read_info_file(path: str) -> dict:
     import os
     import tomllib
 
-    from clmfit.io.text import parse_json, read_text
+    from clmfit.files.text import parse_json, read_text
 
     suffix = Path(path).suffix.lower()
     if suffix not in (".json", ".toml"):
@@ -264,18 +264,18 @@ def _band(args) -> tuple:
 def _read_params(args) -> list:
     """The calibrations of --params and --lysmer-params (CalibrationResult, ``loaded_from``
     their file), each checked for its model."""
-    from clmfit.io.calibration_json import load_calibration
+    from clmfit.io.calibration_json import read_calibration
 
     files = []
     for path in args.params or ():
-        f = load_calibration(path)
+        f = read_calibration(path)
         if f.model == "lysmer":
             warnings.warn(f"--params {path}: a Lysmer calibration; give it with "
                           "--lysmer-params (--params takes it for one more release)",
                           ClmfitWarning, stacklevel=2)
         files.append(f)
     if args.lysmer_params:
-        f = load_calibration(args.lysmer_params)
+        f = read_calibration(args.lysmer_params)
         if f.model != "lysmer":
             raise InputError(f"--lysmer-params {args.lysmer_params}: a {f.model} calibration "
                              "(fit.model), expected a Lysmer one; give it with --params")
@@ -289,7 +289,7 @@ def _model(args):
     """The networks of --weights (the shipped ones by default); None with --no-networks."""
     if args.no_networks:
         return None
-    from clmfit.io.text import read_json
+    from clmfit.files.text import read_json
     from clmfit.surrogate.weights import load_weights
 
     if args.weights:  # the bounded reader first: size, nesting and number length

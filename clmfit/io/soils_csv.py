@@ -7,7 +7,7 @@
 
 All SI (E [Pa], ρ [kg/m³], ν [-], β [s]); other columns are kept and written back next to the
 prediction. Lines starting with ``#`` are comments. The columns of a direct calibration (those
-of a clmfit dataset, :data:`clmfit.io.dataset_table.RESULT_COLUMNS`) are renamed
+of a clmfit dataset, :data:`clmfit.surrogate.dataset_table.RESULT_COLUMNS`) are renamed
 ``direct_<name>`` in the output (:func:`output_columns`), so that no row mixes two sources.
 """
 
@@ -19,7 +19,7 @@ import warnings
 import numpy as np
 
 from clmfit.errors import ClmfitWarning, InputError
-from clmfit.io.csvtext import data_lines, parse_number
+from clmfit.files.csvtext import data_lines, parse_number
 
 #: Prefix of the input columns that hold a direct calibration, in the output CSV.
 DIRECT_PREFIX = "direct_"
@@ -28,7 +28,7 @@ DIRECT_PREFIX = "direct_"
 def output_columns(header, source: str) -> list:
     """The input columns as the output CSV names them: a direct calibration's get
     :data:`DIRECT_PREFIX`."""
-    from clmfit.io.dataset_table import RESULT_COLUMNS
+    from clmfit.surrogate.dataset_table import RESULT_COLUMNS
 
     out = [f"{DIRECT_PREFIX}{c}" if c in RESULT_COLUMNS else c for c in header]
     clash = sorted({c for c in out if out.count(c) > 1})
@@ -55,7 +55,7 @@ def read_soils_csv(path):
     soils : numpy.ndarray, shape (n, 4)
         E [Pa], ρ [kg/m³], ν [-], β [s] of each row.
     """
-    from clmfit.io.text import read_text
+    from clmfit.files.text import read_text
     from clmfit.soil.properties import INPUT_NAMES, check_property
 
     name = str(path)
@@ -101,3 +101,15 @@ def read_soils_csv(path):
         warnings.warn(f"{message}{f' (and {more} more row(s))' if more else ''}", ClmfitWarning,
                       stacklevel=2)
     return header, [fields for _, fields in rows], soils
+
+
+def sniff(head: str) -> bool:
+    """Whether a file looks like a soils CSV (what ``clmfit predict --csv`` reads, and writes
+    with the parameters added): the four soil columns, no layer thickness, no clmfit key."""
+    from clmfit.files.csvtext import first_columns
+    from clmfit.soil.properties import INPUT_NAMES
+
+    columns = first_columns(head)
+    return (set(INPUT_NAMES) <= set(columns) and "thickness_m" not in columns
+            and not any(line.lstrip("# ").startswith("clmfit-") for line in head.splitlines()
+                        if line.startswith("#")))

@@ -157,9 +157,10 @@ def read_calibration_set(path, option: str, model: str, also: str | None = None)
     the calibration recorded (a poor fit, say) is warned again, one line naming the file, so
     that every command that uses the file says it.
     """
-    from clmfit.io.calibration_json import load_calibration
+    from clmfit.files.formats import get_format
 
-    calibration = load_calibration(path)  # the model checked here, to name the option
+    # the five-parameter reader; the model is checked here, to name the option
+    calibration = get_format("clmfit-calibration").read(path)
     found = calibration.model
     if found not in (model, also):
         raise InputError(f"{option} {path}: a {found} calibration (fit.model {found!r}); "
@@ -196,7 +197,7 @@ def read_extended_calibration(path, option: str):
     """The extended calibration of a JSON (its warnings repeated), or None when the file is of
     another model (see :func:`read_extended_set`)."""
     from clmfit.extended.result import MODEL, ExtendedCalibrationResult
-    from clmfit.io.json_params import read_json_object
+    from clmfit.files.json_params import read_json_object
 
     doc = read_json_object(path, "calibration results")
     fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
