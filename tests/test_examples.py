@@ -160,7 +160,7 @@ def test_predict_parameters_is_not_stale(runs):
 
 
 def test_track_receptance_static_limit_and_library_values(runs):
-    """Winkler at 1 Hz against the static beam on the two-layer support (design notes):
+    """Winkler at 1 Hz against the static beam on the two-layer support (docs/design.md):
     α(0) = 1/(8 EI β³), β = (s/4EI)^{1/4}, s = (k_p k_b/(k_p + k_b))/L; within 2 % (the
     sleepers are discrete; 1 Hz is quasi-static). CLM and half-space as the library gives."""
     stdout = runs["track_receptance"][0][1]

@@ -39,7 +39,7 @@ def chain_spectra(params, freq_hz, n, spacing=0.6):
 
 
 def smeared(track):
-    """Continuous beam on the two-layer support smeared per metre (design notes formula)."""
+    """Continuous beam on the two-layer support smeared per metre (docs/design.md, closed forms)."""
     w = 2 * np.pi * FREQ
     return continuous_beam_receptance(
         track.EI, track.mass_per_length, continuous_support_stiffness(track, w), w
@@ -81,7 +81,7 @@ def test_winkler_matches_continuous_beam_on_two_layer_support():
     w = 2 * np.pi * 1e-3
     s = continuous_support_stiffness(TRACK, w)
     beta = (s.real / (4 * TRACK.EI)) ** 0.25
-    alpha_static = 1 / (8 * TRACK.EI * beta**3)  # design notes: 1/(8 EI β³)
+    alpha_static = 1 / (8 * TRACK.EI * beta**3)  # docs/design.md: 1/(8 EI β³)
     for pos in ("sleeper", "midspan"):
         assert abs(static.point[pos][0].real / alpha_static - 1) < 0.01
 

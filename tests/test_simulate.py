@@ -38,7 +38,7 @@ def run_cli():
 # --- contact ---------------------------------------------------------------------------------
 
 def test_hertz_constant_for_the_paper_radii():
-    # design notes: C_H ≈ 9e10 N/m^1.5 for R_w = 0.46 m, R_r = 0.30 m, steel; "about" → 6 %
+    # docs/design.md: C_H ≈ 9e10 N/m^1.5 for R_w = 0.46 m, R_r = 0.30 m, steel; "about" → 6 %
     assert hertz_constant(0.46, 0.30) == pytest.approx(9e10, rel=0.06)
 
 

@@ -127,7 +127,7 @@ def test_a_long_run_prints_its_estimate_first_unless_quiet(tmp_path, capsys, mon
 
 
 def test_nu_zero_is_accepted_with_a_warning_and_solved_exactly(tmp_path, capsys):
-    # Static check at ν = 0 against the closed form of the design notes: for a point load far
+    # Static check at ν = 0 against the closed form in docs/design.md: for a point load far
     # from a small patch w = P(1 − ν²)/(πEr); ν = 0 is not a special case of the kernel.
     out = tmp_path / "s.csv"
     argv = ["soil", "--E", "160e6", "--rho", "1600", "--nu", "0", "--beta", "4e-4", "--n", "8",

@@ -1,4 +1,4 @@
-"""Static limit of the soil solver against the Boussinesq corner formula (design notes).
+"""Static limit of the soil solver against the Boussinesq corner formula (docs/design.md).
 
 Reference: the displacement of a uniformly loaded rectangle a×b is, by superposition of the
 corner formula w = (1 − ν²)q/(πE)·[A asinh(B/A) + B asinh(A/B)], the closed form below; its mean
