@@ -5,7 +5,8 @@ import sys
 
 def run() -> int:
     """The program: :func:`clmfit.cli.main` on ``sys.argv``; a Ctrl-C before its handlers are
-    in place (while :mod:`clmfit.cli` itself is imported) is one line and exit 130 too."""
+    in place (while :mod:`clmfit.cli` itself is imported) is one line and exit 130 too.
+    """
     try:
         from clmfit.cli import main
 

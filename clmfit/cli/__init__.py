@@ -135,7 +135,8 @@ def _on_sigint(signum, frame):
 @contextlib.contextmanager
 def _signals_as_exceptions(restore: bool = True):
     """SIGTERM and SIGINT as :class:`Terminated` and KeyboardInterrupt inside the block; with
-    ``restore=False`` (the program) the handlers stay, in their final state, when it ends."""
+    ``restore=False`` (the program) the handlers stay, in their final state, when it ends.
+    """
     _signalled.clear()
     _final.clear()
     _late.clear()
@@ -190,7 +191,8 @@ def _run(args) -> int:
 def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 success, 2 bad input, 1 failure, 130
     Ctrl-C, 143 SIGTERM). Without ``argv`` it is the program: ``sys.argv``, and the signal
-    handlers are left in place (in their final state) for the rest of the process."""
+    handlers are left in place (in their final state) for the rest of the process.
+    """
     program = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
     # the top level has no option but --version/--help, so a first word that names a

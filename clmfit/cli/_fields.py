@@ -71,7 +71,8 @@ def option_of(error) -> str | None:
 
 def as_option(error):
     """``error`` with the library's parameter name that starts its message (``speed_kmh = -3:
-    ...``) replaced by the option the user typed (``--speed = -3: ...``); else ``error``."""
+    ...``) replaced by the option the user typed (``--speed = -3: ...``); else ``error``.
+    """
     option, text = option_of(error), str(error)
     if option is None or not text.startswith(f"{error.field} "):
         return error

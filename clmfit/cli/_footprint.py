@@ -1,5 +1,6 @@
 """The footprint options of the commands that compute spectra (``clmfit soil``, ``clmfit
-dataset``): footprint preset or size, flexible or rigid foundation, receiver, welding."""
+dataset``): footprint preset or size, flexible or rigid foundation, receiver, welding.
+"""
 
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ FOOTPRINT_OPTIONS = {"footprint": "--footprint", "ballast_depth_m": "--ballast-d
 
 def add_footprint_args(group) -> None:
     """``--footprint``, ``--ballast-depth``, ``--spread-slope``, ``--foundation``,
-    ``--welded`` and ``--receiver`` (see docs/soil.md)."""
+    ``--welded`` and ``--receiver`` (see docs/soil.md).
+    """
     group.add_argument("--footprint", default="rail-seat", metavar="NAME",
                        help=f"{' | '.join(PRESETS)} (default rail-seat: 0.25 x 0.40 m, one rail)")
     group.add_argument("--ballast-depth", type=float, metavar="M",
@@ -41,7 +43,8 @@ def foundations_from_args(args, spacing_m: float, n: int, patch_x_m=None, patch_
                           row_options=None) -> Foundations:
     """The validated foundations of the footprint options on a row of ``2n + 1`` foundations
     at ``spacing_m`` [m]; ``patch_x_m``/``patch_y_m`` [m] replace the preset's sizes;
-    ``row_options`` names the row's own options in messages."""
+    ``row_options`` names the row's own options in messages.
+    """
     fp = make_footprint(args.footprint, patch_x_m, patch_y_m, args.ballast_depth,
                         args.spread_slope, FOOTPRINT_OPTIONS)
     geometry = Foundations(spacing_m, n, fp.patch_x_m, fp.patch_y_m, args.foundation,

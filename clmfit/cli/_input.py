@@ -102,7 +102,8 @@ def load_input(args, paths) -> Spectra:
 
 def add_allow_mismatch(parser) -> None:
     """Add ``--allow-mismatch``: combine inputs of different soils or sleeper pitches, with a
-    warning (they are refused by default)."""
+    warning (they are refused by default).
+    """
     parser.add_argument("--allow-mismatch", action="store_true",
                         help="combine inputs of different soils or sleeper pitches anyway, "
                              "with a warning (refused by default)")

@@ -1,5 +1,6 @@
 """The track options of the commands that build a track (``receptance``, ``simulate``,
-``report``): ``--track`` (a JSON of track parameters) and ``--rail`` (the rail model)."""
+``report``): ``--track`` (a JSON of track parameters) and ``--rail`` (the rail model).
+"""
 
 from __future__ import annotations
 

@@ -104,7 +104,8 @@ def _describe(model) -> str:
 
 def _warn_range(model, soils, values) -> list[str]:
     """Warn, one line each, of predictions that break the constraints, soils outside the
-    training range and soils whose direct fit would be poor; return the lines."""
+    training range and soils whose direct fit would be poor; return the lines.
+    """
     from clmfit.surrogate.fit_quality import poor_fit_line
     from clmfit.surrogate.predictor import INPUT_NAMES, violates_constraints
 
@@ -126,7 +127,8 @@ def _warn_range(model, soils, values) -> list[str]:
 
 def _provenance(model, args, soil=None, inputs=()):
     """The prediction's provenance: the soil, the predicted set, the networks' geometry and
-    band, the weights file."""
+    band, the weights file.
+    """
     import hashlib
     from importlib import resources
 

@@ -141,7 +141,8 @@ def _frequencies(args, spectra):
 
 def _read_sets(args, files: dict) -> dict:
     """The CLM and Lysmer sets of --params and --lysmer-params, by model; ``files`` gets each
-    model's calibration (for its provenance)."""
+    model's calibration (for its provenance).
+    """
     params = {}
     for path in args.params:
         extended = read_extended_calibration(path, "--params")
@@ -210,7 +211,8 @@ def _foundations(args, track, params, wanted) -> tuple:
 
 def _calibrate(args, spectra, wanted, params, info, track, files) -> None:
     """Calibrate on --soil the sets not read from files (into ``params``, their results into
-    ``files``) and say so."""
+    ``files``) and say so.
+    """
     if EXTENDED in wanted and EXTENDED not in params:
         fit = extended_calibration_study(spectra, fmin_hz=args.fit_fmin, fmax_hz=args.fit_fmax,
                                          track=track)
@@ -281,7 +283,8 @@ def run(args) -> int:
 
 def receptance_provenance(args, wanted, files, spectra, track, freq):
     """The receptance's provenance, after checking that its sets and spectra are of one soil
-    and pitch; each set used beyond the band it was fitted on is warned about (extrapolated)."""
+    and pitch; each set used beyond the band it was fitted on is warned about (extrapolated).
+    """
     from clmfit.studies.simulation import sets_provenance
 
     sets = [(name, getattr(files.get(name), "loaded_from", "") or "", files.get(name))

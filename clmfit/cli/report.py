@@ -263,7 +263,8 @@ def _band(args) -> tuple:
 
 def _read_params(args) -> list:
     """The calibrations of --params and --lysmer-params (CalibrationResult, ``loaded_from``
-    their file), each checked for its model."""
+    their file), each checked for its model.
+    """
     from clmfit.io.calibration_json import load_calibration
 
     files = []

@@ -1,5 +1,6 @@
 """``clmfit simulate``: a vehicle running over the track on a Winkler, Lysmer, CLM or extended
-CLM foundation."""
+CLM foundation.
+"""
 
 from __future__ import annotations
 

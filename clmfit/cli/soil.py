@@ -283,7 +283,8 @@ def run(args) -> int:
 
 def with_writing(cost, rows: int):
     """``cost`` with the writing of a transfer CSV of ``rows`` rows added (its time and its
-    table's memory, which the computation's peak has released by then)."""
+    table's memory, which the computation's peak has released by then).
+    """
     return dataclasses.replace(cost, seconds=cost.seconds + WRITE_ROW_S * rows,
                                memory_bytes=max(cost.memory_bytes, WRITE_ROW_BYTES * rows
                                                 + 16.0 * rows))
@@ -302,7 +303,8 @@ def geometry_from_args(args) -> Foundations:
 
 def transfer_request(args):
     """The distances of ``--distances`` when ``--transfer`` is given (None otherwise);
-    InputError for an incomplete request or none at all."""
+    InputError for an incomplete request or none at all.
+    """
     if args.output is None and args.transfer is None:
         raise InputError("nothing to write: give -o SPECTRA.csv, --transfer TRANSFER.csv "
                          "--distances Y1,Y2,.., or both")

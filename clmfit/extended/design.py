@@ -72,7 +72,8 @@ PASSIVITY_PER_DECADE = 12
 def passivity_omega(omega_band, poles, per_decade: int = PASSIVITY_PER_DECADE) -> np.ndarray:
     """Frequencies [rad/s] where passivity is imposed: log-spaced ``per_decade`` from
     :data:`PASSIVITY_DECADES` below to as many above the band, and each pole's natural
-    frequency |a| and |a| ± Re a (where a lightly damped pair has its narrow resonance)."""
+    frequency |a| and |a| ± Re a (where a lightly damped pair has its narrow resonance).
+    """
     span = 10.0**PASSIVITY_DECADES
     lo, hi = float(np.min(omega_band)) / span, float(np.max(omega_band)) * span
     grid = np.geomspace(lo, hi, int(np.ceil(per_decade * np.log10(hi / lo))) + 1)

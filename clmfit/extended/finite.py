@@ -69,7 +69,8 @@ def _gershgorin(ab) -> float:
 def below(Y, n: int, floor) -> np.ndarray:
     """Whether y_0 I + Σ_k y_k L_k has an eigenvalue below ``floor``, for each row y of Y:
     exactly, by a Cholesky factorisation of the matrix less ``floor`` I (O(n K²)), where its
-    Gershgorin bound does not already decide."""
+    Gershgorin bound does not already decide.
+    """
     from scipy.linalg import LinAlgError, cholesky_banded
 
     Y = np.atleast_2d(np.asarray(Y, dtype=float))
@@ -88,7 +89,8 @@ def below(Y, n: int, floor) -> np.ndarray:
 
 def least_eigenvalue(y, n: int) -> tuple[float, int]:
     """The least eigenvalue of y_0 I + Σ_k y_k L_k and the sleeper (0-based) where its mode
-    is largest (three steps of inverse iteration)."""
+    is largest (three steps of inverse iteration).
+    """
     from scipy.linalg import eigvals_banded, solveh_banded
 
     ab = banded(y, n)
@@ -104,7 +106,8 @@ def least_eigenvalue(y, n: int) -> tuple[float, int]:
 
 def _measure(Y, n: int) -> np.ndarray:
     """λ_min / S of each row's matrix on min(n, :data:`REFINE_SLEEPERS`) sleepers, or its
-    Gershgorin bound where that is above −ROUND_OFF: where along ω to look."""
+    Gershgorin bound where that is above −ROUND_OFF: where along ω to look.
+    """
     from scipy.linalg import eigvals_banded
 
     Y = np.atleast_2d(np.asarray(Y, dtype=float))
@@ -123,7 +126,8 @@ def _measure(Y, n: int) -> np.ndarray:
 def finite_violation(model: ExtendedCLM, n: int, band_rad_s) -> str | None:
     """What makes ``model`` not passive on a track of ``n`` sleepers with free ends, in words
     (the matrix, its least eigenvalue, the sleeper its mode is largest at, the frequency), or
-    None (module docstring)."""
+    None (module docstring).
+    """
     place = f"on {n} sleepers with free ends"
 
     def mode(y) -> tuple[str, str]:
@@ -154,7 +158,8 @@ def finite_violation(model: ExtendedCLM, n: int, band_rad_s) -> str | None:
 
 def check_finite_passive(model: ExtendedCLM, n: int, source: str, band_rad_s) -> None:
     """Raise :class:`~clmfit.errors.InputError` (one line naming ``source``, the matrix and
-    the frequency) unless ``model`` is passive on ``n`` sleepers (:func:`finite_violation`)."""
+    the frequency) unless ``model`` is passive on ``n`` sleepers (:func:`finite_violation`).
+    """
     from clmfit.errors import InputError
 
     why = finite_violation(model, n, band_rad_s)

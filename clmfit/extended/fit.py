@@ -102,7 +102,8 @@ def _checked(spectra: Spectra, fmin, fmax, neighbours, order, tolerance) -> Spec
 def _checked_impedance(band: Spectra, theta) -> np.ndarray:
     """The soil's Floquet impedance 1/C on the fit grid [N/m], refused (naming the first
     frequency and phase) where it is not finite or outside the impedances a soil can have
-    (:data:`clmfit.fit.PLAUSIBLE_IMPEDANCE_N_M`): the fit's weights 1/|1/C|² would overflow."""
+    (:data:`clmfit.fit.PLAUSIBLE_IMPEDANCE_N_M`): the fit's weights 1/|1/C|² would overflow.
+    """
     from clmfit.fit import PLAUSIBLE_IMPEDANCE_N_M
 
     lo, hi = PLAUSIBLE_IMPEDANCE_N_M
@@ -121,14 +122,16 @@ def _checked_impedance(band: Spectra, theta) -> np.ndarray:
 
 def fit_memory(n_freq: int, neighbours: int, order: int) -> float:
     """Estimated peak memory [bytes] of fitting K = ``neighbours``, ``order`` poles on
-    ``n_freq`` frequencies: every copy of the design's (K+1)(2+order) columns counted."""
+    ``n_freq`` frequencies: every copy of the design's (K+1)(2+order) columns counted.
+    """
     cols = (neighbours + 1) * (2 + order)
     return 8.0 * cols * (FIT_COPIES * n_freq * N_THETA_FIT + PASSIVITY_ROWS)
 
 
 def check_fit_memory(band: Spectra, neighbours: int, order: int) -> None:
     """Raise :class:`InputError`, before any work, for a fit estimated above
-    :data:`MAX_FIT_BYTES` (the largest size it would try)."""
+    :data:`MAX_FIT_BYTES` (the largest size it would try).
+    """
     need = fit_memory(band.freq_hz.size, neighbours, order)
     if need > MAX_FIT_BYTES:
         raise InputError(

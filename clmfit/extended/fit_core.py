@@ -162,7 +162,8 @@ def fit_fixed(omega, theta, P, K: int, order: int, poles=None,
 
 def check_band(omega) -> np.ndarray:
     """The band [rad/s] whose passivity a chain is checked over: :data:`CHECK_BAND_RAD_S` and
-    the fit's band ``omega`` [rad/s]."""
+    the fit's band ``omega`` [rad/s].
+    """
     return np.array([min(CHECK_BAND_RAD_S[0], float(np.min(omega))),
                      max(CHECK_BAND_RAD_S[1], float(np.max(omega)))])
 
@@ -170,7 +171,8 @@ def check_band(omega) -> np.ndarray:
 def _exact_rows(model: ExtendedCLM, omega, col) -> np.ndarray:
     """Unit passivity rows at the (θ, ω) where ``model`` breaks passivity exactly in θ
     (:func:`clmfit.extended.passivity.negative_points`): the cutting planes of the last rounds,
-    so that the chain the fit returns passes the check a file's chain gets."""
+    so that the chain the fit returns passes the check a file's chain gets.
+    """
     from clmfit.extended.passivity import negative_points
 
     found = negative_points(model, check_band(omega))
@@ -206,7 +208,8 @@ def weighted_system(omega, theta, P, K: int, poles):
 
 def _starting_rows(G, n_theta: int) -> np.ndarray:
     """The cutting-plane loop's first rows: Im P ≥ 0 at every 4th phase of every 3rd frequency
-    of the passivity grid, and every limit row (the last 3·n_theta + 1)."""
+    of the passivity grid, and every limit row (the last 3·n_theta + 1).
+    """
     n_grid = G.shape[0] - 3 * n_theta - 1
     grid = np.arange(n_grid).reshape(-1, n_theta)[::3, ::4].ravel()
     return np.vstack([G[grid], G[n_grid:]])
@@ -280,7 +283,8 @@ def _ratio(P) -> np.ndarray:
 
 def passivity_margin(model: ExtendedCLM, omega, theta) -> float:
     """min Im P/|P| over a grid and at its refined minima (:func:`refined_minima`)
-    (dimensionless; ≥ 0 means no negative dissipation found there)."""
+    (dimensionless; ≥ 0 means no negative dissipation found there).
+    """
     grid = float(np.min(_ratio(model.stiffness(omega, theta))))
     found = refined_minima(model, omega, theta)[2]
     return min(grid, float(found.min())) if found.size else grid

@@ -92,7 +92,8 @@ POLE_LIMITS_RAD_S = (1e-6, 1e9)
 
 def check_poles(poles) -> np.ndarray:
     """The poles as a complex array, refused unless stable (Re < 0) with Im ≥ 0 and
-    |a| within :data:`POLE_LIMITS_RAD_S`."""
+    |a| within :data:`POLE_LIMITS_RAD_S`.
+    """
     a = np.asarray(poles, dtype=complex).ravel()
     if np.any(~np.isfinite(a)) or np.any(a.real >= 0) or np.any(a.imag < 0):
         raise InputError("extended CLM poles: expected finite poles with Re < 0 (stable) and "
@@ -103,7 +104,8 @@ def check_poles(poles) -> np.ndarray:
 
 def check_pole_range(poles, source: str) -> None:
     """Raise :class:`InputError`, naming ``source`` and the pole, unless every |a| lies in
-    :data:`POLE_LIMITS_RAD_S` [rad/s]."""
+    :data:`POLE_LIMITS_RAD_S` [rad/s].
+    """
     lo, hi = POLE_LIMITS_RAD_S
     a = np.asarray(poles, dtype=complex).ravel()
     size = np.abs(a)
@@ -208,7 +210,8 @@ class ExtendedCLM:
     def from_dict(cls, d: dict, source: str = "extended CLM") -> ExtendedCLM:
         """Inverse of :meth:`as_dict`, read as strictly as a train file: unknown or missing
         keys, and values that are not JSON numbers (``"1e6"``, ``true``), are an
-        :class:`InputError` naming the key."""
+        :class:`InputError` naming the key.
+        """
         shape = "expected m_f, poles [{re, im}], terms [{k, d, ...}]"
         if not isinstance(d, dict):
             raise InputError(f"{source}: expected an object; {shape}")

@@ -179,7 +179,8 @@ def lowest(a, floor) -> tuple[np.ndarray, np.ndarray]:
 def _polished(a, value, theta, h) -> tuple[np.ndarray, np.ndarray]:
     """Newton steps on f'(θ) = 0 from the phases ``theta`` of the least values ``value``,
     within ±h [rad] of them; a step is kept only where it lowers f, so the result is still a
-    value f takes, nearer its minimum (a sharper cutting plane for the fit)."""
+    value f takes, nearer its minimum (a sharper cutting plane for the fit).
+    """
     k = np.arange(a.shape[1], dtype=float)
     start = theta.copy()
     for _ in range(POLISH_STEPS):
@@ -243,7 +244,8 @@ def check_frequencies(model: ExtendedCLM, band_rad_s) -> np.ndarray:
 
 def _dissipation(model: ExtendedCLM, omega) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """min over θ of Im P(θ, ω) / S(ω) at each ω (as :func:`lowest` gives it: exact where it
-    is near −:data:`ROUND_OFF`), where, and S [N/m]."""
+    is near −:data:`ROUND_OFF`), where, and S [N/m].
+    """
     y = model.terms(omega).imag
     a = cosine_coefficients(y)
     s = _scale(y)
@@ -260,7 +262,8 @@ def _dissipation(model: ExtendedCLM, omega) -> tuple[np.ndarray, np.ndarray, np.
 def _refined(model: ExtendedCLM, omega, h, measure=None) -> np.ndarray:
     """Golden-section refinements along log ω of the interior local minima of h below
     :data:`REFINE_BELOW` (and not already negative: those are found); h = ``measure``(ω),
-    by default min_θ Im P / S (:func:`_dissipation`)."""
+    by default min_θ Im P / S (:func:`_dissipation`).
+    """
     if measure is None:
         def measure(w):
             return _dissipation(model, w)[0]
@@ -322,7 +325,8 @@ def negative_points(model: ExtendedCLM, band_rad_s) -> dict:
 
 def passivity_violation(model: ExtendedCLM, band_rad_s) -> str | None:
     """What makes ``model`` not passive, in words with the (θ, ω) where, or None
-    (:func:`negative_points`)."""
+    (:func:`negative_points`).
+    """
     if model.m_f < 0:
         return f"m_f = {model.m_f:.4g} kg < 0 (a negative mass at high frequency)"
     found = _limit_points(model)  # cheap: decided before the frequencies are searched
@@ -346,7 +350,8 @@ def passivity_violation(model: ExtendedCLM, band_rad_s) -> str | None:
 def check_passive_exactly(model: ExtendedCLM, source: str, band_rad_s) -> None:
     """Raise :class:`~clmfit.errors.InputError` (one line naming ``source`` and the (θ, ω) of
     the violation) unless ``model`` has poles in range and is passive
-    (:func:`passivity_violation`)."""
+    (:func:`passivity_violation`).
+    """
     from clmfit.errors import InputError
 
     check_pole_range(model.poles, f"{source}: extended CLM poles")

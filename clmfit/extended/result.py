@@ -6,6 +6,9 @@ mass, spring and dashpot and the two dofs it joins, :mod:`clmfit.extended.realis
 ``fit`` (band, weighting, errors, passivity margin, solver, tolerance) and every ``candidates``
 size tried with its errors; ``curves`` (the soil impedance on the fit grid) lets a reloaded
 result plot. :func:`load_extended_calibration` reads it back.
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 277 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ PLOT_THETA = (0.0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi)
 class Candidate:
     """One size tried: K, order (None: every P_k free at every frequency, the floor of that K),
     coefficients, relative impedance error (RMS, max), track receptance error (RMS, max),
-    passivity margin (min Im P/|P| on the check grid) and the solver (or why it failed)."""
+    passivity margin (min Im P/|P| on the check grid) and the solver (or why it failed).
+    """
 
     K: int
     order: int | None
@@ -109,7 +113,8 @@ class ExtendedCalibrationResult:
     @property
     def provenance(self):
         """Where the calibration came from (:func:`clmfit.provenance.of_calibration`): the
-        soil, the chain, the pitch, the band fitted (the band it holds for), the spectra."""
+        soil, the chain, the pitch, the band fitted (the band it holds for), the spectra.
+        """
         from clmfit.provenance import of_calibration
 
         f = self.freq_hz[np.isfinite(self.freq_hz)]
@@ -176,7 +181,8 @@ class ExtendedCalibrationResult:
 
     def _asked(self) -> str:
         """``; asked for …`` when the band requested reaches beyond the spectra's frequencies
-        by more than a step (the fit and its verdict hold on the band above only)."""
+        by more than a step (the fit and its verdict hold on the band above only).
+        """
         f = self.freq_hz
         if f.size < 2:
             return ""

@@ -30,7 +30,8 @@ REAL_POLE_RTOL = 1e-8
 def starting_poles(omega_min: float, omega_max: float, order: int) -> np.ndarray:
     """Starting poles over the band: lightly damped pairs −β/100 ± iβ, β log-spaced from
     ``omega_min`` to ``omega_max`` [rad/s], and one real pole −√(ω_min ω_max) for an odd
-    ``order``; one of each pair (Im > 0) is returned."""
+    ``order``; one of each pair (Im > 0) is returned.
+    """
     pairs = order // 2
     beta = np.geomspace(omega_min, omega_max, pairs) if pairs > 1 else np.array(
         [np.sqrt(omega_min * omega_max)] * pairs)
@@ -42,7 +43,8 @@ def starting_poles(omega_min: float, omega_max: float, order: int) -> np.ndarray
 
 def partial_fractions(s, poles) -> np.ndarray:
     """Real-form partial fractions φ_n(s): 1/(s − a) for a real pole, and
-    1/(s − a) + 1/(s − a*), i/(s − a) − i/(s − a*) for a pair; shape (nf, order)."""
+    1/(s − a) + 1/(s − a*), i/(s − a) − i/(s − a*) for a pair; shape (nf, order).
+    """
     s = np.asarray(s, dtype=complex)[:, None]
     cols = []
     for a in poles:

@@ -375,7 +375,8 @@ def sniff(head: str) -> bool:
 def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_abaqus_report` of one or more reports, which need a node table (for
-    :func:`clmfit.io.load_spectra`)."""
+    :func:`clmfit.io.load_spectra`).
+    """
     paths = as_paths(paths)
     if nodes is None:
         raise InputError(

@@ -196,7 +196,8 @@ def fast_number_array(body: str, n_columns: int) -> np.ndarray | None:
     """The data rows of ``body`` as one float array by numpy's C parser, or None when any of
     them is not plainly ``n_columns`` finite numbers (a comment, a carriage return, a bad or
     missing cell, NaN): the caller then reads them with :func:`number_array`, which names the
-    line and column of the first fault."""
+    line and column of the first fault.
+    """
     import io
 
     if COMMENT in body or "\r" in body:

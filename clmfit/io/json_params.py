@@ -27,7 +27,8 @@ def read_json_object(path, what: str) -> dict:
 
 def check_keys(values: dict, known, source: str, note: str = "") -> None:
     """Raise :class:`InputError` naming the keys of ``values`` that are not in ``known``
-    (and ``note``, a parenthesis after the list of the known ones)."""
+    (and ``note``, a parenthesis after the list of the known ones).
+    """
     unknown = sorted(set(values) - set(known))
     if unknown:
         raise InputError(f"{source}: unknown key(s) {', '.join(unknown)}; expected some of "
@@ -74,5 +75,6 @@ def numeric_fields(values: dict, cls, source: str, required=()) -> dict:
 def check_physical(obj, source: str, may_be_zero=(), text=()) -> None:
     """Every numeric field of dataclass ``obj`` (or of a mapping of fields) finite and
     positive (>= 0 for ``may_be_zero``; ``text`` the string fields of a mapping):
-    :func:`clmfit.checks.check_fields`."""
+    :func:`clmfit.checks.check_fields`.
+    """
     check_fields(obj, source, may_be_zero, text=text)

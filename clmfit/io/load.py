@@ -21,13 +21,15 @@ from clmfit.spectra import Spectra
 
 def detect_format(path) -> str:
     """The registry's name of one spectra input's format (``"spectra-csv"``, ``"abaqus"``,
-    ``"table"``, …)."""
+    ``"table"``, …).
+    """
     return find_format(path).name
 
 
 def spectra_arg(value, name: str = "spectra") -> Spectra:
     """``value`` if it is a :class:`~clmfit.spectra.Spectra`, the spectra of the file if it is
-    a path; :class:`InputError` naming ``name`` otherwise."""
+    a path; :class:`InputError` naming ``name`` otherwise.
+    """
     return check_object(value, name, Spectra, load=load_spectra)
 
 

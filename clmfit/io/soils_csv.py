@@ -27,7 +27,8 @@ DIRECT_PREFIX = "direct_"
 
 def output_columns(header, source: str) -> list:
     """The input columns as the output CSV names them: a direct calibration's get
-    :data:`DIRECT_PREFIX`."""
+    :data:`DIRECT_PREFIX`.
+    """
     from clmfit.io.dataset_table import RESULT_COLUMNS
 
     out = [f"{DIRECT_PREFIX}{c}" if c in RESULT_COLUMNS else c for c in header]

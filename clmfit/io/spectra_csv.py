@@ -155,7 +155,8 @@ def sniff(head: str) -> bool:
 def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_spectra` of one file, refusing the options of FE exports (for
-    :func:`clmfit.io.load_spectra`)."""
+    :func:`clmfit.io.load_spectra`).
+    """
     paths = as_paths(paths)
     given = [opt for opt, val in (("--nodes", nodes), ("--spacing", spacing_m),
                                   ("--force", force_n),

@@ -237,7 +237,8 @@ def sniff(head: str) -> bool:
 def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_table` of one file, which needs a column map (for
-    :func:`clmfit.io.load_spectra`)."""
+    :func:`clmfit.io.load_spectra`).
+    """
     paths = as_paths(paths)
     if columns is None:
         raise InputError(

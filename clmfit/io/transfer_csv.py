@@ -55,7 +55,8 @@ WRITE_ROW_BYTES = 80.0
 
 def check_transfer_rows(shape, what: str = "the transfer CSV") -> int:
     """Raise :class:`InputError` when a table of ``shape`` (frequencies, distances, offsets)
-    has more rows than :func:`read_transfer` reads; return the rows."""
+    has more rows than :func:`read_transfer` reads; return the rows.
+    """
     nf, nd, nx = (int(v) for v in shape)
     rows = nf * nd * nx
     if rows > MAX_ROWS:

@@ -288,7 +288,8 @@ def write_report(doc: Document, prefix) -> tuple[Path, Path]:
 
 def _remove_new_folder(folder: Path, targets) -> None:
     """Remove the folder this report created, with its own temporary files (a batch may still
-    hold them when the signal held over the writing is raised) and nothing else."""
+    hold them when the signal held over the writing is raised) and nothing else.
+    """
     for target in targets:
         for tmp in folder.glob(f".{target.name}.*.tmp"):
             with contextlib.suppress(OSError):

@@ -1,5 +1,6 @@
 """The report's extended-CLM section: today's CLM, the extended CLM and the half-space side by
-side (:class:`clmfit.studies.extended.ExtendedStudy`), with the size chosen and its error."""
+side (:class:`clmfit.studies.extended.ExtendedStudy`), with the size chosen and its error.
+"""
 
 from __future__ import annotations
 

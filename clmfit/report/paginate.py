@@ -60,7 +60,8 @@ SECTION_SPILL = 0.25
 
 def _pull_forward(items, i, room) -> None:
     """Move the text and tables after the figure ``items[i]`` that fit in ``room`` [in] in front
-    of it (the figure then opens the next page instead of leaving this one half empty)."""
+    of it (the figure then opens the next page instead of leaving this one half empty).
+    """
     k = i + 1
     moved = []
     while k < len(items) and not items[k].section_start and items[k].min_height is None:

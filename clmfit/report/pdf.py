@@ -45,7 +45,8 @@ def _chars(width_in: float, pt: float) -> int:
 
 def _text_width_in(text: str, pt: float, weight: str = "normal") -> float:
     """Width of ``text`` as the page draws it [in]: measured on the font (DejaVu Sans), as the
-    mean advance (:data:`CHAR_EM`) would make bold headings too narrow."""
+    mean advance (:data:`CHAR_EM`) would make bold headings too narrow.
+    """
     return _measured_in(text, weight) * pt
 
 
@@ -146,7 +147,8 @@ MIN_ROWS_AT_BREAK = 6
 def _keep_rows_together(items, n_rows: int) -> list:
     """Chain the items of a table whose last ``n_rows`` items are its rows
     (``keep_with_next``): the whole table when it is short (:data:`KEEP_WHOLE_SHARE`), else
-    its first and last :data:`MIN_ROWS_AT_BREAK` rows, so no page holds an orphan few rows."""
+    its first and last :data:`MIN_ROWS_AT_BREAK` rows, so no page holds an orphan few rows.
+    """
     _, _, height = _content()
     if sum(it.height for it in items) <= KEEP_WHOLE_SHARE * height:
         chained = range(len(items) - 1)

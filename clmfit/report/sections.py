@@ -141,7 +141,8 @@ def _from_file(result) -> str:
 
 def _fit_blocks(result, heading: str, intro: str, what: str) -> list:
     """Heading, intro, settings, data against fit, parameters, quality, residuals; a result read
-    from a file says so, and without curves shows no figure."""
+    from a file says so, and without curves shows no figure.
+    """
     from clmfit.report import figures
 
     if result.loaded_from:

@@ -111,7 +111,8 @@ def verdict_paragraph(model: str, rel: dict, band: str) -> Paragraph:
 
 def parameters_table(result) -> Table:
     """The parameters [SI] of a calibration and their standard errors [SI] in the units of the
-    paper's Table 1."""
+    paper's Table 1.
+    """
     from clmfit.tables import calibration_table
 
     t = calibration_table(result.parameters, result.stderr, result.fitted, result.held,

@@ -1,5 +1,6 @@
 """Report section of the free field: PPV, running RMS and one-third-octave spectra against
-distance (``clmfit report ... --vibration vibration.json``)."""
+distance (``clmfit report ... --vibration vibration.json``).
+"""
 
 from __future__ import annotations
 
@@ -26,7 +27,8 @@ SHOWN = {"forces_train": "train", "speed_kmh": "speed [km/h]",
 
 def _shown(key: str, value) -> str:
     """A metadata value (a string) as its row shows it: E in MPa, as every other section
-    gives it; a value that is not a number as it is."""
+    gives it; a value that is not a number as it is.
+    """
     if key == "soil_E_pa":
         try:
             return fmt(float(value) / 1e6)

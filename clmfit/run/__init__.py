@@ -1,2 +1,3 @@
 """Time-domain runs: the finite track, vehicles and trains, Hertz contact, Newmark stepping and
-the forces the track puts on the soil."""
+the forces the track puts on the soil.
+"""

@@ -19,7 +19,8 @@ from clmfit.run.blocks import BlockLayout, _close, _inverse, kept_inverse_pairs
 
 def _dense_blocks_of(a, layout: BlockLayout, band: int) -> tuple:
     """The diagonal blocks (nb, m, m) and the upper ones up[d − 1, k] = a[block k, block k + d]
-    (band, nb, m, m) of a symmetric sparse matrix, the padding rows on a unit diagonal."""
+    (band, nb, m, m) of a symmetric sparse matrix, the padding rows on a unit diagonal.
+    """
     a = sp.coo_matrix(a)
     m, nb = layout.m, layout.nb
     kr, kc = a.row // m, a.col // m

@@ -33,7 +33,8 @@ class BlockLayout:
     def index(self, dofs) -> np.ndarray:
         """Positions of track degrees of freedom in a block-major vector (see
         :func:`clmfit.run.kernels._apply`):
-        dof k m + p is at p nb + k."""
+        dof k m + p is at p nb + k.
+        """
         dofs = np.asarray(dofs, dtype=np.int64)
         return (dofs % self.m) * self.nb + dofs // self.m
 
@@ -284,7 +285,8 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
 def kept_inverse_pairs(inv: np.ndarray, keep: np.ndarray, eliminated=None) -> tuple:
     """The products with the inverted Schur complements ``inv`` (nb, m, m) on the ``keep``
     rows as :func:`_operator_pairs`, and ``eliminated`` (the condensed dofs' products), or in
-    its place, when nothing was condensed, three times that product and an empty array."""
+    its place, when nothing was condensed, three times that product and an empty array.
+    """
     i, j = (v.ravel() for v in np.meshgrid(keep, keep, indexing="ij"))
     dense = _operator_pairs(j, i, np.zeros(len(i)), inv[:, i, j].T)
     return dense, (dense, dense, dense, np.zeros(0)) if eliminated is None else eliminated
@@ -304,7 +306,8 @@ def _close(a: np.ndarray, b: np.ndarray) -> bool:
 
 def _inverse(s: np.ndarray, definite: bool) -> np.ndarray:
     """S⁻¹ of a symmetric Schur complement: by its Cholesky factor (which raises when S is not
-    definite), or for an indefinite S by LU, symmetrised."""
+    definite), or for an indefinite S by LU, symmetrised.
+    """
     if definite:
         li = np.linalg.inv(np.linalg.cholesky(s))
         return li.T @ li
@@ -348,7 +351,8 @@ def is_symmetric(a, rtol: float = 1e-13) -> bool:
 def sparse_pairs(mat, m: int, nb: int, band: int = 1) -> tuple:
     """Any block-banded sparse matrix (``m`` dofs per block, blocks coupled up to ``band``
     blocks apart, not necessarily symmetric) as the product :func:`_operator_pairs`
-    describes: out[i, k] += c(k) v[j, k + shift]."""
+    describes: out[i, k] += c(k) v[j, k + shift].
+    """
     a = sp.coo_matrix(mat)
     a.sum_duplicates()
     kr, kc = a.row // m, a.col // m

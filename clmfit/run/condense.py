@@ -11,7 +11,8 @@ import scipy.sparse as sp
 
 def _inverse_by_parts(a) -> sp.csr_matrix:
     """A⁻¹ of a sparse matrix that falls apart into small independent groups of dofs (its
-    connected components), inverted group by group, the groups of one size at once."""
+    connected components), inverted group by group, the groups of one size at once.
+    """
     from scipy.sparse.csgraph import connected_components
 
     a = sp.csr_matrix(a)

@@ -103,7 +103,8 @@ class FETrack:
     @property
     def static_stiffness(self) -> float:
         """Stiffness of each foundation to ground [N/m]: k_f, k_0 of the extended chain (the
-        ballast's k_b on rigid ground for ``winkler``)."""
+        ballast's k_b on rigid ground for ``winkler``).
+        """
         if self.soil is None:
             return self.track.k_b
         if isinstance(self.soil, ExtendedCLM):
@@ -146,7 +147,8 @@ class FETrack:
 
     def ballast_dofs(self, sleepers) -> tuple[np.ndarray, np.ndarray]:
         """The dofs at the two ends of the ballast under ``sleepers``: the sleeper's, and the
-        foundation's below it (−1 for the rigid ground of a winkler track)."""
+        foundation's below it (−1 for the rigid ground of a winkler track).
+        """
         s = np.asarray(sleepers, dtype=np.int64)
         below = self.foundation_dof[s] if len(self.foundation_dof) else np.full(s.size, -1)
         return self.sleeper_dof[s].astype(np.int64), np.asarray(below, dtype=np.int64)
@@ -154,7 +156,8 @@ class FETrack:
     def ballast_compression(self, u: np.ndarray, sleepers=None) -> np.ndarray:
         """Compression of the ballast under ``sleepers`` (all by default) [m], positive when
         the sleeper moves down towards what lies below, from displacements ``u`` (shape
-        (..., n_dof) or longer: the vehicle's dofs follow the track's)."""
+        (..., n_dof) or longer: the vehicle's dofs follow the track's).
+        """
         s = np.arange(self.n_sleepers) if sleepers is None else np.asarray(sleepers)
         c = u[..., self.sleeper_dof[s]]
         if len(self.foundation_dof):
@@ -188,7 +191,8 @@ class FETrack:
 
     def static_responses(self, xs, force: float) -> np.ndarray:
         """Static displacements under a point force ``force`` [N] at each of ``xs`` [m], one
-        factorisation of K for all, shape (len(xs), n_dof)."""
+        factorisation of K for all, shape (len(xs), n_dof).
+        """
         from scipy.sparse.linalg import splu
 
         if not self.static_stiffness > 0:
@@ -202,7 +206,8 @@ def hermite(xi: float, le: float, phi: float = 0.0) -> np.ndarray:
     """Shape functions (w₁, θ₁, w₂, θ₂) of the rail's displacement at ξ ∈ [0, 1] of an element
     of length le [m]: cubic Hermite for an Euler–Bernoulli rail (``phi`` = 0), the
     interdependent interpolation of the Timoshenko element (:mod:`clmfit.track.timoshenko`)
-    with its shear parameter ``phi`` = Φ, θ then being the section's rotation ψ."""
+    with its shear parameter ``phi`` = Φ, θ then being the section's rotation ψ.
+    """
     x2 = xi * xi
     x3 = x2 * xi
     if phi == 0.0:

@@ -54,7 +54,8 @@ def internal_names(model: ExtendedCLM, realisation: str = "states") -> list[str]
 
 def laplacian(k: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """L_k of a chain of ``n`` foundations as coo triplets (rows, cols, values) in foundation
-    numbers: the identity for k = 0, else [1 −1; −1 1] on every pair (j, j + k) of the chain."""
+    numbers: the identity for k = 0, else [1 −1; −1 1] on every pair (j, j + k) of the chain.
+    """
     if k == 0:
         j = np.arange(n)
         return j, j, np.ones(n)

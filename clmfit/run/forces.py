@@ -89,7 +89,8 @@ class SoilForces:
     @property
     def provenance(self):
         """Where the forces came from (:class:`clmfit.provenance.Provenance`): the soil and the
-        foundation set of the run, the pitch, the speed."""
+        foundation set of the run, the pitch, the speed.
+        """
         from clmfit.provenance import stored
 
         p = stored(self.metadata, "forces", self.source).with_(spacing_m=float(self.spacing_m))

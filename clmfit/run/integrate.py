@@ -75,7 +75,8 @@ __all__ = [
 
 def step_count(x_start: float, x_end: float, speed: float, dt: float) -> int:
     """Steps of a run from ``x_start`` to ``x_end`` [m] at ``speed`` [m/s], ending at or
-    before ``x_end``; raises :class:`InputError` when the run is shorter than one step."""
+    before ``x_end``; raises :class:`InputError` when the run is shorter than one step.
+    """
     n = math.floor((x_end - x_start) / (speed * dt) + 1e-9)
     if n < 1:
         raise InputError(
@@ -88,7 +89,8 @@ def _static_state(fe: FETrack, vehicles, track: np.ndarray, xs, rs, c_h: float) 
     """Track and vehicles (z_c, z_b, z_w per axle) at rest under gravity, axle a's wheel at
     ``xs[a]`` [m] on the rail irregularity ``rs[a]`` [m], given the track's static response
     ``track`` to all the static wheel loads there (the sum of each load's: the track is
-    linear)."""
+    linear).
+    """
     loads = np.array([v.static_wheel_load for v in vehicles])
     u = np.zeros(fe.n_dof + 3 * len(vehicles))
     u[: fe.n_dof] = track
@@ -100,7 +102,8 @@ def _static_state(fe: FETrack, vehicles, track: np.ndarray, xs, rs, c_h: float) 
 
 def _contacts(fe: FETrack, xs, loads) -> tuple:
     """The static contact of every axle at ``xs`` [m]: (dofs (na, 4), shape functions (na, 4),
-    forces (na,) [N])."""
+    forces (na,) [N]).
+    """
     located = [fe.locate(x) for x in xs]
     dofs = np.array([fe.element_dofs(e) for e, _ in located], dtype=np.int64)
     shapes = np.array([fe.shape(xi) for _, xi in located])
@@ -317,7 +320,8 @@ def condensed_dofs(fe: FETrack) -> np.ndarray:
     """The dofs the compiled solve eliminates before its blocks: an extended chain's internal
     dofs and the rail's nodes between sleepers (then only the rail's sleeper node and the
     foundation of a bay carry its couplings to the K bays either side: shorter recurrences;
-    with one bay per block, as for the other foundations, this would gain nothing)."""
+    with one bay per block, as for the other foundations, this would gain nothing).
+    """
     if fe.foundation != "clm-extended":
         return fe.internal_dof.ravel()
     ne = fe.elements_per_bay
@@ -330,7 +334,8 @@ def condensed_dofs(fe: FETrack) -> np.ndarray:
 def block_band(fe: FETrack) -> int:
     """How many blocks (sleeper bays) apart the compiled solve's blocks couple: K for an
     extended chain coupled to K neighbours, one for every other foundation (and for an
-    extended chain with K = 0, an extended Lysmer: the rail still joins neighbouring bays)."""
+    extended chain with K = 0, an extended Lysmer: the rail still joins neighbouring bays).
+    """
     return max(fe.soil.K, 1) if fe.foundation == "clm-extended" else 1
 
 

@@ -133,7 +133,8 @@ def _apply(op, v, out, k0, k1):
 def _apply_varying(g_out, g_src, g_shift, coef, lo, hi, v, out, k0, k1):
     """:func:`_apply` over the blocks lo ≤ k < hi (and k0 ≤ k < k1), each with its own
     coefficients ``coef[:, :, k − lo]`` (the interior's loop with a coefficient per block; the
-    interior keeps its own copy, as a call per group would cost more than its blocks)."""
+    interior keeps its own copy, as a call per group would cost more than its blocks).
+    """
     a, b = max(lo, k0), min(hi, k1)
     if b <= a:
         return
@@ -296,7 +297,8 @@ def _band_sweeps(band, keep, x, k0, k1):
 
 def _dense_blocks(inv, keep, b, x, k0, k1):
     """x[keep, k] += inv[k] b[keep, k] for the blocks k0 ≤ k < k1 (block-major b, x); inv[k]
-    is symmetric, so its row j times b[keep[j], k] summed over j (contiguous, vectorises)."""
+    is symmetric, so its row j times b[keep[j], k] summed over j (contiguous, vectorises).
+    """
     m = len(keep)
     acc = np.empty(m)
     for k in range(k0, k1):

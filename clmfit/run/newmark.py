@@ -117,7 +117,8 @@ class BandedLU:
 def banded_factor(a, definite: bool = True):
     """A's :class:`BandedCholesky`; when ``definite`` is False and A is not symmetric or not
     positive definite, its :class:`BandedLU` instead (else the Cholesky's
-    :class:`SolverError`, or one saying A is not symmetric)."""
+    :class:`SolverError`, or one saying A is not symmetric).
+    """
     if not is_symmetric(a):
         if definite:
             raise SolverError(f"{STEP_EQUATIONS} are not symmetric, so not positive definite: "

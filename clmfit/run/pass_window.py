@@ -60,14 +60,16 @@ class PassLayout:
 
 def ballast_forces(fe, u: np.ndarray) -> np.ndarray:
     """Static force of the ballast on each foundation mass (winkler: on the ground) [N],
-    positive down, from the track's displacements ``u`` [m] (shape (..., n_dof))."""
+    positive down, from the track's displacements ``u`` [m] (shape (..., n_dof)).
+    """
     return fe.track.k_b * fe.ballast_compression(u)
 
 
 def decay_distance(fe, force: float = 1.0) -> float | None:
     """Distance [m] from a static point force on the middle sleeper beyond which every
     sleeper's ballast force is below :data:`DECAY` of the peak; None when it has not fallen
-    so far before the track's ends."""
+    so far before the track's ends.
+    """
     mid = fe.n_sleepers // 2
     x = fe.x_sleepers
     F = np.abs(ballast_forces(fe, fe.static_responses([x[mid]], force)[0]))

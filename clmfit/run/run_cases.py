@@ -161,7 +161,8 @@ def _where(case: RunCase) -> str:
 
 def check_extended_tracks(cases, n_sleepers: int) -> None:
     """Refuse an extended chain that is not passive on the finite track of ``n_sleepers``
-    with free ends (:mod:`clmfit.extended.finite`): a run on it could grow without bound."""
+    with free ends (:mod:`clmfit.extended.finite`): a run on it could grow without bound.
+    """
     from clmfit.extended.finite import check_finite_passive
     from clmfit.extended.fit_core import CHECK_BAND_RAD_S
 

@@ -42,7 +42,8 @@ MAX_COUPLING_ORDERS = 50
 def step_seconds(n_dof: int, n_axles: int = 1, couplings: int = 0) -> float:
     """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom, ``n_axles``
     axles and ``couplings`` = K × sleepers of an extended chain (compiled stepping when numba
-    is installed, else the reference loop)."""
+    is installed, else the reference loop).
+    """
     from clmfit.run import stepping
 
     extra = STEP_PER_COUPLING_S * couplings
@@ -54,7 +55,8 @@ def step_seconds(n_dof: int, n_axles: int = 1, couplings: int = 0) -> float:
 
 def history_bytes(steps: float, n_axles: int = 1, n_forces: int = 0) -> float:
     """Memory of one run's recorded histories [bytes]: the 11 columns, each axle's contact
-    force and each recorded soil force (with its copies), per step."""
+    force and each recorded soil force (with its copies), per step.
+    """
     return steps * (BYTES_PER_STEP + BYTES_PER_COLUMN * n_axles
                     + BYTES_PER_SOIL_FORCE * n_forces)
 
@@ -70,7 +72,8 @@ def cost_text(steps: int, n_dof: int, n_axles: int = 1, n_forces: int = 0,
 
 def check_couplings(cases, n_sleepers: int) -> int:
     """Refuse an extended chain of more coupling orders than :data:`MAX_COUPLING_ORDERS` or
-    than the track has sleepers; return the largest K × sleepers (the cost model's term)."""
+    than the track has sleepers; return the largest K × sleepers (the cost model's term).
+    """
     couplings = 0
     for c in cases:
         if c.foundation != "clm-extended":
@@ -89,7 +92,8 @@ def check_couplings(cases, n_sleepers: int) -> int:
 def check_run_cost(steps: float, n_dof: int, n_axles: int, n_forces: int, couplings: int,
                    what: str) -> None:
     """Raise :class:`InputError` for runs of ``steps`` steps in all estimated above
-    :data:`MAX_RUN_SECONDS` or :data:`MAX_HISTORY_BYTES`; ``what`` states the runs."""
+    :data:`MAX_RUN_SECONDS` or :data:`MAX_HISTORY_BYTES`; ``what`` states the runs.
+    """
     cost = cost_text(int(steps), n_dof, n_axles, n_forces, couplings)
     if steps * step_seconds(n_dof, n_axles, couplings) > MAX_RUN_SECONDS:
         raise InputError(f"{what}: {cost}; expected at most {MAX_RUN_SECONDS / 3600:g} h: fewer "

@@ -156,7 +156,8 @@ def minimum_sleepers(spacing: float, clearance_m: float) -> int:
 def speed_in_range(speed_kmh: float, low_kmh: float = 0.0, high_kmh: float = MAX_SPEED_KMH
                    ) -> bool:
     """Whether ``speed_kmh`` is finite, above ``low_kmh`` (or equal to a low > 0) and at most
-    ``high_kmh`` [km/h]: the one speed check of the runs and of the report's options."""
+    ``high_kmh`` [km/h]: the one speed check of the runs and of the report's options.
+    """
     above = speed_kmh >= low_kmh if low_kmh > 0 else speed_kmh > 0
     return math.isfinite(speed_kmh) and above and speed_kmh <= high_kmh
 
@@ -195,7 +196,8 @@ def _check_track_size(track: TrackParameters, n_sleepers: int, elements_per_bay:
 
 def _check_forces(forces_length_m, forces_dt: float, forces_taper_m) -> float:
     """Check the soil-force options; return the taper [m] (a quarter of the window by
-    default)."""
+    default).
+    """
     if forces_length_m is not None and not (math.isfinite(forces_length_m)
                                             and 0 < forces_length_m <= MAX_FORCES_LENGTH_M):
         raise InputError(f"forces_length_m {forces_length_m:g}: expected a window of more than "
@@ -216,7 +218,8 @@ def _check_forces(forces_length_m, forces_dt: float, forces_taper_m) -> float:
 def _layout(track, cases, train: Train, n_sleepers, elements_per_bay: int, clearance_m: float,
             forces_length_m):
     """The pass on the track (:func:`clmfit.run.pass_window.pass_layout`), or None for the
-    single-axle run without soil forces (its track is ``n_sleepers``, 100 by default)."""
+    single-axle run without soil forces (its track is ``n_sleepers``, 100 by default).
+    """
     from clmfit.run.pass_window import pass_layout, static_margin
 
     _check_track_size(track, 3 if n_sleepers is None else n_sleepers, elements_per_bay,
@@ -231,7 +234,8 @@ def _layout(track, cases, train: Train, n_sleepers, elements_per_bay: int, clear
 
 def _time_step(modes, dt, dt_fmax_hz: float, forces_dt: float | None) -> tuple[float, str]:
     """The time step and why; with soil forces, shrunk to a whole number of steps per
-    output step ``forces_dt`` [s]."""
+    output step ``forces_dt`` [s].
+    """
     if dt is None:
         dt = choose_time_step(modes, dt_fmax_hz)
         if 1.0 / (STEPS_PER_PERIOD * dt_fmax_hz) <= 1.0 / (MIN_STEPS_HIGHEST_MODE

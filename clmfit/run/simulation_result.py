@@ -1,5 +1,6 @@
 """The result of a vehicle run (:func:`clmfit.run.integrate.integrate`): its time histories,
-snapshots and summary."""
+snapshots and summary.
+"""
 
 from __future__ import annotations
 
@@ -150,7 +151,8 @@ class SimulationResult:
     @property
     def max_wheel_deflection(self) -> float:
         """Largest rail deflection under the wheel once the start transient is over (wheel
-        past x_settled) [m]."""
+        past x_settled) [m].
+        """
         return float(self.rail_wheel[self.x_wheel >= self.x_settled].max())
 
     @property

@@ -44,7 +44,8 @@ FORCE_NOTE = ("twice the one-rail ballast force on the foundation mass (winkler:
 def decimation_filter(q: int) -> np.ndarray:
     """Linear-phase FIR low-pass for decimating by ``q``: Kaiser window, passband to
     :data:`PASS_SHARE` of the output Nyquist frequency, stopband from it with :data:`STOP_DB`
-    attenuation; unit gain at 0 Hz (the static force passes exactly)."""
+    attenuation; unit gain at 0 Hz (the static force passes exactly).
+    """
     from scipy import signal
 
     width = (1.0 - PASS_SHARE) / q  # transition band, in units of the input Nyquist frequency
@@ -57,7 +58,8 @@ def decimation_filter(q: int) -> np.ndarray:
 def decimate(x, q: int) -> np.ndarray:
     """Every ``q``-th sample of ``x`` (along axis 0) after the anti-aliasing low-pass of
     :func:`decimation_filter`, zero phase (:func:`scipy.signal.resample_poly`); output sample k
-    is at input sample k·q."""
+    is at input sample k·q.
+    """
     from scipy import signal
 
     x = np.asarray(x, dtype=float)
@@ -83,7 +85,8 @@ def output_steps(dt: float, output_dt: float) -> int:
 
 def edge_taper(n: int, spacing: float, taper_m: float) -> np.ndarray:
     """Weights of ``n`` foundations at ``spacing`` [m]: a Hann ramp from 0 at each end of the
-    window to 1 at ``taper_m`` [m] from it (all ones for ``taper_m`` = 0)."""
+    window to 1 at ``taper_m`` [m] from it (all ones for ``taper_m`` = 0).
+    """
     x = spacing * np.arange(n)
     if taper_m <= 0:
         return np.ones(n)

@@ -61,7 +61,8 @@ CHUNK = 500
 
 def _to_blocks(v: np.ndarray, blocks: BlockTridiagonal) -> np.ndarray:
     """A track-then-vehicle vector, its track part block-major and padded (see
-    :meth:`BlockTridiagonal.index`)."""
+    :meth:`BlockTridiagonal.index`).
+    """
     nt = blocks.nt
     out = np.zeros(blocks.nb * blocks.m + len(v) - nt)
     out[blocks.index(np.arange(nt))] = v[:nt]
@@ -77,7 +78,8 @@ def _vehicle_block(mat, nt: int, v: int) -> np.ndarray:
 
 def _same_in_every_block(dofs, nt: int, m: int) -> bool:
     """Whether ``dofs`` are exactly the track dofs at some positions of every block of ``m``
-    (what the condensed solve takes; otherwise nothing is condensed)."""
+    (what the condensed solve takes; otherwise nothing is condensed).
+    """
     if dofs is None or not len(dofs):
         return False
     where = np.zeros(nt, dtype=bool)

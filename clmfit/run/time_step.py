@@ -100,7 +100,8 @@ def extended_cell_hz(model, k_b: float) -> float:
     """Highest local mode of an extended chain's cell [Hz]: the foundation mass m_f on the
     ballast k_b [N/m] and the stiffest Floquet mode of the chain well beyond its poles
     (max over θ of Re P(θ, ω) + m_f ω², at ω = :data:`BEYOND_POLES` × the fastest |a|, or
-    1 kHz without poles), and the fastest pole |a|/2π itself (the internal dofs' own rate)."""
+    1 kHz without poles), and the fastest pole |a|/2π itself (the internal dofs' own rate).
+    """
     return _extended_cell(model, k_b)[0]
 
 
@@ -154,7 +155,8 @@ def choose_time_step(modes: LocalModes, fmax_hz: float = FMAX_HZ) -> float:
 
 def check_time_step(dt: float, modes: LocalModes) -> None:
     """Raise :class:`InputError` when dt resolves the highest local mode by fewer than
-    ``MIN_STEPS_HIGHEST_MODE`` steps per period, suggesting a time step that does."""
+    ``MIN_STEPS_HIGHEST_MODE`` steps per period, suggesting a time step that does.
+    """
     if not (dt > 0 and math.isfinite(dt)):
         raise InputError(f"--dt {dt!r}: expected a positive time step in s", field="dt")
     limit = 1.0 / (MIN_STEPS_HIGHEST_MODE * modes.highest_hz)

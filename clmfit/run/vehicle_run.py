@@ -130,7 +130,8 @@ class VehicleRun:
 
     def header_lines(self) -> list[str]:
         """The time step, the track (and the train, the soil-force window), as ``clmfit
-        simulate`` prints them first."""
+        simulate`` prints them first.
+        """
         plan, top = self.plan, self.plan.modes
         train = self.train
         load = (f"wheel load {plan.vehicle.static_wheel_load / 1e3:.2f} kN (half the axle)"
@@ -262,7 +263,8 @@ class VehicleRun:
     def summary(self) -> dict:
         """The JSON summary of ``clmfit simulate --json`` (SI, deflections positive down; with
         a train its layout and, per case, the largest contact force over all axles,
-        ``max_contact_force_all_axles_n`` at ``max_contact_force_axle``, 1 the lead)."""
+        ``max_contact_force_all_axles_n`` at ``max_contact_force_axle``, 1 the lead).
+        """
         from clmfit.io.simulation_files import simulation_summary
 
         data = simulation_summary(self.cases, self.results, self.comparison, self.wall_s,
@@ -299,7 +301,8 @@ class VehicleRun:
 
 def max_axle_force(res) -> tuple[int, float]:
     """The axle (index) and the largest contact force over all axles of a run [N], each axle
-    from the moment it has settled (``x_settled`` of the lead axle, behind by its offset)."""
+    from the moment it has settled (``x_settled`` of the lead axle, behind by its offset).
+    """
     forces = np.asarray(res.axle_contact_force)
     settled = np.asarray(res.x_wheel) >= res.x_settled
     if not settled.any():

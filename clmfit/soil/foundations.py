@@ -102,7 +102,8 @@ class Foundations(FoundationGeometry):
 
 def model_of(geometry) -> tuple[str, str, int]:
     """(foundation, receiver, rails) of any geometry (a plain FoundationGeometry is today's:
-    flexible, mean, one rail)."""
+    flexible, mean, one rail).
+    """
     return (getattr(geometry, "foundation", "flexible"), getattr(geometry, "receiver", "mean"),
             int(getattr(geometry, "rails", 1)))
 

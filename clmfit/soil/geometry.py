@@ -278,7 +278,8 @@ def shape_table(geometry: FoundationGeometry, k_max: float, refine: float = 1.0)
 
 def table_range(k_max: float) -> float:
     """The end of the table that covers [0, k_max]: k_max rounded up to 1, 1.25, 1.5 or 1.75 × 2^m
-    (so nearby soils share one cached table) [1/m]."""
+    (so nearby soils share one cached table) [1/m].
+    """
     if not math.isfinite(k_max):
         return math.inf
     step = 2.0 ** (math.floor(math.log2(max(k_max, 1.0))) - 2)
@@ -371,7 +372,8 @@ def bspline_coefficients(y, terms: int = 32) -> np.ndarray:
 
 def _interval_polynomials(c) -> np.ndarray:
     """Power-basis coefficients (rows − 3, 4, nc) of each interval of the B-spline with
-    coefficients c (rows c_{−1}, c_0, …): H on [k_i, k_{i+1}] = Σ_p P[i, p] t^p."""
+    coefficients c (rows c_{−1}, c_0, …): H on [k_i, k_{i+1}] = Σ_p P[i, p] t^p.
+    """
     cm, c0, c1, c2 = c[:-3], c[1:-2], c[2:-1], c[3:]
     P = np.empty((cm.shape[0], 4, c.shape[1]), dtype=c.dtype)
     P[:, 0] = (cm + 4.0 * c0 + c1) / 6.0

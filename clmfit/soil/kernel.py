@@ -89,7 +89,8 @@ KERNEL_BLOCK = 4096
 
 def _stack_impedance(profile, k, omega):
     """Surface impedance entries (Z00, Z01, Z10, Z11), condensed from the bottom up, in blocks
-    of :data:`KERNEL_BLOCK` nodes."""
+    of :data:`KERNEL_BLOCK` nodes.
+    """
     kf, wf = np.ravel(k), np.ravel(omega)
     Z = np.empty((4, kf.size), dtype=complex)
     for start in range(0, kf.size, KERNEL_BLOCK):

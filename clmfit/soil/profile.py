@@ -145,7 +145,8 @@ class SoilProfile:
     @classmethod
     def homogeneous(cls, E: float, rho: float, nu: float, beta: float) -> SoilProfile:
         """A homogeneous half-space: E [Pa], ρ [kg/m³], ν [-], stiffness-proportional damping
-        β [s] (E* = E(1 + iωβ))."""
+        β [s] (E* = E(1 + iωβ)).
+        """
         return cls((Layer(math.inf, E, rho, nu, beta),), "stiffness")
 
     @property

@@ -27,7 +27,8 @@ _SECOND = ((-1.0, 1.0), (0.0, -2.0), (1.0, 1.0))
 
 def _asinh_ratio(num, den):
     """den² · num · asinh(num/den)-type terms vanish with den: asinh(num/den) with den = 0 → 0
-    weight (callers multiply by den)."""
+    weight (callers multiply by den).
+    """
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(den > 0, np.arcsinh(num / np.where(den > 0, den, 1.0)), 0.0)
 

@@ -265,7 +265,8 @@ def footprint_correction(profile, geometry, omega, k_end, chunk: int = 10,
 
 def _centre_rho(lat: Lattice, x) -> np.ndarray:
     """Distances (n + 1, mx, my) from each sub-patch centre of foundation 0 to the centre of
-    foundation j [m]."""
+    foundation j [m].
+    """
     cx = (np.arange(lat.mx) + 0.5) * lat.hx - 0.5 * lat.mx * lat.hx
     cy = (np.arange(lat.my) + 0.5) * lat.hy - 0.5 * lat.my * lat.hy
     return np.hypot(x[:, None, None] - cx[None, :, None], cy[None, None, :])

@@ -290,7 +290,8 @@ def _max_panels(receivers: int) -> int:
 
 def initial_panels(profile, omega, k_end, width):
     """The initial panels (lo, hi, owner) of every frequency's remainder integral: uniform of
-    ``width`` [1/m] up to ``k_end``, graded towards the near-real singular points."""
+    ``width`` [1/m] up to ``k_end``, graded towards the near-real singular points.
+    """
     seeds = _seeds(profile, omega)
     lo, hi, owner = [], [], []
     for i in range(omega.size):

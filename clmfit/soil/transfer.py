@@ -100,7 +100,8 @@ TRANSFER_COST = {"matrix": 2.7e-8, "node": 2.8e-7, "value": 5e-8, "tables": 2e-3
 
 def default_x_max(distances_m, train_length_m: float | None = None) -> float:
     """The default x range: the train's length (400 m without a train) plus the largest
-    distance [m]."""
+    distance [m].
+    """
     length = DEFAULT_TRAIN_LENGTH_M if train_length_m is None else float(train_length_m)
     return length + float(np.max(distances_m))
 

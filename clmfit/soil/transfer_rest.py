@@ -53,7 +53,8 @@ ASYMPTOTIC_COEFFICIENTS = tuple(math.prod(-((2 * j - 1) ** 2) / (8.0 * j) for j 
 
 def rayleigh_pole(profile: SoilProfile, omega: float):
     """(k_R, A) of the homogeneous half-space at ω: the complex Rayleigh wavenumber [1/m] and
-    A = 2 k_R Res_{k_R} G [m²/N], so that k G ≈ A/(2(k − k_R)) near the pole."""
+    A = 2 k_R Res_{k_R} G [m²/N], so that k G ≈ A/(2(k − k_R)) near the pole.
+    """
     kR, A = rayleigh_poles(profile, np.array([omega], dtype=float))
     return kR.item(), A.item()
 
@@ -117,7 +118,8 @@ class _RestTable:
 
     def __call__(self, i, r) -> np.ndarray:
         """rest at the distances r [m] for the frequencies i (an index or an index array of
-        shape (n, 1, ...) broadcasting against r) [m/N]."""
+        shape (n, 1, ...) broadcasting against r) [m/N].
+        """
         rho = self.kappa[i] * r
         s = np.minimum(rho, self.rho_end) / self.d_rho
         j = np.minimum(s.astype(np.intp), self.intervals - 1)
@@ -131,7 +133,8 @@ class _RestTable:
 
 def _second_coefficient(c2ks2, kappa):
     """C of the term c C k/(k² + κ²)^{3/2}: with c k/√(k² + κ²) for the static one, the 1/k²
-    term of k G is c (C − κ²/2)/k², which must be c c₂k_s² [1/m²]."""
+    term of k G is c (C − κ²/2)/k², which must be c c₂k_s² [1/m²].
+    """
     return c2ks2 + 0.5 * kappa * kappa
 
 
@@ -180,7 +183,8 @@ REST_SMOOTH_PIECES = ((2.0, 4.0, 24), (4.0, 10.0, 24))
 def _smooth_pieces(width: float, tp: float):
     """The number of the rule's nodes before REST_SMOOTH_FROM, and for each piece of
     REST_SMOOTH_PIECES its Chebyshev nodes, the rule's nodes in it (a slice) and the
-    interpolation matrix from the former to the latter."""
+    interpolation matrix from the former to the latter.
+    """
     t = _rest_grid(width, tp)[0]
     pieces = []
     for lo, hi, n in REST_SMOOTH_PIECES:
@@ -193,7 +197,8 @@ def _smooth_pieces(width: float, tp: float):
 
 def _barycentric(nodes, theta, x):
     """Interpolation matrix (x.size × nodes.size) from the Chebyshev nodes of the first
-    kind ``nodes`` (angles ``theta``) to the points x (barycentric formula)."""
+    kind ``nodes`` (angles ``theta``) to the points x (barycentric formula).
+    """
     weight = (-1.0) ** np.arange(nodes.size) * np.sin(theta)
     diff = x[:, None] - nodes[None, :]
     exact = diff == 0

@@ -71,7 +71,8 @@ class TransferFunctions:
     @property
     def provenance(self):
         """Where the transfer functions came from (:class:`clmfit.provenance.Provenance`): the
-        soil of the header, the pitch, the band."""
+        soil of the header, the pitch, the band.
+        """
         from clmfit.provenance import stored
 
         band = (float(self.freq_hz[0]), float(self.freq_hz[-1])) if self.freq_hz.size else None

@@ -137,7 +137,8 @@ def tabulated_patch_mean(terms: FieldTerms, x, y, a, b, progress=None) -> np.nda
 
 def _apply(M, values):
     """The real sparse matrix M times the complex columns ``values`` (real and imaginary
-    parts as interleaved real columns: half the work of a complex product)."""
+    parts as interleaved real columns: half the work of a complex product).
+    """
     if values.strides[-1] != values.itemsize:
         values = np.ascontiguousarray(values)
     return (M @ values.view(float)).view(complex)
@@ -146,7 +147,8 @@ def _apply(M, values):
 def _add_rest_at_points(out, rest, frequencies, near, reach):
     """Add the remainder's patch means read at the patch points (``near``: rows, points'
     distances, weights of :func:`patch_operator`) at the given frequencies, each up to its
-    ``reach`` [m] (the remainder is 0 beyond)."""
+    ``reach`` [m] (the remainder is 0 beyond).
+    """
     if frequencies.size == 0:
         return
     r = np.concatenate([d.ravel() for _, d, _ in near])
@@ -164,7 +166,8 @@ def _add_rest_at_points(out, rest, frequencies, near, reach):
 class _CoarseGrid:
     """The table of the frequencies of one level ℓ: evaluated on a grid of step 2^ℓ h and
     interpolated (:func:`lagrange_weights`) to the nodes, but for the nodes below
-    HEAD_RATIO·2^ℓ h (and the stencil's half beyond), evaluated there."""
+    HEAD_RATIO·2^ℓ h (and the stencil's half beyond), evaluated there.
+    """
 
     def __init__(self, nodes, h, level, uniform=0):
         self.nodes, self.h, self.uniform = nodes, h, uniform
@@ -190,7 +193,8 @@ class _CoarseGrid:
 
     def fill(self, table, terms, i, n, rest=True):
         """Write the table of the frequencies i into ``table`` (nodes × i), 0 beyond node n
-        (without the remainder if not ``rest``)."""
+        (without the remainder if not ``rest``).
+        """
         f, nodes = i[None, :], self.nodes[:, None]
         cut = min(self.split, n)
         u = min(self.uniform, cut)

@@ -71,7 +71,8 @@ _HANKEL = ASYMPTOTIC_COEFFICIENTS[:8]
 
 def hankel2_0(z) -> np.ndarray:
     """H₀⁽²⁾(z) for complex z with Re z > 0: scipy below |z| = :data:`HANKEL_ASYMPTOTIC`,
-    the large-argument expansion (eight terms, error < 2e-8) above."""
+    the large-argument expansion (eight terms, error < 2e-8) above.
+    """
     z = np.asarray(z, dtype=complex)
     near = np.abs(z) < HANKEL_ASYMPTOTIC
     if not near.any():
@@ -128,14 +129,16 @@ def _hankel2_0_far(z):
 
 def patch_rule(k_max: float, side: float) -> tuple:
     """Gauss–Legendre points and weights on [−side/2, side/2] (weights sum to 1) for fields
-    of wavenumber up to k_max [1/m]: error on e^{ikξ} below 1e-5."""
+    of wavenumber up to k_max [1/m]: error on e^{ikξ} below 1e-5.
+    """
     t, w = gauss_legendre(int(rule_order(k_max, side)))
     return 0.5 * side * t, 0.5 * w
 
 
 def rule_order(k_max, side):
     """Nodes of :func:`patch_rule` (2 to 16) for the wavenumbers ``k_max`` (array_like)
-    [1/m]: the first n with (k_max side/2)^{2n} 2^n/(2n)! ≤ 1e-5."""
+    [1/m]: the first n with (k_max side/2)^{2n} 2^n/(2n)! ≤ 1e-5.
+    """
     theta = 0.5 * np.asarray(k_max, dtype=float) * side
     with np.errstate(divide="ignore"):  # θ = 0: log θ = −∞, two nodes
         log_theta = np.log(theta)[..., None]
@@ -221,7 +224,8 @@ def smooth_field(terms: FieldTerms, i, r, static: bool = True, rest: bool = True
 def direct_patch_mean(terms: FieldTerms, i: int, x, y, a, b) -> np.ndarray:
     """Patch mean of the terms 2–4 at (x, y) for frequency i, every term evaluated at every
     point of the patch rule of that frequency, shape (nd, nx) [m/N] (the reference of the
-    tabulated path, :mod:`clmfit.soil.transfer_table`)."""
+    tabulated path, :mod:`clmfit.soil.transfer_table`).
+    """
     xa, wa = patch_rule(abs(terms.kR[i]), a)
     yb, wb = patch_rule(abs(terms.kR[i]), b)
     dx = x[None, :, None, None] - xa[None, None, :, None]

@@ -100,7 +100,8 @@ ITERATION_TOL = 1e-12
 
 def _bordered(A00, cx):
     """Inverse of the free rigid body's system [[A00, −1, −x], [2·1ᵀ, 0, 0], [2xᵀ, 0, 0]]:
-    forces, settlement and pitch from (−incident displacement, force, moment)."""
+    forces, settlement and pitch from (−incident displacement, force, moment).
+    """
     nf, q, _ = A00.shape
     B = np.zeros((nf, q + 2, q + 2), dtype=complex)
     B[:, :q, :q] = A00
@@ -113,7 +114,8 @@ def _bordered(A00, cx):
 
 def _free(A, cx):
     """X_j of the free foundations: foundation 0's rigid pressure weighting the field at j
-    (its pitch is zero by symmetry, so equal displacements of the half sub-patches suffice)."""
+    (its pitch is zero by symmetry, so equal displacements of the half sub-patches suffice).
+    """
     nf, q = A.shape[0], cx.size
     f = np.linalg.solve(A[:, 0, :, 0, :], np.ones((nf, q, 1)))[..., 0]
     f /= 2.0 * f.sum(axis=1, keepdims=True)
@@ -124,7 +126,8 @@ def _welded(A, cx):
     """X_j of the welded row: every foundation a free rigid body in the field of all the
     others, foundation 0 loaded; solved by iterating the scattering (each foundation's
     response to the others' field, Jacobi), which converges geometrically as the interaction
-    of self-equilibrated pressures is weak (a few iterations to 1e-12)."""
+    of self-equilibrated pressures is weak (a few iterations to 1e-12).
+    """
     nf, m, q = A.shape[0], A.shape[1], cx.size
     inv = _bordered(A[:, 0, :, 0, :], cx)
     # The coupling between different foundations (foundation i's own mirror i → −i included).

@@ -1,5 +1,6 @@
 """The extended-CLM study: the extended chain fitted to one soil, and the track on it next to
-today's CLM and the half-space (the report's section, :mod:`clmfit.report.extended_sections`)."""
+today's CLM and the half-space (the report's section, :mod:`clmfit.report.extended_sections`).
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
 """The network studies: the five networks' prediction next to a direct calibration of a
-homogeneous soil (:func:`network_study`), and their sensitivities (:func:`sensitivity_study`)."""
+homogeneous soil (:func:`network_study`), and their sensitivities (:func:`sensitivity_study`).
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
 """The receptance study: rail receptance of one track on several foundations, with the deviation
-from the half-space when it is one of them."""
+from the half-space when it is one of them.
+"""
 
 from __future__ import annotations
 
@@ -48,7 +49,8 @@ class ReceptanceStudy:
     @property
     def warnings(self) -> tuple:
         """One line per set used beyond the band it was fitted on (its results there are
-        extrapolated)."""
+        extrapolated).
+        """
         marks = (getattr(self.provenance, "valid", None) or {}).get("extrapolated", {})
         return tuple(extrapolation_line(name, m) for name, m in marks.items())
 

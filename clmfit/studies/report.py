@@ -75,7 +75,8 @@ class ReportInputs:
 
 def _foundation_model_refusal(model, spectra) -> str | None:
     """Why the networks refuse ``spectra`` (another foundation model than they were trained
-    on), or None."""
+    on), or None.
+    """
     from clmfit.surrogate.geometry import check_spectra_model
 
     settings = model.info.get("settings")
@@ -101,7 +102,8 @@ def _file_parameters(files) -> dict:
 
 def _receptance_provenance(cals, track, freq_hz):
     """The report receptance's provenance: its sets, the band computed, and the sets used beyond
-    the band they were fitted on (warned about, and marked extrapolated)."""
+    the band they were fitted on (warned about, and marked extrapolated).
+    """
     from clmfit.combination import combined, with_extrapolation
 
     lo, hi = float(freq_hz[0]), float(freq_hz[-1])
@@ -113,7 +115,8 @@ def _receptance_provenance(cals, track, freq_hz):
 def _report_simulation(track, params: dict, origin: str, speed_kmh: float, n_sleepers: int,
                        stage, extended=None) -> SimulationStudy:
     """The report's vehicle runs: Lysmer (fitted, or the CLM set uncoupled), CLM and, when the
-    report fitted one, the extended CLM (``extended``: its ExtendedCLM)."""
+    report fitted one, the extended CLM (``extended``: its ExtendedCLM).
+    """
     soils = {}
     if "lysmer" in params or "clm" in params:
         soils["lysmer"] = params.get("lysmer", params.get("clm"))

@@ -1,6 +1,7 @@
 """The vehicle-run studies: :func:`simulate` (the library entry of ``clmfit simulate``) and
 :func:`simulation_study` (the report's runs on Lysmer and CLM foundations); both set the runs up
-through :func:`clmfit.run.vehicle_run.run_vehicle`."""
+through :func:`clmfit.run.vehicle_run.run_vehicle`.
+"""
 
 from __future__ import annotations
 
@@ -127,7 +128,8 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
 
 def _given(obj, name: str, extended: bool = False):
     """What the user gave for a set, checked, a path read into its calibration (whose
-    provenance the run keeps); None stays None."""
+    provenance the run keeps); None stays None.
+    """
     from clmfit.calibration import CalibrationResult
     from clmfit.extended.model import ExtendedCLM
     from clmfit.extended.result import ExtendedCalibrationResult, load_extended_calibration
@@ -143,14 +145,16 @@ def _given(obj, name: str, extended: bool = False):
 
 def _parameters(params, name: str = "params") -> CLMParameters | None:
     """CLMParameters from themselves, from a result that holds them (``.parameters``) or from
-    the path of its calibration JSON; None stays None."""
+    the path of its calibration JSON; None stays None.
+    """
     params = _given(params, name)
     return getattr(params, "parameters", params)
 
 
 def _extended(model, name: str = "extended"):
     """An ExtendedCLM from itself, from the result that holds it (``.model``) or from the path
-    of its calibration JSON; None stays None."""
+    of its calibration JSON; None stays None.
+    """
     model = _given(model, name, extended=True)
     return getattr(model, "model", model)
 

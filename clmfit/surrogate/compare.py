@@ -99,7 +99,8 @@ def compare(model, soil=TABLE1_SOIL, settings=None, spectra_fn=None) -> Comparis
 def comparison_rows(cmp: Comparison, direct_label: str = "Direct calibration (soil solver + fit)",
                     number=None) -> tuple:
     """The rows of the paper's Table 1 layout: direct, networks, relative difference and the
-    extra reference rows, as ``(label, cells)`` in Table 1 units (two decimals by default)."""
+    extra reference rows, as ``(label, cells)`` in Table 1 units (two decimals by default).
+    """
     from clmfit.tables import decimals, value_cells
 
     number = number or decimals

@@ -76,7 +76,8 @@ def _coordinates(soils, lo, hi) -> np.ndarray:
 def expected_misfit(table, soils, k: int = NEIGHBOURS) -> np.ndarray:
     """The misfits a direct fit of each soil would have [-], shape (n, 2): the mean of its
     ``k`` nearest training soils' (``table``: :func:`check_quality_table`'s output), found
-    with a k-d tree (about 1 µs a soil on two cores)."""
+    with a k-d tree (about 1 µs a soil on two cores).
+    """
     from scipy.spatial import cKDTree
 
     train, misfit = table
@@ -90,7 +91,8 @@ def expected_misfit(table, soils, k: int = NEIGHBOURS) -> np.ndarray:
 def poor_fit_line(model, soils) -> str | None:
     """One line when a direct CLM fit of some of ``soils`` would be poor, or may be (its
     expected misfit above :data:`clmfit.calibration.MISFIT_WARNING`, or within
-    :data:`MARGIN` below it), or None (also for weights that keep no misfits)."""
+    :data:`MARGIN` below it), or None (also for weights that keep no misfits).
+    """
     from clmfit.calibration import MISFIT_WARNING
 
     table = getattr(model, "fit_quality", None)

@@ -25,7 +25,8 @@ COMPARED = ("foundation", "receiver", "rails", "welded")
 
 def split_geometry(geometry) -> tuple[dict, dict]:
     """(dimensions, model) of a :class:`clmfit.soil.FoundationGeometry` (or
-    :class:`clmfit.soil.Foundations`), as the settings keep them."""
+    :class:`clmfit.soil.Foundations`), as the settings keep them.
+    """
     d = {**MODEL_DEFAULTS, **asdict(geometry)}
     return ({k: d[k] for k in DIMENSIONS}, {k: d[k] for k in MODEL_DEFAULTS})
 

@@ -179,7 +179,8 @@ class Surrogate:
     def fit_quality(self):
         """The training soils (n, 4) and the misfits of their direct fits (n, 2) when the
         weights keep them (``info.fit_quality``, :mod:`clmfit.surrogate.fit_quality`), or
-        None."""
+        None.
+        """
         from clmfit.surrogate.fit_quality import check_quality_table
 
         table = self.info.get("fit_quality")

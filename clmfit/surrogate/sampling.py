@@ -144,7 +144,8 @@ def sample_soils(n: int, ranges: SoilRanges = DEFAULT_RANGES, seed: int = 0,
 
 def qmc_engine(name: str, rng, d: int = 4, **kwargs):
     """A ``scipy.stats.qmc`` engine seeded by a Generator (``rng=`` since SciPy 1.15, ``seed=``
-    before)."""
+    before).
+    """
     from scipy.stats import qmc
 
     cls = getattr(qmc, name)

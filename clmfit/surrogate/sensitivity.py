@@ -137,7 +137,8 @@ def sensitivity_at(model: Surrogate, soils, seed: int = -1) -> Sensitivity:
 def sensitivity_with_figure(model: Surrogate, plot=None, n_soils: int = 2000,
                             seed: int = 0) -> Sensitivity:
     """:func:`sensitivity`, and its figure saved to ``plot`` when given (``clmfit sensitivity``
-    and ``clmfit train --sensitivity`` both run this; they print the result)."""
+    and ``clmfit train --sensitivity`` both run this; they print the result).
+    """
     res = sensitivity(model, n_soils, seed)
     if plot:
         from clmfit.surrogate.plots import plot_sensitivity

@@ -53,7 +53,8 @@ class SweepSettings:
 
     def as_dict(self) -> dict:
         """JSON-ready dict (without ``foundation`` when it is today's default model, so that
-        such settings read as they did before it)."""
+        such settings read as they did before it).
+        """
         from clmfit.surrogate.geometry import MODEL_DEFAULTS
 
         d = asdict(self)
@@ -94,7 +95,8 @@ class SweepSettings:
 def default_settings(fmin_hz=None, fmax_hz=DEFAULT_FMAX_HZ, weighting="relative",
                      geometry=None) -> SweepSettings:
     """Settings of ``clmfit soil``'s defaults: ``FoundationGeometry()``, ``DEFAULT_FREQ_HZ``
-    (or the foundations ``geometry``, a :class:`clmfit.soil.FoundationGeometry`)."""
+    (or the foundations ``geometry``, a :class:`clmfit.soil.FoundationGeometry`).
+    """
     try:
         from clmfit.soil import DEFAULT_FREQ_HZ, FoundationGeometry
     except ImportError as exc:  # pragma: no cover - only before the soil solver exists

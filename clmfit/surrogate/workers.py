@@ -88,7 +88,8 @@ def _exit_when_orphaned(parent: int) -> None:
 def run_task_one_blas_thread(task) -> dict:
     """:func:`run_one` as on a local worker: BLAS held to one thread (the soil's matrices are
     small; more threads only contend) and glibc's allocator as numpy expects it
-    (:func:`_numpy_friendly_malloc`)."""
+    (:func:`_numpy_friendly_malloc`).
+    """
     from clmfit.surrogate.mlp import single_threaded_blas
 
     with single_threaded_blas(), _numpy_friendly_malloc():

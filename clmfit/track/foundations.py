@@ -194,7 +194,8 @@ def read_extended_set(path, option: str) -> ExtendedCLM | None:
 
 def read_extended_calibration(path, option: str):
     """The extended calibration of a JSON (its warnings repeated), or None when the file is of
-    another model (see :func:`read_extended_set`)."""
+    another model (see :func:`read_extended_set`).
+    """
     from clmfit.extended.result import MODEL, ExtendedCalibrationResult
     from clmfit.io.json_params import read_json_object
 

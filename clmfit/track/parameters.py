@@ -175,7 +175,8 @@ def check_plausible(track, source: str = "track", ranges: dict | None = None):
 
 def track_arg(value, name: str = "track", default: bool = False) -> TrackParameters:
     """``value`` if it is a :class:`TrackParameters`, the track of the JSON if it is a path
-    (the default track for None when ``default``); :class:`InputError` naming ``name``."""
+    (the default track for None when ``default``); :class:`InputError` naming ``name``.
+    """
     if value is None and default:
         return TrackParameters()
     return check_object(value, name, TrackParameters, load=load_track)

@@ -163,7 +163,8 @@ class TrackReceptance:
 
     def save(self, path) -> None:
         """Write the point receptances as CSV
-        (:func:`clmfit.io.receptance_csv.write_receptance`)."""
+        (:func:`clmfit.io.receptance_csv.write_receptance`).
+        """
         from clmfit.io.receptance_csv import write_receptance
 
         write_receptance(path, [self])

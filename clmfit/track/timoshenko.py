@@ -147,7 +147,8 @@ def element_matrices(EI: float, mass_per_length: float, rotary_inertia: float, p
 def rail_span_stiffness(track, omega, length: float) -> np.ndarray:
     """Exact dynamic stiffness of a rail span of ``track`` (its ``rail_model``), shape
     (nf, 4, 4) [N/m, N, N m]: :func:`span_stiffness` or the Euler–Bernoulli
-    :func:`clmfit.track.beam.span_stiffness`."""
+    :func:`clmfit.track.beam.span_stiffness`.
+    """
     if track.rail_model == "timoshenko":
         return span_stiffness(track.EI, track.mass_per_length, track.rotary_inertia,
                               track.shear_stiffness, omega, length)

@@ -29,7 +29,8 @@ END_FORCE_SHARE = 1e-3
 
 def rayleigh_speed(E_pa: float, rho_kgm3: float, nu: float) -> float:
     """Rayleigh-wave speed of an elastic half-space [m/s], as ``clmfit soil --transfer``
-    writes it (c_s of the layer times the Rayleigh ratio)."""
+    writes it (c_s of the layer times the Rayleigh ratio).
+    """
     from clmfit.soil.profile import Layer
     from clmfit.soil.solver import rayleigh_speed_ratio
 
@@ -38,7 +39,8 @@ def rayleigh_speed(E_pa: float, rho_kgm3: float, nu: float) -> float:
 
 def problems(forces, transfer) -> list[str]:
     """What does not fit between ``forces`` and ``transfer``, one sentence each (the soils are
-    compared by :func:`clmfit.combination.check_together`)."""
+    compared by :func:`clmfit.combination.check_together`).
+    """
     out = []
     md = transfer.metadata
     try:
@@ -90,7 +92,8 @@ def check_belong(forces, transfer, allow_mismatch: bool = False) -> None:
 
 def vibration_provenance(forces, transfer):
     """The provenance of a free-field response: the soil and run of the forces, the transfer's
-    band and both files."""
+    band and both files.
+    """
     from clmfit.provenance import file_record
 
     fp, tp = forces.provenance, transfer.provenance
@@ -107,7 +110,8 @@ MAX_VELOCITY_MS = 1e3
 
 def check_velocities(V: np.ndarray, forces) -> None:
     """Refuse velocities that overflowed or exceed :data:`MAX_VELOCITY_MS`, naming the forces'
-    largest value [N]."""
+    largest value [N].
+    """
     with np.errstate(invalid="ignore"):
         peak = float(np.max(np.abs(V))) if V.size else 0.0
     if not (math.isfinite(peak) and peak <= MAX_VELOCITY_MS):

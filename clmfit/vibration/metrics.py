@@ -25,7 +25,8 @@ BAND_ORDER = 3
 
 def _scale(v) -> np.ndarray:
     """max |v| along the last axis (1 where v is all zero), kept for broadcasting: RMS values
-    are computed on v / scale, so that squaring a velocity of any finite size cannot overflow."""
+    are computed on v / scale, so that squaring a velocity of any finite size cannot overflow.
+    """
     s = np.max(np.abs(v), axis=-1, keepdims=True)
     return np.where(s > 0, s, 1.0)
 
@@ -58,7 +59,8 @@ def running_rms_max_mms(v, dt: float, window_s: float = RMS_WINDOW_S) -> np.ndar
 
 def band_centres(f_lo: float, f_hi: float) -> np.ndarray:
     """Base-10 one-third-octave centres 10^{n/10} from the band holding f_lo to the one
-    holding f_hi [Hz]."""
+    holding f_hi [Hz].
+    """
     n0 = round(10 * math.log10(f_lo))
     n1 = round(10 * math.log10(f_hi))
     return 10.0 ** (np.arange(n0, n1 + 1) / 10.0)
@@ -71,7 +73,8 @@ NOMINAL_DECADE = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
 
 def nominal_centre(fc: float) -> str:
     """The nominal label of the one-third-octave band with exact centre ``fc`` [Hz]
-    (IEC 61260-1): ``"4"`` for 3.98 Hz, ``"31.5"`` for 31.6 Hz, ``"0.8"`` for 0.794 Hz."""
+    (IEC 61260-1): ``"4"`` for 3.98 Hz, ``"31.5"`` for 31.6 Hz, ``"0.8"`` for 0.794 Hz.
+    """
     if not math.isfinite(fc) or fc <= 0:
         return f"{fc:g}"
     n = round(10 * math.log10(fc))

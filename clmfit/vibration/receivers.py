@@ -20,7 +20,8 @@ from clmfit.soil.transfer import TransferFunctions
 
 def _footprint(forces: SoilForces, transfer: TransferFunctions) -> tuple | None:
     """The foundations' extent ``(x_lo, x_hi, half_width)`` [m], from the forces' foundations
-    and the transfer file's patch sizes; None when the file does not give them."""
+    and the transfer file's patch sizes; None when the file does not give them.
+    """
     try:
         a, b = (float(transfer.metadata[k]) for k in ("patch_x_m", "patch_y_m"))
     except (KeyError, TypeError, ValueError):

@@ -26,6 +26,9 @@ with its mirror image), a receiver whose distance is not one of the transfer's o
 offsets to some foundation exceed its x range, a time step
 whose Nyquist frequency is below f_top (the forces would alias the band), and a time step
 that does not divide 1/df.
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 253 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -102,7 +105,8 @@ class GroundVibration:
     @property
     def provenance(self):
         """Where the response came from (:class:`clmfit.provenance.Provenance`): the soil and
-        run of the forces, the transfer's band, both input files."""
+        run of the forces, the transfer's band, both input files.
+        """
         from clmfit.provenance import stored
 
         return stored(self.metadata, "vibration")
@@ -176,7 +180,8 @@ class GroundVibration:
 
     def summary(self):
         """The measures without the time histories
-        (:class:`~clmfit.vibration.summary.VibrationSummary`, what a report shows)."""
+        (:class:`~clmfit.vibration.summary.VibrationSummary`, what a report shows).
+        """
         from clmfit.vibration.summary import VibrationSummary
 
         return VibrationSummary(self.receivers_m, self.ppv_mms, self.rms_max_mms, self.band_hz,
@@ -186,13 +191,15 @@ class GroundVibration:
     def to_dict(self) -> dict:
         """The summary as JSON-ready values (SI but PPV and RMS in mm/s; a level of a band
         without signal, −inf dB, as null): :meth:`VibrationSummary.to_dict` of
-        :meth:`summary`."""
+        :meth:`summary`.
+        """
         return self.summary().to_dict()
 
 
 def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> dict:
     """Refuse inputs the superposition cannot use (see the module docstring); return the grid
-    facts ``{"df", "K", "P", "y_index"}``."""
+    facts ``{"df", "K", "P", "y_index"}``.
+    """
     forces.validate(forces.source or "forces")
     s = transfer.spacing_m
     if abs(forces.spacing_m - s) > MATCH_TOLERANCE * s:
@@ -327,7 +334,8 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
 def _bands(transfer, dt: float) -> np.ndarray:
     """The one-third-octave centres reported [Hz]: a band reaching above the transfer's top
     frequency would read a velocity that is zero there by construction (and the
-    interpolant's leakage), so only whole bands are."""
+    interpolant's leakage), so only whole bands are.
+    """
     centres = band_centres(max(transfer.freq_hz[0], 1.0), transfer.freq_hz[-1])
     top = min(transfer.freq_hz[-1], 0.5 / dt) * (1 + 1e-9)
     return centres[centres * 10 ** 0.05 <= top]
@@ -335,7 +343,8 @@ def _bands(transfer, dt: float) -> np.ndarray:
 
 def _velocities(forces, transfer, rec, g, shifts, n_fft: int, n_out: int) -> np.ndarray:
     """The velocities [m/s], shape (receivers, n_out): each foundation's force through its
-    impulse response h_j (see the module docstring), by FFTs of length ``n_fft``."""
+    impulse response h_j (see the module docstring), by FFTs of length ``n_fft``.
+    """
     df, K, P = g["df"], g["K"], g["P"]
     dt = forces.dt_s
     x = forces.x_m
@@ -370,7 +379,8 @@ def _velocities(forces, transfer, rec, g, shifts, n_fft: int, n_out: int) -> np.
 
 def _at_offsets(transfer, d_index, offsets) -> np.ndarray:
     """H at the offsets [m], shape (nf, n): on the grid as tabulated, between grid points by
-    4-point Lagrange of H̃ = H e^{iωτ} (τ = r/c_R; H even in x)."""
+    4-point Lagrange of H̃ = H e^{iωτ} (τ = r/c_R; H even in x).
+    """
     s = transfer.spacing_m
     xg = transfer.x_m
     y = transfer.y_m[d_index]

@@ -112,7 +112,8 @@ class VibrationSummary:
     def provenance(self) -> Provenance:
         """Where the response came from: the soil and run of the forces, the transfer band, the
         speed, both input files (a summary written before provenance existed: its soil from
-        the ``soil_*`` metadata, its speed from ``speed_kmh``)."""
+        the ``soil_*`` metadata, its speed from ``speed_kmh``).
+        """
         soil = {k.removeprefix("soil_"): v for k, v in self.metadata.items()
                 if k.startswith("soil_")}
         p = stored({**soil, **self.metadata}, "vibration", self.source)
@@ -249,7 +250,8 @@ def draw_decay(ax, summary: VibrationSummary) -> None:
 
 def summary_figure(summary: VibrationSummary, fig=None):
     """The two panels of :meth:`VibrationSummary.plot` drawn into ``fig`` (a Figure or a
-    SubFigure; a new 10 in × 4 in one when None)."""
+    SubFigure; a new 10 in × 4 in one when None).
+    """
     if fig is None:
         from matplotlib.figure import Figure
 
