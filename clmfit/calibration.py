@@ -9,6 +9,9 @@ gives the table ``clmfit calibrate`` prints (Table 1 units, band, misfits, verdi
 
 The verdict of a fit comes from its largest relative RMS misfit: *good* up to
 :data:`MISFIT_GOOD`, *fair* up to :data:`MISFIT_WARNING`, *poor* above (see :mod:`clmfit.fit`).
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 206 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -36,20 +39,57 @@ NO_VERDICT = "not recorded"
 
 
 def misfit_verdict(rel_rms: float) -> str:
-    """The verdict on a relative RMS misfit: good (≤ 10 %), fair (≤ 25 %) or poor."""
+    """The verdict on a relative RMS misfit: good (≤ 10 %), fair (≤ 25 %) or poor.
+
+    Parameters
+    ----------
+    rel_rms : float
+        Relative RMS misfit of a fit [-] (0.1 is 10 %).
+
+    Returns
+    -------
+    str
+        ``"good"``, ``"fair"`` or ``"poor"``.
+    """
     if rel_rms <= MISFIT_GOOD:
         return "good"
     return "fair" if rel_rms <= MISFIT_WARNING else "poor"
 
 
 def verdict_text(rel_rms: float) -> str:
-    """The verdict with its thresholds, e.g. ``"fair (good up to 10 %, poor above 25 %)"``."""
+    """The verdict with its thresholds, e.g. ``"fair (good up to 10 %, poor above 25 %)"``.
+
+    Parameters
+    ----------
+    rel_rms : float
+        Relative RMS misfit of a fit [-].
+
+    Returns
+    -------
+    str
+        The verdict followed by both thresholds in percent.
+    """
     return (f"{misfit_verdict(rel_rms)} (good up to {100 * MISFIT_GOOD:g} %, poor above "
             f"{100 * MISFIT_WARNING:g} %)")
 
 
 def model_impedances(params: CLMParameters, model: str, omega) -> dict:
-    """The impedances a model fits [N/m] at ``omega`` [rad/s]: P1, P2 (CLM) or P0 (Lysmer)."""
+    """The impedances a model fits [N/m] at ``omega`` [rad/s]: P1, P2 (CLM) or P0 (Lysmer).
+
+    Parameters
+    ----------
+    params : clmfit.model.CLMParameters
+        The fitted parameters [SI].
+    model : {"clm", "lysmer"}
+        The model fitted: CLM gives P1 and P2, Lysmer's analogue P0 only.
+    omega : float or array_like
+        Angular frequencies [rad/s].
+
+    Returns
+    -------
+    dict of str to numpy.ndarray of complex
+        The impedances keyed ``P1``, ``P2`` or ``P0``.
+    """
     if model == "lysmer":
         return {"P0": p1(params, omega)}
     return {"P1": p1(params, omega), "P2": p2(params, omega)}
@@ -156,7 +196,8 @@ class CalibrationResult:
     @property
     def verdict(self) -> str:
         """``"good"``, ``"fair"`` or ``"poor"`` from the largest relative RMS misfit
-        (:data:`NO_VERDICT` when no misfit is known)."""
+        (:data:`NO_VERDICT` when no misfit is known).
+        """
         finite = [v for v in self.rel_rms.values() if math.isfinite(v)]
         return misfit_verdict(max(finite)) if finite else NO_VERDICT
 
@@ -178,7 +219,8 @@ class CalibrationResult:
     @property
     def band_hz(self) -> tuple:
         """Lowest and highest frequency of the band used [Hz] and their number (NaN, NaN, 0
-        when not known)."""
+        when not known).
+        """
         if self.freq_hz.size:
             return float(self.freq_hz.min()), float(self.freq_hz.max()), int(self.freq_hz.size)
         return self.recorded_band or (float("nan"), float("nan"), 0)
@@ -187,7 +229,8 @@ class CalibrationResult:
     def provenance(self):
         """Where the calibration came from (:class:`clmfit.provenance.Provenance`): the soil of
         its spectra, the set, the pitch, the band it was fitted on (also the band it holds
-        for, ``valid``), the spectra file."""
+        for, ``valid``), the spectra file.
+        """
         from clmfit.provenance import of_calibration
 
         lo, hi, _ = self.band_hz
@@ -200,12 +243,24 @@ class CalibrationResult:
     @property
     def held(self) -> frozenset:
         """Fitted parameters whose standard error is NaN: held by an active constraint (a file
-        that records no standard error for a parameter holds none)."""
+        that records no standard error for a parameter holds none).
+        """
         return frozenset(k for k in self.fitted
                          if k in self.stderr and not math.isfinite(self.stderr[k]))
 
     def evaluate(self, freq_hz) -> dict:
-        """The fitted impedances [N/m] at ``freq_hz`` [Hz], keyed like :attr:`data`."""
+        """The fitted impedances [N/m] at ``freq_hz`` [Hz], keyed like :attr:`data`.
+
+        Parameters
+        ----------
+        freq_hz : float or array_like
+            Frequencies to evaluate the fitted model at [Hz].
+
+        Returns
+        -------
+        dict of str to numpy.ndarray of complex
+            ``P1``, ``P2`` (CLM) or ``P0`` (Lysmer) [N/m], each shaped like ``freq_hz``.
+        """
         return model_impedances(self.parameters, self.model, 2 * np.pi * np.asarray(freq_hz))
 
     # --- presentation ----------------------------------------------------------------------
@@ -217,7 +272,20 @@ class CalibrationResult:
 
     def table(self, digits: int = 5, stderr_digits: int = 2):
         """The fitted parameters and standard errors as a
-        :class:`clmfit.tables.ParameterTable` (rows ``fitted``, ``standard error``)."""
+        :class:`clmfit.tables.ParameterTable` (rows ``fitted``, ``standard error``).
+
+        Parameters
+        ----------
+        digits : int
+            Significant digits of the fitted values (default 5).
+        stderr_digits : int
+            Significant digits of the standard errors (default 2).
+
+        Returns
+        -------
+        clmfit.tables.ParameterTable
+            Two rows in the units of the paper's Table 1.
+        """
         from clmfit.tables import calibration_table
 
         return calibration_table(self.parameters, self.stderr, self.fitted, self.held,
@@ -226,7 +294,8 @@ class CalibrationResult:
 
     def quality_lines(self) -> list:
         """Band, receivers, misfits with the verdict, active constraints and solver, one
-        ``(label, text)`` pair each, as :meth:`__str__` prints them."""
+        ``(label, text)`` pair each, as :meth:`__str__` prints them.
+        """
         from clmfit.lsq import DEFAULT_SOLVERS, EXACT_SOLVER
 
         lo, hi, count = self.band_hz
@@ -322,7 +391,15 @@ class CalibrationResult:
 
     def save(self, path, curves: bool = True) -> None:
         """Write the calibration JSON atomically (:func:`clmfit.io.calibration_json.
-        save_calibration`); with ``curves`` the measured impedances too, so a reload plots."""
+        save_calibration`); with ``curves`` the measured impedances too, so a reload plots.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON file to write (replaced atomically).
+        curves : bool
+            Also write the measured impedances, residuals and covariance (default True).
+        """
         from clmfit.io.calibration_json import save_calibration
 
         save_calibration(self, path, curves=curves)
@@ -332,6 +409,19 @@ class CalibrationResult:
         """A result from a calibration JSON document already read (``name`` for messages).
 
         Checked as :func:`clmfit.io.calibration_json.load_calibration` checks a file.
+
+        Parameters
+        ----------
+        doc : dict
+            The parsed calibration JSON (format ``clmfit-calibration``).
+        name : str
+            What error messages call the document (usually its file name); default
+            ``"calibration"``.
+
+        Returns
+        -------
+        CalibrationResult
+            The result the document describes.
         """
         from clmfit.io.calibration_json import calibration_from_doc
 
@@ -341,7 +431,18 @@ class CalibrationResult:
         """The calibration JSON: ``parameters`` (SI) and ``fit`` (band, misfits, solver, …);
         with ``curves`` (and a result that has them) also ``curves``: ``freq_hz``, the
         measured impedances ``data`` {key: {re, im}} [N/m], ``residuals`` and ``covariance``
-        (what :meth:`save` writes by default, so that a reloaded result can plot)."""
+        (what :meth:`save` writes by default, so that a reloaded result can plot).
+
+        Parameters
+        ----------
+        curves : bool
+            Include the ``curves`` object when the result has curves (default False).
+
+        Returns
+        -------
+        dict
+            The JSON document, plain Python types only.
+        """
         lo, hi, count = self.band_hz
         doc = {
             "format": CALIBRATION_FORMAT,

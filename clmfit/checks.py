@@ -26,7 +26,18 @@ MAX_FREQ_HZ = 1e5
 
 
 def shown(value) -> str:
-    """A short description of ``value`` for a message: its repr, or the type and shape."""
+    """A short description of ``value`` for a message: its repr, or the type and shape.
+
+    Parameters
+    ----------
+    value : object
+        The value a message is about.
+
+    Returns
+    -------
+    str
+        Its repr when at most 40 characters, else its type (and an array's shape).
+    """
     if isinstance(value, np.ndarray):
         return f"an array of shape {value.shape}"
     if isinstance(value, Mapping):
@@ -36,7 +47,18 @@ def shown(value) -> str:
 
 
 def is_number(value) -> bool:
-    """True for a real number (int, float, numpy's), False for bool, str, None, arrays."""
+    """True for a real number (int, float, numpy's), False for bool, str, None, arrays.
+
+    Parameters
+    ----------
+    value : object
+        Anything.
+
+    Returns
+    -------
+    bool
+        Whether ``value`` is a real number that is not a bool.
+    """
     return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 
@@ -44,6 +66,22 @@ def check_count(value, name: str, lo: int, hi: int | None = None) -> int:
     """``value`` as an int if it is an integer in [lo, hi]; :class:`InputError` otherwise.
 
     ``name`` is what the message calls it (an option such as ``--max-iter`` or ``--seed``).
+
+    Parameters
+    ----------
+    value : object
+        What was given; an int or numpy integer, never a bool.
+    name : str
+        The option's name in the message (e.g. ``--seed``).
+    lo : int
+        Smallest accepted value.
+    hi : int, optional
+        Largest accepted value (default no upper limit).
+
+    Returns
+    -------
+    int
+        ``value`` as a Python int.
     """
     ok = isinstance(value, int | np.integer) and not isinstance(value, bool)
     if not ok or value < lo or (hi is not None and value > hi):
@@ -54,6 +92,20 @@ def check_count(value, name: str, lo: int, hi: int | None = None) -> int:
 
 def check_integer(value, name: str, lo: int | None = None, hi: int | None = None) -> int:
     """``value`` as an int (a Python or numpy integer, not a bool nor a float) in [lo, hi].
+
+    Parameters
+    ----------
+    value : object
+        What was given; an int or numpy integer, never a bool nor a float.
+    name : str
+        The parameter's name, for the message and the error's ``field``.
+    lo, hi : int, optional
+        Smallest and largest accepted values (default no limit).
+
+    Returns
+    -------
+    int
+        ``value`` as a Python int.
 
     Raises
     ------
@@ -114,6 +166,24 @@ def check_frequencies(freq_hz, name: str = "freq_hz", hi: float = MAX_FREQ_HZ,
 
     A scalar counts as one frequency; ``lo_included`` lets ``lo`` itself in.
 
+    Parameters
+    ----------
+    freq_hz : float or array_like
+        The frequencies given [Hz].
+    name : str
+        The parameter's name, for the message and the error's ``field`` (default ``"freq_hz"``).
+    hi : float
+        Largest accepted frequency [Hz] (default :data:`MAX_FREQ_HZ`).
+    lo : float
+        Lower limit [Hz], excluded unless ``lo_included`` (default 0).
+    lo_included : bool
+        Accept ``lo`` itself (default False).
+
+    Returns
+    -------
+    numpy.ndarray, shape (nf,)
+        The frequencies as floats [Hz].
+
     Raises
     ------
     InputError
@@ -137,6 +207,22 @@ def as_array(value, name: str, where: str = "", complex_ok: bool = False) -> np.
 
     Refuses what is not numbers (None, strings, objects, booleans); ``where`` (the object
     or file) starts the message.
+
+    Parameters
+    ----------
+    value : object
+        What was given: a number, a sequence or an array.
+    name : str
+        The parameter's name, for the message and the error's ``field``.
+    where : str
+        The object or file the value belongs to, prefixed to the message (default none).
+    complex_ok : bool
+        Accept complex numbers and return a complex array (default False: real only).
+
+    Returns
+    -------
+    numpy.ndarray
+        A float (or complex) copy of ``value``.
     """
     kinds = "iufc" if complex_ok else "iuf"
     try:
@@ -151,7 +237,22 @@ def as_array(value, name: str, where: str = "", complex_ok: bool = False) -> np.
 
 
 def check_choice(value, name: str, choices) -> str:
-    """``value`` if it is one of the strings ``choices``; :class:`InputError` otherwise."""
+    """``value`` if it is one of the strings ``choices``; :class:`InputError` otherwise.
+
+    Parameters
+    ----------
+    value : object
+        What was given.
+    name : str
+        The parameter's name, for the message and the error's ``field``.
+    choices : sequence of str
+        The accepted strings.
+
+    Returns
+    -------
+    str
+        ``value`` itself.
+    """
     if not isinstance(value, str) or value not in choices:
         raise InputError(f"{name} = {shown(value)}: expected one of {', '.join(choices)}",
                          field=name)
@@ -159,7 +260,20 @@ def check_choice(value, name: str, choices) -> str:
 
 
 def check_flag(value, name: str) -> bool:
-    """``value`` if it is a bool (Python's or numpy's); :class:`InputError` otherwise."""
+    """``value`` if it is a bool (Python's or numpy's); :class:`InputError` otherwise.
+
+    Parameters
+    ----------
+    value : object
+        What was given.
+    name : str
+        The parameter's name, for the message and the error's ``field``.
+
+    Returns
+    -------
+    bool
+        ``value`` as a Python bool.
+    """
     if not isinstance(value, bool | np.bool_):
         raise InputError(f"{name} = {shown(value)}: expected True or False", field=name)
     return bool(value)
@@ -201,6 +315,18 @@ def check_path(value, name: str = "path"):
 
     An int would be taken for an open file descriptor by :func:`os.stat`, None and lists fail
     deep inside: all are refused here, naming the parameter.
+
+    Parameters
+    ----------
+    value : object
+        What was given.
+    name : str
+        The parameter's name, for the message and the error's ``field`` (default ``"path"``).
+
+    Returns
+    -------
+    str or os.PathLike
+        ``value`` itself.
     """
     if isinstance(value, str | os.PathLike):
         return value
@@ -253,5 +379,20 @@ def check_fields(obj, source: str, may_be_zero=(), signed=(), text=()) -> None:
 
 
 def optional_number(value, name: str, **bounds) -> float | None:
-    """None, or :func:`check_number` of ``value``."""
+    """None, or :func:`check_number` of ``value``.
+
+    Parameters
+    ----------
+    value : object
+        What was given; None passes through.
+    name : str
+        The parameter's name, for the message.
+    **bounds
+        Keyword arguments of :func:`check_number` (``lo``, ``hi``, ``above``, ``unit``, ``what``).
+
+    Returns
+    -------
+    float or None
+        The checked number, or None.
+    """
     return None if value is None else check_number(value, name, **bounds)

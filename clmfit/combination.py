@@ -27,7 +27,19 @@ from clmfit.provenance import (
 
 
 def soil_difference(a: dict, b: dict) -> str | None:
-    """How two soils differ, in a few words; None when they are the same or either is unknown."""
+    """How two soils differ, in a few words; None when they are the same or either is unknown.
+
+    Parameters
+    ----------
+    a, b : dict
+        Two soils as provenance records them (``E_pa``, ``rho_kgm3``, ``nu``, ``beta_s`` or a
+        profile's ``profile_sha256``).
+
+    Returns
+    -------
+    str or None
+        Both soils described, ``"… against …"``; None when they agree within :data:`MATCH_RTOL`.
+    """
     if not a or not b:
         return None
     if a.get("profile_sha256") and b.get("profile_sha256"):
@@ -86,6 +98,20 @@ def settle(found, what: str, allow_mismatch: bool = False) -> list[str]:
     """Refuse the first of the mismatches ``found`` in one line, or, with ``allow_mismatch``,
     warn about each in one line; return them (duplicates dropped).
 
+    Parameters
+    ----------
+    found : iterable of str
+        The mismatches found, one sentence each.
+    what : str
+        What does not belong together, in the plural (e.g. ``"the soil and the foundations"``).
+    allow_mismatch : bool
+        Warn instead of refusing (default False).
+
+    Returns
+    -------
+    list of str
+        The mismatches, duplicates dropped.
+
     Raises
     ------
     InputError
@@ -112,6 +138,14 @@ def of_set(obj, name: str, table1_values: dict | None = None) -> Provenance | No
         paper's, at 0.6 m pitch).
     name : str
         The foundation model the set is used for (``clm``, ``lysmer``, ``clm-extended``).
+    table1_values : dict, optional
+        The paper's Table 1 parameters [SI] that stand for ``obj = None`` (default: None stays
+        None).
+
+    Returns
+    -------
+    clmfit.provenance.Provenance or None
+        The set's provenance; None when ``obj`` is None and no Table 1 values are given.
     """
     p = provenance_of(obj)
     if p is not None:
@@ -129,7 +163,22 @@ def of_set(obj, name: str, table1_values: dict | None = None) -> Provenance | No
 
 def combined(kind: str, sets, **fields) -> Provenance:
     """The provenance of a result made from several sets: the soil of the first that states
-    one, every set's model under ``model["sets"]``, the inputs of all of them."""
+    one, every set's model under ``model["sets"]``, the inputs of all of them.
+
+    Parameters
+    ----------
+    kind : str
+        The kind of result (e.g. ``"receptance"``, ``"simulation"``).
+    sets : iterable of (str, Provenance or None)
+        Each set's name and provenance; sets without provenance are left out.
+    **fields
+        Further fields of :class:`clmfit.provenance.Provenance` (e.g. ``spacing_m``, ``speed_ms``).
+
+    Returns
+    -------
+    clmfit.provenance.Provenance
+        The combined provenance; its ``valid`` band is the overlap of the sets' bands.
+    """
     named = [(n, p) for n, p in sets if p is not None]
     soil = next((p.soil for _, p in named if p.soil), {})
     inputs = []
@@ -181,7 +230,20 @@ def extrapolated(sets, lo_hz: float, hi_hz: float) -> dict:
 
 
 def extrapolation_line(name: str, mark: dict) -> str:
-    """The line that says a set is used beyond its band (a mark of :func:`extrapolated`)."""
+    """The line that says a set is used beyond its band (a mark of :func:`extrapolated`).
+
+    Parameters
+    ----------
+    name : str
+        The set's name (the foundation model it is used for).
+    mark : dict
+        Its mark from :func:`extrapolated`: ``fitted_hz``, ``computed_hz`` [Hz] and ``source``.
+
+    Returns
+    -------
+    str
+        One sentence naming both bands.
+    """
     (a, b), (lo, hi) = mark["fitted_hz"], mark["computed_hz"]
     source = f" ({mark['source']})" if mark.get("source") else ""
     return (f"{name}{source} was fitted on {a:g}–{b:g} Hz; its results at {lo:g}–{hi:g} Hz "
@@ -190,6 +252,21 @@ def extrapolation_line(name: str, mark: dict) -> str:
 
 def with_extrapolation(p: Provenance, sets, lo_hz: float, hi_hz: float) -> Provenance:
     """``p`` with the sets used beyond their fitted band marked in ``valid`` (each warned of
-    in one line, :func:`extrapolated`)."""
+    in one line, :func:`extrapolated`).
+
+    Parameters
+    ----------
+    p : clmfit.provenance.Provenance
+        The provenance of the result.
+    sets : sequence of (str, object)
+        Foundation name and its calibration, as :func:`extrapolated` takes them.
+    lo_hz, hi_hz : float
+        The band the result is computed on [Hz].
+
+    Returns
+    -------
+    clmfit.provenance.Provenance
+        A copy of ``p`` whose ``valid`` holds the extrapolation marks.
+    """
     return p.with_(valid={**p.valid, **extrapolated(sets, lo_hz, hi_hz)})
 

@@ -263,6 +263,21 @@ def fit_lysmer(
     """Fit Lysmer's analogue (m_f, k_f, d_f) to the single-foundation impedance F / X_0.
 
     Parameters are as for :func:`fit_clm`; the coupling parameters of the result are zero.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        Soil spectra X_j(ω) [m/N]; only X_0 is used.
+    fmin_hz, fmax_hz : float, optional
+        The band [Hz]; default all frequencies up to 100 Hz.
+    weighting : {"relative", "absolute"}
+        ``relative`` divides each residual by |P0| at its frequency; ``absolute`` fits the
+        impedance in N/m.
+    bounds : dict, optional
+        Extra bounds ``{name: (lower, upper)}`` on m_f, k_f, d_f [SI], None for no bound on that
+        side.
+    solvers : sequence of str, optional
+        Solvers to try in order (default as for :func:`fit_clm`).
     """
     spectra = spectra_arg(spectra)
     check_direction(spectra)

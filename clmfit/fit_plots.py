@@ -23,7 +23,18 @@ RESIDUALS_SIZE_IN = (WIDTH_IN, 2.4)
 
 
 def fit_size_in(result) -> tuple[float, float]:
-    """Preferred size [in] of :func:`impedance_fit_figure` for ``result``."""
+    """Preferred size [in] of :func:`impedance_fit_figure` for ``result``.
+
+    Parameters
+    ----------
+    result : CalibrationResult or ExtendedCalibrationResult
+        The fit to draw; one row of axes per impedance in its ``data``.
+
+    Returns
+    -------
+    tuple of float
+        Width and height [in].
+    """
     return WIDTH_IN, FIT_ROW_IN * len(result.data) + FIT_EXTRA_IN
 
 

@@ -92,7 +92,18 @@ class CLMParameters:
 
     @classmethod
     def from_array(cls, values) -> CLMParameters:
-        """Build from an array ordered as :data:`PARAMETER_NAMES`."""
+        """Build from an array ordered as :data:`PARAMETER_NAMES`.
+
+        Parameters
+        ----------
+        values : array_like, shape (5,)
+            m_f [kg], k_f [N/m], d_f [N s/m], k_c [N/m], d_c [N s/m].
+
+        Returns
+        -------
+        CLMParameters
+            The parameters.
+        """
         v = np.asarray(values, dtype=float).ravel()
         if v.size != 5:
             raise InputError(f"expected 5 values ({', '.join(PARAMETER_NAMES)}), got {v.size}")
@@ -100,7 +111,21 @@ class CLMParameters:
 
     @classmethod
     def from_dict(cls, d: dict, source: str = "parameters") -> CLMParameters:
-        """Build from a mapping with the keys of :data:`PARAMETER_NAMES` (SI)."""
+        """Build from a mapping with the keys of :data:`PARAMETER_NAMES` (SI).
+
+        Parameters
+        ----------
+        d : dict
+            Values [SI] keyed by :data:`PARAMETER_NAMES`; m_f, k_f, d_f required, k_c, d_c default
+            0.
+        source : str
+            What the messages call the mapping (a file name, default ``"parameters"``).
+
+        Returns
+        -------
+        CLMParameters
+            The parameters.
+        """
         unknown = set(d) - set(PARAMETER_NAMES)
         if unknown:
             raise InputError(
@@ -123,7 +148,20 @@ class CLMParameters:
         return cls(**values)
 
     def table(self, label: str = "", caption: str = ""):
-        """The parameters as a one-row :class:`clmfit.tables.ParameterTable` (Table 1 units)."""
+        """The parameters as a one-row :class:`clmfit.tables.ParameterTable` (Table 1 units).
+
+        Parameters
+        ----------
+        label : str
+            The row's label (default none).
+        caption : str
+            The table's caption (default none).
+
+        Returns
+        -------
+        clmfit.tables.ParameterTable
+            One row, Table 1 units.
+        """
         from clmfit.tables import parameter_table
 
         return parameter_table(self, label=label, caption=caption)
@@ -153,6 +191,11 @@ class CLMParameters:
 
         The constraints are :data:`CONSTRAINTS`: stability needs m_f ≥ 0, k_f ≥ 0 and
         k_f + 4 k_c ≥ 0; passivity d_f ≥ 0 and d_f + 4 d_c ≥ 0.
+
+        Parameters
+        ----------
+        source : str
+            What the message calls the parameters (a file name, default ``"CLM parameters"``).
         """
         broken = constraint_violations(self.as_array())[0]
         failed = [name for (name, _), bad in zip(CONSTRAINTS, broken, strict=True) if bad]
@@ -164,7 +207,19 @@ class CLMParameters:
 
 
 def values_line(values: dict) -> str:
-    """Parameters given as a dict (SI) in one line, Table 1 units, 4 significant digits."""
+    """Parameters given as a dict (SI) in one line, Table 1 units, 4 significant digits.
+
+    Parameters
+    ----------
+    values : dict
+        Parameter values [SI] keyed by name; keys without a Table 1 unit and non-numbers are
+        left out.
+
+    Returns
+    -------
+    str
+        ``m_f = 146.8 kg, k_f = 36.24 MN/m, …``.
+    """
     return ", ".join(f"{k} = {float(v) * TABLE1_UNITS[k][0]:.4g} {TABLE1_UNITS[k][1]}"
                      for k, v in values.items() if k in TABLE1_UNITS
                      and isinstance(v, int | float) and not isinstance(v, bool))
@@ -195,12 +250,38 @@ def chain_stiffness(params: CLMParameters, omega, theta) -> np.ndarray:
 
 
 def p1(params: CLMParameters, omega) -> np.ndarray:
-    """In-phase impedance P1(ω) = k_f − ω² m_f + iω d_f [N/m]; ω in [rad/s]."""
+    """In-phase impedance P1(ω) = k_f − ω² m_f + iω d_f [N/m]; ω in [rad/s].
+
+    Parameters
+    ----------
+    params : CLMParameters
+        The CLM parameters [SI].
+    omega : float or array_like
+        Angular frequencies [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        P1(ω) [N/m], shaped like ``omega``.
+    """
     return chain_stiffness(params, omega, 0.0)
 
 
 def p2(params: CLMParameters, omega) -> np.ndarray:
-    """Alternating impedance P2(ω) = k_f + 4k_c − ω² m_f + iω(d_f + 4d_c) [N/m]; ω in [rad/s]."""
+    """Alternating impedance P2(ω) = k_f + 4k_c − ω² m_f + iω(d_f + 4d_c) [N/m]; ω in [rad/s].
+
+    Parameters
+    ----------
+    params : CLMParameters
+        The CLM parameters [SI].
+    omega : float or array_like
+        Angular frequencies [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        P2(ω) [N/m], shaped like ``omega``.
+    """
     return chain_stiffness(params, omega, np.pi)
 
 

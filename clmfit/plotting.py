@@ -46,6 +46,18 @@ def new_figure(width_in: float, height_in: float, **kwargs):
     """A matplotlib ``Figure`` of the given size [in], detached from pyplot.
 
     Extra keyword arguments go to ``Figure`` (e.g. ``layout="constrained"``).
+
+    Parameters
+    ----------
+    width_in, height_in : float
+        Size of the figure [in].
+    **kwargs
+        Passed on to :class:`matplotlib.figure.Figure`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The new figure.
     """
     from matplotlib.figure import Figure
 
@@ -79,6 +91,13 @@ def save_figure(fig, path) -> None:
 
     Saved files carry no date, so equal inputs give equal files.
 
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure to save.
+    path : str or os.PathLike
+        The file to write (replaced atomically); its extension chooses the format.
+
     Raises
     ------
     InputError
@@ -106,7 +125,18 @@ def _metadata(fmt: str):
 
 
 def plain_number(x: float) -> str:
-    """A tick value as a person writes it: ``30``, ``0.5``, ``2000`` (no ``3×10¹``)."""
+    """A tick value as a person writes it: ``30``, ``0.5``, ``2000`` (no ``3×10¹``).
+
+    Parameters
+    ----------
+    x : float
+        The tick value.
+
+    Returns
+    -------
+    str
+        ``x`` rounded to 6 significant digits, positional notation, no trailing zeros.
+    """
     import numpy as np
 
     return np.format_float_positional(float(f"{x:.6g}"), trim="-")
@@ -118,6 +148,11 @@ def plain_log_ticks(*axes) -> None:
 
     Keeps matplotlib's choice of which major and minor ticks carry a label; only the text
     changes. Call it after the axis is made logarithmic (``loglog``, ``semilogx``).
+
+    Parameters
+    ----------
+    *axes : matplotlib.axes.Axes
+        The axes whose logarithmic x and y axes are relabelled (linear ones are left alone).
     """
     from matplotlib.ticker import LogFormatterSciNotation
 
@@ -143,7 +178,18 @@ def plain_log_ticks(*axes) -> None:
 
 def pi_multiple(theta: float) -> str:
     """θ [rad] as a multiple of π for a legend: ``0``, ``π``, ``π/2``, ``3π/4``; other values
-    as a decimal multiple (``0.37π``)."""
+    as a decimal multiple (``0.37π``).
+
+    Parameters
+    ----------
+    theta : float
+        Phase angle [rad].
+
+    Returns
+    -------
+    str
+        The label, with a Unicode minus for negative values.
+    """
     import math
     from fractions import Fraction
 

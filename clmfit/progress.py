@@ -47,7 +47,13 @@ class Progress:
         self._drawn = False
 
     def update(self, steps: int = 1) -> None:
-        """Count ``steps`` more steps done and redraw at most ten times a second."""
+        """Count ``steps`` more steps done and redraw at most ten times a second.
+
+        Parameters
+        ----------
+        steps : int
+            Steps completed since the last call (default 1); the count stops at ``total``.
+        """
         self.done = min(self.done + steps, self.total)
         now = time.perf_counter()
         if not self.enabled or now - self._start < self.delay:

@@ -9,6 +9,9 @@ result gives it back as ``result.provenance``; a file written before provenance 
 built from the header keys it has (``E_pa``, ``soil_profile``, …).
 
 Whether records that are combined belong together is :mod:`clmfit.combination`'s business.
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 220 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -113,6 +116,20 @@ class Provenance:
     def from_dict(cls, d, kind: str = "", where: str = "") -> Provenance:
         """The provenance of a document (unknown keys ignored: a later version may add some).
 
+        Parameters
+        ----------
+        d : dict
+            The provenance record, as :meth:`to_dict` writes it.
+        kind : str
+            The kind of result, used when the record states none (default none).
+        where : str
+            The file the record comes from, for the messages (default none).
+
+        Returns
+        -------
+        Provenance
+            The provenance the record describes.
+
         Raises
         ------
         InputError
@@ -166,6 +183,20 @@ class Provenance:
     def from_text(cls, text: str, kind: str = "", where: str = "") -> Provenance:
         """The provenance of a header value (:meth:`to_text`).
 
+        Parameters
+        ----------
+        text : str
+            The header value: the compact JSON of :meth:`to_text`.
+        kind : str
+            The kind of result, used when the record states none (default none).
+        where : str
+            The file the header comes from, for the messages (default none).
+
+        Returns
+        -------
+        Provenance
+            The provenance the text describes.
+
         Raises
         ------
         InputError
@@ -181,7 +212,18 @@ class Provenance:
         return cls.from_dict(d, kind, where)
 
     def with_(self, **changes) -> Provenance:
-        """A copy with some fields changed."""
+        """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            New values of fields of the provenance, by name (e.g. ``soil={...}``, ``kind="..."``).
+
+        Returns
+        -------
+        Provenance
+            The copy; ``self`` is unchanged.
+        """
         return replace(self, **changes)
 
     def lines(self) -> list[str]:
@@ -202,7 +244,18 @@ class Provenance:
 
 
 def plain(value):
-    """``value`` with numpy scalars and tuples turned into JSON types, non-finite into None."""
+    """``value`` with numpy scalars and tuples turned into JSON types, non-finite into None.
+
+    Parameters
+    ----------
+    value : object
+        A number, string, bool, None, or a dict, list or tuple of them (nested).
+
+    Returns
+    -------
+    object
+        The same structure with JSON types only; anything else becomes its ``str``.
+    """
     if isinstance(value, dict):
         return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
@@ -222,7 +275,8 @@ def plain(value):
 
 def _profile_key(text: str) -> str:
     """The profile text with every number at 6 significant digits (so that ``2e+07`` and
-    ``20000000`` are one soil), the prose in brackets dropped."""
+    ``20000000`` are one soil), the prose in brackets dropped.
+    """
     body = str(text).split(" (", 1)[0]
     layers = []
     for part in body.split(";"):
@@ -239,14 +293,39 @@ def _profile_key(text: str) -> str:
 
 
 def soil_of_profile_text(text: str) -> dict:
-    """``profile`` and ``profile_sha256`` of a header's ``soil_profile``."""
+    """``profile`` and ``profile_sha256`` of a header's ``soil_profile``.
+
+    Parameters
+    ----------
+    text : str
+        The header's ``soil_profile`` value (the layers as text).
+
+    Returns
+    -------
+    dict
+        ``profile`` (the normalised text) and ``profile_sha256`` (16 hex digits of its hash).
+    """
     key = _profile_key(text)
     return {"profile": key, "profile_sha256": hashlib.sha256(key.encode()).hexdigest()[:16]}
 
 
 def soil_from_metadata(metadata: dict, where: str = "") -> dict:
     """The soil a file's header states (``E_pa``, ``rho_kgm3``, ``nu``, ``beta_s``,
-    ``soil_profile``), or its provenance's soil; empty when it states none."""
+    ``soil_profile``), or its provenance's soil; empty when it states none.
+
+    Parameters
+    ----------
+    metadata : dict of str
+        A file's header keys and values (strings).
+    where : str
+        The file, for the messages (default none).
+
+    Returns
+    -------
+    dict
+        The soil: ``E_pa`` [Pa], ``rho_kgm3`` [kg/m³], ``nu`` [-], ``beta_s`` [s] and/or
+        ``profile``, ``profile_sha256``.
+    """
     stored = metadata.get(KEY)
     if isinstance(stored, str):
         soil = Provenance.from_text(stored, where=where).soil
@@ -267,7 +346,19 @@ def soil_from_metadata(metadata: dict, where: str = "") -> dict:
 
 def describe_soil(soil: dict) -> str:
     """The soil in a few words: ``E = 20 MPa, ρ = 1800 kg/m³, ν = 0.35, β = 0.0004 s`` or the
-    profile."""
+    profile.
+
+    Parameters
+    ----------
+    soil : dict
+        A provenance's ``soil``: ``E_pa`` [Pa], ``rho_kgm3`` [kg/m³], ``nu`` [-], optionally
+        ``beta_s`` [s], or ``profile``.
+
+    Returns
+    -------
+    str
+        The description; ``"not stated"`` for an empty soil.
+    """
     if not soil:
         return "not stated"
     if all(k in soil for k in ("E_pa", "rho_kgm3", "nu")):
@@ -278,7 +369,18 @@ def describe_soil(soil: dict) -> str:
 
 
 def describe_model(model: dict) -> str:
-    """``clm from clm.json: m_f = 7.03 kg, k_f = 6.82 MN/m, …``."""
+    """``clm from clm.json: m_f = 7.03 kg, k_f = 6.82 MN/m, …``.
+
+    Parameters
+    ----------
+    model : dict
+        A provenance's ``model``: ``name``, ``source`` and ``values`` [SI].
+
+    Returns
+    -------
+    str
+        The model's name, its source in brackets and its values in Table 1 units.
+    """
     from clmfit.model import values_line
 
     values = values_line(model.get("values") or {})
@@ -290,7 +392,21 @@ def describe_model(model: dict) -> str:
 
 def file_record(path, kind: str = "") -> dict:
     """``{"file", "sha256", "kind"}`` of an input file (the hash of its bytes; ``""`` when it
-    cannot be read)."""
+    cannot be read).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The input file (at most :data:`MAX_HASH_BYTES` of it are hashed).
+    kind : str
+        What the file is (e.g. ``"spectra"``, ``"calibration"``); left out when empty.
+
+    Returns
+    -------
+    dict
+        ``file`` (the base name of an absolute path, else the path as given), ``sha256`` and
+        ``kind``.
+    """
     name = os.fspath(path)
     digest = hashlib.sha256()
     try:
@@ -310,7 +426,18 @@ def file_record(path, kind: str = "") -> dict:
 
 
 def provenance_of(obj) -> Provenance | None:
-    """The provenance of a result, or None for an object that has none."""
+    """The provenance of a result, or None for an object that has none.
+
+    Parameters
+    ----------
+    obj : object
+        Any object; results carry a ``provenance`` attribute.
+
+    Returns
+    -------
+    Provenance or None
+        Its provenance.
+    """
     p = getattr(obj, "provenance", None)
     return p if isinstance(p, Provenance) else None
 
@@ -318,6 +445,20 @@ def provenance_of(obj) -> Provenance | None:
 def stored(metadata: dict, kind: str, where: str = "") -> Provenance:
     """The provenance stored in a header or document (``metadata["provenance"]``), with the
     soil of the other header keys where it states none.
+
+    Parameters
+    ----------
+    metadata : dict
+        A header (values are text) or a JSON document (its ``provenance`` is an object).
+    kind : str
+        The kind of result; replaces the record's own when not empty.
+    where : str
+        The file, for the messages (default none).
+
+    Returns
+    -------
+    Provenance
+        The provenance; an empty one of ``kind`` when none is stored.
 
     Raises
     ------
@@ -373,7 +514,20 @@ def of_calibration(kind: str, recorded, model: dict, *, source: str, loaded_from
 
 def recorded_provenance(doc: dict, where: str) -> dict:
     """The ``provenance`` object of a JSON document, checked (:meth:`Provenance.from_dict`);
-    ``{}`` when it has none (written before provenance existed)."""
+    ``{}`` when it has none (written before provenance existed).
+
+    Parameters
+    ----------
+    doc : dict
+        A parsed JSON document clmfit wrote.
+    where : str
+        The file it was read from, for the messages.
+
+    Returns
+    -------
+    dict
+        A copy of the ``provenance`` object, or ``{}``.
+    """
     if KEY not in doc:
         return {}
     Provenance.from_dict(doc[KEY], where=where)

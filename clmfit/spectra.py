@@ -80,7 +80,8 @@ class Spectra:
     @property
     def provenance(self):
         """Where the spectra came from (:class:`clmfit.provenance.Provenance`): the soil of the
-        header, the pitch, the band and the inputs recorded when they were written."""
+        header, the pitch, the band and the inputs recorded when they were written.
+        """
         from clmfit.provenance import stored
 
         band = (float(self.freq_hz.min()), float(self.freq_hz.max())) if self.freq_hz.size \
@@ -163,17 +164,47 @@ class Spectra:
 
     def save(self, path, one_sided: bool = False) -> None:
         """Write the spectra CSV, version 1, atomically
-        (:func:`clmfit.io.spectra_csv.write_spectra`; ``one_sided`` writes x ≥ 0 only)."""
+        (:func:`clmfit.io.spectra_csv.write_spectra`; ``one_sided`` writes x ≥ 0 only).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically).
+        one_sided : bool
+            Write the receivers at x ≥ 0 only (default False: all).
+        """
         from clmfit.io.spectra_csv import write_spectra
 
         write_spectra(path, self, one_sided=one_sided)
 
     def at(self, j: int) -> np.ndarray:
-        """X_j(ω) for one foundation index [m/N]."""
+        """X_j(ω) for one foundation index [m/N].
+
+        Parameters
+        ----------
+        j : int
+            Foundation index, −n ≤ j ≤ n.
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (nf,)
+            X_j(ω) [m/N].
+        """
         return self.X[:, j + self.n]
 
     def select(self, fmin_hz: float = -np.inf, fmax_hz: float = np.inf) -> Spectra:
-        """The spectra restricted to fmin_hz ≤ f ≤ fmax_hz."""
+        """The spectra restricted to fmin_hz ≤ f ≤ fmax_hz.
+
+        Parameters
+        ----------
+        fmin_hz, fmax_hz : float
+            The band kept [Hz], both ends included (default all frequencies).
+
+        Returns
+        -------
+        Spectra
+            A new object; ``self`` is unchanged.
+        """
         keep = (self.freq_hz >= fmin_hz) & (self.freq_hz <= fmax_hz)
         return Spectra(
             self.freq_hz[keep], self.j, self.X[keep], self.spacing_m,
@@ -181,7 +212,18 @@ class Spectra:
         )
 
     def truncate(self, n: int) -> Spectra:
-        """The spectra of the 2n+1 central foundations only."""
+        """The spectra of the 2n+1 central foundations only.
+
+        Parameters
+        ----------
+        n : int
+            Foundations kept on each side of the loaded one, 0 ≤ n ≤ ``self.n``.
+
+        Returns
+        -------
+        Spectra
+            A new object with indices −n…n.
+        """
         if not 0 <= n <= self.n:
             raise InputError(f"{self.source}: n = {n} outside 0..{self.n}")
         cut = slice(self.n - n, self.n + n + 1)
@@ -199,6 +241,16 @@ def direction_problem(spectra: Spectra) -> str | None:
     frequency of the spectra, Re X_0 < 0 together with Im X_0 ≥ 0 is the displacement opposite
     to the force (e.g. U3 positive upward under a downward force). Re X_0 < 0 with Im X_0 < 0
     is left alone: a foundation above a resonance moves so.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The spectra to check; X_0 at the lowest frequency decides.
+
+    Returns
+    -------
+    str or None
+        One line for an :class:`InputError`, naming the source.
     """
     if spectra.freq_hz.size == 0:
         return None
@@ -215,7 +267,13 @@ def direction_problem(spectra: Spectra) -> str | None:
 
 
 def check_direction(spectra: Spectra) -> None:
-    """Raise :class:`InputError` when the spectra look sign-flipped (:func:`direction_problem`)."""
+    """Raise :class:`InputError` when the spectra look sign-flipped (:func:`direction_problem`).
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The spectra to check.
+    """
     problem = direction_problem(spectra)
     if problem:
         raise InputError(problem)
@@ -228,6 +286,11 @@ def asymmetry(spectra: Spectra) -> tuple[float, float]:
     s_j = 1, P1, and s_j = (−1)^j, P2): the part of each sum that is not symmetric. The median,
     not the largest: shifted positions or a lopsided mesh show at every frequency, while noise
     on the X_j is large only where a sum nearly cancels (0.2 % noise reaches 5 % there).
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The spectra to measure.
 
     Returns
     -------
@@ -256,6 +319,11 @@ def check_symmetry(spectra: Spectra) -> None:
     X(−x) = X(x) for a row of foundations loaded at its centre; two sides that differ point to
     shifted positions (an ``x_m`` column or node map off by one pitch, a load not at x = 0) or
     to a mesh that is not symmetric, and the fit of k_c, d_c would absorb the error silently.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The spectra to check (mirrored ones always pass).
     """
     value, f = asymmetry(spectra)
     if value <= SYMMETRY_WARNING:
@@ -293,5 +361,16 @@ def impedance_sums(X, j) -> tuple[np.ndarray, np.ndarray]:
 
 
 def spectra_impedances(spectra: Spectra) -> tuple[np.ndarray, np.ndarray]:
-    """P1(ω), P2(ω) [N/m] of a :class:`Spectra` (see :func:`impedance_sums`)."""
+    """P1(ω), P2(ω) [N/m] of a :class:`Spectra` (see :func:`impedance_sums`).
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The soil spectra [m/N].
+
+    Returns
+    -------
+    P1, P2 : numpy.ndarray of complex, shape (nf,)
+        In-phase and alternating impedances [N/m].
+    """
     return impedance_sums(spectra.X, spectra.j)

@@ -22,28 +22,89 @@ MISSING = "—"
 
 
 def in_table1_units(name: str, value_si: float) -> float:
-    """``value_si`` [SI] of parameter ``name`` in the units of the paper's Table 1."""
+    """``value_si`` [SI] of parameter ``name`` in the units of the paper's Table 1.
+
+    Parameters
+    ----------
+    name : str
+        A parameter name of :data:`TABLE1_UNITS`.
+    value_si : float
+        Its value [SI].
+
+    Returns
+    -------
+    float
+        The value in the Table 1 unit (e.g. MN/m for k_f).
+    """
     return float(value_si) * TABLE1_UNITS[name][0]
 
 
 def unit(name: str) -> str:
-    """The Table 1 unit of a parameter, e.g. ``"MN/m"``."""
+    """The Table 1 unit of a parameter, e.g. ``"MN/m"``.
+
+    Parameters
+    ----------
+    name : str
+        A parameter name of :data:`TABLE1_UNITS`.
+
+    Returns
+    -------
+    str
+        Its Table 1 unit.
+    """
     return TABLE1_UNITS[name][1]
 
 
 def heading(name: str) -> str:
-    """The column heading of a parameter, e.g. ``"k_f [MN/m]"``."""
+    """The column heading of a parameter, e.g. ``"k_f [MN/m]"``.
+
+    Parameters
+    ----------
+    name : str
+        A parameter name of :data:`TABLE1_UNITS` (e.g. ``"k_f"``).
+
+    Returns
+    -------
+    str
+        The name followed by its Table 1 unit in brackets.
+    """
     return f"{name} [{unit(name)}]"
 
 
 def significant(value: float, digits: int = 5) -> str:
-    """``value`` with ``digits`` significant digits, :data:`MISSING` when not finite."""
+    """``value`` with ``digits`` significant digits, :data:`MISSING` when not finite.
+
+    Parameters
+    ----------
+    value : float
+        The number.
+    digits : int
+        Significant digits (default 5).
+
+    Returns
+    -------
+    str
+        The formatted number.
+    """
     value = float(value)
     return f"{value:.{digits}g}" if math.isfinite(value) else MISSING
 
 
 def decimals(value: float, places: int = 2) -> str:
-    """``value`` with ``places`` decimals, :data:`MISSING` when not finite."""
+    """``value`` with ``places`` decimals, :data:`MISSING` when not finite.
+
+    Parameters
+    ----------
+    value : float
+        The number.
+    places : int
+        Digits after the decimal point (default 2).
+
+    Returns
+    -------
+    str
+        The formatted number.
+    """
     value = float(value)
     return f"{value:.{places}f}" if math.isfinite(value) else MISSING
 
@@ -52,13 +113,45 @@ def value_cells(params, names=PARAMETER_NAMES, number=significant) -> tuple:
     """Cells of a parameter set (anything with attributes m_f… [SI]) in Table 1 units.
 
     ``number(value) -> str`` formats each engineering value (default 5 significant digits).
+
+    Parameters
+    ----------
+    params : object
+        Anything with the parameters as attributes [SI].
+    names : sequence of str
+        The parameters, in order (default :data:`PARAMETER_NAMES`).
+    number : callable
+        ``number(value) -> str`` (default :func:`significant`).
+
+    Returns
+    -------
+    tuple of str
+        One cell per name.
     """
     return tuple(number(in_table1_units(k, getattr(params, k))) for k in names)
 
 
 def stderr_cells(stderr: dict, names=PARAMETER_NAMES, held=(), digits: int = 2) -> tuple:
     """Cells of standard errors [SI]: ``±`` and ``digits`` significant digits in Table 1 units,
-    :data:`HELD` for a parameter in ``held``, :data:`MISSING` where none is known."""
+    :data:`HELD` for a parameter in ``held``, :data:`MISSING` where none is known.
+
+    Parameters
+    ----------
+    stderr : dict
+        Standard errors [SI] keyed by parameter name; missing or non-finite ones show
+        :data:`MISSING`.
+    names : sequence of str
+        The parameters, in order (default :data:`PARAMETER_NAMES`).
+    held : collection of str
+        Parameters held fixed in the fit (shown :data:`HELD`).
+    digits : int
+        Significant digits (default 2).
+
+    Returns
+    -------
+    tuple of str
+        One cell per name.
+    """
     cells = []
     for k in names:
         se = stderr.get(k)
@@ -163,7 +256,26 @@ class ParameterTable:
 
 def parameter_table(params, names=PARAMETER_NAMES, label: str = "", caption: str = "",
                     number=significant) -> ParameterTable:
-    """One parameter set as a one-row table (``label`` names the row)."""
+    """One parameter set as a one-row table (``label`` names the row).
+
+    Parameters
+    ----------
+    params : object
+        Anything with the parameters as attributes [SI].
+    names : sequence of str
+        The columns, in order (default :data:`PARAMETER_NAMES`).
+    label : str
+        The row's label (default none).
+    caption : str
+        The table's caption (default none).
+    number : callable
+        Formats each value in Table 1 units (default :func:`significant`).
+
+    Returns
+    -------
+    ParameterTable
+        The table.
+    """
     return ParameterTable(tuple(names), ((label, value_cells(params, names, number)),), caption)
 
 
@@ -196,12 +308,42 @@ def calibration_table(params, stderr: dict, names=PARAMETER_NAMES, held=(), valu
 
 
 def parameter_lines(params, names=PARAMETER_NAMES, indent: str = "  ") -> str:
-    """One line per parameter, ``m_f  =    146.780 kg`` (three decimals, Table 1 units)."""
+    """One line per parameter, ``m_f  =    146.780 kg`` (three decimals, Table 1 units).
+
+    Parameters
+    ----------
+    params : object
+        Anything with the parameters as attributes [SI].
+    names : sequence of str
+        The parameters shown, in order (default :data:`PARAMETER_NAMES`).
+    indent : str
+        Text before each line (default two spaces).
+
+    Returns
+    -------
+    str
+        The lines joined by newlines.
+    """
     return "\n".join(f"{indent}{k:4} = {in_table1_units(k, getattr(params, k)):10.3f} {unit(k)}"
                      for k in names)
 
 
 def parameter_inline(params, names=PARAMETER_NAMES, digits: int = 4) -> str:
-    """The parameters on one line, ``m_f 146.8 kg, k_f 36.24 MN/m, …`` (Table 1 units)."""
+    """The parameters on one line, ``m_f 146.8 kg, k_f 36.24 MN/m, …`` (Table 1 units).
+
+    Parameters
+    ----------
+    params : object
+        Anything with the parameters as attributes [SI] (CLMParameters, ExtendedCLM terms).
+    names : sequence of str
+        The parameters shown, in order (default :data:`PARAMETER_NAMES`).
+    digits : int
+        Significant digits (default 4).
+
+    Returns
+    -------
+    str
+        One line, comma-separated.
+    """
     return ", ".join(f"{k} {in_table1_units(k, getattr(params, k)):.{digits}g} {unit(k)}"
                      for k in names)

@@ -192,7 +192,18 @@ def _equality_lstsq(A, b, E, e):
 
 
 def null_space(E) -> np.ndarray:
-    """Orthonormal basis of the null space of E (columns); the identity when E has no rows."""
+    """Orthonormal basis of the null space of E (columns); the identity when E has no rows.
+
+    Parameters
+    ----------
+    E : array_like, shape (m, p)
+        The equality-constraint matrix (a 1-D array is one row).
+
+    Returns
+    -------
+    numpy.ndarray, shape (p, p - rank)
+        Orthonormal columns spanning {x : E x = 0}.
+    """
     E = np.atleast_2d(E)
     p = E.shape[1]
     if E.shape[0] == 0:
