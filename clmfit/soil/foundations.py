@@ -103,11 +103,34 @@ class Foundations(FoundationGeometry):
 def model_of(geometry) -> tuple[str, str, int]:
     """(foundation, receiver, rails) of any geometry (a plain FoundationGeometry is today's:
     flexible, mean, one rail).
+
+    Parameters
+    ----------
+    geometry : object
+        A foundation geometry (:class:`FoundationGeometry` or a rigid/welded one).
+
+    Returns
+    -------
+    foundation, receiver : str
+        ``"flexible"`` or ``"rigid"``; ``"mean"`` or the receiver point.
+    rails : int
+        Rails loading each foundation (1 or 2).
     """
     return (getattr(geometry, "foundation", "flexible"), getattr(geometry, "receiver", "mean"),
             int(getattr(geometry, "rails", 1)))
 
 
 def is_welded(geometry) -> bool:
-    """Whether the row's rigid foundations all interact (:mod:`clmfit.soil.welded`)."""
+    """Whether the row's rigid foundations all interact (:mod:`clmfit.soil.welded`).
+
+    Parameters
+    ----------
+    geometry : object
+        A foundation geometry; one without a ``welded`` attribute is not welded.
+
+    Returns
+    -------
+    bool
+        True for a welded row.
+    """
     return bool(getattr(geometry, "welded", False))

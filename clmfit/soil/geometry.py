@@ -13,6 +13,9 @@ frequency.
 
 The parts of G subtracted in closed form (:mod:`clmfit.soil.solver`) are averaged in the space
 domain instead (:mod:`clmfit.soil.patch_mean`).
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 171 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -174,6 +177,18 @@ def phi_nodes(k_max: float, extent: float) -> int:
     The integrand of H_j is a sum of plane waves e^{ik(ξ cos φ + η sin φ)} with
     |(ξ, η)| ≤ L = x_n + a + b, whose Fourier coefficients in φ, J_m(kL), die out beyond
     m ≈ kL + 8 (kL/2)^{1/3} (the Airy transition region; 1e-13 relative with the + 16).
+
+    Parameters
+    ----------
+    k_max : float
+        Largest wavenumber of the table [1/m].
+    extent : float
+        L = x_n + a + b, the largest distance within the row [m].
+
+    Returns
+    -------
+    int
+        Nodes on the quarter circle, at least 4.
     """
     z = k_max * extent
     return max(4, math.ceil((z + 8.0 * (0.5 * z) ** (1.0 / 3.0) + 16.0) / 4.0))
@@ -279,6 +294,16 @@ def shape_table(geometry: FoundationGeometry, k_max: float, refine: float = 1.0)
 def table_range(k_max: float) -> float:
     """The end of the table that covers [0, k_max]: k_max rounded up to 1, 1.25, 1.5 or 1.75 × 2^m
     (so nearby soils share one cached table) [1/m].
+
+    Parameters
+    ----------
+    k_max : float
+        Largest wavenumber needed [1/m]; infinite gives infinity.
+
+    Returns
+    -------
+    float
+        The table's end [1/m], at least 1.
     """
     if not math.isfinite(k_max):
         return math.inf
@@ -295,6 +320,11 @@ def table_progress(callback):
     """Within the block, a geometric table being built calls ``callback(rows_done)`` per block.
 
     Kept out of :func:`shape_table`'s arguments so that the cache ignores it.
+
+    Parameters
+    ----------
+    callback : callable
+        ``callback(rows_done)``, called with the rows of the table built so far.
     """
     token = _TABLE_PROGRESS.set(callback)
     try:
@@ -348,6 +378,8 @@ def bspline_coefficients(y, terms: int = 32) -> np.ndarray:
     ----------
     y : numpy.ndarray, shape (nk, nc)
         Samples at k = 0, dk, 2dk, …
+    terms : int
+        Taps of the inverse filter kept on each side (default 32).
 
     Returns
     -------

@@ -146,6 +146,22 @@ class SoilProfile:
     def homogeneous(cls, E: float, rho: float, nu: float, beta: float) -> SoilProfile:
         """A homogeneous half-space: E [Pa], ρ [kg/m³], ν [-], stiffness-proportional damping
         β [s] (E* = E(1 + iωβ)).
+
+        Parameters
+        ----------
+        E : float
+            Young's modulus [Pa].
+        rho : float
+            Density [kg/m³].
+        nu : float
+            Poisson's ratio [-].
+        beta : float
+            Stiffness-proportional damping coefficient [s].
+
+        Returns
+        -------
+        SoilProfile
+            One layer of infinite thickness, ``"stiffness"`` damping.
         """
         return cls((Layer(math.inf, E, rho, nu, beta),), "stiffness")
 

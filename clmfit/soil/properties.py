@@ -52,6 +52,18 @@ class PropertyRange:
     why: str = ""
 
     def accepts(self, v: float) -> bool:
+        """Whether a value lies in the range.
+
+        Parameters
+        ----------
+        v : float
+            The value of the property, in its SI unit.
+
+        Returns
+        -------
+        bool
+            Whether ``v`` lies in the range (each end open or closed as the range says).
+        """
         above = v > self.lo if self.lo_open else v >= self.lo
         below = v < self.hi if self.hi_open else v <= self.hi
         return above and below
@@ -184,6 +196,22 @@ def check_soil(values: dict, where: str = "", names: dict | None = None,
 
     ``names`` maps a field to how the user wrote it (``{"E_pa": "--E"}``); ``warn`` as in
     :func:`check_property`.
+
+    Parameters
+    ----------
+    values : dict
+        ``{field: value}``: ``E_pa`` [Pa], ``rho_kgm3`` [kg/m³], ``nu`` [-], ``beta_s`` [s], ….
+    where : str
+        The object or file the values belong to, prefixed to messages (default none).
+    names : dict, optional
+        How the user wrote each field, for the messages (e.g. ``{"E_pa": "--E"}``).
+    warn : bool
+        Warn about values outside the usual range of soils (default True).
+
+    Returns
+    -------
+    dict of str to float
+        The checked values.
     """
     names = names or {}
     return {f: check_property(f, v, where, names.get(f), warn) for f, v in values.items()}

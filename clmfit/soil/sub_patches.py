@@ -232,7 +232,18 @@ def row_grid(a: float, b: float, mx: int, my: int, refine: int, spacing: float,
 
 
 def fold_i(mx):
-    """Weights folding i = −(mx−1)…mx−1 onto i ≥ 0 (1 at 0, 2 beyond), shape (mx, 1)."""
+    """Weights folding i = −(mx−1)…mx−1 onto i ≥ 0 (1 at 0, 2 beyond), shape (mx, 1).
+
+    Parameters
+    ----------
+    mx : int
+        Sub-patches on each side along the track, the centre included.
+
+    Returns
+    -------
+    numpy.ndarray, shape (mx, 1)
+        The weights.
+    """
     w = np.full((mx, 1), 2.0)
     w[0] = 1.0
     return w

@@ -1,5 +1,8 @@
 """Transfer functions from a loaded foundation to the free field: H(x, y, ω) [m/N].
 
+Longer than 400 lines because of its numpydoc docstrings: its code is 160 lines (blank
+lines, comments and docstrings aside).
+
 H is the vertical displacement of the surface point (x, y) — y the lateral distance from the
 track axis, x ≥ 0 the offset along the track from foundation 0 — per newton spread uniformly
 over foundation 0's patch (a × b, centred on the axis), exactly the load of
@@ -101,13 +104,31 @@ TRANSFER_COST = {"matrix": 2.7e-8, "node": 2.8e-7, "value": 5e-8, "tables": 2e-3
 def default_x_max(distances_m, train_length_m: float | None = None) -> float:
     """The default x range: the train's length (400 m without a train) plus the largest
     distance [m].
+
+    Parameters
+    ----------
+    distances_m : array_like
+        Lateral distances of the receivers [m].
+    train_length_m : float, optional
+        Length of the train [m] (default :data:`DEFAULT_TRAIN_LENGTH_M`).
+
+    Returns
+    -------
+    float
+        The range along the track [m].
     """
     length = DEFAULT_TRAIN_LENGTH_M if train_length_m is None else float(train_length_m)
     return length + float(np.max(distances_m))
 
 
 def check_transfer_profile(profile: SoilProfile) -> None:
-    """Raise :class:`InputError` for a profile the transfer functions do not support (layers)."""
+    """Raise :class:`InputError` for a profile the transfer functions do not support (layers).
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        The soil (a homogeneous half-space for the transfer functions).
+    """
     if not profile.is_homogeneous:
         raise InputError("transfer functions: only a homogeneous half-space is supported so "
                          "far (the guided modes of layers are not located); give --E --rho "
@@ -115,7 +136,21 @@ def check_transfer_profile(profile: SoilProfile) -> None:
 
 
 def check_distances(distances_m, geometry: FoundationGeometry) -> np.ndarray:
-    """The distances as an increasing array, or :class:`InputError` [m]."""
+    """The distances as an increasing array, or :class:`InputError` [m].
+
+    Parameters
+    ----------
+    distances_m : float or array_like
+        Lateral distances of the receivers from the track axis [m].
+
+    geometry : FoundationGeometry
+        The row of foundations: sleeper pitch ``spacing_m`` and patch size ``patch_y_m`` [m].
+
+    Returns
+    -------
+    numpy.ndarray, shape (nd,)
+        The distances [m].
+    """
     d = np.atleast_1d(as_array(distances_m, "distances_m"))
     lo = max(MIN_DISTANCE_M, MIN_DISTANCE_FACTOR * geometry.patch_y_m)
     if d.ndim != 1 or d.size == 0:
@@ -133,7 +168,21 @@ def check_distances(distances_m, geometry: FoundationGeometry) -> np.ndarray:
 
 
 def check_x_max(x_max_m: float, geometry: FoundationGeometry) -> int:
-    """The number of offsets 0, spacing, … up to ``x_max_m`` (rounded up onto the grid)."""
+    """The number of offsets 0, spacing, … up to ``x_max_m`` (rounded up onto the grid).
+
+    Parameters
+    ----------
+    x_max_m : float
+        Largest offset along the track [m], 0 to :data:`MAX_DISTANCE_M`.
+
+    geometry : FoundationGeometry
+        The row of foundations: sleeper pitch ``spacing_m`` and patch size ``patch_y_m`` [m].
+
+    Returns
+    -------
+    int
+        The number of offsets.
+    """
     if not (isinstance(x_max_m, int | float) and math.isfinite(x_max_m)
             and 0 <= x_max_m <= MAX_DISTANCE_M):
         raise InputError(f"x-max {x_max_m!r}: expected a length from 0 to {MAX_DISTANCE_M:g} m")
@@ -227,6 +276,28 @@ def estimate_transfer_cost(profile: SoilProfile, geometry: FoundationGeometry, f
     """The cost of :func:`transfer_functions`, in closed form (no solve).
 
     ``direct`` as in :func:`transfer_functions` (None: the cheaper path, as it chooses).
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        The soil (a homogeneous half-space for the transfer functions).
+
+    geometry : FoundationGeometry
+        The row of foundations: sleeper pitch ``spacing_m`` and patch size ``patch_y_m`` [m].
+
+    freq_hz : array_like
+        Frequencies [Hz].
+    distances_m : array_like
+        Lateral distances of the receivers [m].
+    x_max_m : float
+        Largest offset along the track [m].
+    direct : bool, optional
+        Estimate the direct path (True) or the tabulated one (False).
+
+    Returns
+    -------
+    CostEstimate
+        Time [s], memory [bytes] and the sizes that drive them.
     """
     work = transfer_work(profile, geometry, freq_hz, distances_m, x_max_m)
     if direct is None:
@@ -248,6 +319,27 @@ def transfer_work(profile: SoilProfile, geometry: FoundationGeometry, freq_hz, d
     grid values (nodes of the finest grid × frequencies, an upper bound), the patch
     operator (receivers × points × stencil) and a fixed cost. Direct: receivers × points of
     each frequency's rule, and the frequencies (the cost of a call).
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        The soil (a homogeneous half-space for the transfer functions).
+
+    geometry : FoundationGeometry
+        The row of foundations: sleeper pitch ``spacing_m`` and patch size ``patch_y_m`` [m].
+
+    freq_hz : array_like
+        Frequencies [Hz].
+    distances_m : array_like
+        Lateral distances of the receivers [m].
+    x_max_m : float
+        Largest offset along the track [m].
+
+    Returns
+    -------
+    dict
+        The work of each term of :data:`TRANSFER_COST`, ``memory_direct`` and ``memory_table``
+        [bytes], and the sizes (``node``, ``rho``, ``k_max``, ``f_max``).
     """
     freq = np.atleast_1d(np.asarray(freq_hz, dtype=float))
     omega = 2 * np.pi * freq
@@ -279,7 +371,18 @@ def transfer_work(profile: SoilProfile, geometry: FoundationGeometry, freq_hz, d
 
 
 def prefer_direct(work: dict) -> bool:
-    """True when the direct path is estimated cheaper (few receivers)."""
+    """True when the direct path is estimated cheaper (few receivers).
+
+    Parameters
+    ----------
+    work : dict
+        The work of each term, from :func:`transfer_work`.
+
+    Returns
+    -------
+    bool
+        Whether to take the direct path.
+    """
     return _seconds(work, True) < _seconds(work, False)
 
 
@@ -291,7 +394,22 @@ def _seconds(work: dict, direct: bool) -> float:
 
 def check_transfer_cost(cost: CostEstimate, max_seconds: float = MAX_SECONDS,
                         max_memory_bytes: float = MAX_MEMORY_BYTES) -> CostEstimate:
-    """Raise :class:`InputError` when the estimated cost is beyond the limits; return it."""
+    """Raise :class:`InputError` when the estimated cost is beyond the limits; return it.
+
+    Parameters
+    ----------
+    cost : CostEstimate
+        The estimate (:func:`estimate_transfer_cost`).
+    max_seconds : float
+        Longest accepted time [s] (default :data:`MAX_SECONDS`).
+    max_memory_bytes : float
+        Largest accepted memory [bytes] (default :data:`MAX_MEMORY_BYTES`).
+
+    Returns
+    -------
+    CostEstimate
+        ``cost`` itself.
+    """
     if not (cost.seconds <= max_seconds and cost.memory_bytes <= max_memory_bytes):
         raise InputError(
             f"these transfer functions would take {_duration(cost.seconds)}, "

@@ -26,6 +26,15 @@ def lagrange_weights(nodes: np.ndarray, r: np.ndarray, uniform=None):
     ``uniform`` = (u, h): the nodes from index u on have the step h (which saves the
     nodes' look-ups when every stencil is there).
 
+    Parameters
+    ----------
+    nodes : numpy.ndarray, shape (nn,)
+        Increasing grid nodes [m].
+    r : numpy.ndarray
+        The points to interpolate at [m].
+    uniform : tuple of (int, float), optional
+        (u, h): the nodes from index u on are uniform with step h [m].
+
     Returns
     -------
     s : numpy.ndarray of int, shape r.shape
@@ -138,6 +147,20 @@ def row_rules(X, Y, a, b, k_max):
     a/2)/r_min, a curvature k/r_min and an amplitude changing on the scale r_min: the rule
     of :func:`clmfit.soil.transfer_terms.patch_rule` for the wavenumber k (|X| + a/2)/r_min
     + √(k/r_min) + 2/r_min (and no more than for k itself), r_min the nearest point.
+
+    Parameters
+    ----------
+    X, Y : numpy.ndarray
+        Offset of each row from the patch centre, along and across the track [m].
+    a, b : float
+        Length and width of the patch [m].
+    k_max : float
+        Largest wavenumber of the field [1/m].
+
+    Returns
+    -------
+    n_a, n_b : numpy.ndarray of int
+        Nodes of the rule along and across the track.
     """
     r_min = np.hypot(np.maximum(np.abs(X) - 0.5 * a, 0.0), Y - 0.5 * b)
     extra = np.sqrt(k_max / r_min) + 2.0 / r_min

@@ -54,13 +54,41 @@ ASYMPTOTIC_COEFFICIENTS = tuple(math.prod(-((2 * j - 1) ** 2) / (8.0 * j) for j 
 def rayleigh_pole(profile: SoilProfile, omega: float):
     """(k_R, A) of the homogeneous half-space at ω: the complex Rayleigh wavenumber [1/m] and
     A = 2 k_R Res_{k_R} G [m²/N], so that k G ≈ A/(2(k − k_R)) near the pole.
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        A homogeneous half-space.
+    omega : float
+        Angular frequency [rad/s].
+
+    Returns
+    -------
+    k_R : complex
+        The Rayleigh wavenumber [1/m].
+    A : complex
+        2 k_R times the residue of G [m²/N].
     """
     kR, A = rayleigh_poles(profile, np.array([omega], dtype=float))
     return kR.item(), A.item()
 
 
 def rayleigh_poles(profile: SoilProfile, omega):
-    """:func:`rayleigh_pole` at every ω of the array ``omega`` [rad/s]: arrays (k_R, A)."""
+    """:func:`rayleigh_pole` at every ω of the array ``omega`` [rad/s]: arrays (k_R, A).
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        A homogeneous half-space.
+
+    omega : numpy.ndarray, shape (nf,)
+        Angular frequencies [rad/s].
+
+    Returns
+    -------
+    k_R, A : numpy.ndarray of complex, shape (nf,)
+        Rayleigh wavenumbers [1/m] and 2 k_R Res G [m²/N].
+    """
     mu, ks2, kp2 = materials(profile, omega)[0]
     ks = np.sqrt(ks2)
     k = ks / rayleigh_speed_ratio(profile.layers[0].nu)
@@ -232,6 +260,20 @@ def bessel_j0_grid(t, step: float, count: int) -> np.ndarray:
     φ = z − π/4, P and Q the large-argument series (error < 2e-14), with e^{iφ} by
     recurrence along each row (rounding ~j·1e-16): a few products per entry instead of one
     Bessel function.
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Increasing wavenumbers t ≥ 0 [1/m].
+    step : float
+        Spacing of the radii ρ_j [m].
+    count : int
+        Number of radii.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nt, count)
+        J0(t_i ρ_j).
     """
     t = np.asarray(t, dtype=float)
     out = np.empty((t.size, count))

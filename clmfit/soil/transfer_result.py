@@ -134,14 +134,31 @@ class TransferFunctions:
         return ax.figure
 
     def save(self, path) -> None:
-        """Write the transfer CSV v1 (see :mod:`clmfit.io.transfer_csv`)."""
+        """Write the transfer CSV v1 (see :mod:`clmfit.io.transfer_csv`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically).
+        """
         from clmfit.io.transfer_csv import write_transfer
 
         write_transfer(path, self)
 
 
 def load_transfer(path) -> TransferFunctions:
-    """Read a transfer CSV v1 (:func:`clmfit.io.transfer_csv.read_transfer`)."""
+    """Read a transfer CSV v1 (:func:`clmfit.io.transfer_csv.read_transfer`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The transfer CSV.
+
+    Returns
+    -------
+    TransferFunctions
+        The transfer functions the file holds.
+    """
     from clmfit.io.transfer_csv import read_transfer
 
     return read_transfer(check_path(path))

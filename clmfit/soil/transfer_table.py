@@ -223,6 +223,18 @@ def table_extent(terms: FieldTerms, nodes: np.ndarray) -> np.ndarray:
     remainder is 0 (its taper), K₀ and e^{−κr} are below 1e-19, and the attenuated Rayleigh
     wave is below :data:`TABLE_FLOOR` times c/(2πr), the rounding of the static terms that
     cancel there (so the table is 0 beyond at no cost in accuracy).
+
+    Parameters
+    ----------
+    terms : FieldTerms
+        The field's terms at every frequency.
+    nodes : numpy.ndarray, shape (nn,)
+        The radial grid [m].
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (nf,)
+        Leading nodes needed per frequency.
     """
     r = nodes[None, ::EXTENT_STEP]
     kR, A, c = terms.kR[:, None], terms.A[:, None], terms.c[:, None]

@@ -72,6 +72,16 @@ _HANKEL = ASYMPTOTIC_COEFFICIENTS[:8]
 def hankel2_0(z) -> np.ndarray:
     """H₀⁽²⁾(z) for complex z with Re z > 0: scipy below |z| = :data:`HANKEL_ASYMPTOTIC`,
     the large-argument expansion (eight terms, error < 2e-8) above.
+
+    Parameters
+    ----------
+    z : array_like of complex
+        Arguments with Re z > 0.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        H₀⁽²⁾(z), shaped like ``z``.
     """
     z = np.asarray(z, dtype=complex)
     near = np.abs(z) < HANKEL_ASYMPTOTIC
@@ -90,6 +100,22 @@ def hankel2_0_grid(k, r0: float, h: float, count: int) -> np.ndarray:
     Where every |k r_j| ≥ :data:`HANKEL_ASYMPTOTIC`, the large-argument expansion with its
     phase e^{−ik r_j} by recurrence along the grid (one product per node instead of an
     exponential; the rounding grows like j·1e-16) and √(k r) = √k √r; :func:`hankel2_0` below.
+
+    Parameters
+    ----------
+    k : array_like of complex, shape (nk,)
+        Wavenumbers [1/m], Re k > 0, Im k ≤ 0.
+    r0 : float
+        First radius [m].
+    h : float
+        Step of the radii [m].
+    count : int
+        Number of radii.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (count, nk)
+        H₀⁽²⁾(k r_j).
     """
     k = np.asarray(k, dtype=complex)
     r = r0 + h * np.arange(count)
@@ -130,6 +156,18 @@ def _hankel2_0_far(z):
 def patch_rule(k_max: float, side: float) -> tuple:
     """Gauss–Legendre points and weights on [−side/2, side/2] (weights sum to 1) for fields
     of wavenumber up to k_max [1/m]: error on e^{ikξ} below 1e-5.
+
+    Parameters
+    ----------
+    k_max : float
+        Largest wavenumber of the field [1/m].
+    side : float
+        Length of the patch's side [m].
+
+    Returns
+    -------
+    points, weights : numpy.ndarray
+        Points [m] and weights [-] of the rule.
     """
     t, w = gauss_legendre(int(rule_order(k_max, side)))
     return 0.5 * side * t, 0.5 * w
@@ -138,6 +176,18 @@ def patch_rule(k_max: float, side: float) -> tuple:
 def rule_order(k_max, side):
     """Nodes of :func:`patch_rule` (2 to 16) for the wavenumbers ``k_max`` (array_like)
     [1/m]: the first n with (k_max side/2)^{2n} 2^n/(2n)! ≤ 1e-5.
+
+    Parameters
+    ----------
+    k_max : array_like
+        Largest wavenumbers of the field [1/m].
+    side : float
+        Length of the patch's side [m].
+
+    Returns
+    -------
+    numpy.ndarray of int
+        Nodes, shaped like ``k_max``.
     """
     theta = 0.5 * np.asarray(k_max, dtype=float) * side
     with np.errstate(divide="ignore"):  # θ = 0: log θ = −∞, two nodes
@@ -179,7 +229,21 @@ class FieldTerms:
 
 
 def field_terms(profile: SoilProfile, omega) -> FieldTerms:
-    """:class:`FieldTerms` at the circular frequencies ``omega`` [rad/s]."""
+    """:class:`FieldTerms` at the circular frequencies ``omega`` [rad/s].
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        A homogeneous half-space.
+
+    omega : numpy.ndarray, shape (nf,)
+        Angular frequencies [rad/s].
+
+    Returns
+    -------
+    FieldTerms
+        Static asymptote, second term, Rayleigh poles and the remainder's table.
+    """
     _, ks2, kp2 = materials(profile, omega)[0]
     c = asymptote(profile, omega)
     kappa = np.abs(np.sqrt(ks2))
@@ -197,6 +261,26 @@ def smooth_field(terms: FieldTerms, i, r, static: bool = True, rest: bool = True
     ``static=False``, without their part −c/(2πr) (whose patch mean cancels the static
     term's): what is left decays with r. With ``rest=False``, without the remainder.
     ``hankel``: H₀⁽²⁾(k_R r), if already known (:func:`hankel2_0_grid`).
+
+    Parameters
+    ----------
+    terms : FieldTerms
+        The field's terms at every frequency.
+    i : int or numpy.ndarray of int
+        The frequency index, or indices broadcasting against ``r``.
+    r : numpy.ndarray
+        Distances from the point load, > 0 [m].
+    static : bool
+        Keep the part −c/(2πr) (default True).
+    rest : bool
+        Keep the remainder (default True).
+    hankel : numpy.ndarray of complex, optional
+        H₀⁽²⁾(k_R r) when already known.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The field [m/N], shaped like the broadcast of ``i`` and ``r``.
     """
     kR, A = terms.kR[i], terms.A[i]
     field = -0.25j * A * (hankel2_0(kR * r) if hankel is None else hankel)
@@ -225,6 +309,24 @@ def direct_patch_mean(terms: FieldTerms, i: int, x, y, a, b) -> np.ndarray:
     """Patch mean of the terms 2–4 at (x, y) for frequency i, every term evaluated at every
     point of the patch rule of that frequency, shape (nd, nx) [m/N] (the reference of the
     tabulated path, :mod:`clmfit.soil.transfer_table`).
+
+    Parameters
+    ----------
+    terms : FieldTerms
+        The field's terms at every frequency.
+    i : int
+        The frequency index.
+    x : numpy.ndarray, shape (nx,)
+        Offsets along the track [m].
+    y : numpy.ndarray, shape (nd,)
+        Lateral distances [m].
+    a, b : float
+        Length and width of the patch [m].
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nd, nx)
+        The patch means [m/N].
     """
     xa, wa = patch_rule(abs(terms.kR[i]), a)
     yb, wb = patch_rule(abs(terms.kR[i]), b)
