@@ -31,19 +31,63 @@ def soil_impedance(X, j, theta) -> np.ndarray:
 
 
 def n_unknowns(K: int, poles) -> int:
-    """Length of x: m_f and (K+1) rows of 2 + n_terms."""
+    """Length of x: m_f and (K+1) rows of 2 + n_terms.
+
+    Parameters
+    ----------
+    K : int
+        Neighbours coupled: the terms P_0 … P_K.
+    poles : array_like of complex
+        The poles a [rad/s], one of each complex pair (Im a > 0).
+
+    Returns
+    -------
+    int
+        The number of unknowns.
+    """
     return 1 + (K + 1) * (2 + pole_basis(np.ones(1), poles).shape[1])
 
 
 def design(omega, theta, K: int, poles) -> np.ndarray:
-    """A with P(θ, ω) = A x, rows ordered (ω, θ) as ``P.ravel()``, shape (nf·nt, n), complex."""
+    """A with P(θ, ω) = A x, rows ordered (ω, θ) as ``P.ravel()``, shape (nf·nt, n), complex.
+
+    Parameters
+    ----------
+    omega : array_like, shape (nf,)
+        Angular frequencies [rad/s].
+    theta : array_like, shape (nt,)
+        Phases [rad].
+
+    K : int
+        Neighbours coupled: the terms P_0 … P_K.
+    poles : array_like of complex
+        The poles a [rad/s], one of each complex pair (Im a > 0).
+    """
     w, t = np.meshgrid(np.asarray(omega, dtype=float), np.asarray(theta, dtype=float),
                        indexing="ij")
     return design_points(w.ravel(), t.ravel(), K, poles)
 
 
 def design_points(omega, theta, K: int, poles) -> np.ndarray:
-    """A with P(θ_i, ω_i) = (A x)_i at points (ω_i, θ_i) of equal-length arrays, complex."""
+    """A with P(θ_i, ω_i) = (A x)_i at points (ω_i, θ_i) of equal-length arrays, complex.
+
+    Parameters
+    ----------
+    omega : array_like, shape (m,)
+        Angular frequency of each point [rad/s].
+    theta : array_like, shape (m,)
+        Phase of each point [rad].
+
+    K : int
+        Neighbours coupled: the terms P_0 … P_K.
+    poles : array_like of complex
+        The poles a [rad/s], one of each complex pair (Im a > 0).
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (m, n)
+        The design matrix (:func:`n_unknowns` columns).
+    """
     s = 1j * np.asarray(omega, dtype=float)
     B = term_basis(s, poles, mass=False)  # (m, 2 + nterm)
     g = theta_factors(theta, K)  # (m, K+1)
@@ -52,13 +96,40 @@ def design_points(omega, theta, K: int, poles) -> np.ndarray:
 
 
 def model_from_x(x, K: int, poles) -> ExtendedCLM:
-    """The chain of an unknown vector x (:func:`design`'s order)."""
+    """The chain of an unknown vector x (:func:`design`'s order).
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+        m_f [kg], then the coefficients of P_0 … P_K (SI).
+
+    K : int
+        Neighbours coupled: the terms P_0 … P_K.
+    poles : array_like of complex
+        The poles a [rad/s], one of each complex pair (Im a > 0).
+
+    Returns
+    -------
+    ExtendedCLM
+        The chain.
+    """
     x = np.asarray(x, dtype=float)
     return ExtendedCLM(float(x[0]), np.asarray(poles), x[1:].reshape(K + 1, -1))
 
 
 def x_from_model(model: ExtendedCLM) -> np.ndarray:
-    """Inverse of :func:`model_from_x`."""
+    """Inverse of :func:`model_from_x`.
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
+    Returns
+    -------
+    numpy.ndarray
+        m_f [kg] followed by the coefficients, row by row.
+    """
     return np.concatenate([[model.m_f], model.coefficients.ravel()])
 
 
@@ -73,6 +144,20 @@ def passivity_omega(omega_band, poles, per_decade: int = PASSIVITY_PER_DECADE) -
     """Frequencies [rad/s] where passivity is imposed: log-spaced ``per_decade`` from
     :data:`PASSIVITY_DECADES` below to as many above the band, and each pole's natural
     frequency |a| and |a| ± Re a (where a lightly damped pair has its narrow resonance).
+
+    Parameters
+    ----------
+    omega_band : array_like
+        Frequencies of the fit's band [rad/s].
+    poles : array_like of complex
+        The poles a [rad/s].
+    per_decade : int
+        Frequencies per decade (default :data:`PASSIVITY_PER_DECADE`).
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies, ascending and unique [rad/s].
     """
     span = 10.0**PASSIVITY_DECADES
     lo, hi = float(np.min(omega_band)) / span, float(np.max(omega_band)) * span
@@ -105,6 +190,18 @@ def passivity_rows(omega, theta, K: int, poles) -> tuple[np.ndarray, list[str]]:
     - P(θ, 0) ≥ 0 (static stiffness) and Im P/ω ≥ 0 in the limits ω → 0 and ω → ∞ at every θ
       of the grid (the damping at both ends of the frequency axis);
     - m_f ≥ 0 (the mass at infinity: with these, the impedance P/s is positive real).
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies of the grid [rad/s].
+    theta : array_like
+        Phases of the grid [rad].
+
+    K : int
+        Neighbours coupled: the terms P_0 … P_K.
+    poles : array_like of complex
+        The poles a [rad/s], one of each complex pair (Im a > 0).
 
     Returns
     -------

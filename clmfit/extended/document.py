@@ -39,6 +39,13 @@ def _numbers_or_null(value, where: str) -> None:
 def check_document(doc: dict, name: str) -> None:
     """Refuse an extended calibration JSON with unknown keys or values of the wrong kind
     (a string where a number is written, a bool where a count is), naming the key.
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed calibration JSON.
+    name : str
+        The file, for the messages.
     """
     check_keys(doc, DOCUMENT_KEYS, name)
     fit = doc.get("fit", {})

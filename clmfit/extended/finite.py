@@ -70,6 +70,20 @@ def below(Y, n: int, floor) -> np.ndarray:
     """Whether y_0 I + Σ_k y_k L_k has an eigenvalue below ``floor``, for each row y of Y:
     exactly, by a Cholesky factorisation of the matrix less ``floor`` I (O(n K²)), where its
     Gershgorin bound does not already decide.
+
+    Parameters
+    ----------
+    Y : array_like, shape (m, K+1)
+        Rows y = (y_0, …, y_K) of coefficients of the band matrix.
+    n : int
+        Sleepers of the track (the matrices are n × n).
+    floor : float or array_like, shape (m,)
+        The bound each row's least eigenvalue is compared with.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (m,)
+        True where the least eigenvalue is below ``floor``.
     """
     from scipy.linalg import LinAlgError, cholesky_banded
 
@@ -90,6 +104,20 @@ def below(Y, n: int, floor) -> np.ndarray:
 def least_eigenvalue(y, n: int) -> tuple[float, int]:
     """The least eigenvalue of y_0 I + Σ_k y_k L_k and the sleeper (0-based) where its mode
     is largest (three steps of inverse iteration).
+
+    Parameters
+    ----------
+    y : array_like, shape (K+1,)
+        Coefficients y_0 … y_K of the band matrix.
+    n : int
+        Sleepers (the matrix is n × n).
+
+    Returns
+    -------
+    value : float
+        The least eigenvalue.
+    sleeper : int
+        Where its mode is largest (0-based).
     """
     from scipy.linalg import eigvals_banded, solveh_banded
 
@@ -127,6 +155,22 @@ def finite_violation(model: ExtendedCLM, n: int, band_rad_s) -> str | None:
     """What makes ``model`` not passive on a track of ``n`` sleepers with free ends, in words
     (the matrix, its least eigenvalue, the sleeper its mode is largest at, the frequency), or
     None (module docstring).
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
+    n : int
+        Sleepers of the finite track.
+
+    band_rad_s : array_like of float
+        The band [rad/s] the sampled ω axis covers (widened by decades on each side).
+
+    Returns
+    -------
+    str or None
+        The violation in words.
     """
     place = f"on {n} sleepers with free ends"
 
@@ -159,6 +203,19 @@ def finite_violation(model: ExtendedCLM, n: int, band_rad_s) -> str | None:
 def check_finite_passive(model: ExtendedCLM, n: int, source: str, band_rad_s) -> None:
     """Raise :class:`~clmfit.errors.InputError` (one line naming ``source``, the matrix and
     the frequency) unless ``model`` is passive on ``n`` sleepers (:func:`finite_violation`).
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
+    n : int
+        Sleepers of the finite track.
+    source : str
+        The chain's file or name, for the message.
+
+    band_rad_s : array_like of float
+        The band [rad/s] the sampled ω axis covers (widened by decades on each side).
     """
     from clmfit.errors import InputError
 

@@ -123,6 +123,20 @@ def _checked_impedance(band: Spectra, theta) -> np.ndarray:
 def fit_memory(n_freq: int, neighbours: int, order: int) -> float:
     """Estimated peak memory [bytes] of fitting K = ``neighbours``, ``order`` poles on
     ``n_freq`` frequencies: every copy of the design's (K+1)(2+order) columns counted.
+
+    Parameters
+    ----------
+    n_freq : int
+        Frequencies in the band.
+    neighbours : int
+        K, the neighbours coupled.
+    order : int
+        Number of poles.
+
+    Returns
+    -------
+    float
+        The estimate [bytes].
     """
     cols = (neighbours + 1) * (2 + order)
     return 8.0 * cols * (FIT_COPIES * n_freq * N_THETA_FIT + PASSIVITY_ROWS)
@@ -131,6 +145,15 @@ def fit_memory(n_freq: int, neighbours: int, order: int) -> float:
 def check_fit_memory(band: Spectra, neighbours: int, order: int) -> None:
     """Raise :class:`InputError`, before any work, for a fit estimated above
     :data:`MAX_FIT_BYTES` (the largest size it would try).
+
+    Parameters
+    ----------
+    band : Spectra
+        The spectra in the fit's band.
+    neighbours : int
+        Largest K tried.
+    order : int
+        Largest number of poles tried.
     """
     need = fit_memory(band.freq_hz.size, neighbours, order)
     if need > MAX_FIT_BYTES:

@@ -5,6 +5,9 @@ The weighting is the relative error of the impedance, |P − 1/C| / |1/C|, unifo
 fit's (ω, θ) grid (θ ∈ [0, π], the band's frequencies): to first order the relative error of
 the compliance 1/P the track stands on, every frequency and every Floquet phase alike (the
 track's receptance is the θ-average of its Floquet cells).
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 165 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -67,6 +70,20 @@ def free_terms(P, theta, K: int) -> np.ndarray:
 
     One small weighted problem per frequency, solved together by their normal equations
     (K+1 unknowns; the columns 1, 2(1 − cos kθ) are well conditioned on θ ∈ [0, π]).
+
+    Parameters
+    ----------
+    P : numpy.ndarray of complex, shape (nf, nt)
+        The soil impedance on the fit grid [N/m].
+    theta : array_like, shape (nt,)
+        Phases [rad].
+    K : int
+        Neighbours coupled.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, K+1)
+        P_k(ω) [N/m].
     """
     g = theta_factors(theta, K)
     w2 = 1.0 / np.abs(P) ** 2  # (nf, nt)
@@ -163,6 +180,16 @@ def fit_fixed(omega, theta, P, K: int, order: int, poles=None,
 def check_band(omega) -> np.ndarray:
     """The band [rad/s] whose passivity a chain is checked over: :data:`CHECK_BAND_RAD_S` and
     the fit's band ``omega`` [rad/s].
+
+    Parameters
+    ----------
+    omega : array_like
+        The fit's frequencies [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray, shape (2,)
+        Lowest and highest frequency [rad/s].
     """
     return np.array([min(CHECK_BAND_RAD_S[0], float(np.min(omega))),
                      max(CHECK_BAND_RAD_S[1], float(np.max(omega)))])
@@ -187,6 +214,21 @@ def weighted_system(omega, theta, P, K: int, poles):
 
     A, b are the real and imaginary parts of the design and of P on the (ω, θ) grid, each row
     divided by |P| (the relative weighting); y = col · x, the columns scaled to unit norm.
+
+    Parameters
+    ----------
+    omega : array_like, shape (nf,)
+        Angular frequencies [rad/s].
+    theta : array_like, shape (nt,)
+        Phases [rad].
+
+    P : numpy.ndarray of complex, shape (nf, nt)
+        The soil impedance on the grid [N/m].
+
+    K : int
+        Neighbours coupled: the terms P_0 … P_K.
+    poles : array_like of complex
+        The poles a [rad/s], one of each complex pair (Im a > 0).
 
     Returns
     -------
@@ -240,7 +282,22 @@ def _clarabel(R, qb, G, K, order) -> np.ndarray:
 
 
 def check_grids(omega, theta, poles) -> tuple[np.ndarray, np.ndarray]:
-    """The passivity check grid: 4× denser than the fit's in ω (per decade, same span) and in θ."""
+    """The passivity check grid: 4× denser than the fit's in ω (per decade, same span) and in θ.
+
+    Parameters
+    ----------
+    omega : array_like
+        The fit's frequencies [rad/s].
+    theta : array_like
+        The fit's phases [rad], increasing.
+    poles : array_like of complex
+        The poles a [rad/s].
+
+    Returns
+    -------
+    omega, theta : numpy.ndarray
+        The check grid [rad/s], [rad].
+    """
     w = passivity_omega(omega, poles, per_decade=4 * PASSIVITY_PER_DECADE)
     t = np.linspace(float(np.min(theta)), float(np.max(theta)), 4 * (len(theta) - 1) + 1)
     return w, t
@@ -253,6 +310,21 @@ def refined_minima(model: ExtendedCLM, omega, theta, below: float = 1e-2,
     Each interior local minimum on the grid with a value below ``below`` is refined by golden
     section on log ω between its two neighbours (24 steps shrink that bracket, a few per cent of
     ω wide, by 1e-5).
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
+    omega : array_like, shape (nf,)
+        Angular frequencies [rad/s].
+    theta : array_like, shape (nt,)
+        Phases [rad].
+
+    below : float
+        Only minima below this value are refined (default 0.01).
+    iterations : int
+        Golden-section steps (default 24).
 
     Returns
     -------
@@ -284,6 +356,21 @@ def _ratio(P) -> np.ndarray:
 def passivity_margin(model: ExtendedCLM, omega, theta) -> float:
     """min Im P/|P| over a grid and at its refined minima (:func:`refined_minima`)
     (dimensionless; ≥ 0 means no negative dissipation found there).
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
+    omega : array_like, shape (nf,)
+        Angular frequencies [rad/s].
+    theta : array_like, shape (nt,)
+        Phases [rad].
+
+    Returns
+    -------
+    float
+        The margin [-].
     """
     grid = float(np.min(_ratio(model.stiffness(omega, theta))))
     found = refined_minima(model, omega, theta)[2]
@@ -303,6 +390,14 @@ def check_passive(model: ExtendedCLM, source: str) -> float:
 
     The grid is :func:`check_grids` over :data:`CHECK_BAND_RAD_S` with 33 fit phases (so 129
     phases), refined between its frequencies; also P(θ, 0) ≥ 0 and m_f ≥ 0.
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
+    source : str
+        The chain's file or name, for the message.
 
     Returns
     -------

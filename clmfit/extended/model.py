@@ -36,7 +36,18 @@ from clmfit.model import CLMParameters
 
 
 def term_names(poles) -> list[str]:
-    """Names of the coefficients of one P_k after k_k, d_k, in the order of :func:`pole_basis`."""
+    """Names of the coefficients of one P_k after k_k, d_k, in the order of :func:`pole_basis`.
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        The poles a [rad/s].
+
+    Returns
+    -------
+    list of str
+        ``maxwell[n]`` for a real pole, ``pair[n]'`` and ``pair[n]''`` for a pair.
+    """
     names = []
     for n, a in enumerate(np.asarray(poles, dtype=complex)):
         names += [f"maxwell[{n}]"] if a.imag == 0 else [f"pair[{n}]'", f"pair[{n}]''"]
@@ -72,14 +83,32 @@ def pole_basis(s, poles) -> np.ndarray:
 
 
 def term_basis(s, poles, mass: bool) -> np.ndarray:
-    """Columns 1, s, [s² when ``mass``], B_n(s) of one P_k, shape (nf, nterm), complex."""
+    """Columns 1, s, [s² when ``mass``], B_n(s) of one P_k, shape (nf, nterm), complex.
+
+    Parameters
+    ----------
+    s : array_like of complex
+        Laplace variable s = iω [rad/s].
+    poles : array_like of complex
+        The poles a [rad/s].
+    mass : bool
+        Include the column s².
+    """
     s = np.asarray(s, dtype=complex)
     head = [np.ones_like(s), s] + ([s**2] if mass else [])
     return np.column_stack([*head, pole_basis(s, poles)])
 
 
 def theta_factors(theta, K: int) -> np.ndarray:
-    """g_0 = 1 and g_k = 2 (1 − cos kθ), k = 1…K, shape (nt, K+1); θ in [rad]."""
+    """g_0 = 1 and g_k = 2 (1 − cos kθ), k = 1…K, shape (nt, K+1); θ in [rad].
+
+    Parameters
+    ----------
+    theta : array_like, shape (nt,)
+        Phases [rad].
+    K : int
+        Neighbours coupled.
+    """
     t = np.asarray(theta, dtype=float)
     return np.column_stack([np.ones_like(t)] + [2 * (1 - np.cos(k * t)) for k in range(1, K + 1)])
 
@@ -93,6 +122,16 @@ POLE_LIMITS_RAD_S = (1e-6, 1e9)
 def check_poles(poles) -> np.ndarray:
     """The poles as a complex array, refused unless stable (Re < 0) with Im ≥ 0 and
     |a| within :data:`POLE_LIMITS_RAD_S`.
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        The poles a [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The poles, flattened.
     """
     a = np.asarray(poles, dtype=complex).ravel()
     if np.any(~np.isfinite(a)) or np.any(a.real >= 0) or np.any(a.imag < 0):
@@ -105,6 +144,13 @@ def check_poles(poles) -> np.ndarray:
 def check_pole_range(poles, source: str) -> None:
     """Raise :class:`InputError`, naming ``source`` and the pole, unless every |a| lies in
     :data:`POLE_LIMITS_RAD_S` [rad/s].
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        The poles a [rad/s].
+    source : str
+        The chain's file or name, for the message.
     """
     lo, hi = POLE_LIMITS_RAD_S
     a = np.asarray(poles, dtype=complex).ravel()
@@ -176,12 +222,34 @@ class ExtendedCLM:
 
     @classmethod
     def from_clm(cls, params: CLMParameters) -> ExtendedCLM:
-        """Today's five-parameter CLM as an extended chain with K = 1 and no poles."""
+        """Today's five-parameter CLM as an extended chain with K = 1 and no poles.
+
+        Parameters
+        ----------
+        params : CLMParameters
+            The five parameters [SI].
+
+        Returns
+        -------
+        ExtendedCLM
+            The chain with P_0 = k_f + iω d_f − ω² m_f and P_1 = k_c + iω d_c.
+        """
         return cls(params.m_f, np.zeros(0, dtype=complex),
                    np.array([[params.k_f, params.d_f], [params.k_c, params.d_c]]))
 
     def terms(self, omega) -> np.ndarray:
-        """P_k(ω) [N/m] for k = 0…K, shape (nf, K+1), complex; ω in [rad/s]."""
+        """P_k(ω) [N/m] for k = 0…K, shape (nf, K+1), complex; ω in [rad/s].
+
+        Parameters
+        ----------
+        omega : array_like
+            Angular frequencies [rad/s] (flattened).
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (nf, K+1)
+            P_k(ω) [N/m].
+        """
         s = 1j * np.asarray(omega, dtype=float).ravel()
         B = term_basis(s, self.poles, mass=False)
         out = B @ self.coefficients.T
@@ -189,11 +257,37 @@ class ExtendedCLM:
         return out
 
     def stiffness(self, omega, theta) -> np.ndarray:
-        """P(θ, ω) [N/m], shape (nf, nt), complex; ω in [rad/s], θ in [rad]."""
+        """P(θ, ω) [N/m], shape (nf, nt), complex; ω in [rad/s], θ in [rad].
+
+        Parameters
+        ----------
+        omega : array_like, shape (nf,)
+            Angular frequencies [rad/s].
+        theta : array_like, shape (nt,)
+            Phases [rad].
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (nf, nt)
+            P(θ, ω) [N/m].
+        """
         return self.terms(omega) @ theta_factors(theta, self.K).T
 
     def stiffness_at(self, omega, theta) -> np.ndarray:
-        """P(θ_i, ω_i) [N/m] at points of equal-length arrays ω [rad/s], θ [rad], complex."""
+        """P(θ_i, ω_i) [N/m] at points of equal-length arrays ω [rad/s], θ [rad], complex.
+
+        Parameters
+        ----------
+        omega : array_like, shape (m,)
+            Angular frequency of each point [rad/s].
+        theta : array_like, shape (m,)
+            Phase of each point [rad].
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (m,)
+            P(θ_i, ω_i) [N/m].
+        """
         return np.sum(self.terms(omega) * theta_factors(np.ravel(theta), self.K), axis=1)
 
     def as_dict(self) -> dict:
@@ -211,6 +305,18 @@ class ExtendedCLM:
         """Inverse of :meth:`as_dict`, read as strictly as a train file: unknown or missing
         keys, and values that are not JSON numbers (``"1e6"``, ``true``), are an
         :class:`InputError` naming the key.
+
+        Parameters
+        ----------
+        d : dict
+            ``m_f``, ``poles`` and ``terms`` as :meth:`as_dict` writes them.
+        source : str
+            What the messages call the mapping (default ``"extended CLM"``).
+
+        Returns
+        -------
+        ExtendedCLM
+            The chain.
         """
         shape = "expected m_f, poles [{re, im}], terms [{k, d, ...}]"
         if not isinstance(d, dict):

@@ -229,7 +229,16 @@ def _limit_damping(model: ExtendedCLM, which: str) -> np.ndarray:
 
 
 def check_frequencies(model: ExtendedCLM, band_rad_s) -> np.ndarray:
-    """The frequencies [rad/s] of the sampled ω axis (module docstring), ascending."""
+    """The frequencies [rad/s] of the sampled ω axis (module docstring), ascending.
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
+    band_rad_s : array_like of float
+        The band [rad/s] the sampled ω axis covers (widened by decades on each side).
+    """
     span = np.concatenate([np.ravel(band_rad_s), np.abs(model.poles)])
     lo, hi = span.min() / 10.0**DECADES, span.max() * 10.0**DECADES
     grid = [np.geomspace(lo, hi, int(np.ceil(PER_DECADE * np.log10(hi / lo))) + 1)]
@@ -326,6 +335,19 @@ def negative_points(model: ExtendedCLM, band_rad_s) -> dict:
 def passivity_violation(model: ExtendedCLM, band_rad_s) -> str | None:
     """What makes ``model`` not passive, in words with the (θ, ω) where, or None
     (:func:`negative_points`).
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
+    band_rad_s : array_like of float
+        The band [rad/s] the sampled ω axis covers (widened by decades on each side).
+
+    Returns
+    -------
+    str or None
+        The violation in words.
     """
     if model.m_f < 0:
         return f"m_f = {model.m_f:.4g} kg < 0 (a negative mass at high frequency)"
@@ -351,6 +373,17 @@ def check_passive_exactly(model: ExtendedCLM, source: str, band_rad_s) -> None:
     """Raise :class:`~clmfit.errors.InputError` (one line naming ``source`` and the (θ, ω) of
     the violation) unless ``model`` has poles in range and is passive
     (:func:`passivity_violation`).
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
+    source : str
+        The chain's file or name, for the message.
+
+    band_rad_s : array_like of float
+        The band [rad/s] the sampled ω axis covers (widened by decades on each side).
     """
     from clmfit.errors import InputError
 

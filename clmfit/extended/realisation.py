@@ -36,6 +36,11 @@ def elements(model: ExtendedCLM) -> list[dict]:
     """Every element of one cell: ``element``, ``value`` and ``unit`` (SI), ``joins`` (two dof
     names), ``term`` (the coefficient it realises).
 
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain (SI).
+
     Returns
     -------
     list of dict

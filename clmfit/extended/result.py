@@ -34,6 +34,23 @@ class Candidate:
     """One size tried: K, order (None: every P_k free at every frequency, the floor of that K),
     coefficients, relative impedance error (RMS, max), track receptance error (RMS, max),
     passivity margin (min Im P/|P| on the check grid) and the solver (or why it failed).
+
+    Parameters
+    ----------
+    K : int
+        Neighbours coupled.
+    order : int or None
+        Number of poles; None for the free terms (the floor of that K).
+    n_coefficients : int or None
+        Unknowns of the fit (None for the free terms).
+    impedance_rms, impedance_max : float
+        RMS and largest relative error of the impedance on the fit grid [-].
+    track_rms, track_max : float
+        RMS and largest relative error of the track receptance [-].
+    margin : float
+        Passivity margin, min Im P/|P| on the check grid [-].
+    solver : str
+        The solver used, or why the fit failed.
     """
 
     K: int
@@ -47,6 +64,13 @@ class Candidate:
     solver: str
 
     def as_dict(self) -> dict:
+        """The candidate as written in the calibration JSON.
+
+        Returns
+        -------
+        dict
+            The fields, floats made JSON-safe (non-finite ones None).
+        """
         return {k: (_num(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
 
 
@@ -80,7 +104,9 @@ class ExtendedCalibrationResult:
     fmin_hz, fmax_hz : float
         Requested band [Hz].
     n : int
-        Receivers on each side in the spectra; spacing_m their pitch [m].
+        Receivers on each side in the spectra.
+    spacing_m : float
+        Their pitch [m].
     source, metadata : str, dict
     track : dict
         The track of the error estimate (SI).
@@ -128,7 +154,38 @@ class ExtendedCalibrationResult:
     @classmethod
     def from_fit(cls, core, candidates, chosen, band, tolerance, weighting, track, met,
                  fmin_hz, fmax_hz, theta, P) -> ExtendedCalibrationResult:
-        """The result of :func:`clmfit.extended.fit.fit_clm_extended` (its pieces)."""
+        """The result of :func:`clmfit.extended.fit.fit_clm_extended` (its pieces).
+
+        Parameters
+        ----------
+        core : object
+            The chosen fit; its ``model`` is the chain.
+        candidates : sequence of Candidate
+            Every size tried.
+        chosen : int
+            Index of the size kept.
+        band : Spectra
+            The spectra in the fit's band.
+        tolerance : float
+            Requested RMS track receptance error [-].
+        weighting : str
+            The fit's weighting.
+        track : TrackParameters
+            The track of the error estimate.
+        met : bool
+            Whether the chosen size meets the tolerance.
+        fmin_hz, fmax_hz : float or None
+            The requested band [Hz] (None: open).
+        theta : array_like
+            The fit's phases [rad].
+        P : array_like of complex
+            Soil impedance on the fit grid [N/m].
+
+        Returns
+        -------
+        ExtendedCalibrationResult
+            The result, with a warning when the tolerance is not met.
+        """
         c = candidates[chosen]
         warnings = () if met else (
             f"{band.source}: no size tried meets the tolerance {100 * tolerance:g} % (track "
@@ -285,7 +342,18 @@ class ExtendedCalibrationResult:
         return fig
 
     def to_dict(self, curves: bool = True) -> dict:
-        """The calibration JSON (see the module docstring)."""
+        """The calibration JSON (see the module docstring).
+
+        Parameters
+        ----------
+        curves : bool
+            Include the impedances on the fit grid (default True).
+
+        Returns
+        -------
+        dict
+            The JSON document.
+        """
         from clmfit.calibration import CALIBRATION_FORMAT, CALIBRATION_VERSION
         from clmfit.extended.realisation import elements
 
@@ -318,7 +386,15 @@ class ExtendedCalibrationResult:
         return doc
 
     def save(self, path, curves: bool = True) -> None:
-        """Write the calibration JSON atomically (``-`` for standard output)."""
+        """Write the calibration JSON atomically (``-`` for standard output).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON file to write (replaced atomically; ``-`` for standard output).
+        curves : bool
+            Also write the impedances on the fit grid (default True).
+        """
         import json
 
         from clmfit.io.atomic import atomic_write
@@ -329,7 +405,20 @@ class ExtendedCalibrationResult:
 
     @classmethod
     def from_dict(cls, doc: dict, name: str = "calibration") -> ExtendedCalibrationResult:
-        """Inverse of :meth:`to_dict`; a malformed document is an :class:`InputError`."""
+        """Inverse of :meth:`to_dict`; a malformed document is an :class:`InputError`.
+
+        Parameters
+        ----------
+        doc : dict
+            The parsed calibration JSON (``"model": "clm-extended"``).
+        name : str
+            The file, for the messages (default ``"calibration"``).
+
+        Returns
+        -------
+        ExtendedCalibrationResult
+            The result.
+        """
         from clmfit.calibration import CALIBRATION_FORMAT, CALIBRATION_VERSION
 
         fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
@@ -386,7 +475,18 @@ class ExtendedCalibrationResult:
 
 
 def load_extended_calibration(path) -> ExtendedCalibrationResult:
-    """The extended CLM calibration of a calibration JSON with ``"model": "clm-extended"``."""
+    """The extended CLM calibration of a calibration JSON with ``"model": "clm-extended"``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The calibration JSON.
+
+    Returns
+    -------
+    ExtendedCalibrationResult
+        The result it holds.
+    """
     from clmfit.io.json_params import read_json_object
 
     return ExtendedCalibrationResult.from_dict(

@@ -20,7 +20,18 @@ N_THETA = 64
 
 
 def phases(n_theta: int = N_THETA) -> np.ndarray:
-    """The trapezoid rule's phases 2πi/N − π, i = 0…N−1 [rad]."""
+    """The trapezoid rule's phases 2πi/N − π, i = 0…N−1 [rad].
+
+    Parameters
+    ----------
+    n_theta : int
+        Number of phases N (default :data:`N_THETA`).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        The phases [rad].
+    """
     return 2 * np.pi * np.arange(n_theta) / n_theta - np.pi
 
 
@@ -43,7 +54,18 @@ def point_receptances(track, omega, compliance, theta) -> dict:
 
 
 def receptance_errors(model_alpha: dict, reference_alpha: dict) -> tuple[float, float]:
-    """RMS and largest relative error of |α| over the band, the worse of the positions."""
+    """RMS and largest relative error of |α| over the band, the worse of the positions.
+
+    Parameters
+    ----------
+    model_alpha, reference_alpha : dict of str to numpy.ndarray
+        Receptances [m/N] of the chain and of the reference, by position.
+
+    Returns
+    -------
+    rms, largest : float
+        Relative errors [-].
+    """
     rms, top = 0.0, 0.0
     for name, ref in reference_alpha.items():
         e = np.abs(np.abs(model_alpha[name]) / np.abs(ref) - 1)

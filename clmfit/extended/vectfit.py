@@ -31,6 +31,18 @@ def starting_poles(omega_min: float, omega_max: float, order: int) -> np.ndarray
     """Starting poles over the band: lightly damped pairs −β/100 ± iβ, β log-spaced from
     ``omega_min`` to ``omega_max`` [rad/s], and one real pole −√(ω_min ω_max) for an odd
     ``order``; one of each pair (Im > 0) is returned.
+
+    Parameters
+    ----------
+    omega_min, omega_max : float
+        The band [rad/s].
+    order : int
+        Number of poles (a pair counts two).
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The poles [rad/s].
     """
     pairs = order // 2
     beta = np.geomspace(omega_min, omega_max, pairs) if pairs > 1 else np.array(
@@ -44,6 +56,13 @@ def starting_poles(omega_min: float, omega_max: float, order: int) -> np.ndarray
 def partial_fractions(s, poles) -> np.ndarray:
     """Real-form partial fractions φ_n(s): 1/(s − a) for a real pole, and
     1/(s − a) + 1/(s − a*), i/(s − a) − i/(s − a*) for a pair; shape (nf, order).
+
+    Parameters
+    ----------
+    s : array_like of complex, shape (nf,)
+        Laplace variable s = iω [rad/s].
+    poles : array_like of complex
+        The poles a [rad/s], one of each pair.
     """
     s = np.asarray(s, dtype=complex)[:, None]
     cols = []
