@@ -125,6 +125,19 @@ def continuous_support_stiffness(track, omega) -> np.ndarray:
 
     s = s_p (s_b − m_s′ω²) / (s_p + s_b − m_s′ω²), s_p = (k_p + iωd_p)/L, s_b = (k_b + iωd_b)/L,
     m_s′ = m_s/L, with L the sleeper pitch (ballast on rigid ground).
+
+    Parameters
+    ----------
+    track : TrackParameters
+        The track (SI).
+
+    omega : array_like
+        Angular frequencies [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        s(ω) [N/m²], shaped like ``omega``.
     """
     w = np.asarray(omega, dtype=float)
     L = track.spacing

@@ -90,7 +90,15 @@ class DeviationSummary:
 
 
 def first_peak(freq_hz, magnitude) -> float:
-    """Frequency of the first local maximum of ``magnitude`` on the grid [Hz], NaN if none."""
+    """Frequency of the first local maximum of ``magnitude`` on the grid [Hz], NaN if none.
+
+    Parameters
+    ----------
+    freq_hz : array_like, shape (nf,)
+        The frequency grid [Hz].
+    magnitude : array_like, shape (nf,)
+        A magnitude on that grid (e.g. |α| [m/N]).
+    """
     m = np.asarray(magnitude, dtype=float)
     inner = np.flatnonzero((m[1:-1] > m[:-2]) & (m[1:-1] >= m[2:])) + 1
     return float(np.asarray(freq_hz)[inner[0]]) if inner.size else float("nan")

@@ -113,6 +113,13 @@ def check_support(params: CLMParameters, source: str) -> None:
 
     With m_f = k_f = d_f = 0 the foundations in phase (θ = 0) have no impedance at all, whatever
     the coupling: the ballast stands on nothing and the track has no support.
+
+    Parameters
+    ----------
+    params : CLMParameters
+        The foundation set [SI].
+    source : str
+        Its file or name, for the message.
     """
     if params.m_f == 0 and params.k_f == 0 and params.d_f == 0:
         raise InputError(f"{source}: m_f = k_f = d_f = 0, so the foundation holds nothing and "
@@ -156,6 +163,22 @@ def read_calibration_set(path, option: str, model: str, also: str | None = None)
     :class:`~clmfit.calibration.CalibrationResult` (its provenance among it). Each warning
     the calibration recorded (a poor fit, say) is warned again, one line naming the file, so
     that every command that uses the file says it.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The calibration JSON.
+    option : str
+        The option that named the file (e.g. ``--clm``), for the messages.
+    model : str
+        The foundation model expected (``"clm"`` or ``"lysmer"``).
+    also : str, optional
+        A second model also accepted.
+
+    Returns
+    -------
+    CalibrationResult
+        The calibration the file holds.
     """
     from clmfit.io.calibration_json import load_calibration
 
@@ -169,7 +192,15 @@ def read_calibration_set(path, option: str, model: str, also: str | None = None)
 
 
 def repeat_warnings(calibration, path) -> None:
-    """Warn again, one line each, what a calibration file recorded when it was made."""
+    """Warn again, one line each, what a calibration file recorded when it was made.
+
+    Parameters
+    ----------
+    calibration : CalibrationResult or ExtendedCalibrationResult
+        The calibration read; its ``warnings`` are repeated.
+    path : str or os.PathLike
+        Its file, which starts each warning.
+    """
     import warnings
 
     from clmfit.errors import ClmfitWarning
@@ -183,6 +214,18 @@ def repeat_warnings(calibration, path) -> None:
 def read_extended_set(path, option: str) -> ExtendedCLM | None:
     """The extended chain of a calibration JSON, or None when the file is of another model.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The calibration JSON.
+    option : str
+        The option that named the file, for the messages.
+
+    Returns
+    -------
+    ExtendedCLM or None
+        The chain.
+
     Raises
     ------
     InputError
@@ -195,6 +238,18 @@ def read_extended_set(path, option: str) -> ExtendedCLM | None:
 def read_extended_calibration(path, option: str):
     """The extended calibration of a JSON (its warnings repeated), or None when the file is of
     another model (see :func:`read_extended_set`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The calibration JSON.
+    option : str
+        The option that named the file, for the messages.
+
+    Returns
+    -------
+    ExtendedCalibrationResult or None
+        The extended calibration.
     """
     from clmfit.extended.result import MODEL, ExtendedCalibrationResult
     from clmfit.io.json_params import read_json_object
@@ -216,6 +271,13 @@ def spectra_at(spectra: Spectra, freq_hz) -> np.ndarray:
 
     Frequencies of the spectra are used as they are; others inside the spectra's range are
     interpolated linearly in the real and imaginary parts. Outside the range is an error.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The soil spectra [m/N].
+    freq_hz : array_like, shape (nf,)
+        The frequencies wanted [Hz], within the spectra's range.
     """
     f = np.asarray(freq_hz, dtype=float)
     fs = spectra.freq_hz
@@ -239,7 +301,20 @@ def spectra_at(spectra: Spectra, freq_hz) -> np.ndarray:
 
 
 def spectra_interpolated(spectra: Spectra, freq_hz) -> bool:
-    """Whether :func:`spectra_at` has to interpolate for some of ``freq_hz``."""
+    """Whether :func:`spectra_at` has to interpolate for some of ``freq_hz``.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The soil spectra.
+    freq_hz : array_like
+        The frequencies wanted [Hz].
+
+    Returns
+    -------
+    bool
+        True when some frequency is not one of the spectra's.
+    """
     f = np.asarray(freq_hz, dtype=float)
     fs = spectra.freq_hz
     idx = np.clip(np.searchsorted(fs, f), 0, fs.size - 1)
@@ -247,7 +322,17 @@ def spectra_interpolated(spectra: Spectra, freq_hz) -> bool:
 
 
 def check_pitch(spectra: Spectra, spacing_m: float, rtol: float = 1e-3) -> None:
-    """Raise :class:`InputError` unless the spectra's pitch is the track's sleeper spacing."""
+    """Raise :class:`InputError` unless the spectra's pitch is the track's sleeper spacing.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The soil spectra; their ``spacing_m`` is the foundations' pitch [m].
+    spacing_m : float
+        The track's sleeper spacing [m].
+    rtol : float
+        Relative tolerance of the comparison (default 1e-3).
+    """
     if abs(spectra.spacing_m - spacing_m) > rtol * spacing_m:
         raise InputError(
             f"{spectra.source}: foundation pitch {spectra.spacing_m:g} m differs from the track's "

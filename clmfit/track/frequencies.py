@@ -45,12 +45,32 @@ def frequency_count(fmin_hz: float, fmax_hz: float, df_hz: float = 1.0) -> float
     """Points of :func:`frequency_grid` [-], as a float (inf for a vanishing step).
 
     A float first, so that a tiny step does not build a huge integer or array.
+
+    Parameters
+    ----------
+    fmin_hz, fmax_hz : float
+        First and last frequency [Hz].
+    df_hz : float
+        The step [Hz] (default 1).
     """
     steps = (fmax_hz - fmin_hz) / df_hz + 1e-9
     return float(math.floor(steps) + 1) if math.isfinite(steps) else math.inf
 
 
 def frequency_grid(fmin_hz: float, fmax_hz: float, df_hz: float = 1.0) -> np.ndarray:
-    """fmin, fmin + df, …, up to fmax (included when on the grid, to 1e-9 of a step) [Hz]."""
+    """fmin, fmin + df, …, up to fmax (included when on the grid, to 1e-9 of a step) [Hz].
+
+    Parameters
+    ----------
+    fmin_hz, fmax_hz : float
+        First and last frequency [Hz].
+    df_hz : float
+        The step [Hz] (default 1).
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies [Hz].
+    """
     n = int(frequency_count(fmin_hz, fmax_hz, df_hz))
     return fmin_hz + df_hz * np.arange(n, dtype=float)

@@ -110,6 +110,16 @@ class TrackParameters:
 
         Construction calls it (``source`` the class's name); every field must be a finite
         number, positive but for the dampings (>= 0).
+
+        Parameters
+        ----------
+        source : str
+            What the message calls the track (a file name, default ``"track"``).
+
+        Returns
+        -------
+        TrackParameters
+            ``self``.
         """
         _check_values(self.as_dict(), source)
         return self
@@ -176,6 +186,20 @@ def check_plausible(track, source: str = "track", ranges: dict | None = None):
 def track_arg(value, name: str = "track", default: bool = False) -> TrackParameters:
     """``value`` if it is a :class:`TrackParameters`, the track of the JSON if it is a path
     (the default track for None when ``default``); :class:`InputError` naming ``name``.
+
+    Parameters
+    ----------
+    value : TrackParameters, str, os.PathLike or None
+        The track, or the path of a track JSON.
+    name : str
+        The parameter's name, for the message (default ``"track"``).
+    default : bool
+        Take None for the default :class:`TrackParameters` (default False: None is refused).
+
+    Returns
+    -------
+    TrackParameters
+        The track.
     """
     if value is None and default:
         return TrackParameters()

@@ -145,6 +145,11 @@ class TrackReceptance:
         """Magnitude and phase (:func:`clmfit.track.plots.receptance_figure`); with ``ax``,
         |α| [m/N] of each load position against frequency [Hz] into those axes (log–log).
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw |α| into; None draws magnitude and phase in a new figure.
+
         Returns
         -------
         matplotlib.figure.Figure
@@ -164,6 +169,11 @@ class TrackReceptance:
     def save(self, path) -> None:
         """Write the point receptances as CSV
         (:func:`clmfit.io.receptance_csv.write_receptance`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically).
         """
         from clmfit.io.receptance_csv import write_receptance
 

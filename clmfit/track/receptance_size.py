@@ -70,6 +70,19 @@ def check_receptance_size(n_freq: int, n_theta: int | None, n_transfer: int,
     estimated cost (:func:`receptance_cost`) of at most :data:`MAX_COST_S` seconds and
     :data:`MAX_RESULT_BYTES` of results.
 
+    Parameters
+    ----------
+    n_freq : int
+        Frequencies of the run.
+    n_theta : int or None
+        Fixed phases of the Floquet sum (None: the adaptive rule).
+    n_transfer : int
+        Sleepers of the transfer matrix (0: the infinite track only).
+    n_foundations : int
+        Foundation sets compared.
+    n_positions : int
+        Load positions (default 2: on and between the sleepers).
+
     Returns
     -------
     (float, float)

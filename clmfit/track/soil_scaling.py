@@ -25,7 +25,20 @@ TABLE1_MANUAL = CLMParameters(m_f=146.78, k_f=36.24e6, d_f=73.56e3, k_c=12.43e6,
 
 
 def scale_soil(params: CLMParameters, s: float) -> CLMParameters:
-    """Scale the soil modulus by ``s`` > 0: k × s, d × √s, m_f unchanged."""
+    """Scale the soil modulus by ``s`` > 0: k × s, d × √s, m_f unchanged.
+
+    Parameters
+    ----------
+    params : CLMParameters
+        The foundation set [SI].
+    s : float
+        The factor on the soil modulus, > 0.
+
+    Returns
+    -------
+    CLMParameters
+        The scaled set.
+    """
     if not (s > 0 and math.isfinite(s)):
         raise InputError(f"soil scaling factor {s!r}: expected a positive number")
     r = math.sqrt(s)
@@ -60,6 +73,24 @@ def comparison_soils(base: CLMParameters, foundations, ratios, k_b: float,
     with the keys ``foundation``, ``ratio`` (None for the base soil), ``scale`` (modulus factor
     s), ``soil`` (CLMParameters or None), ``note`` (where the set comes from) and
     ``lysmer_set`` (which of :data:`clmfit.run.run_cases.LYSMER_SETS`, None but for lysmer).
+
+    Parameters
+    ----------
+    base : CLMParameters
+        The CLM set of the base soil [SI].
+    foundations : sequence of str
+        ``winkler``, ``lysmer``, ``clm``, ``clm-extended``.
+    ratios : sequence of float
+        Soil ratios k_b/k_f; empty runs the base soil as it is.
+    k_b : float
+        Ballast stiffness [N/m].
+    lysmer : CLMParameters, optional
+        A Lysmer set fitted to the soil; without it the CLM set with k_c = d_c = 0.
+
+    Returns
+    -------
+    list of dict
+        One per case.
     """
     from clmfit.run.run_cases import comparison_cases
 

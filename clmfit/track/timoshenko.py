@@ -31,7 +31,22 @@ import numpy as np
 
 
 def shear_parameter(EI: float, shear_stiffness: float, length: float) -> float:
-    """Φ = 12 EI / (κGA L²) of a beam of length ``length`` [m] [-] (0: no shear deformation)."""
+    """Φ = 12 EI / (κGA L²) of a beam of length ``length`` [m] [-] (0: no shear deformation).
+
+    Parameters
+    ----------
+    EI : float
+        Bending stiffness [N m²].
+    shear_stiffness : float
+        κGA [N].
+    length : float
+        Length of the beam [m].
+
+    Returns
+    -------
+    float
+        Φ [-].
+    """
     return 12.0 * EI / (shear_stiffness * length**2)
 
 
@@ -83,6 +98,21 @@ def span_stiffness(EI: float, mass_per_length: float, rotary_inertia: float,
     are (−V(0), −M(0), V(l), M(l)), the forces and moments the nodes apply to the span: the
     convention of :func:`clmfit.track.beam.span_stiffness`, which this tends to as κGA → ∞ and
     ρI → 0.
+
+    Parameters
+    ----------
+    EI : float
+        Bending stiffness [N m²].
+    mass_per_length : float
+        ρA [kg/m].
+    rotary_inertia : float
+        ρI [kg m].
+    shear_stiffness : float
+        κGA [N].
+    omega : array_like, shape (nf,)
+        Angular frequencies [rad/s].
+    length : float
+        Length of the span [m].
 
     Returns
     -------
@@ -148,6 +178,16 @@ def rail_span_stiffness(track, omega, length: float) -> np.ndarray:
     """Exact dynamic stiffness of a rail span of ``track`` (its ``rail_model``), shape
     (nf, 4, 4) [N/m, N, N m]: :func:`span_stiffness` or the Euler–Bernoulli
     :func:`clmfit.track.beam.span_stiffness`.
+
+    Parameters
+    ----------
+    track : TrackParameters
+        The track (SI).
+
+    omega : array_like, shape (nf,)
+        Angular frequencies [rad/s].
+    length : float
+        Length of the span [m].
     """
     if track.rail_model == "timoshenko":
         return span_stiffness(track.EI, track.mass_per_length, track.rotary_inertia,
