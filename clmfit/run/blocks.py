@@ -8,6 +8,9 @@ recurrences), and :func:`_operator_pairs` / :func:`sparse_pairs` write a product
 matrix as a list of (source row, destination row, block shift, coefficients) along the track,
 the interior blocks, identical to a few ulps, sharing one set of coefficients. Plain numpy,
 run once per simulation (:func:`clmfit.run.stepping.prepare`).
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 170 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -34,6 +37,16 @@ class BlockLayout:
         """Positions of track degrees of freedom in a block-major vector (see
         :func:`clmfit.run.kernels._apply`):
         dof k m + p is at p nb + k.
+
+        Parameters
+        ----------
+        dofs : array_like of int
+            Track degrees of freedom, numbered along the track.
+
+        Returns
+        -------
+        numpy.ndarray of int
+            Their positions, shaped like ``dofs``.
         """
         dofs = np.asarray(dofs, dtype=np.int64)
         return (dofs % self.m) * self.nb + dofs // self.m
@@ -286,6 +299,20 @@ def kept_inverse_pairs(inv: np.ndarray, keep: np.ndarray, eliminated=None) -> tu
     """The products with the inverted Schur complements ``inv`` (nb, m, m) on the ``keep``
     rows as :func:`_operator_pairs`, and ``eliminated`` (the condensed dofs' products), or in
     its place, when nothing was condensed, three times that product and an empty array.
+
+    Parameters
+    ----------
+    inv : numpy.ndarray, shape (nb, m, m)
+        The inverted Schur complements, one per block.
+    keep : numpy.ndarray of int
+        The rows (and columns) of each block kept.
+    eliminated : tuple, optional
+        The products of the condensed dofs, as :func:`sparse_pairs` gives them.
+
+    Returns
+    -------
+    dense, eliminated : tuple
+        The products with ``inv``, and ``eliminated`` or its stand-in.
     """
     i, j = (v.ravel() for v in np.meshgrid(keep, keep, indexing="ij"))
     dense = _operator_pairs(j, i, np.zeros(len(i)), inv[:, i, j].T)
@@ -341,7 +368,20 @@ def _padded(rows: np.ndarray, rest: np.ndarray) -> np.ndarray:
 
 
 def is_symmetric(a, rtol: float = 1e-13) -> bool:
-    """Whether a sparse matrix equals its transpose to ``rtol`` of its largest entry."""
+    """Whether a sparse matrix equals its transpose to ``rtol`` of its largest entry.
+
+    Parameters
+    ----------
+    a : scipy.sparse matrix or array_like
+        A square matrix.
+    rtol : float
+        Tolerance relative to the largest |entry| (default 1e-13).
+
+    Returns
+    -------
+    bool
+        True also for a matrix with no stored entries.
+    """
     a = sp.csr_matrix(a)
     if not a.nnz:
         return True
@@ -352,6 +392,22 @@ def sparse_pairs(mat, m: int, nb: int, band: int = 1) -> tuple:
     """Any block-banded sparse matrix (``m`` dofs per block, blocks coupled up to ``band``
     blocks apart, not necessarily symmetric) as the product :func:`_operator_pairs`
     describes: out[i, k] += c(k) v[j, k + shift].
+
+    Parameters
+    ----------
+    mat : scipy.sparse matrix
+        Square, block banded.
+    m : int
+        Degrees of freedom per block.
+    nb : int
+        Number of blocks.
+    band : int
+        Blocks apart up to which blocks couple (default 1).
+
+    Returns
+    -------
+    tuple
+        The pairs of :func:`_operator_pairs`.
     """
     a = sp.coo_matrix(mat)
     a.sum_duplicates()

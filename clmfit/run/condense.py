@@ -49,6 +49,13 @@ def condense(a, q: np.ndarray) -> tuple:
     (the Schur complement, banded like the track without its internal dofs; H = Gᵀ when A is
     symmetric).
 
+    Parameters
+    ----------
+    a : scipy.sparse matrix
+        The square matrix A.
+    q : numpy.ndarray of int
+        The dofs to eliminate.
+
     Returns
     -------
     (S, −G, A_qq⁻¹, −H) : tuple of scipy.sparse.csr_matrix

@@ -29,6 +29,9 @@ References
    Earthquake Engineering, vol. 31, no. 12, pp. 1711-1723, 2011.
 .. [2] J. Lysmer and F. E. Richart, "Dynamic response of footings to vertical loading", Journal
    of the Soil Mechanics and Foundations Division (ASCE), 1966.
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 210 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -132,7 +135,20 @@ class FETrack:
         return self.x_nodes[:: self.elements_per_bay]
 
     def locate(self, x: float) -> tuple[int, float]:
-        """Element index and local coordinate ξ ∈ [0, 1] of the rail point at ``x`` [m]."""
+        """Element index and local coordinate ξ ∈ [0, 1] of the rail point at ``x`` [m].
+
+        Parameters
+        ----------
+        x : float
+            Position along the rail [m] (clipped onto the rail).
+
+        Returns
+        -------
+        e : int
+            Element index.
+        xi : float
+            Local coordinate [-].
+        """
         le = self.element_length
         n_el = len(self.x_nodes) - 1
         e = min(max(int(x // le), 0), n_el - 1)
@@ -148,6 +164,16 @@ class FETrack:
     def ballast_dofs(self, sleepers) -> tuple[np.ndarray, np.ndarray]:
         """The dofs at the two ends of the ballast under ``sleepers``: the sleeper's, and the
         foundation's below it (−1 for the rigid ground of a winkler track).
+
+        Parameters
+        ----------
+        sleepers : array_like of int
+            Sleeper indices.
+
+        Returns
+        -------
+        above, below : numpy.ndarray of int
+            The sleeper dofs and those below them (−1: rigid ground).
         """
         s = np.asarray(sleepers, dtype=np.int64)
         below = self.foundation_dof[s] if len(self.foundation_dof) else np.full(s.size, -1)
@@ -157,6 +183,18 @@ class FETrack:
         """Compression of the ballast under ``sleepers`` (all by default) [m], positive when
         the sleeper moves down towards what lies below, from displacements ``u`` (shape
         (..., n_dof) or longer: the vehicle's dofs follow the track's).
+
+        Parameters
+        ----------
+        u : numpy.ndarray, shape (..., n_dof) or longer
+            Displacements of the track's dofs (positive down) [m].
+        sleepers : array_like of int, optional
+            The sleepers (default all).
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., n)
+            The compression [m].
         """
         s = np.arange(self.n_sleepers) if sleepers is None else np.asarray(sleepers)
         c = u[..., self.sleeper_dof[s]]
@@ -165,33 +203,106 @@ class FETrack:
         return c
 
     def shape(self, xi: float) -> np.ndarray:
-        """Shape functions of the rail's deflection at ξ of an element (:func:`hermite`)."""
+        """Shape functions of the rail's deflection at ξ of an element (:func:`hermite`).
+
+        Parameters
+        ----------
+        xi : float
+            Local coordinate of the element, 0 to 1 [-].
+
+        Returns
+        -------
+        numpy.ndarray, shape (4,)
+            Weights of (w₁, θ₁, w₂, θ₂).
+        """
         return hermite(xi, self.element_length, self.phi)
 
     def element_dofs(self, e: int) -> np.ndarray:
-        """The four degrees of freedom (w, θ at both nodes) of element ``e``."""
+        """The four degrees of freedom (w, θ at both nodes) of element ``e``.
+
+        Parameters
+        ----------
+        e : int
+            Rail element index.
+
+        Returns
+        -------
+        numpy.ndarray of int, shape (4,)
+            The dofs.
+        """
         return np.array([self.rail_w[e], self.rail_theta[e], self.rail_w[e + 1],
                          self.rail_theta[e + 1]])
 
     def load_vector(self, x: float, force: float = 1.0) -> np.ndarray:
-        """Consistent nodal load of a vertical point force at ``x`` [m], positive down [N]."""
+        """Consistent nodal load of a vertical point force at ``x`` [m], positive down [N].
+
+        Parameters
+        ----------
+        x : float
+            Position along the rail [m].
+        force : float
+            The force, positive down [N] (default 1).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_dof,)
+            The nodal forces [N, N m].
+        """
         e, xi = self.locate(x)
         f = np.zeros(self.n_dof)
         f[self.element_dofs(e)] = force * self.shape(xi)
         return f
 
     def rail_deflection(self, u: np.ndarray, x: float) -> float:
-        """Rail deflection at ``x`` [m] interpolated with the beam's shape functions [m]."""
+        """Rail deflection at ``x`` [m] interpolated with the beam's shape functions [m].
+
+        Parameters
+        ----------
+        u : numpy.ndarray, shape (n_dof,)
+            Displacements of the track (positive down) [m].
+        x : float
+            Position along the rail [m].
+
+        Returns
+        -------
+        float
+            The deflection [m].
+        """
         e, xi = self.locate(x)
         return float(self.shape(xi) @ u[self.element_dofs(e)])
 
     def static_response(self, x: float, force: float) -> np.ndarray:
-        """Static displacements under a point force ``force`` [N] at ``x`` [m]."""
+        """Static displacements under a point force ``force`` [N] at ``x`` [m].
+
+        Parameters
+        ----------
+        x : float
+            Position of the force along the rail [m].
+        force : float
+            The force, positive down [N].
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_dof,)
+            Displacements [m, rad].
+        """
         return self.static_responses([x], force)[0]
 
     def static_responses(self, xs, force: float) -> np.ndarray:
         """Static displacements under a point force ``force`` [N] at each of ``xs`` [m], one
         factorisation of K for all, shape (len(xs), n_dof).
+
+        Parameters
+        ----------
+        xs : sequence of float
+            Positions of the force along the rail [m].
+        force : float
+            The force, positive down [N].
+
+        Returns
+        -------
+        numpy.ndarray, shape (len(xs), n_dof)
+            Displacements [m, rad].
         """
         from scipy.sparse.linalg import splu
 
@@ -207,6 +318,20 @@ def hermite(xi: float, le: float, phi: float = 0.0) -> np.ndarray:
     of length le [m]: cubic Hermite for an Euler–Bernoulli rail (``phi`` = 0), the
     interdependent interpolation of the Timoshenko element (:mod:`clmfit.track.timoshenko`)
     with its shear parameter ``phi`` = Φ, θ then being the section's rotation ψ.
+
+    Parameters
+    ----------
+    xi : float
+        Local coordinate, 0 to 1 [-].
+    le : float
+        Element length [m].
+    phi : float
+        Shear parameter Φ [-] (default 0: Euler–Bernoulli).
+
+    Returns
+    -------
+    numpy.ndarray, shape (4,)
+        The shape functions.
     """
     x2 = xi * xi
     x3 = x2 * xi

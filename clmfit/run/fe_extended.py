@@ -45,7 +45,20 @@ REALISATIONS = ("states", "network")
 
 
 def internal_names(model: ExtendedCLM, realisation: str = "states") -> list[str]:
-    """Names of the internal dofs of one cell, in their order after the foundation dof."""
+    """Names of the internal dofs of one cell, in their order after the foundation dof.
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain.
+    realisation : {"states", "network"}
+        How the chain is realised as dofs (default ``"states"``).
+
+    Returns
+    -------
+    list of str
+        One name per internal dof.
+    """
     if realisation == "states":
         return [f"{'q' if a.imag == 0 else 'z'}{n} of foundation j (pole {a:.6g} rad/s)"
                 for n, a in enumerate(model.poles)]
@@ -55,6 +68,18 @@ def internal_names(model: ExtendedCLM, realisation: str = "states") -> list[str]
 def laplacian(k: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """L_k of a chain of ``n`` foundations as coo triplets (rows, cols, values) in foundation
     numbers: the identity for k = 0, else [1 −1; −1 1] on every pair (j, j + k) of the chain.
+
+    Parameters
+    ----------
+    k : int
+        The coupling order (0: the identity).
+    n : int
+        Foundations of the chain.
+
+    Returns
+    -------
+    rows, cols, values : numpy.ndarray
+        The coo triplets.
     """
     if k == 0:
         j = np.arange(n)

@@ -104,7 +104,18 @@ class SoilForces:
         return self.x0_m + np.arange(self.F_N.shape[1]) * self.spacing_m
 
     def validate(self, source: str = "forces") -> SoilForces:
-        """Raise :class:`InputError` for forces the free-field step cannot use; return self."""
+        """Raise :class:`InputError` for forces the free-field step cannot use; return self.
+
+        Parameters
+        ----------
+        source : str
+            What the message calls the forces (a file name, default ``"forces"``).
+
+        Returns
+        -------
+        SoilForces
+            ``self``.
+        """
         nt, nj = self.F_N.shape
         if nt < 2 or nj < 1:
             raise InputError(f"{source}: {nt} time steps and {nj} foundations; expected at "
@@ -138,14 +149,33 @@ class SoilForces:
                 f"x = {self.x_m[0]:g}..{self.x_m[-1]:g} m, peak {np.abs(self.F_N).max():.4g} N)")
 
     def save(self, path) -> None:
-        """Write the forces CSV v1 (:mod:`clmfit.io.forces_csv`)."""
+        """Write the forces CSV v1 (:mod:`clmfit.io.forces_csv`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The forces CSV to write (replaced atomically; ``-`` for standard output).
+        """
         from clmfit.io.forces_csv import write_forces
 
         write_forces(path, self)
 
 
 def check_uniform_time(t, source: str) -> float:
-    """The step of a uniform increasing time grid [s], or :class:`InputError`."""
+    """The step of a uniform increasing time grid [s], or :class:`InputError`.
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Times [s], at least two.
+    source : str
+        Its file or name, for the message.
+
+    Returns
+    -------
+    float
+        The step [s].
+    """
     t = np.asarray(t, dtype=float)
     steps = np.diff(t)
     dt = (t[-1] - t[0]) / (t.size - 1)
@@ -160,7 +190,18 @@ def check_uniform_time(t, source: str) -> float:
 
 
 def load_forces(path) -> SoilForces:
-    """Read a forces CSV v1 (:func:`clmfit.io.forces_csv.read_forces`)."""
+    """Read a forces CSV v1 (:func:`clmfit.io.forces_csv.read_forces`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The forces CSV.
+
+    Returns
+    -------
+    SoilForces
+        The forces it holds.
+    """
     from clmfit.io.forces_csv import read_forces
 
     return read_forces(check_path(path))

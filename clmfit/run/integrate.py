@@ -30,6 +30,9 @@ References
    Engineering Mechanics Division (ASCE), vol. 85, no. EM3, pp. 67-94, 1959.
 .. [2] H. Hertz, "Über die Berührung fester elastischer Körper", Journal für die reine und
    angewandte Mathematik, vol. 92, pp. 156-171, 1882.
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 226 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -76,6 +79,20 @@ __all__ = [
 def step_count(x_start: float, x_end: float, speed: float, dt: float) -> int:
     """Steps of a run from ``x_start`` to ``x_end`` [m] at ``speed`` [m/s], ending at or
     before ``x_end``; raises :class:`InputError` when the run is shorter than one step.
+
+    Parameters
+    ----------
+    x_start, x_end : float
+        Start and end of the run along the track [m].
+    speed : float
+        Speed [m/s].
+    dt : float
+        Time step [s].
+
+    Returns
+    -------
+    int
+        The number of steps, ≥ 1.
     """
     n = math.floor((x_end - x_start) / (speed * dt) + 1e-9)
     if n < 1:
@@ -312,7 +329,18 @@ def integrate(
 
 
 def block_size(fe: FETrack) -> int:
-    """Dofs of one block of the compiled solve: one sleeper bay (see :func:`block_band`)."""
+    """Dofs of one block of the compiled solve: one sleeper bay (see :func:`block_band`).
+
+    Parameters
+    ----------
+    fe : FETrack
+        The assembled finite track.
+
+    Returns
+    -------
+    int
+        Dofs per block.
+    """
     return int(fe.sleeper_dof[1] - fe.sleeper_dof[0])
 
 
@@ -321,6 +349,16 @@ def condensed_dofs(fe: FETrack) -> np.ndarray:
     dofs and the rail's nodes between sleepers (then only the rail's sleeper node and the
     foundation of a bay carry its couplings to the K bays either side: shorter recurrences;
     with one bay per block, as for the other foundations, this would gain nothing).
+
+    Parameters
+    ----------
+    fe : FETrack
+        The assembled finite track.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The dofs eliminated.
     """
     if fe.foundation != "clm-extended":
         return fe.internal_dof.ravel()
@@ -335,6 +373,16 @@ def block_band(fe: FETrack) -> int:
     """How many blocks (sleeper bays) apart the compiled solve's blocks couple: K for an
     extended chain coupled to K neighbours, one for every other foundation (and for an
     extended chain with K = 0, an extended Lysmer: the rail still joins neighbouring bays).
+
+    Parameters
+    ----------
+    fe : FETrack
+        The assembled finite track.
+
+    Returns
+    -------
+    int
+        The band, in blocks.
     """
     return max(fe.soil.K, 1) if fe.foundation == "clm-extended" else 1
 

@@ -81,7 +81,20 @@ class Irregularity:
 
 
 def german_psd(omega, a_v: float) -> np.ndarray:
-    """One-sided German track spectrum S(Ω) [m²/(rad/m)] at wavenumbers Ω [rad/m]."""
+    """One-sided German track spectrum S(Ω) [m²/(rad/m)] at wavenumbers Ω [rad/m].
+
+    Parameters
+    ----------
+    omega : array_like
+        Wavenumbers Ω [rad/m].
+    a_v : float
+        Roughness coefficient A_v [m² rad/m].
+
+    Returns
+    -------
+    numpy.ndarray
+        S(Ω), shaped like ``omega``.
+    """
     w2 = np.asarray(omega, dtype=float) ** 2
     return a_v * OMEGA_C**2 / ((w2 + OMEGA_R**2) * (w2 + OMEGA_C**2))
 

@@ -79,6 +79,16 @@ def cached(dispatcher) -> bool:
 
     Reads numba's cache index (not a public interface): any failure to read it counts as
     cached, so that a change in numba costs the notice, never a run.
+
+    Parameters
+    ----------
+    dispatcher : numba.core.registry.CPUDispatcher
+        A function compiled with ``numba.njit(cache=True)``.
+
+    Returns
+    -------
+    bool
+        Whether it is cached.
     """
     try:
         from numba.core.registry import cpu_target

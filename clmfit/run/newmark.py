@@ -70,7 +70,18 @@ class BandedCholesky:
         self._solve = lapack.dpbtrs
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        """Solve A x = b for a vector or a matrix of right-hand sides."""
+        """Solve A x = b for a vector or a matrix of right-hand sides.
+
+        Parameters
+        ----------
+        b : numpy.ndarray, shape (n,) or (n, k)
+            Right-hand side(s).
+
+        Returns
+        -------
+        numpy.ndarray
+            x, shaped like ``b``.
+        """
         x, info = self._solve(self.factor, b)
         if info != 0:  # pragma: no cover - only for malformed input
             raise SolverError(f"banded back-substitution failed (LAPACK info {info})")
@@ -107,7 +118,18 @@ class BandedLU:
         self.bandwidth = max(kl, ku)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        """Solve A x = b for a vector or a matrix of right-hand sides."""
+        """Solve A x = b for a vector or a matrix of right-hand sides.
+
+        Parameters
+        ----------
+        b : numpy.ndarray, shape (n,) or (n, k)
+            Right-hand side(s).
+
+        Returns
+        -------
+        numpy.ndarray
+            x, shaped like ``b``.
+        """
         x, info = lapack.dgbtrs(self.factor, self.kl, self.ku, b, self.piv)
         if info != 0:  # pragma: no cover - only for malformed input
             raise SolverError(f"banded back-substitution failed (LAPACK info {info})")
@@ -118,6 +140,18 @@ def banded_factor(a, definite: bool = True):
     """A's :class:`BandedCholesky`; when ``definite`` is False and A is not symmetric or not
     positive definite, its :class:`BandedLU` instead (else the Cholesky's
     :class:`SolverError`, or one saying A is not symmetric).
+
+    Parameters
+    ----------
+    a : scipy.sparse matrix
+        The square banded matrix A.
+    definite : bool
+        Require A symmetric positive definite (default True).
+
+    Returns
+    -------
+    BandedCholesky or BandedLU
+        The factorisation.
     """
     if not is_symmetric(a):
         if definite:

@@ -61,6 +61,19 @@ class PassLayout:
 def ballast_forces(fe, u: np.ndarray) -> np.ndarray:
     """Static force of the ballast on each foundation mass (winkler: on the ground) [N],
     positive down, from the track's displacements ``u`` [m] (shape (..., n_dof)).
+
+    Parameters
+    ----------
+    fe : FETrack
+        The assembled finite track.
+
+    u : numpy.ndarray, shape (..., n_dof)
+        Displacements of the track (positive down) [m].
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., n_sleepers)
+        The forces [N].
     """
     return fe.track.k_b * fe.ballast_compression(u)
 
@@ -69,6 +82,19 @@ def decay_distance(fe, force: float = 1.0) -> float | None:
     """Distance [m] from a static point force on the middle sleeper beyond which every
     sleeper's ballast force is below :data:`DECAY` of the peak; None when it has not fallen
     so far before the track's ends.
+
+    Parameters
+    ----------
+    fe : FETrack
+        The assembled finite track.
+
+    force : float
+        The static force [N] (default 1; the distance does not depend on it).
+
+    Returns
+    -------
+    float or None
+        The distance [m].
     """
     mid = fe.n_sleepers // 2
     x = fe.x_sleepers
@@ -82,6 +108,22 @@ def decay_distance(fe, force: float = 1.0) -> float | None:
 def static_margin(track, cases, elements_per_bay: int, max_sleepers: int) -> float:
     """The margin m [m]: the largest :func:`decay_distance` over the cases' foundations, on
     probe tracks of :data:`PROBE_SLEEPERS` sleepers, doubled until the force decays.
+
+    Parameters
+    ----------
+    track : TrackParameters
+        The track.
+    cases : sequence of RunCase
+        The foundations of the runs.
+    elements_per_bay : int
+        Rail elements per bay.
+    max_sleepers : int
+        Longest probe track tried.
+
+    Returns
+    -------
+    float
+        m [m].
 
     Raises
     ------

@@ -34,7 +34,15 @@ def _passage_window(result, half_width: float = 4.0) -> tuple[float, float]:
 
 
 def plot_run(result, path) -> None:
-    """Save :func:`run_figure` of ``result`` to ``path`` (.png, .pdf or .svg)."""
+    """Save :func:`run_figure` of ``result`` to ``path`` (.png, .pdf or .svg).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    path : str or os.PathLike
+        The image file (replaced atomically).
+    """
     _save(run_figure(result), path)
 
 
@@ -42,6 +50,11 @@ def run_figure(result):
     """Rail, sleeper and foundation deflection at the reference sleeper, and the contact force.
 
     Deflections are positive down (on an ordinary axis: larger values lower in the track).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
 
     Returns
     -------
@@ -70,7 +83,16 @@ def run_figure(result):
 
 
 def plot_comparison(cases, path) -> None:
-    """Save :func:`comparison_figure` of ``cases`` to ``path`` (.png, .pdf or .svg)."""
+    """Save :func:`comparison_figure` of ``cases`` to ``path`` (.png, .pdf or .svg).
+
+    Parameters
+    ----------
+    cases : list of (str, float or None, SimulationResult)
+        Case label, soil ratio k_b/k_f (None: the base soil) and result, as
+        :func:`comparison_figure` takes them.
+    path : str or os.PathLike
+        The image file (replaced atomically).
+    """
     _save(comparison_figure(cases), path)
 
 

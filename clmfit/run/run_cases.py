@@ -74,7 +74,18 @@ class RunCase:
 
 
 def extended_note(model: ExtendedCLM) -> str:
-    """What an extended chain is, for the printout and the JSON: its size and dofs."""
+    """What an extended chain is, for the printout and the JSON: its size and dofs.
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain.
+
+    Returns
+    -------
+    str
+        K, order and internal dofs per sleeper.
+    """
     from clmfit.run.fe_extended import internal_names
 
     n = len(internal_names(model))
@@ -162,6 +173,13 @@ def _where(case: RunCase) -> str:
 def check_extended_tracks(cases, n_sleepers: int) -> None:
     """Refuse an extended chain that is not passive on the finite track of ``n_sleepers``
     with free ends (:mod:`clmfit.extended.finite`): a run on it could grow without bound.
+
+    Parameters
+    ----------
+    cases : sequence of RunCase
+        The cases (only the ``clm-extended`` ones are checked).
+    n_sleepers : int
+        Sleepers of the finite track.
     """
     from clmfit.extended.finite import check_finite_passive
     from clmfit.extended.fit_core import CHECK_BAND_RAD_S
@@ -172,7 +190,13 @@ def check_extended_tracks(cases, n_sleepers: int) -> None:
 
 
 def check_extended_case(case: RunCase) -> None:
-    """Refuse an extended chain that is not passive or has no static stiffness to ground."""
+    """Refuse an extended chain that is not passive or has no static stiffness to ground.
+
+    Parameters
+    ----------
+    case : RunCase
+        A ``clm-extended`` case; its ``soil`` is the chain.
+    """
     from clmfit.extended.fit_core import check_passive
 
     where = _where(case)

@@ -43,6 +43,20 @@ def step_seconds(n_dof: int, n_axles: int = 1, couplings: int = 0) -> float:
     """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom, ``n_axles``
     axles and ``couplings`` = K × sleepers of an extended chain (compiled stepping when numba
     is installed, else the reference loop).
+
+    Parameters
+    ----------
+    n_dof : int
+        Degrees of freedom.
+    n_axles : int
+        Axles (default 1).
+    couplings : int
+        K × sleepers of an extended chain (default 0).
+
+    Returns
+    -------
+    float
+        The time [s].
     """
     from clmfit.run import stepping
 
@@ -56,6 +70,20 @@ def step_seconds(n_dof: int, n_axles: int = 1, couplings: int = 0) -> float:
 def history_bytes(steps: float, n_axles: int = 1, n_forces: int = 0) -> float:
     """Memory of one run's recorded histories [bytes]: the 11 columns, each axle's contact
     force and each recorded soil force (with its copies), per step.
+
+    Parameters
+    ----------
+    steps : float
+        Time steps.
+    n_axles : int
+        Axles (default 1).
+    n_forces : int
+        Soil forces recorded per step (default 0).
+
+    Returns
+    -------
+    float
+        The memory [bytes].
     """
     return steps * (BYTES_PER_STEP + BYTES_PER_COLUMN * n_axles
                     + BYTES_PER_SOIL_FORCE * n_forces)
@@ -63,7 +91,26 @@ def history_bytes(steps: float, n_axles: int = 1, n_forces: int = 0) -> float:
 
 def cost_text(steps: int, n_dof: int, n_axles: int = 1, n_forces: int = 0,
               couplings: int = 0) -> str:
-    """The estimated wall time and memory of ``steps`` steps, as a refusal states them."""
+    """The estimated wall time and memory of ``steps`` steps, as a refusal states them.
+
+    Parameters
+    ----------
+    steps : int
+        Time steps.
+    n_dof : int
+        Degrees of freedom.
+    n_axles : int
+        Axles (default 1).
+    n_forces : int
+        Soil forces recorded per step (default 0).
+    couplings : int
+        K × sleepers of an extended chain (default 0).
+
+    Returns
+    -------
+    str
+        ``about … s and … GiB of memory``.
+    """
     secs = steps * step_seconds(n_dof, n_axles, couplings)
     mem = history_bytes(steps, n_axles, n_forces)
     when = f"{secs:.3g} s" if secs < 3600 else f"{secs / 3600:.3g} h"
@@ -73,6 +120,18 @@ def cost_text(steps: int, n_dof: int, n_axles: int = 1, n_forces: int = 0,
 def check_couplings(cases, n_sleepers: int) -> int:
     """Refuse an extended chain of more coupling orders than :data:`MAX_COUPLING_ORDERS` or
     than the track has sleepers; return the largest K × sleepers (the cost model's term).
+
+    Parameters
+    ----------
+    cases : sequence of RunCase
+        The cases (only the ``clm-extended`` ones count).
+    n_sleepers : int
+        Sleepers of the finite track.
+
+    Returns
+    -------
+    int
+        The largest K × sleepers.
     """
     couplings = 0
     for c in cases:
@@ -93,6 +152,21 @@ def check_run_cost(steps: float, n_dof: int, n_axles: int, n_forces: int, coupli
                    what: str) -> None:
     """Raise :class:`InputError` for runs of ``steps`` steps in all estimated above
     :data:`MAX_RUN_SECONDS` or :data:`MAX_HISTORY_BYTES`; ``what`` states the runs.
+
+    Parameters
+    ----------
+    steps : float
+        Time steps of all runs together.
+    n_dof : int
+        Degrees of freedom of the track and vehicle.
+    n_axles : int
+        Axles of the train.
+    n_forces : int
+        Soil forces recorded per step.
+    couplings : int
+        K × sleepers of an extended chain (0 for others).
+    what : str
+        The runs, for the message.
     """
     cost = cost_text(int(steps), n_dof, n_axles, n_forces, couplings)
     if steps * step_seconds(n_dof, n_axles, couplings) > MAX_RUN_SECONDS:

@@ -9,6 +9,9 @@ before any work; :func:`run_case` runs one case of the plan. ``clmfit simulate``
 same numbers on the command line and in the report.
 
 The cases themselves (and the two Lysmer sets) are :mod:`clmfit.run.run_cases`.
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 227 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -146,6 +149,18 @@ def minimum_sleepers(spacing: float, clearance_m: float) -> int:
 
     The run must start ``clearance_m`` [m] from the left end and end before the middle sleeper's
     neighbour, which needs (n − 1) L / 2 − L > clearance.
+
+    Parameters
+    ----------
+    spacing : float
+        Sleeper pitch L [m].
+    clearance_m : float
+        Distance of the run from the left end [m].
+
+    Returns
+    -------
+    int
+        n, at least 3.
     """
     n = max(math.floor(2 * (clearance_m + spacing) / spacing) + 2, 3)
     while not clearance_m < (n - 1) * spacing / 2 - spacing:
@@ -157,6 +172,20 @@ def speed_in_range(speed_kmh: float, low_kmh: float = 0.0, high_kmh: float = MAX
                    ) -> bool:
     """Whether ``speed_kmh`` is finite, above ``low_kmh`` (or equal to a low > 0) and at most
     ``high_kmh`` [km/h]: the one speed check of the runs and of the report's options.
+
+    Parameters
+    ----------
+    speed_kmh : float
+        The speed [km/h].
+    low_kmh : float
+        Lower limit [km/h] (default 0, excluded; a positive one is included).
+    high_kmh : float
+        Upper limit [km/h], included (default :data:`MAX_SPEED_KMH`).
+
+    Returns
+    -------
+    bool
+        Whether the speed is accepted.
     """
     above = speed_kmh >= low_kmh if low_kmh > 0 else speed_kmh > 0
     return math.isfinite(speed_kmh) and above and speed_kmh <= high_kmh
@@ -300,6 +329,8 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     forces_taper_m : float, optional
         Fade the soil forces in and out over this length at each end of the window [m]
         (0 to half the window; by default :data:`TAPER_SHARE` of it).
+    dt_fmax_hz : float
+        Highest frequency the default time step resolves [Hz] (default :data:`FMAX_HZ`).
 
     Raises
     ------

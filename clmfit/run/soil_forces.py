@@ -45,6 +45,16 @@ def decimation_filter(q: int) -> np.ndarray:
     """Linear-phase FIR low-pass for decimating by ``q``: Kaiser window, passband to
     :data:`PASS_SHARE` of the output Nyquist frequency, stopband from it with :data:`STOP_DB`
     attenuation; unit gain at 0 Hz (the static force passes exactly).
+
+    Parameters
+    ----------
+    q : int
+        Decimation factor, ≥ 2.
+
+    Returns
+    -------
+    numpy.ndarray
+        The taps, an odd number.
     """
     from scipy import signal
 
@@ -59,6 +69,18 @@ def decimate(x, q: int) -> np.ndarray:
     """Every ``q``-th sample of ``x`` (along axis 0) after the anti-aliasing low-pass of
     :func:`decimation_filter`, zero phase (:func:`scipy.signal.resample_poly`); output sample k
     is at input sample k·q.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples along axis 0.
+    q : int
+        Decimation factor, ≥ 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        The decimated samples.
     """
     from scipy import signal
 
@@ -70,6 +92,18 @@ def decimate(x, q: int) -> np.ndarray:
 
 def output_steps(dt: float, output_dt: float) -> int:
     """The whole number q of run steps ``dt`` [s] in one output step ``output_dt`` [s].
+
+    Parameters
+    ----------
+    dt : float
+        Time step of the run [s].
+    output_dt : float
+        Output step [s].
+
+    Returns
+    -------
+    int
+        q ≥ 1.
 
     Raises
     ------
@@ -86,6 +120,20 @@ def output_steps(dt: float, output_dt: float) -> int:
 def edge_taper(n: int, spacing: float, taper_m: float) -> np.ndarray:
     """Weights of ``n`` foundations at ``spacing`` [m]: a Hann ramp from 0 at each end of the
     window to 1 at ``taper_m`` [m] from it (all ones for ``taper_m`` = 0).
+
+    Parameters
+    ----------
+    n : int
+        Foundations in the window.
+    spacing : float
+        Their pitch [m].
+    taper_m : float
+        Length of each ramp [m].
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        The weights [-].
     """
     x = spacing * np.arange(n)
     if taper_m <= 0:

@@ -67,7 +67,23 @@ class LocalModes:
 
 
 def local_modes(fe: FETrack, vehicle: VehicleParameters, c_h: float) -> LocalModes:
-    """Estimate the highest local modes of the coupled system (see :class:`LocalModes`)."""
+    """Estimate the highest local modes of the coupled system (see :class:`LocalModes`).
+
+    Parameters
+    ----------
+    fe : FETrack
+        The assembled finite track.
+
+    vehicle : VehicleParameters
+        The (lead) axle's vehicle.
+    c_h : float
+        Hertz constant [N/m^1.5].
+
+    Returns
+    -------
+    LocalModes
+        The modes.
+    """
     t = fe.track
     k_h = linearised_stiffness(c_h, vehicle.static_wheel_load)
     m_rail = t.mass_per_length * t.spacing
@@ -101,6 +117,18 @@ def extended_cell_hz(model, k_b: float) -> float:
     ballast k_b [N/m] and the stiffest Floquet mode of the chain well beyond its poles
     (max over θ of Re P(θ, ω) + m_f ω², at ω = :data:`BEYOND_POLES` × the fastest |a|, or
     1 kHz without poles), and the fastest pole |a|/2π itself (the internal dofs' own rate).
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain.
+    k_b : float
+        Ballast stiffness [N/m].
+
+    Returns
+    -------
+    float
+        The frequency [Hz].
     """
     return _extended_cell(model, k_b)[0]
 
@@ -144,6 +172,18 @@ def _round_down(x: float) -> float:
 def choose_time_step(modes: LocalModes, fmax_hz: float = FMAX_HZ) -> float:
     """Time step [s]: ``STEPS_PER_PERIOD`` steps per period at ``fmax_hz`` [Hz], and at least
     ``MIN_STEPS_HIGHEST_MODE`` per period of the highest local mode, rounded down to 1, 2, 5·10^k.
+
+    Parameters
+    ----------
+    modes : LocalModes
+        The system's highest local modes.
+    fmax_hz : float
+        Highest frequency to resolve [Hz] (default :data:`FMAX_HZ`).
+
+    Returns
+    -------
+    float
+        The time step [s].
     """
     if not (fmax_hz > 0 and math.isfinite(fmax_hz)):
         raise InputError(f"--dt-fmax {fmax_hz!r}: expected a positive frequency in Hz",
@@ -156,6 +196,13 @@ def choose_time_step(modes: LocalModes, fmax_hz: float = FMAX_HZ) -> float:
 def check_time_step(dt: float, modes: LocalModes) -> None:
     """Raise :class:`InputError` when dt resolves the highest local mode by fewer than
     ``MIN_STEPS_HIGHEST_MODE`` steps per period, suggesting a time step that does.
+
+    Parameters
+    ----------
+    dt : float
+        The time step asked for [s].
+    modes : LocalModes
+        The system's highest local modes.
     """
     if not (dt > 0 and math.isfinite(dt)):
         raise InputError(f"--dt {dt!r}: expected a positive time step in s", field="dt")

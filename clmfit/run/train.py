@@ -95,7 +95,18 @@ class Train:
 
     @classmethod
     def single(cls, vehicle: VehicleParameters | None = None) -> Train:
-        """The paper's single half-bogie (Figure 10), or ``vehicle``, as a one-axle train."""
+        """The paper's single half-bogie (Figure 10), or ``vehicle``, as a one-axle train.
+
+        Parameters
+        ----------
+        vehicle : VehicleParameters, optional
+            The axle's vehicle (default the paper's).
+
+        Returns
+        -------
+        Train
+            The train.
+        """
         v = vehicle or VehicleParameters()
         return cls("single half-bogie (the paper's Figure 10)", (0.0,), (v,),
                    (GRAVITY * (v.m_c + v.m_b + v.m_w),), ("half-bogie",), 0.0, 0.0,
@@ -145,6 +156,20 @@ def _suspension(base: VehicleParameters, values, where: str) -> VehicleParameter
 def axle_vehicle(suspension: VehicleParameters, load_n: float, where: str
                  ) -> VehicleParameters:
     """The half-bogie of an axle of static load ``load_n`` [N]: m_c = Q/g − m_b − m_w.
+
+    Parameters
+    ----------
+    suspension : VehicleParameters
+        The train's vehicle (its m_b, m_w, suspension and wheel).
+    load_n : float
+        Static axle load Q [N].
+    where : str
+        The file and axle, for the message.
+
+    Returns
+    -------
+    VehicleParameters
+        The vehicle with its m_c.
 
     Raises
     ------
@@ -222,6 +247,16 @@ def _vehicle(doc, k: int, front: float, name: str, base: VehicleParameters):
 
 def load_train(path) -> Train:
     """Read a train JSON (the module docstring gives the format).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The train JSON.
+
+    Returns
+    -------
+    Train
+        The train.
 
     Raises
     ------

@@ -104,6 +104,16 @@ class VehicleParameters:
 
         Construction calls it (``source`` the class's name); every field must be a finite
         number, positive but for the dampings (>= 0).
+
+        Parameters
+        ----------
+        source : str
+            What the message calls the vehicle (a file name, default ``"vehicle"``).
+
+        Returns
+        -------
+        VehicleParameters
+            ``self``.
         """
         check_physical(self, source, may_be_zero=MAY_BE_ZERO)
         return self

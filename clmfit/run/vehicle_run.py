@@ -6,6 +6,9 @@ plan with :func:`clmfit.run.runs.plan_runs`, run every case with
 :func:`clmfit.run.runs.run_case` and compare the foundations here, so the same inputs give the
 same numbers everywhere. :class:`VehicleRun` prints itself (the lines ``clmfit simulate``
 prints), shows in a notebook, plots and saves (:mod:`clmfit.io.simulation_files`).
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 201 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -156,7 +159,18 @@ class VehicleRun:
         return lines
 
     def case_lines(self, k: int) -> list[str]:
-        """What ``clmfit simulate`` prints of case ``k``: its set, peaks, cost."""
+        """What ``clmfit simulate`` prints of case ``k``: its set, peaks, cost.
+
+        Parameters
+        ----------
+        k : int
+            Index of the case.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         c, res = self.cases[k], self.results[k]
         lost = (f"; contact lost in {res.contact_loss_steps} steps"
                 if res.contact_loss_steps else "")
@@ -196,6 +210,16 @@ class VehicleRun:
         """The soil forces of case ``k`` (both rails, on the plan's output step): a
         :class:`~clmfit.run.forces.SoilForces` (:func:`clmfit.run.soil_forces
         .soil_forces`).
+
+        Parameters
+        ----------
+        k : int
+            Index of the case (default 0).
+
+        Returns
+        -------
+        SoilForces
+            The forces on the foundations of the window [N].
 
         Raises
         ------
@@ -245,6 +269,11 @@ class VehicleRun:
         Figure 11 (:func:`~clmfit.run.plots.comparison_figure`) for several; with
         ``ax``, the rail deflection of every case drawn into those axes.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw the rail deflections into; None makes a new figure.
+
         Returns
         -------
         matplotlib.figure.Figure
@@ -280,19 +309,37 @@ class VehicleRun:
         return data
 
     def save_csv(self, path) -> None:
-        """Write the time histories (``clmfit simulate -o``; ``-``: standard output)."""
+        """Write the time histories (``clmfit simulate -o``; ``-``: standard output).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically; ``-`` for standard output).
+        """
         from clmfit.io.simulation_files import write_simulation_csv
 
         write_simulation_csv(path, self.cases, self.results, self.provenance)
 
     def save_json(self, path) -> None:
-        """Write :meth:`summary` (``clmfit simulate --json``; ``-``: standard output)."""
+        """Write :meth:`summary` (``clmfit simulate --json``; ``-``: standard output).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON file to write (replaced atomically; ``-`` for standard output).
+        """
         from clmfit.io.simulation_files import write_simulation_json
 
         write_simulation_json(path, self.summary())
 
     def save(self, path) -> None:
-        """Write the summary (a ``.json`` path) or the time histories (any other)."""
+        """Write the summary (a ``.json`` path) or the time histories (any other).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON summary or CSV file to write (replaced atomically; ``-`` for standard output).
+        """
         if str(path).lower().endswith(".json"):
             self.save_json(path)
         else:
@@ -302,6 +349,18 @@ class VehicleRun:
 def max_axle_force(res) -> tuple[int, float]:
     """The axle (index) and the largest contact force over all axles of a run [N], each axle
     from the moment it has settled (``x_settled`` of the lead axle, behind by its offset).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        A run (one or more axles).
+
+    Returns
+    -------
+    axle : int
+        The axle's index.
+    force : float
+        Its largest contact force [N].
     """
     forces = np.asarray(res.axle_contact_force)
     settled = np.asarray(res.x_wheel) >= res.x_settled
