@@ -100,6 +100,20 @@ def comparison_rows(cmp: Comparison, direct_label: str = "Direct calibration (so
                     number=None) -> tuple:
     """The rows of the paper's Table 1 layout: direct, networks, relative difference and the
     extra reference rows, as ``(label, cells)`` in Table 1 units (two decimals by default).
+
+    Parameters
+    ----------
+    cmp : Comparison
+        The direct and the networks' parameters of one soil.
+    direct_label : str
+        The label of the direct row.
+    number : callable, optional
+        Formats a value in Table 1 units (default :func:`clmfit.tables.decimals`).
+
+    Returns
+    -------
+    tuple of (str, tuple of str)
+        The rows.
     """
     from clmfit.tables import decimals, value_cells
 
@@ -112,7 +126,20 @@ def comparison_rows(cmp: Comparison, direct_label: str = "Direct calibration (so
 
 
 def comparison_table(cmp: Comparison, markdown: bool = False) -> str:
-    """The comparison in the paper's Table 1 layout, engineering units, as text or Markdown."""
+    """The comparison in the paper's Table 1 layout, engineering units, as text or Markdown.
+
+    Parameters
+    ----------
+    cmp : Comparison
+        The direct and the networks' parameters of one soil.
+    markdown : bool
+        A Markdown table (default False: fixed-width text).
+
+    Returns
+    -------
+    str
+        The soil's title line and the table.
+    """
     from clmfit.tables import ParameterTable
 
     table = ParameterTable(PARAMETER_NAMES, comparison_rows(cmp))

@@ -60,7 +60,18 @@ HEADER_OPTIONS = {"method": "--design", "seed": "--seed", "samples": "--samples"
 
 
 def check_workers(workers) -> int:
-    """Return ``workers`` if it is 1 to :data:`MAX_WORKERS_PER_CPU` processes per CPU."""
+    """Return ``workers`` if it is 1 to :data:`MAX_WORKERS_PER_CPU` processes per CPU.
+
+    Parameters
+    ----------
+    workers : int
+        Local worker processes asked for.
+
+    Returns
+    -------
+    int
+        ``workers``.
+    """
     cpus = os.cpu_count() or 1
     if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
         raise InputError(f"--workers {workers}: expected at least 1")

@@ -25,6 +25,13 @@ def exported_names() -> list:
 def export_matrices(model: Surrogate, folder) -> list:
     """Write ``W1_<p>.csv``, ``W2_<p>.csv`` for each parameter and ``matrices.md``.
 
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+    folder : str or os.PathLike
+        The folder to write into (created when missing).
+
     Returns
     -------
     list of pathlib.Path

@@ -44,6 +44,20 @@ def quality_table(soils, misfit) -> dict:
 def check_quality_table(table, source: str) -> tuple[np.ndarray, np.ndarray]:
     """The soils (n, 4) and misfits (n, 2) of ``info.fit_quality``.
 
+    Parameters
+    ----------
+    table : object
+        ``info.fit_quality`` of a weights file: ``[soils, misfits]`` as lists of rows.
+    source : str
+        The weights file, for the message.
+
+    Returns
+    -------
+    soils : numpy.ndarray, shape (n, 4)
+        The training soils [SI].
+    misfits : numpy.ndarray, shape (n, 2)
+        Their relative RMS misfits of P1 and P2 [-].
+
     Raises
     ------
     InputError
@@ -77,6 +91,17 @@ def expected_misfit(table, soils, k: int = NEIGHBOURS) -> np.ndarray:
     """The misfits a direct fit of each soil would have [-], shape (n, 2): the mean of its
     ``k`` nearest training soils' (``table``: :func:`check_quality_table`'s output), found
     with a k-d tree (about 1 µs a soil on two cores).
+
+    Parameters
+    ----------
+    table : tuple of numpy.ndarray
+        The training soils (n, 4) and misfits (n, 2) (:func:`check_quality_table`).
+
+    soils : array_like, shape (n, 4)
+        E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
+
+    k : int
+        Nearest neighbours averaged (default :data:`NEIGHBOURS`).
     """
     from scipy.spatial import cKDTree
 
@@ -92,6 +117,19 @@ def poor_fit_line(model, soils) -> str | None:
     """One line when a direct CLM fit of some of ``soils`` would be poor, or may be (its
     expected misfit above :data:`clmfit.calibration.MISFIT_WARNING`, or within
     :data:`MARGIN` below it), or None (also for weights that keep no misfits).
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks; their ``fit_quality`` holds the training misfits.
+
+    soils : array_like, shape (n, 4)
+        E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
+
+    Returns
+    -------
+    str or None
+        The line.
     """
     from clmfit.calibration import MISFIT_WARNING
 

@@ -26,13 +26,34 @@ COMPARED = ("foundation", "receiver", "rails", "welded")
 def split_geometry(geometry) -> tuple[dict, dict]:
     """(dimensions, model) of a :class:`clmfit.soil.FoundationGeometry` (or
     :class:`clmfit.soil.Foundations`), as the settings keep them.
+
+    Parameters
+    ----------
+    geometry : FoundationGeometry or Foundations
+        The foundations of the soil model.
+
+    Returns
+    -------
+    dimensions, model : dict
+        The sizes [m] and the foundation model.
     """
     d = {**MODEL_DEFAULTS, **asdict(geometry)}
     return ({k: d[k] for k in DIMENSIONS}, {k: d[k] for k in MODEL_DEFAULTS})
 
 
 def trained_model(settings: dict | None) -> dict:
-    """The foundation model the weights' ``settings`` record (defaults where absent)."""
+    """The foundation model the weights' ``settings`` record (defaults where absent).
+
+    Parameters
+    ----------
+    settings : dict or None
+        The ``settings`` of a weights file.
+
+    Returns
+    -------
+    dict
+        The foundation model.
+    """
     rec = (settings or {}).get("foundation") or {}
     return {**MODEL_DEFAULTS, **rec}
 
@@ -68,7 +89,18 @@ def check_model_block(block, where: str) -> None:
 
 
 def spectra_model(metadata: dict) -> dict:
-    """The foundation model a spectra header states (defaults where absent)."""
+    """The foundation model a spectra header states (defaults where absent).
+
+    Parameters
+    ----------
+    metadata : dict
+        A spectra file's header.
+
+    Returns
+    -------
+    dict
+        ``foundation``, ``receiver``, ``rails`` and the other keys of :data:`MODEL_DEFAULTS`.
+    """
     out = dict(MODEL_DEFAULTS)
     for k in MODEL_DEFAULTS:
         if k in metadata:

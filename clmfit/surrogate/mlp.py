@@ -19,6 +19,9 @@ References
    railway dynamics and vibration modelling" (see README.md, References).
 .. [2] C. C. Aggarwal, "Neural Networks and Deep Learning", Springer, 2023 (the networks'
    reference in [1]_).
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 187 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -51,7 +54,18 @@ def single_threaded_blas():
 
 
 def sigmoid(a):
-    """The logistic function 1 / (1 + e^(−a)) of Eq. (4) of the CLM paper, elementwise."""
+    """The logistic function 1 / (1 + e^(−a)) of Eq. (4) of the CLM paper, elementwise.
+
+    Parameters
+    ----------
+    a : array_like
+        Activations.
+
+    Returns
+    -------
+    numpy.ndarray
+        Values in (0, 1), shaped like ``a``.
+    """
     a = np.asarray(a, dtype=float)
     return 0.5 * (1.0 + np.tanh(0.5 * a))
 
@@ -96,7 +110,22 @@ class Network:
 
     @classmethod
     def from_flat(cls, theta, n_inputs: int, hidden: int) -> Network:
-        """The inverse of :meth:`flat`."""
+        """The inverse of :meth:`flat`.
+
+        Parameters
+        ----------
+        theta : array_like
+            The weights as :meth:`flat` gives them.
+        n_inputs : int
+            Inputs of the network.
+        hidden : int
+            Hidden neurons.
+
+        Returns
+        -------
+        Network
+            The network.
+        """
         theta = np.asarray(theta, dtype=float)
         k = (n_inputs + 1) * hidden
         return cls(theta[:k].reshape(n_inputs + 1, hidden), theta[k:])
@@ -218,7 +247,24 @@ class TrainingResult:
 
 
 def initial_weights(n_inputs: int, hidden: int, rng, t_mean: float = 0.5) -> Network:
-    """Random starting weights: Glorot-scaled normal, output bias at logit(mean target)."""
+    """Random starting weights: Glorot-scaled normal, output bias at logit(mean target).
+
+    Parameters
+    ----------
+    n_inputs : int
+        Inputs of the network.
+    hidden : int
+        Hidden neurons.
+    rng : numpy.random.Generator
+        The random source.
+    t_mean : float
+        Mean of the (normalised) targets, clipped to [0.001, 0.999] (default 0.5).
+
+    Returns
+    -------
+    Network
+        The weights.
+    """
     W1 = rng.normal(0.0, np.sqrt(2.0 / (n_inputs + hidden)), size=(n_inputs + 1, hidden))
     W1[-1] = rng.normal(0.0, 0.5, size=hidden)
     W2 = rng.normal(0.0, np.sqrt(2.0 / (hidden + 1)), size=hidden + 1)

@@ -34,6 +34,16 @@ def violates_constraints(values) -> np.ndarray:
 
     The constraints of the calibration, :data:`clmfit.model.CONSTRAINTS`: m_f, k_f, d_f ≥ 0,
     k_f + 4 k_c ≥ 0, d_f + 4 d_c ≥ 0.
+
+    Parameters
+    ----------
+    values : array_like, shape (n, 5)
+        Parameters m_f, k_f, d_f, k_c, d_c of each soil [SI].
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (n,)
+        True where a constraint is broken.
     """
     return constraint_violations(values).any(axis=1)
 
@@ -103,7 +113,18 @@ class Surrogate:
         return PARAMETER_NAMES
 
     def normalise(self, soils) -> np.ndarray:
-        """Network inputs x = soil / input_scales for soils (n, 4) [SI]."""
+        """Network inputs x = soil / input_scales for soils (n, 4) [SI].
+
+        Parameters
+        ----------
+        soils : array_like, shape (n, 4)
+            E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 4)
+            The inputs [-].
+        """
         return np.atleast_2d(np.asarray(soils, dtype=float)) / self.input_scales
 
     def predict(self, soils, check: bool = True, clip: bool = True) -> np.ndarray:
@@ -146,12 +167,34 @@ class Surrogate:
         return values
 
     def predict_one(self, E_pa: float, rho_kgm3: float, nu: float, beta_s: float) -> dict:
-        """Parameters of one soil as a dict keyed by :data:`PARAMETER_NAMES` [SI]."""
+        """Parameters of one soil as a dict keyed by :data:`PARAMETER_NAMES` [SI].
+
+        Parameters
+        ----------
+        E_pa : float
+            Young's modulus [Pa].
+        rho_kgm3 : float
+            Density [kg/m³].
+        nu : float
+            Poisson's ratio [-].
+        beta_s : float
+            Damping coefficient β [s].
+
+        Returns
+        -------
+        dict of str to float
+            m_f [kg], k_f [N/m], d_f [N s/m], k_c [N/m], d_c [N s/m].
+        """
         values = self.predict([[E_pa, rho_kgm3, nu, beta_s]])[0]
         return {k: float(v) for k, v in zip(PARAMETER_NAMES, values, strict=True)}
 
     def gradient(self, soils) -> tuple[np.ndarray, np.ndarray]:
         """Parameters and their analytic derivatives with respect to the soil properties.
+
+        Parameters
+        ----------
+        soils : array_like, shape (n, 4)
+            E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
 
         Returns
         -------
@@ -187,7 +230,18 @@ class Surrogate:
         return None if table is None else check_quality_table(table, "weights")
 
     def outside_range(self, soils) -> np.ndarray:
-        """Boolean mask (n, 4): where an input lies outside the training range."""
+        """Boolean mask (n, 4): where an input lies outside the training range.
+
+        Parameters
+        ----------
+        soils : array_like, shape (n, 4)
+            E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
+
+        Returns
+        -------
+        numpy.ndarray of bool, shape (n, 4)
+            True outside the range (to 1e-9 of its width).
+        """
         s = np.atleast_2d(np.asarray(soils, dtype=float))
         lo, hi = self.training_range[:, 0], self.training_range[:, 1]
         span = hi - lo

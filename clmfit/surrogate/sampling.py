@@ -36,6 +36,17 @@ class SoilRanges:
 
     Defaults follow the paper's normalisation maxima: E 20–400 MPa, ρ 1400–2600 kg/m³,
     ν 0.20–0.45, β 1e-4–1.3e-3 s.
+
+    Parameters
+    ----------
+    E_pa : tuple of float
+        Lowest and highest Young's modulus [Pa].
+    rho_kgm3 : tuple of float
+        Lowest and highest density [kg/m³].
+    nu : tuple of float
+        Lowest and highest Poisson's ratio [-].
+    beta_s : tuple of float
+        Lowest and highest damping coefficient β [s].
     """
 
     E_pa: tuple = (20e6, 400e6)
@@ -73,7 +84,18 @@ DEFAULT_RANGES = SoilRanges()
 
 
 def check_samples(n) -> int:
-    """Return ``n`` if it is a number of soils clmfit computes (1 to :data:`MAX_SAMPLES`)."""
+    """Return ``n`` if it is a number of soils clmfit computes (1 to :data:`MAX_SAMPLES`).
+
+    Parameters
+    ----------
+    n : int
+        Soils asked for (``--samples``).
+
+    Returns
+    -------
+    int
+        ``n``.
+    """
     if isinstance(n, bool) or not isinstance(n, int | np.integer):
         raise InputError(f"--samples {n!r}: expected a whole number of soils")
     n = int(n)
@@ -87,17 +109,52 @@ def check_samples(n) -> int:
 
 
 def check_seed(seed) -> int:
-    """Return ``seed`` if it is an integer >= 0."""
+    """Return ``seed`` if it is an integer >= 0.
+
+    Parameters
+    ----------
+    seed : int
+        The random seed asked for (``--seed``).
+
+    Returns
+    -------
+    int
+        ``seed``.
+    """
     return check_count(seed, "--seed", 0)
 
 
 def estimate_seconds(n_soils: int, workers: int) -> float:
-    """Rough wall time of ``n_soils`` soils on ``workers`` processes [s]."""
+    """Rough wall time of ``n_soils`` soils on ``workers`` processes [s].
+
+    Parameters
+    ----------
+    n_soils : int
+        Soils to compute.
+    workers : int
+        Processes computing them.
+
+    Returns
+    -------
+    float
+        The time [s].
+    """
     return n_soils * SECONDS_PER_SOIL / max(1, min(int(workers), n_soils))
 
 
 def duration_text(seconds: float) -> str:
-    """``"40 s"``, ``"12 min"``, ``"3.5 h"`` or ``"12 days"`` for a time [s]."""
+    """``"40 s"``, ``"12 min"``, ``"3.5 h"`` or ``"12 days"`` for a time [s].
+
+    Parameters
+    ----------
+    seconds : float
+        The time [s].
+
+    Returns
+    -------
+    str
+        The time in words.
+    """
     if seconds < 120:
         return f"{seconds:.0f} s"
     if seconds < 2 * 3600:
@@ -145,6 +202,23 @@ def sample_soils(n: int, ranges: SoilRanges = DEFAULT_RANGES, seed: int = 0,
 def qmc_engine(name: str, rng, d: int = 4, **kwargs):
     """A ``scipy.stats.qmc`` engine seeded by a Generator (``rng=`` since SciPy 1.15, ``seed=``
     before).
+
+    Parameters
+    ----------
+    name : str
+        The engine's class in :mod:`scipy.stats.qmc` (``"Sobol"``, ``"Halton"``,
+        ``"LatinHypercube"``).
+    rng : numpy.random.Generator
+        The random source.
+    d : int
+        Dimensions (default 4: the soil properties).
+    **kwargs
+        Further arguments of the engine (e.g. ``scramble``).
+
+    Returns
+    -------
+    scipy.stats.qmc.QMCEngine
+        The engine.
     """
     from scipy.stats import qmc
 

@@ -75,7 +75,20 @@ class Sensitivity:
         return f"<Sensitivity of the 5 CLM parameters over {self.n_soils} soils, seed {self.seed}>"
 
     def plot(self, fig=None, title: str | None = None):
-        """The bars of the paper's Figure 9 (:func:`clmfit.surrogate.plots.sensitivity_figure`)."""
+        """The bars of the paper's Figure 9 (:func:`clmfit.surrogate.plots.sensitivity_figure`).
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure or matplotlib.figure.SubFigure, optional
+            Where to draw; a new figure when None.
+        title : str, optional
+            Figure title (default: what is plotted and over how many soils); "" for none.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn into.
+        """
         from clmfit.surrogate.plots import sensitivity_figure
 
         return sensitivity_figure(self, fig, title)
@@ -110,7 +123,24 @@ def sensitivity(model: Surrogate, n_soils: int = 2000, seed: int = 0) -> Sensiti
 
 
 def sensitivity_at(model: Surrogate, soils, seed: int = -1) -> Sensitivity:
-    """Normalised sensitivities at the given soils (n, 4) [SI]; Δs is the training range."""
+    """Normalised sensitivities at the given soils (n, 4) [SI]; Δs is the training range.
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+
+    soils : array_like, shape (n, 4)
+        E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
+
+    seed : int
+        The seed the soils were drawn with, recorded in the result (default −1: not drawn).
+
+    Returns
+    -------
+    Sensitivity
+        The sensitivities.
+    """
     values, grads = model.gradient(soils)
     s = np.atleast_2d(np.asarray(soils, float))
     width = model.training_range[:, 1] - model.training_range[:, 0]
@@ -138,6 +168,23 @@ def sensitivity_with_figure(model: Surrogate, plot=None, n_soils: int = 2000,
                             seed: int = 0) -> Sensitivity:
     """:func:`sensitivity`, and its figure saved to ``plot`` when given (``clmfit sensitivity``
     and ``clmfit train --sensitivity`` both run this; they print the result).
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+
+    plot : str or os.PathLike, optional
+        The figure's file (default: no figure).
+    n_soils : int
+        Random soils within the training range (default 2000).
+    seed : int
+        Their random seed (default 0).
+
+    Returns
+    -------
+    Sensitivity
+        The sensitivities.
     """
     res = sensitivity(model, n_soils, seed)
     if plot:

@@ -96,6 +96,20 @@ def default_settings(fmin_hz=None, fmax_hz=DEFAULT_FMAX_HZ, weighting="relative"
                      geometry=None) -> SweepSettings:
     """Settings of ``clmfit soil``'s defaults: ``FoundationGeometry()``, ``DEFAULT_FREQ_HZ``
     (or the foundations ``geometry``, a :class:`clmfit.soil.FoundationGeometry`).
+
+    Parameters
+    ----------
+    fmin_hz, fmax_hz : float, optional
+        The calibration band [Hz] (default up to :data:`DEFAULT_FMAX_HZ`).
+    weighting : {"relative", "absolute"}
+        The fit's weighting (default ``"relative"``).
+    geometry : FoundationGeometry, optional
+        The foundations (default ``FoundationGeometry()``).
+
+    Returns
+    -------
+    SweepSettings
+        The settings.
     """
     try:
         from clmfit.soil import DEFAULT_FREQ_HZ, FoundationGeometry
@@ -196,7 +210,24 @@ def solver_header() -> dict:
 
 
 def run_one(index: int, soil, settings: SweepSettings, compute=calibrate_soil) -> dict:
-    """One complete row for soil ``index``; an exception becomes a ``failed`` row."""
+    """One complete row for soil ``index``; an exception becomes a ``failed`` row.
+
+    Parameters
+    ----------
+    index : int
+        The row's index in the dataset.
+    soil : sequence of float
+        E [Pa], ρ [kg/m³], ν [-], β [s].
+    settings : SweepSettings
+        What the soil goes through.
+    compute : callable
+        ``compute(soil, settings) -> dict`` (default :func:`calibrate_soil`).
+
+    Returns
+    -------
+    dict
+        The dataset row.
+    """
     row = {"index": int(index), **dict(zip(INPUT_NAMES, map(float, soil), strict=True))}
     try:
         row.update(compute(tuple(map(float, soil)), settings))

@@ -13,6 +13,9 @@ a kink at zero that a smooth network rounds off. Given ``m_f_unc`` (the m_f of t
 without m_f ≥ 0, a smooth function of the soil whose positive part is exactly the constrained
 m_f), the m_f network is trained on it, with an offset and scale covering its negative and
 positive values, and its prediction is clipped: m_f = max(0, network).
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 213 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -64,6 +67,11 @@ def choose_output_scales(values) -> tuple[np.ndarray, np.ndarray, list]:
     constraint) and the largest lies between :data:`MIN_TARGET` and :data:`MAX_TARGET` of it;
     otherwise the scale puts the data's extreme at :data:`DATA_TARGET`, and data of both signs
     get an offset as well.
+
+    Parameters
+    ----------
+    values : array_like, shape (n, 5)
+        The parameters of the training soils [SI].
     """
     Y = np.asarray(values, dtype=float)
     offsets, scales, reasons = np.zeros(5), np.zeros(5), []
@@ -108,6 +116,18 @@ def _round_up(v: float) -> float:
 def split_sizes(n: int, val_fraction: float) -> tuple[int, int]:
     """Numbers of training and validation soils of a split of ``n`` soils.
 
+    Parameters
+    ----------
+    n : int
+        Soils.
+    val_fraction : float
+        Share of validation soils, strictly between 0 and 1.
+
+    Returns
+    -------
+    n_train, n_val : int
+        The sizes.
+
     Raises
     ------
     InputError
@@ -127,7 +147,22 @@ def split_sizes(n: int, val_fraction: float) -> tuple[int, int]:
 
 
 def split_indices(n: int, val_fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """A seeded random split of range(n) into training and validation indices."""
+    """A seeded random split of range(n) into training and validation indices.
+
+    Parameters
+    ----------
+    n : int
+        Soils.
+    val_fraction : float
+        Share of validation soils, 0 to 1.
+    seed : int
+        The random seed.
+
+    Returns
+    -------
+    train, validation : numpy.ndarray of int
+        Sorted indices.
+    """
     _, n_val = split_sizes(n, val_fraction)
     perm = np.random.default_rng(seed).permutation(n)
     return np.sort(perm[n_val:]), np.sort(perm[:n_val])
@@ -140,6 +175,8 @@ def check_training_data(soils, source: str = "training data") -> None:
     ----------
     soils : numpy.ndarray, shape (n, 4)
         The soils [SI].
+    source : str
+        What the message calls the data (default ``"training data"``).
 
     Raises
     ------
@@ -189,7 +226,18 @@ def estimate_seconds(soils, values, n_val: int, *, hidden: int, max_iter: int, r
 
 
 def relative_errors(predicted, reference) -> np.ndarray:
-    """|predicted − reference| / |reference|, elementwise."""
+    """|predicted − reference| / |reference|, elementwise.
+
+    Parameters
+    ----------
+    predicted, reference : array_like
+        Values of equal shape.
+
+    Returns
+    -------
+    numpy.ndarray
+        The errors (inf or nan where the reference is 0).
+    """
     p = np.asarray(predicted, float)
     r = np.asarray(reference, float)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -212,6 +260,19 @@ def error_summary(predicted, reference, near_zero: float = NEAR_ZERO) -> dict:
     exact (0) when predicted exactly 0, as infinite otherwise. ``rms_over_range`` is the RMS
     error of all soils divided by the range of the reference; ``p50_abs``, ``p95_abs`` and
     ``max_abs`` are percentiles of the absolute error of all soils [SI].
+
+    Parameters
+    ----------
+    predicted, reference : array_like, shape (n, 5)
+        The networks' and the direct parameters [SI].
+    near_zero : float
+        Share of a parameter's largest |value| below which a reference counts as zero (default
+        :data:`NEAR_ZERO`).
+
+    Returns
+    -------
+    dict
+        One entry per parameter with the statistics named above.
     """
     p = np.asarray(predicted, float)
     r = np.asarray(reference, float)

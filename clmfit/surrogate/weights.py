@@ -54,7 +54,18 @@ SHIPPED = "weights.json"
 
 
 def surrogate_to_dict(model: Surrogate) -> dict:
-    """The JSON-ready dict of a :class:`Surrogate` (see the module docstring)."""
+    """The JSON-ready dict of a :class:`Surrogate` (see the module docstring).
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+
+    Returns
+    -------
+    dict
+        The weights file's content.
+    """
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -82,7 +93,15 @@ def surrogate_to_dict(model: Surrogate) -> dict:
 
 
 def save_weights(path, model: Surrogate) -> None:
-    """Write the weights file atomically (JSON, numbers written to round-trip exactly)."""
+    """Write the weights file atomically (JSON, numbers written to round-trip exactly).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file to write (replaced atomically).
+    model : Surrogate
+        The networks.
+    """
     text = json.dumps(surrogate_to_dict(model), indent=1, allow_nan=False)
     with atomic_write(path) as fh:
         fh.write(text + "\n")
@@ -90,6 +109,18 @@ def save_weights(path, model: Surrogate) -> None:
 
 def surrogate_from_dict(d, source: str = "weights") -> Surrogate:
     """Validate a weights dict and build the :class:`Surrogate`.
+
+    Parameters
+    ----------
+    d : dict
+        The parsed weights file.
+    source : str
+        The file, for the messages (default ``"weights"``).
+
+    Returns
+    -------
+    Surrogate
+        The networks.
 
     Raises
     ------
@@ -160,6 +191,16 @@ def load_weights(path=None) -> Surrogate:
     The file is read with :func:`clmfit.io.text.read_json` (bounded size, line length, nesting
     and number length).
 
+    Parameters
+    ----------
+    path : str or os.PathLike, optional
+        The weights JSON (default the shipped weights).
+
+    Returns
+    -------
+    Surrogate
+        The networks.
+
     Raises
     ------
     InputError
@@ -220,6 +261,13 @@ def check_info(info: dict, source: str) -> None:
     ``stand_in`` (true/false) and ``settings`` (the soil model's geometry, frequencies [Hz],
     calibration band [Hz], weighting and model name) are read by ``predict``, ``report --soil``
     and the Table 1 comparison; every other field is provenance, only echoed.
+
+    Parameters
+    ----------
+    info : dict
+        The ``info`` block of a weights file.
+    source : str
+        The file, for the messages.
 
     Raises
     ------

@@ -19,6 +19,25 @@ from clmfit.surrogate.sweep import run_one
 
 
 def local_rows(tasks, settings, compute, workers):
+    """The rows of ``tasks`` computed here, in a pool of ``workers`` processes when more than one.
+
+    Parameters
+    ----------
+    tasks : sequence of (int, sequence of float)
+        Index and soil (E [Pa], ρ [kg/m³], ν [-], β [s]) of each row to compute.
+    settings : SweepSettings
+        What each soil goes through.
+    compute : callable
+        ``compute(soil, settings) -> dict``, e.g. :func:`clmfit.surrogate.sweep.calibrate_soil`.
+
+    workers : int
+        Local processes (1: in this process).
+
+    Yields
+    ------
+    dict
+        Each row, in the order they finish.
+    """
     if workers == 1 or len(tasks) <= 1:
         for i, soil in tasks:
             yield run_one(i, soil, settings, compute)
@@ -89,6 +108,16 @@ def run_task_one_blas_thread(task) -> dict:
     """:func:`run_one` as on a local worker: BLAS held to one thread (the soil's matrices are
     small; more threads only contend) and glibc's allocator as numpy expects it
     (:func:`_numpy_friendly_malloc`).
+
+    Parameters
+    ----------
+    task : tuple
+        The arguments of :func:`run_one`: index, soil, settings and compute.
+
+    Returns
+    -------
+    dict
+        The dataset row.
     """
     from clmfit.surrogate.mlp import single_threaded_blas
 
@@ -133,6 +162,27 @@ def _numpy_friendly_malloc():
 
 
 def dask_rows(tasks, settings, compute, scheduler, timeout_s):
+    """The rows of ``tasks`` computed on a Dask cluster, one BLAS thread per task.
+
+    Parameters
+    ----------
+    tasks : sequence of (int, sequence of float)
+        Index and soil (E [Pa], ρ [kg/m³], ν [-], β [s]) of each row to compute.
+    settings : SweepSettings
+        What each soil goes through.
+    compute : callable
+        ``compute(soil, settings) -> dict``, e.g. :func:`clmfit.surrogate.sweep.calibrate_soil`.
+
+    scheduler : str
+        Address of the Dask scheduler.
+    timeout_s : float
+        How long to wait for the scheduler [s].
+
+    Yields
+    ------
+    dict
+        Each row, in the order they finish.
+    """
     try:
         from distributed import Client, as_completed
     except ImportError:
