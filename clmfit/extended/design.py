@@ -57,7 +57,6 @@ def design(omega, theta, K: int, poles) -> np.ndarray:
         Angular frequencies [rad/s].
     theta : array_like, shape (nt,)
         Phases [rad].
-
     K : int
         Neighbours coupled: the terms P_0 … P_K.
     poles : array_like of complex
@@ -77,7 +76,6 @@ def design_points(omega, theta, K: int, poles) -> np.ndarray:
         Angular frequency of each point [rad/s].
     theta : array_like, shape (m,)
         Phase of each point [rad].
-
     K : int
         Neighbours coupled: the terms P_0 … P_K.
     poles : array_like of complex
@@ -102,7 +100,6 @@ def model_from_x(x, K: int, poles) -> ExtendedCLM:
     ----------
     x : array_like, shape (n,)
         m_f [kg], then the coefficients of P_0 … P_K (SI).
-
     K : int
         Neighbours coupled: the terms P_0 … P_K.
     poles : array_like of complex
@@ -197,7 +194,6 @@ def passivity_rows(omega, theta, K: int, poles) -> tuple[np.ndarray, list[str]]:
         Angular frequencies of the grid [rad/s].
     theta : array_like
         Phases of the grid [rad].
-
     K : int
         Neighbours coupled: the terms P_0 … P_K.
     poles : array_like of complex

@@ -160,10 +160,8 @@ def finite_violation(model: ExtendedCLM, n: int, band_rad_s) -> str | None:
     ----------
     model : ExtendedCLM
         The chain (SI).
-
     n : int
         Sleepers of the finite track.
-
     band_rad_s : array_like of float
         The band [rad/s] the sampled ω axis covers (widened by decades on each side).
 
@@ -208,12 +206,10 @@ def check_finite_passive(model: ExtendedCLM, n: int, source: str, band_rad_s) ->
     ----------
     model : ExtendedCLM
         The chain (SI).
-
     n : int
         Sleepers of the finite track.
     source : str
         The chain's file or name, for the message.
-
     band_rad_s : array_like of float
         The band [rad/s] the sampled ω axis covers (widened by decades on each side).
     """

@@ -221,10 +221,8 @@ def weighted_system(omega, theta, P, K: int, poles):
         Angular frequencies [rad/s].
     theta : array_like, shape (nt,)
         Phases [rad].
-
     P : numpy.ndarray of complex, shape (nf, nt)
         The soil impedance on the grid [N/m].
-
     K : int
         Neighbours coupled: the terms P_0 … P_K.
     poles : array_like of complex
@@ -315,12 +313,10 @@ def refined_minima(model: ExtendedCLM, omega, theta, below: float = 1e-2,
     ----------
     model : ExtendedCLM
         The chain (SI).
-
     omega : array_like, shape (nf,)
         Angular frequencies [rad/s].
     theta : array_like, shape (nt,)
         Phases [rad].
-
     below : float
         Only minima below this value are refined (default 0.01).
     iterations : int
@@ -361,7 +357,6 @@ def passivity_margin(model: ExtendedCLM, omega, theta) -> float:
     ----------
     model : ExtendedCLM
         The chain (SI).
-
     omega : array_like, shape (nf,)
         Angular frequencies [rad/s].
     theta : array_like, shape (nt,)
@@ -395,7 +390,6 @@ def check_passive(model: ExtendedCLM, source: str) -> float:
     ----------
     model : ExtendedCLM
         The chain (SI).
-
     source : str
         The chain's file or name, for the message.
 

@@ -235,7 +235,6 @@ def check_frequencies(model: ExtendedCLM, band_rad_s) -> np.ndarray:
     ----------
     model : ExtendedCLM
         The chain (SI).
-
     band_rad_s : array_like of float
         The band [rad/s] the sampled ω axis covers (widened by decades on each side).
     """
@@ -340,7 +339,6 @@ def passivity_violation(model: ExtendedCLM, band_rad_s) -> str | None:
     ----------
     model : ExtendedCLM
         The chain (SI).
-
     band_rad_s : array_like of float
         The band [rad/s] the sampled ω axis covers (widened by decades on each side).
 
@@ -378,10 +376,8 @@ def check_passive_exactly(model: ExtendedCLM, source: str, band_rad_s) -> None:
     ----------
     model : ExtendedCLM
         The chain (SI).
-
     source : str
         The chain's file or name, for the message.
-
     band_rad_s : array_like of float
         The band [rad/s] the sampled ω axis covers (widened by decades on each side).
     """

@@ -66,7 +66,6 @@ def ballast_forces(fe, u: np.ndarray) -> np.ndarray:
     ----------
     fe : FETrack
         The assembled finite track.
-
     u : numpy.ndarray, shape (..., n_dof)
         Displacements of the track (positive down) [m].
 
@@ -87,7 +86,6 @@ def decay_distance(fe, force: float = 1.0) -> float | None:
     ----------
     fe : FETrack
         The assembled finite track.
-
     force : float
         The static force [N] (default 1; the distance does not depend on it).
 

@@ -73,7 +73,6 @@ def local_modes(fe: FETrack, vehicle: VehicleParameters, c_h: float) -> LocalMod
     ----------
     fe : FETrack
         The assembled finite track.
-
     vehicle : VehicleParameters
         The (lead) axle's vehicle.
     c_h : float

@@ -142,7 +142,6 @@ def check_distances(distances_m, geometry: FoundationGeometry) -> np.ndarray:
     ----------
     distances_m : float or array_like
         Lateral distances of the receivers from the track axis [m].
-
     geometry : FoundationGeometry
         The row of foundations: sleeper pitch ``spacing_m`` and patch size ``patch_y_m`` [m].
 
@@ -174,7 +173,6 @@ def check_x_max(x_max_m: float, geometry: FoundationGeometry) -> int:
     ----------
     x_max_m : float
         Largest offset along the track [m], 0 to :data:`MAX_DISTANCE_M`.
-
     geometry : FoundationGeometry
         The row of foundations: sleeper pitch ``spacing_m`` and patch size ``patch_y_m`` [m].
 
@@ -281,10 +279,8 @@ def estimate_transfer_cost(profile: SoilProfile, geometry: FoundationGeometry, f
     ----------
     profile : SoilProfile
         The soil (a homogeneous half-space for the transfer functions).
-
     geometry : FoundationGeometry
         The row of foundations: sleeper pitch ``spacing_m`` and patch size ``patch_y_m`` [m].
-
     freq_hz : array_like
         Frequencies [Hz].
     distances_m : array_like
@@ -324,10 +320,8 @@ def transfer_work(profile: SoilProfile, geometry: FoundationGeometry, freq_hz, d
     ----------
     profile : SoilProfile
         The soil (a homogeneous half-space for the transfer functions).
-
     geometry : FoundationGeometry
         The row of foundations: sleeper pitch ``spacing_m`` and patch size ``patch_y_m`` [m].
-
     freq_hz : array_like
         Frequencies [Hz].
     distances_m : array_like

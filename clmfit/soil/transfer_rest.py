@@ -80,7 +80,6 @@ def rayleigh_poles(profile: SoilProfile, omega):
     ----------
     profile : SoilProfile
         A homogeneous half-space.
-
     omega : numpy.ndarray, shape (nf,)
         Angular frequencies [rad/s].
 

@@ -235,7 +235,6 @@ def field_terms(profile: SoilProfile, omega) -> FieldTerms:
     ----------
     profile : SoilProfile
         A homogeneous half-space.
-
     omega : numpy.ndarray, shape (nf,)
         Angular frequencies [rad/s].
 

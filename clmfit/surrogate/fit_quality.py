@@ -96,10 +96,8 @@ def expected_misfit(table, soils, k: int = NEIGHBOURS) -> np.ndarray:
     ----------
     table : tuple of numpy.ndarray
         The training soils (n, 4) and misfits (n, 2) (:func:`check_quality_table`).
-
     soils : array_like, shape (n, 4)
         E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
-
     k : int
         Nearest neighbours averaged (default :data:`NEIGHBOURS`).
     """
@@ -122,7 +120,6 @@ def poor_fit_line(model, soils) -> str | None:
     ----------
     model : Surrogate
         The networks; their ``fit_quality`` holds the training misfits.
-
     soils : array_like, shape (n, 4)
         E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
 

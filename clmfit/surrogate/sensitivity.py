@@ -129,10 +129,8 @@ def sensitivity_at(model: Surrogate, soils, seed: int = -1) -> Sensitivity:
     ----------
     model : Surrogate
         The networks.
-
     soils : array_like, shape (n, 4)
         E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
-
     seed : int
         The seed the soils were drawn with, recorded in the result (default −1: not drawn).
 
@@ -173,7 +171,6 @@ def sensitivity_with_figure(model: Surrogate, plot=None, n_soils: int = 2000,
     ----------
     model : Surrogate
         The networks.
-
     plot : str or os.PathLike, optional
         The figure's file (default: no figure).
     n_soils : int

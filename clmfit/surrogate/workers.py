@@ -29,7 +29,6 @@ def local_rows(tasks, settings, compute, workers):
         What each soil goes through.
     compute : callable
         ``compute(soil, settings) -> dict``, e.g. :func:`clmfit.surrogate.sweep.calibrate_soil`.
-
     workers : int
         Local processes (1: in this process).
 
@@ -172,7 +171,6 @@ def dask_rows(tasks, settings, compute, scheduler, timeout_s):
         What each soil goes through.
     compute : callable
         ``compute(soil, settings) -> dict``, e.g. :func:`clmfit.surrogate.sweep.calibrate_soil`.
-
     scheduler : str
         Address of the Dask scheduler.
     timeout_s : float

@@ -130,7 +130,6 @@ def continuous_support_stiffness(track, omega) -> np.ndarray:
     ----------
     track : TrackParameters
         The track (SI).
-
     omega : array_like
         Angular frequencies [rad/s].
 

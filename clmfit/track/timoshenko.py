@@ -183,7 +183,6 @@ def rail_span_stiffness(track, omega, length: float) -> np.ndarray:
     ----------
     track : TrackParameters
         The track (SI).
-
     omega : array_like, shape (nf,)
         Angular frequencies [rad/s].
     length : float
