@@ -30,6 +30,20 @@ END_FORCE_SHARE = 1e-3
 def rayleigh_speed(E_pa: float, rho_kgm3: float, nu: float) -> float:
     """Rayleigh-wave speed of an elastic half-space [m/s], as ``clmfit soil --transfer``
     writes it (c_s of the layer times the Rayleigh ratio).
+
+    Parameters
+    ----------
+    E_pa : float
+        Young's modulus [Pa].
+    rho_kgm3 : float
+        Density [kg/m³].
+    nu : float
+        Poisson's ratio [-].
+
+    Returns
+    -------
+    float
+        c_R [m/s].
     """
     from clmfit.soil.profile import Layer
     from clmfit.soil.solver import rayleigh_speed_ratio
@@ -40,6 +54,18 @@ def rayleigh_speed(E_pa: float, rho_kgm3: float, nu: float) -> float:
 def problems(forces, transfer) -> list[str]:
     """What does not fit between ``forces`` and ``transfer``, one sentence each (the soils are
     compared by :func:`clmfit.combination.check_together`).
+
+    Parameters
+    ----------
+    forces : SoilForces
+        The soil forces of a run [N].
+    transfer : TransferFunctions
+        The transfer functions of the soil [m/N].
+
+    Returns
+    -------
+    list of str
+        The mismatches; empty when they belong together.
     """
     out = []
     md = transfer.metadata
@@ -77,6 +103,15 @@ def check_belong(forces, transfer, allow_mismatch: bool = False) -> None:
     not belong together: different soils, a transfer header that contradicts its
     soil, a table without its lowest lines, a cut force record.
 
+    Parameters
+    ----------
+    forces : SoilForces
+        The soil forces of a run [N].
+    transfer : TransferFunctions
+        The transfer functions of the soil [m/N].
+    allow_mismatch : bool
+        Warn instead of refusing (default False).
+
     Raises
     ------
     InputError
@@ -93,6 +128,18 @@ def check_belong(forces, transfer, allow_mismatch: bool = False) -> None:
 def vibration_provenance(forces, transfer):
     """The provenance of a free-field response: the soil and run of the forces, the transfer's
     band and both files.
+
+    Parameters
+    ----------
+    forces : SoilForces
+        The soil forces of a run [N].
+    transfer : TransferFunctions
+        The transfer functions of the soil [m/N].
+
+    Returns
+    -------
+    clmfit.provenance.Provenance
+        Of kind ``vibration``.
     """
     from clmfit.provenance import file_record
 
@@ -111,6 +158,13 @@ MAX_VELOCITY_MS = 1e3
 def check_velocities(V: np.ndarray, forces) -> None:
     """Refuse velocities that overflowed or exceed :data:`MAX_VELOCITY_MS`, naming the forces'
     largest value [N].
+
+    Parameters
+    ----------
+    V : numpy.ndarray
+        The computed velocities [m/s].
+    forces : SoilForces
+        The forces they come from (named in the message).
     """
     with np.errstate(invalid="ignore"):
         peak = float(np.max(np.abs(V))) if V.size else 0.0

@@ -103,7 +103,22 @@ def vibration_cost(forces_shape, n_receivers: int, transfer_shape, period: int, 
 
 def check_cost(cost: VibrationCost, max_bytes: float = MAX_MEMORY_BYTES,
                max_seconds: float = MAX_SECONDS) -> VibrationCost:
-    """Raise :class:`InputError` for a run estimated beyond the limits; return ``cost``."""
+    """Raise :class:`InputError` for a run estimated beyond the limits; return ``cost``.
+
+    Parameters
+    ----------
+    cost : VibrationCost
+        The estimate.
+    max_bytes : float
+        Largest accepted memory [bytes] (default :data:`MAX_MEMORY_BYTES`).
+    max_seconds : float
+        Longest accepted time [s] (default :data:`MAX_SECONDS`).
+
+    Returns
+    -------
+    VibrationCost
+        ``cost``.
+    """
     if not (cost.memory_bytes <= max_bytes and cost.seconds <= max_seconds):
         raise InputError(
             f"this free-field run would take {cost.describe()}; the limits are "

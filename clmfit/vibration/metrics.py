@@ -32,7 +32,18 @@ def _scale(v) -> np.ndarray:
 
 
 def ppv_mms(v) -> np.ndarray:
-    """Peak particle velocity max |v| [mm/s] along the last axis of v [m/s]."""
+    """Peak particle velocity max |v| [mm/s] along the last axis of v [m/s].
+
+    Parameters
+    ----------
+    v : array_like
+        Velocities [m/s], time along the last axis.
+
+    Returns
+    -------
+    numpy.ndarray
+        PPV [mm/s], one per history.
+    """
     return 1e3 * np.max(np.abs(v), axis=-1)
 
 
@@ -60,6 +71,16 @@ def running_rms_max_mms(v, dt: float, window_s: float = RMS_WINDOW_S) -> np.ndar
 def band_centres(f_lo: float, f_hi: float) -> np.ndarray:
     """Base-10 one-third-octave centres 10^{n/10} from the band holding f_lo to the one
     holding f_hi [Hz].
+
+    Parameters
+    ----------
+    f_lo, f_hi : float
+        Lowest and highest frequency to cover [Hz], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        The exact centres [Hz].
     """
     n0 = round(10 * math.log10(f_lo))
     n1 = round(10 * math.log10(f_hi))
@@ -74,6 +95,16 @@ NOMINAL_DECADE = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
 def nominal_centre(fc: float) -> str:
     """The nominal label of the one-third-octave band with exact centre ``fc`` [Hz]
     (IEC 61260-1): ``"4"`` for 3.98 Hz, ``"31.5"`` for 31.6 Hz, ``"0.8"`` for 0.794 Hz.
+
+    Parameters
+    ----------
+    fc : float
+        Exact centre of the band [Hz].
+
+    Returns
+    -------
+    str
+        The nominal label.
     """
     if not math.isfinite(fc) or fc <= 0:
         return f"{fc:g}"

@@ -37,6 +37,20 @@ def check_receivers(receivers, forces: SoilForces, transfer: TransferFunctions) 
     The field of the foundations (centred on the track axis) is symmetric about it: a receiver
     at y < 0 is taken at −y, with one :class:`~clmfit.errors.ClmfitWarning` saying so.
 
+    Parameters
+    ----------
+    receivers : array_like, shape (nr, 2), optional
+        Positions (x along the track, y from its axis) [m].
+    forces : SoilForces
+        The soil forces of a run [N].
+    transfer : TransferFunctions
+        The transfer functions of the soil [m/N].
+
+    Returns
+    -------
+    numpy.ndarray, shape (nr, 2)
+        The receivers [m], y > 0.
+
     Raises
     ------
     InputError
@@ -75,7 +89,20 @@ def check_receivers(receivers, forces: SoilForces, transfer: TransferFunctions) 
 
 
 def default_receivers(forces: SoilForces, transfer: TransferFunctions) -> np.ndarray:
-    """The foundation nearest the middle of the forces' foundations, at every distance."""
+    """The foundation nearest the middle of the forces' foundations, at every distance.
+
+    Parameters
+    ----------
+    forces : SoilForces
+        The soil forces of a run [N].
+    transfer : TransferFunctions
+        The transfer functions of the soil [m/N].
+
+    Returns
+    -------
+    numpy.ndarray, shape (ny, 2)
+        One receiver at each distance of the transfer functions [m].
+    """
     x = forces.x_m
     xm = x[int(np.argmin(np.abs(x - 0.5 * (x[0] + x[-1]))))]
     return np.array([(xm, y) for y in transfer.y_m])

@@ -125,6 +125,11 @@ class GroundVibration:
         """Velocity time histories (left) and one-third-octave spectra (right); with ``ax``,
         the time histories alone drawn into those axes.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into; None makes a new figure with both panels.
+
         Returns
         -------
         matplotlib.figure.Figure
@@ -156,7 +161,13 @@ class GroundVibration:
         return fig
 
     def save(self, path) -> None:
-        """Write the velocity time histories as CSV: ``t_s,v@X:Y,...`` [m/s]."""
+        """Write the velocity time histories as CSV: ``t_s,v@X:Y,...`` [m/s].
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (replaced atomically).
+        """
         from clmfit.io.atomic import atomic_write
 
         head = ",".join(f"v_ms@{x:g}:{y:g}" for x, y in self.receivers_m)
@@ -167,7 +178,13 @@ class GroundVibration:
                        fmt=["%.10g"] + ["%.9e"] * len(self.receivers_m), delimiter=",")
 
     def save_spectra(self, path) -> None:
-        """Write the one-third-octave levels as CSV: ``band_hz,Lv_db@X:Y,...``."""
+        """Write the one-third-octave levels as CSV: ``band_hz,Lv_db@X:Y,...``.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (replaced atomically).
+        """
         from clmfit.io.atomic import atomic_write
 
         head = ",".join(f"Lv_db@{x:g}:{y:g}" for x, y in self.receivers_m)
@@ -199,6 +216,15 @@ class GroundVibration:
 def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> dict:
     """Refuse inputs the superposition cannot use (see the module docstring); return the grid
     facts ``{"df", "K", "P", "y_index"}``.
+
+    Parameters
+    ----------
+    forces : SoilForces
+        The soil forces of a run [N].
+    transfer : TransferFunctions
+        The transfer functions of the soil [m/N].
+    receivers : array_like, shape (nr, 2), optional
+        Positions (x along the track, y from its axis) [m].
     """
     forces.validate(forces.source or "forces")
     s = transfer.spacing_m

@@ -68,6 +68,18 @@ class VibrationSummary:
     def from_dict(cls, doc, source: str = "") -> VibrationSummary:
         """From the JSON of :meth:`GroundVibration.to_dict`.
 
+        Parameters
+        ----------
+        doc : dict
+            The parsed JSON.
+        source : str
+            Its file, for the messages (default none).
+
+        Returns
+        -------
+        VibrationSummary
+            The summary.
+
         Raises
         ------
         InputError
@@ -166,6 +178,11 @@ class VibrationSummary:
         """PPV and running RMS against distance (left), one-third-octave spectra per receiver
         (right); with ``ax``, the PPV and RMS into those axes.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into; None makes a new figure with both panels.
+
         Returns
         -------
         matplotlib.figure.Figure
@@ -178,7 +195,13 @@ class VibrationSummary:
         return summary_figure(self, Figure(figsize=(10, 4.0), layout="constrained"))
 
     def save(self, path) -> None:
-        """Write the summary back as JSON (the format of ``clmfit vibration --json``)."""
+        """Write the summary back as JSON (the format of ``clmfit vibration --json``).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (replaced atomically).
+        """
         import json
 
         from clmfit.io.atomic import atomic_write
@@ -220,7 +243,18 @@ def _numbers(v, where: str, most: int, finite: bool = True) -> list[float]:
 
 
 def load_vibration_summary(path) -> VibrationSummary:
-    """Read the JSON of ``clmfit vibration --json`` (bounded reader; one-line errors)."""
+    """Read the JSON of ``clmfit vibration --json`` (bounded reader; one-line errors).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file.
+
+    Returns
+    -------
+    VibrationSummary
+        The summary.
+    """
     from clmfit.io.text import read_json
 
     return VibrationSummary.from_dict(read_json(path, "a vibration summary (clmfit vibration "
@@ -228,7 +262,15 @@ def load_vibration_summary(path) -> VibrationSummary:
 
 
 def draw_decay(ax, summary: VibrationSummary) -> None:
-    """PPV and largest running RMS [mm/s] against the distance from the track axis [m]."""
+    """PPV and largest running RMS [mm/s] against the distance from the track axis [m].
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes to draw into (log–log).
+    summary : VibrationSummary
+        The levels.
+    """
     from matplotlib.ticker import FormatStrFormatter, NullFormatter
 
     y = summary.receivers_m[:, 1]
@@ -251,6 +293,18 @@ def draw_decay(ax, summary: VibrationSummary) -> None:
 def summary_figure(summary: VibrationSummary, fig=None):
     """The two panels of :meth:`VibrationSummary.plot` drawn into ``fig`` (a Figure or a
     SubFigure; a new 10 in × 4 in one when None).
+
+    Parameters
+    ----------
+    summary : VibrationSummary
+        The levels.
+    fig : matplotlib.figure.Figure or matplotlib.figure.SubFigure, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or matplotlib.figure.SubFigure
+        ``fig``, or the new figure.
     """
     if fig is None:
         from matplotlib.figure import Figure
