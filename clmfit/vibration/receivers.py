@@ -39,7 +39,7 @@ def check_receivers(receivers, forces: SoilForces, transfer: TransferFunctions) 
 
     Parameters
     ----------
-    receivers : array_like, shape (nr, 2), optional
+    receivers : array_like, shape (nr, 2)
         Positions (x along the track, y from its axis) [m].
     forces : SoilForces
         The soil forces of a run [N].

@@ -223,7 +223,7 @@ def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> 
         The soil forces of a run [N].
     transfer : TransferFunctions
         The transfer functions of the soil [m/N].
-    receivers : array_like, shape (nr, 2), optional
+    receivers : array_like, shape (nr, 2)
         Positions (x along the track, y from its axis) [m].
     """
     forces.validate(forces.source or "forces")
