@@ -103,7 +103,18 @@ class Heading:
 
 
 def parse_heading(text: str) -> Heading | None:
-    """Parse one column heading; None when it is not a nodal-displacement heading."""
+    """Parse one column heading; None when it is not a nodal-displacement heading.
+
+    Parameters
+    ----------
+    text : str
+        A column heading of an XY report (e.g. ``U:U3 PI: PART-1-1 N: 123``).
+
+    Returns
+    -------
+    Heading or None
+        Variable, instance and node label.
+    """
     m = _HEADING.match(text.strip())
     if not m or m.group("var").strip().upper() not in _VARIABLES:
         return None
@@ -138,6 +149,11 @@ class _Table:
 
 def parse_report(path) -> tuple[dict, list[_Table]]:
     """Split an XY report into its header keys and its tables (numbers, not yet interpreted).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ABAQUS XY report (.rpt).
 
     Returns
     -------
@@ -364,7 +380,18 @@ def read_abaqus_report(
 
 
 def sniff(head: str) -> bool:
-    """Whether the first lines of a file hold an XY table heading (``X`` then ``U:U3 ...``)."""
+    """Whether the first lines of a file hold an XY table heading (``X`` then ``U:U3 ...``).
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.io.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether the file looks like an XY report.
+    """
     for line in head.splitlines():
         headings = re.split(r"\s{2,}", line.strip())
         if _is_x_heading(headings) and ":" in headings[1]:
@@ -376,6 +403,26 @@ def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_abaqus_report` of one or more reports, which need a node table (for
     :func:`clmfit.io.load_spectra`).
+
+    Parameters
+    ----------
+    paths : str, os.PathLike or sequence of them
+        The input file(s).
+    nodes : str, os.PathLike or NodeTable, optional
+        The node table ``node,x_m[,y_m]``.
+    spacing_m : float, optional
+        Foundation pitch [m] (inferred from the positions when None).
+    freq_unit : str
+        ``"hz"`` or ``"rad/s"`` (default ``"hz"``).
+    force_n : float, optional
+        Force amplitude [N] (else from the header, else 1 N).
+    columns : str or dict, optional
+        Column map of a generic table (see :func:`clmfit.io.table.parse_columns`).
+
+    Returns
+    -------
+    Spectra
+        The spectra of the reports.
     """
     paths = as_paths(paths)
     if nodes is None:

@@ -50,6 +50,16 @@ def abaqus_number(v: float) -> str:
     """A number as ABAQUS/CAE prints it: 6 significant digits, exponents in steps of 3.
 
     ``0.``, ``47.9749``, ``1.00994``, ``856.05E-06``, ``-12.4583E-09``, ``1.5E+03``.
+
+    Parameters
+    ----------
+    v : float
+        The number.
+
+    Returns
+    -------
+    str
+        The text.
     """
     if v == 0 or not math.isfinite(v):
         return "0." if v == 0 else repr(v)

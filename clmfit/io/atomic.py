@@ -74,7 +74,13 @@ class signals_held:
 
 
 def raise_or_defer(exc: BaseException) -> None:
-    """For a signal handler: raise ``exc`` now, or when the outermost held block ends."""
+    """For a signal handler: raise ``exc`` now, or when the outermost held block ends.
+
+    Parameters
+    ----------
+    exc : BaseException
+        The exception the signal stands for (e.g. KeyboardInterrupt).
+    """
     if _HOLD["depth"] > 0:
         if _HOLD["pending"] is None:
             _HOLD["pending"] = exc
@@ -156,7 +162,20 @@ def write_batch(on_commit=None):
 
 
 def write_error(path, exc: OSError) -> InputError:
-    """The one-line error of an output that could not be written (disk full, no permission)."""
+    """The one-line error of an output that could not be written (disk full, no permission).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output.
+    exc : OSError
+        The failure.
+
+    Returns
+    -------
+    InputError
+        ``cannot write PATH: REASON``.
+    """
     return InputError(f"cannot write {path}: {exc.strerror or type(exc).__name__}")
 
 
@@ -213,7 +232,18 @@ def _alive(pid: int) -> bool:
 
 
 def file_key(path) -> str:
-    """One name per file, whatever the spelling (links resolved), to tell outputs from inputs."""
+    """One name per file, whatever the spelling (links resolved), to tell outputs from inputs.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A file (which need not exist).
+
+    Returns
+    -------
+    str
+        Its real, case-normalised path.
+    """
     return os.path.normcase(os.path.realpath(Path(path)))
 
 
@@ -255,6 +285,9 @@ def check_output_path(path, option: str = "", suffixes=None) -> None:
 def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediate: bool = False):
     """Open a temporary file beside ``path``; rename it onto ``path`` only on success.
 
+    A target that exists and is not a regular file (``/dev/null``, a FIFO) is written to
+    directly: renaming onto it would replace the device or pipe by a file.
+
     Parameters
     ----------
     path : str or os.PathLike
@@ -266,9 +299,6 @@ def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8", immediat
     immediate : bool
         Rename at once even inside :func:`write_batch` (for checkpoints of long jobs, which
         must survive an interruption).
-
-    A target that exists and is not a regular file (``/dev/null``, a FIFO) is written to
-    directly: renaming onto it would replace the device or pipe by a file.
 
     Raises
     ------

@@ -89,7 +89,22 @@ def load_calibration(path, model: str | None = None) -> CalibrationResult:
 
 
 def calibration_from_doc(doc: dict, name: str, model: str | None = None) -> CalibrationResult:
-    """:func:`load_calibration` of a document already read (``name`` for the messages)."""
+    """:func:`load_calibration` of a document already read (``name`` for the messages).
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed calibration JSON.
+    name : str
+        Its file, for the messages.
+    model : {"clm", "lysmer"}, optional
+        The model the document must be of (default either).
+
+    Returns
+    -------
+    CalibrationResult
+        The calibration.
+    """
     if model is not None and model not in MODELS:
         raise ValueError(f"model {model!r}: expected one of {', '.join(MODELS)}")
     if "version" in doc and (

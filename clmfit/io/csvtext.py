@@ -72,17 +72,52 @@ def metadata_float(metadata: dict, key: str, name: str, default, positive: bool)
 
 
 def format_float(v: float) -> str:
-    """A float as the CSV writers write header values and coordinates (10 significant digits)."""
+    """A float as the CSV writers write header values and coordinates (10 significant digits).
+
+    Parameters
+    ----------
+    v : float
+        The number.
+
+    Returns
+    -------
+    str
+        The text.
+    """
     return f"{v:.10g}"
 
 
 def one_line(v) -> str:
-    """``v`` as text on one line, for a ``# key: value`` header line."""
+    """``v`` as text on one line, for a ``# key: value`` header line.
+
+    Parameters
+    ----------
+    v : object
+        The value.
+
+    Returns
+    -------
+    str
+        Its text, line ends replaced by spaces.
+    """
     return str(v).replace("\n", " ").replace("\r", " ")
 
 
 def comment_pair(line: str, prefixes: str | tuple = COMMENT) -> tuple[str, str] | None:
-    """``(key, value)`` of a comment line ``# key: value``; None for any other line."""
+    """``(key, value)`` of a comment line ``# key: value``; None for any other line.
+
+    Parameters
+    ----------
+    line : str
+        One line of a file.
+    prefixes : str or tuple of str
+        The comment characters (default ``#``).
+
+    Returns
+    -------
+    tuple of str or None
+        Key and value, stripped.
+    """
     stripped = line.strip()
     if not stripped.startswith(prefixes):
         return None
@@ -119,10 +154,20 @@ def read_header(lines) -> dict[str, str]:
 
 
 def data_lines(text: str) -> list[tuple[int, str]]:
-    """``(line number, line)`` of every line that is neither blank nor a ``#`` comment.
+    r"""``(line number, line)`` of every line that is neither blank nor a ``#`` comment.
 
-    Lines are split at ``\\n`` only (a ``\\r`` before it is dropped), so the numbers are those an
+    Lines are split at ``\n`` only (a ``\r`` before it is dropped), so the numbers are those an
     editor shows whatever other control characters a line holds.
+
+    Parameters
+    ----------
+    text : str
+        The whole file.
+
+    Returns
+    -------
+    list of (int, str)
+        The lines, numbered from 1.
     """
     out = []
     for lineno, line in enumerate(text.split("\n"), start=1):
@@ -134,6 +179,11 @@ def data_lines(text: str) -> list[tuple[int, str]]:
 
 def header_and_rows(text: str) -> tuple[dict, list | None, int, list]:
     """The parts of a CSV with a ``# key: value`` header: metadata, column header, data rows.
+
+    Parameters
+    ----------
+    text : str
+        The whole file.
 
     Returns
     -------
@@ -163,6 +213,11 @@ TAIL_ROWS = 51
 
 def table_parts(text: str) -> tuple[dict, list | None, int, str, list]:
     """The parts of a large CSV with a ``# key: value`` header, without splitting every row.
+
+    Parameters
+    ----------
+    text : str
+        The whole file.
 
     Returns
     -------
@@ -197,6 +252,18 @@ def fast_number_array(body: str, n_columns: int) -> np.ndarray | None:
     them is not plainly ``n_columns`` finite numbers (a comment, a carriage return, a bad or
     missing cell, NaN): the caller then reads them with :func:`number_array`, which names the
     line and column of the first fault.
+
+    Parameters
+    ----------
+    body : str
+        The data rows as written.
+    n_columns : int
+        Numbers per row.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, n_columns), or None
+        The numbers.
     """
     import io
 
@@ -215,6 +282,19 @@ def check_format(metadata: dict, key: str, version: str, name: str, what: str) -
     """Refuse a file whose ``# key: version`` line is missing or of another version.
 
     ``what`` says in the message which file was expected (e.g. ``"a forces CSV"``).
+
+    Parameters
+    ----------
+    metadata : dict
+        The header of the file (:func:`read_header`).
+    key : str
+        The format's key (e.g. ``"clmfit-forces"``).
+    version : str
+        The version expected (e.g. ``"1"``).
+    name : str
+        The file, for the message.
+    what : str
+        The file expected, in words.
     """
     found = metadata.get(key)
     if found != version:

@@ -58,12 +58,36 @@ FAILED = "failed"
 
 
 def header_text(header: dict) -> str:
+    """The header of a dataset CSV: comment lines, then the column names.
+
+    Parameters
+    ----------
+    header : dict
+        The settings of the sweep, each written as compact JSON on a ``# key: value`` line.
+
+    Returns
+    -------
+    str
+        The format line, the clmfit version, the settings and the column names.
+    """
     lines = [f"# {FORMAT_KEY}: {FORMAT_VERSION}", f"# clmfit_version: {__version__}"]
     lines += [f"# {k}: {json.dumps(v, separators=(',', ':'))}" for k, v in header.items()]
     return "\n".join(lines) + "\n" + ",".join(COLUMNS) + "\n"
 
 
 def format_row(row: dict) -> str:
+    """One row of a dataset CSV as the writer writes it (floats to round-trip exactly).
+
+    Parameters
+    ----------
+    row : dict
+        Values keyed by the names of :data:`COLUMNS` (missing ones empty).
+
+    Returns
+    -------
+    str
+        The line, with its line end.
+    """
     buf = io.StringIO()
     csv.writer(buf, lineterminator="\n").writerow([_cell(row.get(c, "")) for c in COLUMNS])
     return buf.getvalue()
@@ -77,7 +101,17 @@ def _cell(v):
 
 @dataclass(frozen=True)
 class Tail:
-    """The last data line of a file that does not end with a line end."""
+    """The last data line of a file that does not end with a line end.
+
+    Parameters
+    ----------
+    lineno : int
+        Its line number.
+    complete : bool
+        Whether it is a whole row nonetheless.
+    why : str
+        What is wrong with it, for a message (empty when complete).
+    """
 
     lineno: int
     complete: bool
@@ -90,6 +124,22 @@ def read_raw(path: Path):
     A last data line without its line end is a row (in the records) when it is complete: the
     right number of fields and, in a clmfit dataset, exactly what the writer writes. Otherwise
     it is left out of the records and described in the returned :class:`Tail`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The dataset CSV.
+
+    Returns
+    -------
+    metadata : dict
+        The header.
+    columns : list of str
+        The column names.
+    records : list of (int, list of str)
+        The rows with their line numbers.
+    tail : Tail or None
+        The unterminated last line.
     """
     text = read_text(path, "a clmfit dataset CSV")
     lines = text.split("\n")
@@ -147,7 +197,13 @@ def _as_written(rec: dict, line: str) -> bool:
 
 
 def rewrite_sorted(path: Path) -> None:
-    """Rewrite the rows in index order (first row of each index kept), atomically."""
+    """Rewrite the rows in index order (first row of each index kept), atomically.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The dataset CSV (rewritten in place).
+    """
     lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
     n_head = next(k for k, line in enumerate(lines) if not line.startswith("#")) + 1
     rows = {}
@@ -204,6 +260,11 @@ def read_dataset(path) -> Dataset:
     A row with the wrong number of fields is refused, naming its line; so is a last line
     without its line end unless it is a whole row (in a clmfit dataset: exactly what the writer
     writes; in another CSV, the right number of fields).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The dataset CSV.
 
     Raises
     ------
@@ -271,6 +332,17 @@ def _misfit(rec: dict) -> tuple | None:
 
 
 def sniff(head: str) -> bool:
-    """Whether the first lines of a file carry the ``# clmfit-dataset`` key."""
+    """Whether the first lines of a file carry the ``# clmfit-dataset`` key.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.io.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it is a dataset CSV.
+    """
     return any(line.lstrip("# ").startswith(FORMAT_KEY) for line in head.splitlines()
                if line.startswith("#"))

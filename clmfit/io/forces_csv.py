@@ -43,7 +43,15 @@ _OWN_KEYS = (FORMAT_KEY, "spacing_m", "x0_m", "speed_ms", "foundation_model", "o
 
 
 def write_forces(path, forces: SoilForces) -> None:
-    """Write ``forces`` as the forces CSV v1 (atomically)."""
+    """Write ``forces`` as the forces CSV v1 (atomically).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The forces CSV to write (replaced atomically; ``-`` for standard output).
+    forces : SoilForces
+        The forces [N].
+    """
     nj = forces.F_N.shape[1]
     with atomic_write(path) as fh:
         fh.write(f"# {FORMAT_KEY}: {FORMAT_VERSION}\n"
@@ -65,6 +73,16 @@ def write_forces(path, forces: SoilForces) -> None:
 
 def read_forces(path) -> SoilForces:
     """Read a forces CSV v1 into a validated :class:`~clmfit.run.forces.SoilForces`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The forces CSV.
+
+    Returns
+    -------
+    SoilForces
+        The forces.
 
     Raises
     ------

@@ -70,17 +70,51 @@ class Format:
         return f"Format({self.name!r}, kind={self.kind!r}, suffixes={self.suffixes!r})"
 
     def read(self, path, **options):
-        """The object in ``path`` (see the reader for the options)."""
+        """The object in ``path`` (see the reader for the options).
+
+        Parameters
+        ----------
+        path : str or os.PathLike or sequence of them
+            The input (several files for a format that reads several).
+        **options
+            Keyword arguments of the reader.
+
+        Returns
+        -------
+        object
+            What the reader returns (of this format's ``kind``).
+        """
         return _resolve(self.reader)(path, **options)
 
     def write(self, path, obj, **options) -> None:
-        """Write ``obj`` to ``path`` in this format."""
+        """Write ``obj`` to ``path`` in this format.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (replaced atomically; ``-`` for standard output).
+        obj : object
+            What to write.
+        **options
+            Keyword arguments of the writer.
+        """
         if self.writer is None:
             raise InputError(f"format {self.name}: clmfit reads it but does not write it")
         _resolve(self.writer)(path, obj, **options)
 
     def claims(self, head: str) -> bool:
-        """Whether the sniffer says ``head`` (the first lines of a file) is this format."""
+        """Whether the sniffer says ``head`` (the first lines of a file) is this format.
+
+        Parameters
+        ----------
+        head : str
+            The first :data:`clmfit.io.formats.SNIFF_LINES` lines of a file.
+
+        Returns
+        -------
+        bool
+            False for a format without sniffer.
+        """
         return self.sniff is not None and bool(_resolve(self.sniff)(head))
 
 
@@ -90,7 +124,13 @@ _REGISTRY: dict[str, Format] = {}
 def register_format(name: str, description: str, suffixes, reader, writer=None, sniff=None,
                     kind: str = "spectra", fallback: bool = False,
                     several: bool = False) -> Format:
-    """Add (or replace) a format; returns its record (see :class:`Format`)."""
+    """Add (or replace) a format; returns its record (see :class:`Format`).
+
+    Parameters
+    ----------
+    name, description, suffixes, reader, writer, sniff, kind, fallback, several
+        The fields of :class:`Format` (``suffixes`` lower-cased).
+    """
     fmt = Format(name, description, tuple(s.lower() for s in suffixes), reader, writer, sniff,
                  kind, fallback, several)
     _REGISTRY[name] = fmt
@@ -98,12 +138,34 @@ def register_format(name: str, description: str, suffixes, reader, writer=None, 
 
 
 def formats(kind: str | None = None) -> tuple[Format, ...]:
-    """The registered formats (of one kind), in registration order."""
+    """The registered formats (of one kind), in registration order.
+
+    Parameters
+    ----------
+    kind : str, optional
+        The kind (default every kind).
+
+    Returns
+    -------
+    tuple of Format
+        The formats.
+    """
     return tuple(f for f in _REGISTRY.values() if kind is None or f.kind == kind)
 
 
 def format_names(kind: str | None = "spectra") -> tuple[str, ...]:
-    """Names of the registered formats of one kind (for ``--format`` choices and messages)."""
+    """Names of the registered formats of one kind (for ``--format`` choices and messages).
+
+    Parameters
+    ----------
+    kind : str or None
+        The kind (default ``"spectra"``; None: every kind).
+
+    Returns
+    -------
+    tuple of str
+        The names, in registration order.
+    """
     return tuple(f.name for f in formats(kind))
 
 
@@ -152,7 +214,18 @@ def find_format(path, name: str | None = None, kind: str | None = "spectra") -> 
 
 
 def as_paths(path) -> list:
-    """``[path]`` for one path, the list for several (the readers of several files)."""
+    """``[path]`` for one path, the list for several (the readers of several files).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or sequence of them
+        One path or several.
+
+    Returns
+    -------
+    list
+        The paths, each checked (:func:`clmfit.checks.check_path`).
+    """
     if isinstance(path, (str, Path)) or hasattr(path, "__fspath__"):
         return [path]
     if not isinstance(path, list | tuple):

@@ -23,6 +23,11 @@ COLUMNS = ("x_m", "z_m")
 def read_irregularity(path) -> tuple[np.ndarray, np.ndarray]:
     """Read a profile.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The profile CSV (``x_m,z_m``).
+
     Returns
     -------
     (x, z) : two numpy.ndarray

@@ -22,6 +22,16 @@ from clmfit.spectra import Spectra
 def detect_format(path) -> str:
     """The registry's name of one spectra input's format (``"spectra-csv"``, ``"abaqus"``,
     ``"table"``, …).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or sequence of them
+        The input.
+
+    Returns
+    -------
+    str
+        The format's name.
     """
     return find_format(path).name
 
@@ -29,6 +39,18 @@ def detect_format(path) -> str:
 def spectra_arg(value, name: str = "spectra") -> Spectra:
     """``value`` if it is a :class:`~clmfit.spectra.Spectra`, the spectra of the file if it is
     a path; :class:`InputError` naming ``name`` otherwise.
+
+    Parameters
+    ----------
+    value : Spectra, str or os.PathLike
+        The spectra, or their file.
+    name : str
+        The parameter's name, for the message (default ``"spectra"``).
+
+    Returns
+    -------
+    Spectra
+        The spectra.
     """
     return check_object(value, name, Spectra, load=load_spectra)
 

@@ -57,12 +57,36 @@ class NodeTable:
 
         ``instance.label`` matches that entry, else a bare ``label`` entry. A bare label in the
         data (no instance) matches the one entry of that label, whatever its instance.
+
+        Parameters
+        ----------
+        instance : str
+            The node's instance in the data (``""`` when none).
+        label : str
+            The node's label.
+        where : str
+            The file and line, for the message when a bare label is ambiguous (default none).
         """
         key = self.entry(instance, label, where)
         return None if key is None else self.x_m[key]
 
     def entry(self, instance: str, label: str, where: str = "") -> tuple | None:
-        """The table's key ``(instance, label)`` that a node of the data matches, or None."""
+        """The table's key ``(instance, label)`` that a node of the data matches, or None.
+
+        Parameters
+        ----------
+        instance : str
+            The node's instance in the data (``""`` when none).
+        label : str
+            The node's label.
+        where : str
+            The file and line, for the message when a bare label is ambiguous (default none).
+
+        Returns
+        -------
+        tuple of str or None
+            The key.
+        """
         key = (instance.upper(), label)
         if key in self.x_m:
             return key
@@ -166,7 +190,18 @@ def read_node_table(path) -> NodeTable:
 
 
 def node_key(text: str) -> tuple[str, str]:
-    """``"PART-1-1.123"`` → ``("PART-1-1", "123")``; ``"123"`` → ``("", "123")``."""
+    """``"PART-1-1.123"`` → ``("PART-1-1", "123")``; ``"123"`` → ``("", "123")``.
+
+    Parameters
+    ----------
+    text : str
+        A node name, optionally ``INSTANCE.label``.
+
+    Returns
+    -------
+    instance, label : str
+        The instance upper-cased (``""`` when none) and the label.
+    """
     text = text.strip()
     inst, _, label = text.rpartition(".")
     return inst.upper(), label.strip()

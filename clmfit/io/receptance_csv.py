@@ -48,6 +48,15 @@ def write_transfer(path, results, provenance=None) -> None:
     Columns ``freq_hz,foundation,position,component,j,x_m,re,im``: the load acts at ``position``
     past sleeper 0; ``component`` is ``rail``, ``sleeper`` or ``ground``; x_m = j·spacing [m];
     values in [m/N]; ``provenance`` as in :func:`write_receptance`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file to write (replaced atomically; ``-`` for standard output).
+    results : sequence of TrackReceptance
+        The receptances, with their transfer receptances.
+    provenance : clmfit.provenance.Provenance, optional
+        Written first, on a ``# provenance:`` line.
     """
     with atomic_write(path) as fh:
         _provenance_line(fh, provenance)

@@ -41,7 +41,15 @@ def receptance_summary(track, parameters: dict, results, summary, provenance=Non
 
 def write_receptance_summary(path, track, parameters: dict, results, summary,
                              provenance=None) -> None:
-    """Write :func:`receptance_summary` as indented JSON (atomically; ``-``: standard output)."""
+    """Write :func:`receptance_summary` as indented JSON (atomically; ``-``: standard output).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file to write (replaced atomically; ``-`` for standard output).
+    track, parameters, results, summary, provenance
+        As :func:`receptance_summary` takes them.
+    """
     doc = receptance_summary(track, parameters, results, summary, provenance)
     with atomic_write(path) as fh:
         json.dump(doc, fh, indent=2, allow_nan=False)
@@ -49,7 +57,18 @@ def write_receptance_summary(path, track, parameters: dict, results, summary,
 
 
 def read_receptance_summary(path) -> dict:
-    """A receptance summary read back (bounded reader; no NaN or Infinity)."""
+    """A receptance summary read back (bounded reader; no NaN or Infinity).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The summary JSON.
+
+    Returns
+    -------
+    dict
+        The summary.
+    """
     from clmfit.io.text import read_json
 
     return read_json(path, "receptance summary")

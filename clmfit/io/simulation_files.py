@@ -100,6 +100,13 @@ def simulation_summary(cases, results, comparison, wall_s: float, irregularity=N
 def write_simulation_json(path, summary: dict) -> None:
     """Write a run's summary (:func:`simulation_summary`) as indented JSON.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file to write (replaced atomically; ``-`` for standard output).
+    summary : dict
+        The summary.
+
     Raises
     ------
     SolverError
@@ -115,7 +122,18 @@ def write_simulation_json(path, summary: dict) -> None:
 
 
 def read_simulation_json(path) -> dict:
-    """A run's JSON summary, read back (bounded reader; no NaN or Infinity)."""
+    """A run's JSON summary, read back (bounded reader; no NaN or Infinity).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The summary JSON.
+
+    Returns
+    -------
+    dict
+        The summary.
+    """
     from clmfit.io.text import read_json
 
     return read_json(path, "vehicle-run summary")

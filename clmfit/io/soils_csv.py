@@ -28,6 +28,18 @@ DIRECT_PREFIX = "direct_"
 def output_columns(header, source: str) -> list:
     """The input columns as the output CSV names them: a direct calibration's get
     :data:`DIRECT_PREFIX`.
+
+    Parameters
+    ----------
+    header : list of str
+        The input's column names.
+    source : str
+        The file, for the message when two names clash.
+
+    Returns
+    -------
+    list of str
+        The names.
     """
     from clmfit.io.dataset_table import RESULT_COLUMNS
 
@@ -46,6 +58,11 @@ def read_soils_csv(path):
     (:func:`clmfit.soil.properties.check_property`): an empty cell, a non-number (``True``
     included), NaN/Inf or a non-physical value is refused naming the file, line and column; a
     value outside the typical range warns once per column.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The soils CSV.
 
     Returns
     -------

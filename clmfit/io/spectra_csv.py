@@ -138,6 +138,16 @@ def sniff(head: str) -> bool:
 
     The ``# clmfit-spectra`` key, a ``freq_hz`` column, or no data line at all (an empty file:
     :func:`read_spectra` says what it lacks).
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.io.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it is a spectra CSV.
     """
     data = False
     for line in head.splitlines():
@@ -156,6 +166,26 @@ def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_spectra` of one file, refusing the options of FE exports (for
     :func:`clmfit.io.load_spectra`).
+
+    Parameters
+    ----------
+    paths : str, os.PathLike or sequence of them
+        The input file(s).
+    nodes : str, os.PathLike or NodeTable, optional
+        The node table ``node,x_m[,y_m]``.
+    spacing_m : float, optional
+        Foundation pitch [m] (inferred from the positions when None).
+    freq_unit : str
+        ``"hz"`` or ``"rad/s"`` (default ``"hz"``).
+    force_n : float, optional
+        Force amplitude [N] (else from the header, else 1 N).
+    columns : str or dict, optional
+        Column map of a generic table (see :func:`clmfit.io.table.parse_columns`).
+
+    Returns
+    -------
+    Spectra
+        The spectra.
     """
     paths = as_paths(paths)
     given = [opt for opt, val in (("--nodes", nodes), ("--spacing", spacing_m),

@@ -230,6 +230,16 @@ def sniff(head: str) -> bool:
 
     The fallback of :func:`clmfit.io.formats.find_format`: taken only when no other format
     claims the file.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.io.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it has a data line.
     """
     return any(line.strip() and not line.lstrip().startswith("#") for line in head.splitlines())
 
@@ -238,6 +248,26 @@ def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_table` of one file, which needs a column map (for
     :func:`clmfit.io.load_spectra`).
+
+    Parameters
+    ----------
+    paths : str, os.PathLike or sequence of them
+        The input file(s).
+    nodes : str, os.PathLike or NodeTable, optional
+        The node table ``node,x_m[,y_m]``.
+    spacing_m : float, optional
+        Foundation pitch [m] (inferred from the positions when None).
+    freq_unit : str
+        ``"hz"`` or ``"rad/s"`` (default ``"hz"``).
+    force_n : float, optional
+        Force amplitude [N] (else from the header, else 1 N).
+    columns : str or dict, optional
+        Column map of a generic table (see :func:`clmfit.io.table.parse_columns`).
+
+    Returns
+    -------
+    Spectra
+        The spectra.
     """
     paths = as_paths(paths)
     if columns is None:

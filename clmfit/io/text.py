@@ -27,7 +27,20 @@ MAX_NUMBER_CHARS = 64
 
 
 def read_text(path, what: str) -> str:
-    """The text of a file, with one clear :class:`InputError` for every way reading can fail."""
+    """The text of a file, with one clear :class:`InputError` for every way reading can fail.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    what : str
+        Its content in words, for the messages.
+
+    Returns
+    -------
+    str
+        The text.
+    """
     name = str(check_path(path))
     try:
         info = os.stat(path)
@@ -61,7 +74,20 @@ def read_text(path, what: str) -> str:
 
 
 def parse_json(text: str, name: str):
-    """Parse JSON text with bounded nesting and number length; :class:`InputError` otherwise."""
+    """Parse JSON text with bounded nesting and number length; :class:`InputError` otherwise.
+
+    Parameters
+    ----------
+    text : str
+        The JSON text.
+    name : str
+        The file, for the messages.
+
+    Returns
+    -------
+    object
+        The document.
+    """
 
     def bounded_number(kind):
         def parse(s: str):
@@ -97,12 +123,36 @@ def _refuse_constant(name: str):
 
 
 def read_json(path, what: str):
-    """The parsed JSON document in ``path`` (bounded as :func:`parse_json`)."""
+    """The parsed JSON document in ``path`` (bounded as :func:`parse_json`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file.
+    what : str
+        Its content in words, for the messages.
+
+    Returns
+    -------
+    object
+        The document.
+    """
     return parse_json(read_text(path, what), str(path))
 
 
 def is_number(text: str) -> bool:
-    """Whether ``text`` parses as a float."""
+    """Whether ``text`` parses as a float.
+
+    Parameters
+    ----------
+    text : str
+        The text.
+
+    Returns
+    -------
+    bool
+        Whether :func:`float` accepts it.
+    """
     try:
         float(text)
     except ValueError:

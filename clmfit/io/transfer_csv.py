@@ -56,6 +56,18 @@ WRITE_ROW_BYTES = 80.0
 def check_transfer_rows(shape, what: str = "the transfer CSV") -> int:
     """Raise :class:`InputError` when a table of ``shape`` (frequencies, distances, offsets)
     has more rows than :func:`read_transfer` reads; return the rows.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        Frequencies, distances, offsets.
+    what : str
+        The file, for the message (default ``"the transfer CSV"``).
+
+    Returns
+    -------
+    int
+        The rows.
     """
     nf, nd, nx = (int(v) for v in shape)
     rows = nf * nd * nx
@@ -67,7 +79,15 @@ def check_transfer_rows(shape, what: str = "the transfer CSV") -> int:
 
 
 def write_transfer(path, transfer: TransferFunctions) -> None:
-    """Write ``transfer`` as the transfer CSV v1 (atomically), displacements for 1 N."""
+    """Write ``transfer`` as the transfer CSV v1 (atomically), displacements for 1 N.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The transfer CSV to write (replaced atomically; ``-`` for standard output).
+    transfer : TransferFunctions
+        The transfer functions [m/N].
+    """
     meta = {k: v for k, v in transfer.metadata.items()
             if k not in (FORMAT_KEY, "force_N", "spacing_m", "rayleigh_speed_ms")}
     meta[PROVENANCE_KEY] = transfer.provenance.to_text()
@@ -90,6 +110,16 @@ def write_transfer(path, transfer: TransferFunctions) -> None:
 
 def read_transfer(path) -> TransferFunctions:
     """Read a transfer CSV v1 into :class:`~clmfit.soil.transfer.TransferFunctions`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The transfer CSV.
+
+    Returns
+    -------
+    TransferFunctions
+        The transfer functions.
 
     Raises
     ------

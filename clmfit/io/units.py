@@ -20,7 +20,18 @@ _NICE_STEPS = (5.0, 2.5, 2.0, 1.0)
 
 
 def normalise_freq_unit(unit: str) -> str:
-    """``"Hz"``, ``"rad/s"`` (or ``rad_s``) → ``"hz"`` / ``"rad/s"``; anything else an error."""
+    """``"Hz"``, ``"rad/s"`` (or ``rad_s``) → ``"hz"`` / ``"rad/s"``; anything else an error.
+
+    Parameters
+    ----------
+    unit : str
+        The unit as written.
+
+    Returns
+    -------
+    str
+        ``"hz"`` or ``"rad/s"``.
+    """
     key = str(unit).strip().lower()
     if key not in _ALIASES:
         raise InputError(f"--freq-unit {unit!r}: expected one of {', '.join(FREQ_UNITS)}")
@@ -28,7 +39,20 @@ def normalise_freq_unit(unit: str) -> str:
 
 
 def to_hz(freq, unit: str) -> np.ndarray:
-    """Frequencies [Hz] from values in ``unit`` (``"hz"`` or ``"rad/s"``)."""
+    """Frequencies [Hz] from values in ``unit`` (``"hz"`` or ``"rad/s"``).
+
+    Parameters
+    ----------
+    freq : array_like
+        The frequencies.
+    unit : str
+        Their unit (``"hz"`` or ``"rad/s"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies [Hz].
+    """
     f = np.asarray(freq, dtype=float)
     return f / (2 * math.pi) if normalise_freq_unit(unit) == "rad/s" else f
 
@@ -151,7 +175,18 @@ def per_newton(uz, force: float, source: str, lines=None) -> np.ndarray:
 
 
 def header_force(keys: dict) -> str | None:
-    """The value of a ``force_N`` (or ``force``, ``force amplitude``) key of a file's header."""
+    """The value of a ``force_N`` (or ``force``, ``force amplitude``) key of a file's header.
+
+    Parameters
+    ----------
+    keys : dict
+        A file's header keys and values.
+
+    Returns
+    -------
+    str or None
+        The value's first word.
+    """
     for k, v in keys.items():
         if k.strip().lower() in ("force_n", "force", "force amplitude"):
             return v.split()[0] if v.split() else v
