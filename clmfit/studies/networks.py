@@ -44,6 +44,16 @@ def homogeneous_soil(metadata: dict) -> tuple | None:
 
     None unless the header states all four (``E_pa, rho_kgm3, nu, beta_s``, as ``clmfit soil``
     writes them) as numbers and no layers (``soil_layers`` absent or 0).
+
+    Parameters
+    ----------
+    metadata : dict
+        The spectra file's header.
+
+    Returns
+    -------
+    tuple of float or None
+        (E, ρ, ν, β).
     """
     try:
         if float(metadata.get("soil_layers", 0)) != 0:
@@ -54,7 +64,24 @@ def homogeneous_soil(metadata: dict) -> tuple | None:
     return soil if all(math.isfinite(v) for v in soil) else None
 
 def geometry_differences(metadata: dict, spacing_m: float, n: int, settings: dict) -> list[str]:
-    """How the file's foundation geometry differs from the one the weights were trained on."""
+    """How the file's foundation geometry differs from the one the weights were trained on.
+
+    Parameters
+    ----------
+    metadata : dict
+        The spectra file's header.
+    spacing_m : float
+        Its foundation pitch [m].
+    n : int
+        Its receivers on each side.
+    settings : dict
+        The weights' ``settings`` (their ``geometry``).
+
+    Returns
+    -------
+    list of str
+        One sentence per difference.
+    """
     geometry = dict(settings.get("geometry") or {})
     stated = {"spacing_m": spacing_m, "n": n}
     for k in geometry:
@@ -80,6 +107,20 @@ def network_study(model, spectra, weights: str = "clmfit/data/weights.json") -> 
 
     The direct calibration fits the file's spectra over the band the weights were trained on
     (:func:`clmfit.surrogate.compare.compare` with the file as the spectra).
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+    spectra : Spectra
+        The soil's spectra, with the soil in their header.
+    weights : str
+        The weights' file, named in the report.
+
+    Returns
+    -------
+    NetworkStudy or None
+        The comparison.
     """
     from clmfit.surrogate.compare import compare
     from clmfit.surrogate.predictor import INPUT_NAMES
@@ -123,7 +164,24 @@ class SensitivityStudy:
 
 def sensitivity_study(model, weights: str = "clmfit/data/weights.json", n_soils: int = 2000,
                       seed: int = 0) -> SensitivityStudy:
-    """Sensitivities of ``model`` over its training range (Latin hypercube of ``n_soils``)."""
+    """Sensitivities of ``model`` over its training range (Latin hypercube of ``n_soils``).
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+    weights : str
+        The weights' file, named in the report.
+    n_soils : int
+        Soils of the Latin hypercube (default 2000).
+    seed : int
+        Its random seed (default 0).
+
+    Returns
+    -------
+    SensitivityStudy
+        The sensitivities and the training range.
+    """
     from clmfit.surrogate.sensitivity import sensitivity
 
     return SensitivityStudy(sensitivity(model, n_soils, seed), weights,

@@ -92,6 +92,11 @@ class ReceptanceStudy:
         """Magnitude and phase of every foundation
         (:func:`clmfit.track.plots.receptance_figure`); with ``ax``, |α| into those axes.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw |α| into; None makes a new figure.
+
         Returns
         -------
         matplotlib.figure.Figure

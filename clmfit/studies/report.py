@@ -44,6 +44,20 @@ def simulation_cost_s(speed_kmh: float, sleepers: int, spacing_m: float) -> floa
 
     Steps grow as run length / speed; the work of the track's assembly and of each step grows
     with the track length.
+
+    Parameters
+    ----------
+    speed_kmh : float
+        The runs' speed [km/h].
+    sleepers : int
+        Sleepers of the finite track.
+    spacing_m : float
+        Sleeper pitch [m].
+
+    Returns
+    -------
+    float
+        The estimate [s].
     """
     def run_m(n):
         return max((n - 1) * spacing_m - 2 * SIM_CLEARANCE_M, spacing_m)

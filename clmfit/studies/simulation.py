@@ -244,6 +244,10 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
     allow_mismatch : bool
         Run sets of different soils, or calibrated at another sleeper pitch than the
         track's, with a warning (refused by default).
+    dt_fmax_hz : float
+        Highest frequency the default time step resolves [Hz] (default 500).
+    seed : int
+        Random seed of a drawn irregularity (default 0).
 
     Returns
     -------
@@ -329,6 +333,8 @@ def sets_provenance(kind: str, sets, track, allow_mismatch: bool = False, **fiel
     track : TrackParameters
     allow_mismatch : bool
         Warn instead of refusing sets that do not belong together.
+    **fields
+        Further fields of the provenance (e.g. ``speed_ms``).
 
     Raises
     ------
