@@ -39,6 +39,16 @@ def report_date(now: _dt.datetime | None = None) -> str:
     """The report's date line, in UTC to the minute.
 
     Honours ``SOURCE_DATE_EPOCH`` [s since 1970] when set, for reproducible builds.
+
+    Parameters
+    ----------
+    now : datetime.datetime, optional
+        The time to print (default now, or ``SOURCE_DATE_EPOCH``).
+
+    Returns
+    -------
+    str
+        ``YYYY-MM-DD HH:MM UTC``.
     """
     if now is None:
         epoch = os.environ.get("SOURCE_DATE_EPOCH")
@@ -190,6 +200,11 @@ def report_paths(prefix) -> tuple[Path, Path]:
     ``PREFIX/report.html`` and ``PREFIX/report.pdf``. Only computes the names: see
     :func:`check_writable` for the checks.
 
+    Parameters
+    ----------
+    prefix : str or os.PathLike
+        The report's ``-o`` prefix.
+
     Raises
     ------
     InputError
@@ -218,6 +233,15 @@ def check_writable(prefix, option: str = "-o", inputs=()) -> tuple[Path, Path]:
     Call it before any computation. The report's folder must exist, or be one folder to create
     in an existing, writable folder (``-o out/`` with ``out`` missing); neither file may be a
     folder or one of ``inputs``. Nothing is created.
+
+    Parameters
+    ----------
+    prefix : str or os.PathLike
+        The report's ``-o`` prefix.
+    option : str
+        The option that gave it, for the messages (default ``-o``).
+    inputs : iterable of str or os.PathLike
+        Input files the report must not overwrite.
 
     Returns
     -------
@@ -253,6 +277,13 @@ def write_report(doc: Document, prefix) -> tuple[Path, Path]:
     with nothing on disk), then written to temporary files beside their targets with those
     signals held, and renamed at the end. The paths are those of :func:`report_paths`; a folder
     prefix whose folder is missing creates that one folder (removed again if writing fails).
+
+    Parameters
+    ----------
+    doc : Document
+        The report.
+    prefix : str or os.PathLike
+        The report's ``-o`` prefix.
 
     Returns
     -------

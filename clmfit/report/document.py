@@ -43,7 +43,13 @@ class Heading:
 
 @dataclass(frozen=True)
 class Paragraph:
-    """A paragraph of plain text (no markup; renderers escape it)."""
+    """A paragraph of plain text (no markup; renderers escape it).
+
+    Parameters
+    ----------
+    text : str
+        The paragraph's text.
+    """
 
     text: str
 

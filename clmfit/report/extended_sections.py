@@ -30,7 +30,18 @@ def _fit_figure(fit, target):
 
 
 def candidates_table(fit) -> Table:
-    """Every size tried, with its impedance and track errors and its passivity margin."""
+    """Every size tried, with its impedance and track errors and its passivity margin.
+
+    Parameters
+    ----------
+    fit : ExtendedCalibrationResult
+        The extended fit.
+
+    Returns
+    -------
+    Table
+        One row per size.
+    """
     rows = tuple(
         (str(c.K), "free" if c.order is None else str(c.order),
          "–" if c.n_coefficients is None else str(c.n_coefficients), _pc(c.impedance_rms),
@@ -49,7 +60,18 @@ def candidates_table(fit) -> Table:
 
 
 def extended_blocks(study: ExtendedStudy) -> list:
-    """The section: what the model is, the size chosen, the receptance side by side."""
+    """The section: what the model is, the size chosen, the receptance side by side.
+
+    Parameters
+    ----------
+    study : ExtendedStudy
+        The study the section reports.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     from clmfit.track.plots import receptance_figure
 
     fit, rec = study.fit, study.receptance
@@ -96,7 +118,18 @@ def extended_blocks(study: ExtendedStudy) -> list:
 
 
 def extended_headline(study: ExtendedStudy) -> str:
-    """The size chosen and the track's error on it, and today's CLM's, above a sleeper."""
+    """The size chosen and the track's error on it, and today's CLM's, above a sleeper.
+
+    Parameters
+    ----------
+    study : ExtendedStudy
+        The study the section reports.
+
+    Returns
+    -------
+    str
+        One line for the summary.
+    """
     c = study.fit.best
     rows = {r.foundation: r for r in study.receptance.summary.rows if r.position == "sleeper"}
     clm = rows.get("clm")
@@ -106,7 +139,18 @@ def extended_headline(study: ExtendedStudy) -> str:
 
 
 def report_sections(sections) -> list:
-    """``sections`` with the extended-CLM section placed after the receptance section."""
+    """``sections`` with the extended-CLM section placed after the receptance section.
+
+    Parameters
+    ----------
+    sections : list of Section
+        The report's sections in order.
+
+    Returns
+    -------
+    list of Section
+        A new list.
+    """
     from clmfit.report.sections import Section
 
     section = Section("extended CLM", lambda r: isinstance(r, ExtendedStudy), extended_blocks,

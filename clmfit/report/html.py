@@ -56,7 +56,18 @@ thead{display:table-header-group}figure img{max-height:160mm;width:auto}
 
 
 def render_html(doc: Document) -> str:
-    """The document as an HTML5 page (str)."""
+    """The document as an HTML5 page (str).
+
+    Parameters
+    ----------
+    doc : Document
+        The report.
+
+    Returns
+    -------
+    str
+        The page.
+    """
     body = [
         f"<h1>{escape(doc.title)}</h1>\n",
         f'<p class="date">Report date: {escape(doc.date)}</p>\n',
@@ -120,7 +131,18 @@ def _table(block: Table) -> str:
 
 
 def figure_svg(block: Figure) -> bytes:
-    """The figure drawn at its preferred size, as SVG bytes without a date."""
+    """The figure drawn at its preferred size, as SVG bytes without a date.
+
+    Parameters
+    ----------
+    block : Figure
+        The report's figure block.
+
+    Returns
+    -------
+    bytes
+        The SVG.
+    """
     from clmfit.plotting import new_figure, style
 
     with style():

@@ -85,6 +85,12 @@ def paginate(items) -> list[list[tuple]]:
     one and less than :data:`SECTION_START_ROOM` of the page is left, or when it is the last
     and would spill less than :data:`SECTION_SPILL` of a page onto the next (and fits on a new
     one); a figure that does not fit lets the text and tables after it fill the page first.
+
+    Parameters
+    ----------
+    items : sequence
+        The document's items in order (as :func:`clmfit.report.pdf` lays them out), each with
+        its height [in], whether it starts a section or a page, and a figure's least height.
     """
     _, _, height = _content()
     top = MARGIN_IN["top"]
@@ -129,7 +135,18 @@ def paginate(items) -> list[list[tuple]]:
 
 
 def page_fill(pages) -> list[float]:
-    """How much of each page's text area the placed items use [-], from 0 to 1."""
+    """How much of each page's text area the placed items use [-], from 0 to 1.
+
+    Parameters
+    ----------
+    pages : list of list of tuple
+        The pages of :func:`paginate`.
+
+    Returns
+    -------
+    list of float
+        One share per page.
+    """
     _, _, height = _content()
     top = MARGIN_IN["top"]
     return [max((y + h - top for _, y, h in placed), default=0.0) / height for placed in pages]

@@ -309,7 +309,20 @@ def _items(doc: Document):
 
 
 def render_pdf(doc: Document, fh) -> int:
-    """Write the document as a PDF to the binary file ``fh``; returns the number of pages."""
+    """Write the document as a PDF to the binary file ``fh``; returns the number of pages.
+
+    Parameters
+    ----------
+    doc : Document
+        The report.
+    fh : file
+        An open binary file.
+
+    Returns
+    -------
+    int
+        The pages written.
+    """
     from matplotlib.backends.backend_pdf import PdfPages
 
     from clmfit.report.figures import style

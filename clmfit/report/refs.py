@@ -47,7 +47,18 @@ _PATTERN = re.compile(f"{_MARK}(ref|fig):([^{_MARK}]*){_MARK}")
 
 
 def cite(*keys: str) -> str:
-    """The citation ``[i]`` (or ``[i], [j]``) of the works ``keys`` of :data:`REFERENCES`."""
+    """The citation ``[i]`` (or ``[i], [j]``) of the works ``keys`` of :data:`REFERENCES`.
+
+    Parameters
+    ----------
+    *keys : str
+        Keys of :data:`REFERENCES`.
+
+    Returns
+    -------
+    str
+        Markers that :func:`resolve` numbers.
+    """
     for k in keys:
         if k not in REFERENCES:
             raise KeyError(f"no reference {k!r}")
@@ -55,12 +66,28 @@ def cite(*keys: str) -> str:
 
 
 def fig(key: str) -> str:
-    """``Figure i``: the figure whose :attr:`~clmfit.report.document.Figure.key` is ``key``."""
+    """``Figure i``: the figure whose :attr:`~clmfit.report.document.Figure.key` is ``key``.
+
+    Parameters
+    ----------
+    key : str
+        The figure's key.
+
+    Returns
+    -------
+    str
+        A marker that :func:`resolve` numbers.
+    """
     return f"{_MARK}fig:{key}{_MARK}"
 
 
 def resolve(blocks) -> tuple[tuple, list[str]]:
     """Number the figures and citations of ``blocks``.
+
+    Parameters
+    ----------
+    blocks : sequence
+        The document's blocks.
 
     Returns
     -------
@@ -111,5 +138,16 @@ def resolve(blocks) -> tuple[tuple, list[str]]:
 
 
 def reference_rows(cited) -> tuple:
-    """The reference list of the works ``cited``: rows ``("[i]", entry)``."""
+    """The reference list of the works ``cited``: rows ``("[i]", entry)``.
+
+    Parameters
+    ----------
+    cited : sequence of str
+        Keys of :data:`REFERENCES`, in the order of their numbers.
+
+    Returns
+    -------
+    tuple of (str, str)
+        The rows.
+    """
     return tuple((f"[{i}]", REFERENCES[k]) for i, k in enumerate(cited, start=1))

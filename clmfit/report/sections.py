@@ -66,7 +66,18 @@ def _is_fit(model: str):
 
 
 def parameter_table(result) -> Table:
-    """The fitted parameters and their standard errors in the units of the paper's Table 1."""
+    """The fitted parameters and their standard errors in the units of the paper's Table 1.
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        The calibration.
+
+    Returns
+    -------
+    Table
+        The table, with its caption.
+    """
     t = result.table()
     caption = ("Parameters read from the file (units of the paper's Table 1)"
                if result.loaded_from else "Fitted parameters (units of the paper's Table 1)")
@@ -188,7 +199,18 @@ def _figures_sentence(result, layout: str = "", residuals: str = " and the resid
 
 
 def calibration_blocks(result) -> list:
-    """The CLM calibration: settings, the five parameters, fit quality, Figure 4 for P1 and P2."""
+    """The CLM calibration: settings, the five parameters, fit quality, Figure 4 for P1 and P2.
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        The calibration.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     return _fit_blocks(
         result,
         "CLM calibration",
@@ -205,7 +227,18 @@ def calibration_blocks(result) -> list:
 
 
 def lysmer_blocks(result) -> list:
-    """Lysmer's analogue: settings, m_f, k_f, d_f, fit quality, data against fit for P0."""
+    """Lysmer's analogue: settings, m_f, k_f, d_f, fit quality, data against fit for P0.
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        The Lysmer calibration.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     return _fit_blocks(
         result,
         "Lysmer analogue (single foundation)",
@@ -219,7 +252,18 @@ def lysmer_blocks(result) -> list:
 
 
 def fit_headline(result) -> str | None:
-    """The misfit of each impedance and the verdict (None when the misfits are not known)."""
+    """The misfit of each impedance and the verdict (None when the misfits are not known).
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        The calibration.
+
+    Returns
+    -------
+    str or None
+        One line for the summary.
+    """
     if not result.rel_rms:
         return None
     rel = ", ".join(f"{k} {fmt(100 * v, 3)} %" for k, v in result.rel_rms.items())

@@ -31,6 +31,16 @@ def parse_profile(text: str) -> list[dict] | None:
     """The layers of a header's ``soil_profile`` (``h=2 E=5e+07 …; h=inf …``), top down [SI].
 
     None when the text is not such a profile. The last layer has ``h = inf`` (the half-space).
+
+    Parameters
+    ----------
+    text : str
+        The header's ``soil_profile``.
+
+    Returns
+    -------
+    list of dict or None
+        Per layer ``h`` [m], ``E`` [Pa], ``rho`` [kg/m³], ``nu`` [-] and ``beta_s`` [s].
     """
     layers = []
     body = str(text).split(" (", 1)[0]
@@ -64,7 +74,20 @@ def _geometry(metadata: dict) -> str:
 
 
 def soil_blocks(metadata: dict, source: str) -> list:
-    """The soil in a sentence and, for a layered soil, its profile table."""
+    """The soil in a sentence and, for a layered soil, its profile table.
+
+    Parameters
+    ----------
+    metadata : dict
+        The spectra file's header (empty when not known).
+    source : str
+        The spectra file.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     if not metadata:
         return [Paragraph("The soil: not stated (the report starts from calibration files, "
                           "which do not describe it).")]
@@ -98,7 +121,22 @@ def _misfits(rel: dict) -> str:
 
 
 def verdict_paragraph(model: str, rel: dict, band: str) -> Paragraph:
-    """The fit's verdict with its thresholds and the misfit of each impedance."""
+    """The fit's verdict with its thresholds and the misfit of each impedance.
+
+    Parameters
+    ----------
+    model : {"clm", "lysmer"}
+        The model fitted.
+    rel : dict of str to float
+        The relative RMS misfit of each impedance [-].
+    band : str
+        The band fitted, in words.
+
+    Returns
+    -------
+    Paragraph
+        The paragraph.
+    """
     from clmfit.fit import verdict_text
 
     label = "CLM" if model == "clm" else "Lysmer"
@@ -112,6 +150,16 @@ def verdict_paragraph(model: str, rel: dict, band: str) -> Paragraph:
 def parameters_table(result) -> Table:
     """The parameters [SI] of a calibration and their standard errors [SI] in the units of the
     paper's Table 1.
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        The calibration.
+
+    Returns
+    -------
+    Table
+        The table.
     """
     from clmfit.tables import calibration_table
 
@@ -144,7 +192,20 @@ def _soil_of(results) -> tuple[dict, str]:
 
 
 def about_rows(info: dict, results) -> tuple:
-    """Project, author, checker, note (those given) and the input files."""
+    """Project, author, checker, note (those given) and the input files.
+
+    Parameters
+    ----------
+    info : dict
+        The report's ``project``, ``author``, ``checker``, ``note`` (those given).
+    results : sequence
+        The studies; their ``loaded_from`` or ``source`` are the inputs.
+
+    Returns
+    -------
+    tuple of (str, str)
+        The rows.
+    """
     rows = [(label, str(info[k])) for k, label in INFO_FIELDS.items() if info.get(k)]
     sources = []
     for r in results:

@@ -46,7 +46,18 @@ def _settings_rows(settings: dict) -> list:
 
 
 def surrogate_blocks(study) -> list:
-    """The networks' prediction next to the direct calibration, in the paper's Table 1 layout."""
+    """The networks' prediction next to the direct calibration, in the paper's Table 1 layout.
+
+    Parameters
+    ----------
+    study : NetworkStudy
+        The study the section reports.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     from clmfit.surrogate.compare import comparison_rows
     from clmfit.tables import ParameterTable
 
@@ -75,7 +86,18 @@ def surrogate_blocks(study) -> list:
 
 
 def sensitivity_blocks(study) -> list:
-    """The networks' sensitivities: Figure 9 and the table of mean R and shares."""
+    """The networks' sensitivities: Figure 9 and the table of mean R and shares.
+
+    Parameters
+    ----------
+    study : SensitivityStudy
+        The study the section reports.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     from clmfit.surrogate.plots import sensitivity_figure
 
     s = study.sensitivity
@@ -104,7 +126,18 @@ def sensitivity_blocks(study) -> list:
 
 
 def surrogate_headline(study) -> str:
-    """The largest relative difference between the networks and the direct calibration."""
+    """The largest relative difference between the networks and the direct calibration.
+
+    Parameters
+    ----------
+    study : NetworkStudy
+        The study the section reports.
+
+    Returns
+    -------
+    str
+        One line for the summary.
+    """
     rel = {k: abs(v) for k, v in study.comparison.relative_difference.items()
            if math.isfinite(v)}
     if not rel:
@@ -115,7 +148,18 @@ def surrogate_headline(study) -> str:
 
 
 def sensitivity_headline(study) -> str:
-    """For each CLM parameter, the soil property with the largest share of mean |R|."""
+    """For each CLM parameter, the soil property with the largest share of mean |R|.
+
+    Parameters
+    ----------
+    study : SensitivityStudy
+        The study the section reports.
+
+    Returns
+    -------
+    str
+        One line for the summary.
+    """
     s = study.sensitivity
     symbols = [name for name, _, _ in _INPUTS]
     top = {p: symbols[int(s.share[i].argmax())] for i, p in enumerate(PARAMETER_NAMES)

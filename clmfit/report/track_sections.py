@@ -38,7 +38,18 @@ PASSAGE_SIZE_IN = (7.0, 3.4)
 
 
 def track_table(track) -> KeyValues:
-    """The track parameters in engineering units (one rail)."""
+    """The track parameters in engineering units (one rail).
+
+    Parameters
+    ----------
+    track : TrackParameters
+        The track (SI).
+
+    Returns
+    -------
+    KeyValues
+        The rows.
+    """
     d = track.as_dict()
     rows = [(label, f"{fmt(d[k] * factor)} {unit}") for k, (label, factor, unit) in
             TRACK_UNITS.items()]
@@ -48,7 +59,20 @@ def track_table(track) -> KeyValues:
 
 
 def foundation_table(parameters: dict, caption: str) -> Table:
-    """The lumped foundation parameters of each foundation, units of the paper's Table 1."""
+    """The lumped foundation parameters of each foundation, units of the paper's Table 1.
+
+    Parameters
+    ----------
+    parameters : dict
+        Foundation name → CLMParameters [SI] (``lysmer``, ``clm``).
+    caption : str
+        The table's caption.
+
+    Returns
+    -------
+    ParameterTable
+        The table.
+    """
     from clmfit.tables import ParameterTable, value_cells
 
     rows = []
@@ -68,7 +92,18 @@ def _band(lo, hi) -> str:
 
 
 def deviation_table(summary) -> Table:
-    """The deviation of |α| from the reference, per foundation, load position and band."""
+    """The deviation of |α| from the reference, per foundation, load position and band.
+
+    Parameters
+    ----------
+    summary : DeviationSummary
+        The deviations per foundation, position and band.
+
+    Returns
+    -------
+    Table
+        The table.
+    """
     rows = tuple(
         (f"{r.foundation}, {r.position}", _band(*r.band_hz), str(r.n_frequencies),
          fixed(100 * r.rms_rel, 1), fixed(100 * r.max_rel, 1), fmt(r.first_peak_hz),
@@ -86,7 +121,18 @@ def deviation_table(summary) -> Table:
 
 
 def receptance_blocks(study) -> list:
-    """Receptance on each foundation: figure, deviation from the half-space, the inputs."""
+    """Receptance on each foundation: figure, deviation from the half-space, the inputs.
+
+    Parameters
+    ----------
+    study : ReceptanceStudy
+        The study the section reports.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     from clmfit.track.plots import receptance_figure
 
     f = study.freq_hz
@@ -169,7 +215,18 @@ def _column(study, name: str) -> str:
 
 
 def simulation_blocks(study) -> list:
-    """The vehicle run: Figure 11 for this soil and the table of maxima."""
+    """The vehicle run: Figure 11 for this soil and the table of maxima.
+
+    Parameters
+    ----------
+    study : SimulationStudy
+        The study the section reports.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     from clmfit.run.plots import passage_figure
 
     cases = study.cases
@@ -256,7 +313,18 @@ def _extended_paragraph(clm, ext) -> Paragraph:
 
 
 def receptance_headline(study) -> str:
-    """RMS deviation of |α| from the half-space over the first band, above a sleeper."""
+    """RMS deviation of |α| from the half-space over the first band, above a sleeper.
+
+    Parameters
+    ----------
+    study : ReceptanceStudy
+        The study the section reports.
+
+    Returns
+    -------
+    str
+        One line for the summary.
+    """
     if study.summary is None:
         return ("receptance on " + ", ".join(r.foundation for r in study.results)
                 + "; no half-space reference (no spectra)")
@@ -270,7 +338,18 @@ def receptance_headline(study) -> str:
 
 
 def simulation_headline(study) -> str:
-    """The maximum rail deflection and contact force of each run."""
+    """The maximum rail deflection and contact force of each run.
+
+    Parameters
+    ----------
+    study : SimulationStudy
+        The study the section reports.
+
+    Returns
+    -------
+    str
+        One line for the summary.
+    """
     first = study.cases[0]
     defl = ", ".join(f"{_column(study, c.foundation)} {fixed(1e3 * c.max_rail_deflection, 4)} mm"
                      for c in study.cases)

@@ -64,7 +64,18 @@ def _figure(summary, fig):
 
 
 def vibration_blocks(summary) -> list:
-    """The free field: what was computed, the table of measures, the figure, the inputs."""
+    """The free field: what was computed, the table of measures, the figure, the inputs.
+
+    Parameters
+    ----------
+    summary : VibrationSummary
+        The free-field levels.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     meta = summary.metadata
     train = meta.get("forces_train", "the vehicle run")
     rows = []
@@ -103,7 +114,18 @@ def vibration_blocks(summary) -> list:
 
 
 def vibration_headline(summary) -> str:
-    """PPV at each distance, nearest first."""
+    """PPV at each distance, nearest first.
+
+    Parameters
+    ----------
+    summary : VibrationSummary
+        The free-field levels.
+
+    Returns
+    -------
+    str
+        One line for the summary.
+    """
     parts = [f"{fixed(summary.ppv_mms[k], 3)} mm/s at {fmt(summary.receivers_m[k, 1])} m"
              for k in _order(summary)]
     return "PPV " + ", ".join(parts)
