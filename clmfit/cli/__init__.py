@@ -69,6 +69,16 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
     Each subcommand's module is imported to add its arguments; a run of one subcommand builds
     the parser of that one alone, so that it does not import the others (and what they import).
+
+    Parameters
+    ----------
+    only : str, optional
+        The one subcommand to add (default every subcommand).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser.
     """
     parser = _Parser(
         prog="clmfit",
@@ -192,6 +202,16 @@ def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 success, 2 bad input, 1 failure, 130
     Ctrl-C, 143 SIGTERM). Without ``argv`` it is the program: ``sys.argv``, and the signal
     handlers are left in place (in their final state) for the rest of the process.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program's name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code.
     """
     program = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)

@@ -59,6 +59,13 @@ the track on the soil to --tolerance RMS (3x that at most), 1-100 Hz by default.
 
 
 def add_args(p):
+    """Add the options of ``clmfit calibrate`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit calibrate``.
+    """
     p.add_argument("spectra", nargs="+", help=INPUT_HELP)
     add_band_args(p)
     p.add_argument("--n", type=int, default=None,
@@ -95,7 +102,18 @@ def add_args(p):
 
 
 def parse_bounds(items) -> dict:
-    """``["k_c=0:5e7", "d_c=:0"]`` → ``{"k_c": (0.0, 5e7), "d_c": (None, 0.0)}``."""
+    """``["k_c=0:5e7", "d_c=:0"]`` → ``{"k_c": (0.0, 5e7), "d_c": (None, 0.0)}``.
+
+    Parameters
+    ----------
+    items : sequence of str
+        The ``--bound NAME=LO:HI`` values; an empty side is no bound.
+
+    Returns
+    -------
+    dict of str to (float or None, float or None)
+        The bounds [SI].
+    """
     bounds = {}
     for item in items:
         name, sep, rng = item.partition("=")
@@ -121,6 +139,18 @@ def parse_bounds(items) -> dict:
 
 
 def run(args) -> int:
+    """Run ``clmfit calibrate`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit calibrate``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     check_outputs(args, {"output": "-o", "lysmer_json": "--lysmer-json", "plot": "--plot"},
                   figures=("plot",),
                   inputs=input_files(args, args.spectra) + ([args.track] if args.track else []))

@@ -29,6 +29,13 @@ examples:
 
 
 def add_args(p):
+    """Add the options of ``clmfit convert`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit convert``.
+    """
     p.add_argument("input", nargs="+", help=INPUT_HELP)
     p.add_argument("-o", "--output", required=True, metavar="CSV",
                    help="spectra CSV v1 to write ('-' for standard output)")
@@ -40,6 +47,18 @@ def add_args(p):
 
 
 def run(args) -> int:
+    """Run ``clmfit convert`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit convert``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     check_outputs(args, {"output": "-o"}, inputs=input_files(args, args.input))
     spectra = load_spectra(args.input, args.format, nodes=args.nodes,
                            spacing_m=spacing_option(args), freq_unit=args.freq_unit,

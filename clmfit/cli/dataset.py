@@ -36,6 +36,13 @@ ESTIMATE_ABOVE_S = 30.0
 
 
 def add_args(p):
+    """Add the options of ``clmfit dataset`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit dataset``.
+    """
     p.add_argument("--samples", type=int, default=600,
                    help="number of soils (default 600, at most 100000)")
     p.add_argument("-o", "--output", required=True, help="dataset CSV (created or resumed)")
@@ -65,6 +72,18 @@ def add_args(p):
 
 
 def run(args) -> int:
+    """Run ``clmfit dataset`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit dataset``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     from clmfit.soil import FoundationGeometry
     from clmfit.surrogate.dataset import check_workers, sweep
     from clmfit.surrogate.sampling import (

@@ -36,6 +36,13 @@ SOIL_OPTIONS = {"E_pa": "--E", "rho_kgm3": "--rho", "nu": "--nu", "beta_s": "--b
 
 
 def add_args(p):
+    """Add the options of ``clmfit predict`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit predict``.
+    """
     p.add_argument("--E", type=float, help="Young's modulus [Pa]")
     p.add_argument("--rho", type=float, help="density [kg/m3]")
     p.add_argument("--nu", type=float, help="Poisson's ratio [-]")
@@ -52,6 +59,18 @@ def add_args(p):
 
 
 def run(args) -> int:
+    """Run ``clmfit predict`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit predict``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     from clmfit.cli._output import check_outputs
     from clmfit.surrogate.weights import load_weights
 

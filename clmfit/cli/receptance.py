@@ -70,6 +70,13 @@ examples:
 
 
 def add_args(p):
+    """Add the options of ``clmfit receptance`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit receptance``.
+    """
     p.add_argument("--soil", nargs="+", metavar="FILE",
                    help=f"soil spectra ({INPUT_HELP}): calibrates clm and lysmer, enables "
                         "halfspace")
@@ -240,6 +247,18 @@ def _build(wanted, params, spectra, n) -> list:
 
 
 def run(args) -> int:
+    """Run ``clmfit receptance`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit receptance``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     inputs = [*(args.soil or []), *args.params, args.lysmer_params, args.track, args.nodes]
     check_outputs(args, {"output": "-o", "summary": "--summary", "transfer": "--transfer",
                          "plot": "--plot"}, figures=("plot",), inputs=[p for p in inputs if p])
@@ -284,6 +303,26 @@ def run(args) -> int:
 def receptance_provenance(args, wanted, files, spectra, track, freq):
     """The receptance's provenance, after checking that its sets and spectra are of one soil
     and pitch; each set used beyond the band it was fitted on is warned about (extrapolated).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options (``allow_mismatch``).
+    wanted : collection of str
+        The foundations computed.
+    files : dict
+        Foundation name → the calibration read for it.
+    spectra : Spectra or None
+        The soil spectra of the half-space reference.
+    track : TrackParameters
+        The track.
+    freq : numpy.ndarray
+        The frequencies of the receptance [Hz].
+
+    Returns
+    -------
+    clmfit.provenance.Provenance
+        The provenance, extrapolation marked.
     """
     from clmfit.studies.simulation import sets_provenance
 

@@ -79,6 +79,13 @@ MAX_INFO_BYTES = 64 * 1024
 
 
 def add_args(p):
+    """Add the options of ``clmfit report`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit report``.
+    """
     p.add_argument("--soil", nargs="+", metavar="FILE",
                    help=f"the soil's spectra ({INPUT_HELP})")
     p.add_argument("--params", action="append", metavar="JSON",
@@ -237,7 +244,18 @@ def _read_info_file(path: str) -> dict:
 
 
 def report_info(args) -> dict:
-    """The page-1 fields: those of ``--info`` overridden by the options given."""
+    """The page-1 fields: those of ``--info`` overridden by the options given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit report``.
+
+    Returns
+    -------
+    dict of str to str
+        ``project``, ``author``, ``checker``, ``note`` (those given).
+    """
     info = _read_info_file(args.info) if args.info else {}
     for key, option in INFO_OPTIONS.items():
         value = getattr(args, key)
@@ -325,6 +343,18 @@ def _vibration(args):
 
 
 def run(args) -> int:
+    """Run ``clmfit report`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit report``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     from clmfit.report import build_report, check_writable, write_report
     from clmfit.studies.report import check_report_inputs, report_study
 

@@ -23,6 +23,13 @@ _BYTES_PER_SOIL = 850
 
 
 def add_args(p):
+    """Add the options of ``clmfit sensitivity`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit sensitivity``.
+    """
     p.add_argument("--weights", help="weights JSON (default: the weights shipped with clmfit)")
     p.add_argument("--sensitivity-plot", "--plot", dest="plot", metavar="PNG",
                    help="write the bar chart (Figure 9; .png, .pdf or .svg); --plot is the "
@@ -33,6 +40,18 @@ def add_args(p):
 
 
 def run(args) -> int:
+    """Run ``clmfit sensitivity`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit sensitivity``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     from clmfit.cli._output import check_outputs
     from clmfit.surrogate.weights import load_weights
 
@@ -44,7 +63,15 @@ def run(args) -> int:
 
 
 def check_samples(samples: int, seed: int) -> None:
-    """Refuse a sample size outside 1..:data:`MAX_SAMPLES` or a negative seed (InputError)."""
+    """Refuse a sample size outside 1..:data:`MAX_SAMPLES` or a negative seed (InputError).
+
+    Parameters
+    ----------
+    samples : int
+        Soils in the sample (``--samples``).
+    seed : int
+        Its random seed (``--seed``).
+    """
     from clmfit.checks import check_count
 
     if samples > MAX_SAMPLES:
@@ -57,7 +84,24 @@ def check_samples(samples: int, seed: int) -> None:
 
 
 def report_sensitivity(model, plot=None, samples: int = 2000, seed: int = 0) -> dict:
-    """Print the sensitivity table (and plot it); return it as a dict."""
+    """Print the sensitivity table (and plot it); return it as a dict.
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+    plot : str or os.PathLike, optional
+        The figure's file (default: no figure).
+    samples : int
+        Soils in the sample (default 2000).
+    seed : int
+        Its random seed (default 0).
+
+    Returns
+    -------
+    dict
+        The sensitivities (:meth:`Sensitivity.to_dict`).
+    """
     from clmfit.surrogate.sensitivity import sensitivity_with_figure
 
     check_samples(samples, seed)

@@ -58,7 +58,13 @@ HERTZ_RANGE = (1e9, 1e13)
 
 
 def add_args(p) -> None:
-    """Options of ``clmfit simulate``."""
+    """Options of ``clmfit simulate``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit simulate``.
+    """
     p.add_argument("--speed", type=float, default=300.0, help="vehicle speed [km/h] (300)")
     p.add_argument("--foundation", choices=FOUNDATION_CHOICES, default="clm",
                    help="foundation under the ballast (clm)")
@@ -210,7 +216,18 @@ def _train(args, vehicle):
 
 
 def run(args) -> int:
-    """Run ``clmfit simulate``."""
+    """Run ``clmfit simulate``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit simulate``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     from clmfit.plotting import save_figure
     from clmfit.run.vehicle import load_vehicle
     from clmfit.studies import simulate

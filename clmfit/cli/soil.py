@@ -1,4 +1,8 @@
-"""``clmfit soil``: surface spectra of a layered viscoelastic half-space, written as CSV v1."""
+"""``clmfit soil``: surface spectra of a layered viscoelastic half-space, written as CSV v1.
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 304 lines (blank
+lines, comments and docstrings aside).
+"""
 
 from __future__ import annotations
 
@@ -125,6 +129,13 @@ examples:
 
 
 def add_args(p):
+    """Add the options of ``clmfit soil`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit soil``.
+    """
     soil = p.add_argument_group("soil (a homogeneous half-space, or --profile)")
     soil.add_argument("--E", type=float, metavar="PA", help="Young's modulus [Pa]")
     soil.add_argument("--rho", type=float, metavar="KGM3", help="density [kg/m^3]")
@@ -171,7 +182,18 @@ def add_args(p):
 
 
 def profile_from_args(args) -> SoilProfile:
-    """The soil described by the options (a profile file, or --E --rho --nu --beta/--xi)."""
+    """The soil described by the options (a profile file, or --E --rho --nu --beta/--xi).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit soil``.
+
+    Returns
+    -------
+    SoilProfile
+        The soil.
+    """
     single = {opt: getattr(args, opt.lstrip("-")) for opt in SOIL_OPTIONS.values()}
     if args.profile:
         given = [k for k, v in single.items() if v is not None]
@@ -198,6 +220,16 @@ def frequencies_from_args(args) -> np.ndarray:
 
     At least :data:`clmfit.io.spectra_csv.MIN_FREQUENCIES` (the spectra CSV's readers need
     them), at most :data:`clmfit.soil.solver.MAX_FREQUENCIES`.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit soil``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies [Hz].
     """
     lo, hi = FREQ_LIMITS_HZ
     for name in ("fmin", "fmax"):
@@ -261,6 +293,18 @@ class _SoilProgress:
 
 
 def run(args) -> int:
+    """Run ``clmfit soil`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit soil``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     check_outputs(args, {"output": "-o", "transfer": "--transfer"},
                   inputs=[args.profile] if args.profile else [])
     distances = transfer_request(args)
@@ -284,6 +328,18 @@ def run(args) -> int:
 def with_writing(cost, rows: int):
     """``cost`` with the writing of a transfer CSV of ``rows`` rows added (its time and its
     table's memory, which the computation's peak has released by then).
+
+    Parameters
+    ----------
+    cost : CostEstimate
+        The estimate of the computation.
+    rows : int
+        Rows of the transfer CSV.
+
+    Returns
+    -------
+    CostEstimate
+        A copy with the writing added.
     """
     return dataclasses.replace(cost, seconds=cost.seconds + WRITE_ROW_S * rows,
                                memory_bytes=max(cost.memory_bytes, WRITE_ROW_BYTES * rows
@@ -291,7 +347,18 @@ def with_writing(cost, rows: int):
 
 
 def geometry_from_args(args) -> Foundations:
-    """The validated foundations of the options (footprint, model, receiver, row)."""
+    """The validated foundations of the options (footprint, model, receiver, row).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit soil``.
+
+    Returns
+    -------
+    Foundations
+        The foundations.
+    """
     check_length("track_pitch", args.spacing, "--spacing")  # a track's: 60 (cm) is refused
     geometry = foundations_from_args(args, args.spacing, args.n, args.patch_x, args.patch_y,
                                      GEOMETRY_OPTIONS)
@@ -304,6 +371,16 @@ def geometry_from_args(args) -> Foundations:
 def transfer_request(args):
     """The distances of ``--distances`` when ``--transfer`` is given (None otherwise);
     InputError for an incomplete request or none at all.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit soil``.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        The distances [m].
     """
     if args.output is None and args.transfer is None:
         raise InputError("nothing to write: give -o SPECTRA.csv, --transfer TRANSFER.csv "
@@ -331,7 +408,23 @@ def transfer_request(args):
 
 
 def run_transfer(args, profile, geometry, freq, distances, cost) -> None:
-    """Compute the transfer functions and write them (``--transfer``)."""
+    """Compute the transfer functions and write them (``--transfer``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit soil``.
+    profile : SoilProfile
+        The soil (a homogeneous half-space).
+    geometry : Foundations
+        The foundations (flexible).
+    freq : numpy.ndarray
+        The frequencies [Hz].
+    distances : numpy.ndarray
+        Lateral distances of the receivers [m].
+    cost : CostEstimate
+        The estimate, checked already (printed when long).
+    """
     if cost.seconds > NOTICE_SECONDS and not args.quiet:
         print(f"clmfit soil: the transfer functions will take ~{cost.seconds:.2g} s",
               file=sys.stderr)
@@ -349,7 +442,19 @@ def run_transfer(args, profile, geometry, freq, distances, cost) -> None:
 
 
 def run_spectra(args, profile, geometry, freq) -> None:
-    """Compute the foundation spectra and write them (``-o``)."""
+    """Compute the foundation spectra and write them (``-o``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit soil``.
+    profile : SoilProfile
+        The soil.
+    geometry : Foundations
+        The foundations.
+    freq : numpy.ndarray
+        The frequencies [Hz].
+    """
     cost = check_cost(estimate_soil_cost(profile, geometry, freq))
     if cost.seconds > NOTICE_SECONDS and not args.quiet:
         print(f"clmfit soil: this run will take {cost.describe()}", file=sys.stderr)

@@ -26,6 +26,13 @@ examples:
 
 
 def add_args(p):
+    """Add the options of ``clmfit train`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit train``.
+    """
     p.add_argument("dataset", help="training dataset CSV")
     p.add_argument("-o", "--output", required=True, help="weights JSON to write")
     p.add_argument("--hidden", type=int, default=20, help="hidden units per network "
@@ -63,7 +70,13 @@ MAX_SECONDS = 24 * 3600.0
 
 
 def check_args(args) -> None:
-    """Every option and output of ``train``, before any work (:class:`InputError`)."""
+    """Every option and output of ``train``, before any work (:class:`InputError`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit train``.
+    """
     from clmfit.cli._output import check_folder_output, check_outputs
 
     for dest, option in (("hidden", "--hidden"), ("max_iter", "--max-iter"),
@@ -82,6 +95,18 @@ def check_args(args) -> None:
 
 
 def run(args) -> int:
+    """Run ``clmfit train`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit train``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     from clmfit import progress
     from clmfit.io.dataset_table import read_dataset
     from clmfit.surrogate.training import (
@@ -180,7 +205,22 @@ def _percent(value: float) -> str:
 
 
 def summary_table(title: str, errors: dict, model=None) -> str:
-    """Median, 95th percentile and maximum relative error per parameter, as text."""
+    """Median, 95th percentile and maximum relative error per parameter, as text.
+
+    Parameters
+    ----------
+    title : str
+        The first line's title (e.g. ``"validation"``).
+    errors : dict
+        The statistics of :func:`clmfit.surrogate.training.error_summary`.
+    model : Surrogate, optional
+        Adds each network's output scale and why.
+
+    Returns
+    -------
+    str
+        The table.
+    """
     from clmfit.model import PARAMETER_NAMES
     from clmfit.tables import in_table1_units, unit
 

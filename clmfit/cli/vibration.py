@@ -26,6 +26,13 @@ examples:
 
 
 def add_args(p):
+    """Add the options of ``clmfit vibration`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit vibration``.
+    """
     p.add_argument("--forces", required=True, metavar="CSV", help="forces CSV v1")
     p.add_argument("--transfer", required=True, metavar="CSV", help="transfer CSV v1")
     p.add_argument("--receivers", metavar="X:Y,..",
@@ -40,7 +47,18 @@ def add_args(p):
 
 
 def parse_receivers(text: str):
-    """``"X:Y,X:Y"`` → [(x, y), …] [m]."""
+    """``"X:Y,X:Y"`` → [(x, y), …] [m].
+
+    Parameters
+    ----------
+    text : str
+        The ``--receivers`` value.
+
+    Returns
+    -------
+    list of (float, float)
+        x along the track and y from its axis [m].
+    """
     out = []
     for item in text.split(","):
         x, sep, y = item.partition(":")
@@ -55,6 +73,18 @@ def parse_receivers(text: str):
 
 
 def run(args) -> int:
+    """Run ``clmfit vibration`` with the parsed options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit vibration``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
+    """
     check_outputs(args, {"output": "-o", "spectra": "--spectra", "json": "--json",
                          "plot": "--plot"}, figures=("plot",),
                   inputs=[args.forces, args.transfer])

@@ -69,6 +69,14 @@ class PropertyRange:
         return above and below
 
     def interval(self) -> str:
+        """The range in interval notation, for messages.
+
+        Returns
+        -------
+        str
+            E.g. ``[0, 0.495]`` or ``(0, inf)``: brackets for closed ends, parentheses for open
+            ones.
+        """
         left = "(" if self.lo_open else "["
         right = ")" if self.hi_open else "]"
         return f"{left}{self.lo:g}, {self.hi:g}{right}"
