@@ -20,6 +20,15 @@ from clmfit.track.receptance import track_receptance
 
 
 def compare(path, track):
+    """Print the fits, the deviation table and the sensitivity to n of one spectra file.
+
+    Parameters
+    ----------
+    path : str
+        The spectra CSV.
+    track : TrackParameters
+        The track the receptances are computed on.
+    """
     spectra = read_spectra(path)
     foundations, fits = foundations_from_spectra(spectra)
     freq = np.arange(max(1.0, spectra.freq_hz[0]), min(300.0, spectra.freq_hz[-1]) + 1e-9)
@@ -59,6 +68,13 @@ def compare(path, track):
 
 
 def main(paths):
+    """Print the comparison of every spectra file on the default track.
+
+    Parameters
+    ----------
+    paths : sequence of str
+        The spectra CSVs.
+    """
     track = TrackParameters()
     for path in paths:
         compare(path, track)

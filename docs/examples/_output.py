@@ -1,5 +1,6 @@
 """The output folder of an example script: its first argument, else a fresh temporary folder
-(never the current folder, whose files an example would overwrite). Printed either way."""
+(never the current folder, whose files an example would overwrite). Printed either way.
+"""
 
 import sys
 import tempfile
