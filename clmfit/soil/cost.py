@@ -79,7 +79,13 @@ class CostEstimate:
     table_seconds: float = 0.0
 
     def describe(self) -> str:
-        """One phrase: time, memory and why, e.g. ``~2.3 s, ~0.1 GiB (k up to 32 1/m …)``."""
+        """One phrase: time, memory and why, e.g. ``~2.3 s, ~0.1 GiB (k up to 32 1/m …)``.
+
+        Returns
+        -------
+        str
+            The phrase.
+        """
         return (f"{_duration(self.seconds)}, ~{self.memory_bytes / 2**30:.2g} GiB "
                 f"({self.nodes:.3g} quadrature nodes, a table of {self.table_rows:.3g} rows; "
                 f"wavenumbers up to {self.k_max:.3g} 1/m, set by {self.driver})")
@@ -188,6 +194,11 @@ def cost_terms(nodes, rows, phi_mean, phi_max, receivers, layers) -> dict:
         n + 1.
     layers : int
         Layers over the half-space.
+
+    Returns
+    -------
+    dict of str to float
+        Each term's time [s].
     """
     rows = rows + TABLE_MARGIN
     units = rows * phi_mean
@@ -217,6 +228,11 @@ def check_cost(cost: CostEstimate, max_seconds: float = MAX_SECONDS,
         Longest accepted estimated run time [s].
     max_memory_bytes : float
         Largest accepted estimated memory [bytes].
+
+    Returns
+    -------
+    CostEstimate
+        ``cost``.
     """
     if not (cost.seconds <= max_seconds and cost.memory_bytes <= max_memory_bytes):
         raise InputError(
@@ -253,6 +269,11 @@ def estimate_footprint_cost(profile: SoilProfile, geometry: FoundationGeometry, 
     ----------
     profile, geometry, freq_hz, settings
         As :func:`estimate_cost`.
+
+    Returns
+    -------
+    CostEstimate
+        Time [s], memory [bytes] and the quadrature's size (all zero for the flexible mean model).
     """
     from dataclasses import replace
 
@@ -308,6 +329,11 @@ def estimate_soil_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_
     ----------
     profile, geometry, freq_hz, settings
         As :func:`estimate_cost`.
+
+    Returns
+    -------
+    CostEstimate
+        Time [s], memory [bytes] and what drives them.
     """
     base = estimate_cost(profile, geometry, freq_hz, settings)
     extra = estimate_footprint_cost(profile, geometry, freq_hz, settings)

@@ -73,6 +73,11 @@ def spread_ratio(slope: str, option: str = "--spread-slope") -> float:
         The slope, two positive numbers separated by a colon.
     option : str
         How the user wrote the parameter, for the message.
+
+    Returns
+    -------
+    float
+        H/V [-].
     """
     parts = str(slope).split(":")
     try:
@@ -102,6 +107,11 @@ def make_footprint(name: str = "rail-seat", patch_x_m: float | None = None,
         The spread's slope V:H (``ballast-spread`` only; default 2:1).
     names : dict, optional
         How the user wrote each parameter (``{"footprint": "--footprint"}``), for messages.
+
+    Returns
+    -------
+    Footprint
+        The footprint's name, sides [m], rails and description.
 
     Raises
     ------

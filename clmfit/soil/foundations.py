@@ -60,6 +60,11 @@ class Foundations(FoundationGeometry):
             Where the geometry comes from, put before each message (none when empty).
         names : dict, optional
             How the user wrote each field (``{"foundation": "--foundation"}``).
+
+        Returns
+        -------
+        Foundations
+            ``self``.
         """
         super().validate(source, names)
         names = names or {}
@@ -78,7 +83,13 @@ class Foundations(FoundationGeometry):
         return self
 
     def metadata(self) -> dict:
-        """The geometry and the foundation model as header strings of the spectra CSV."""
+        """The geometry and the foundation model as header strings of the spectra CSV.
+
+        Returns
+        -------
+        dict of str to str
+            The header keys and values.
+        """
         meta = super().metadata()
         meta.update(load=self.load_description(), foundation=self.foundation,
                     footprint=self.footprint, receiver=self.receiver, rails=str(int(self.rails)),
@@ -86,7 +97,13 @@ class Foundations(FoundationGeometry):
         return meta
 
     def load_description(self) -> str:
-        """What X_j is, in words (the header's ``load``)."""
+        """What X_j is, in words (the header's ``load``).
+
+        Returns
+        -------
+        str
+            The description.
+        """
         per = "" if self.rails == 1 else (f"; per newton on one of the {self.rails} rails, each "
                                           "carrying the same force")
         if self.foundation == "rigid" and self.welded:

@@ -65,6 +65,11 @@ def check_length(field: str, value, name: str, prefix: str = "") -> float:
     prefix : str
         Put before the message (``"soils.csv: line 3: "``).
 
+    Returns
+    -------
+    float
+        The length [m].
+
     Raises
     ------
     InputError
@@ -117,6 +122,11 @@ class FoundationGeometry:
             Where the geometry comes from, put before each message (none when empty).
         names : dict, optional
             How the user wrote each field (``{"n": "--n"}``); the field name by default.
+
+        Returns
+        -------
+        FoundationGeometry
+            ``self``.
         """
         names = names or {}
         prefix = f"{source}: " if source else ""
@@ -146,7 +156,13 @@ class FoundationGeometry:
         return self.n * self.spacing_m + self.patch_x_m + self.patch_y_m
 
     def metadata(self) -> dict:
-        """The geometry as header strings of the spectra CSV."""
+        """The geometry as header strings of the spectra CSV.
+
+        Returns
+        -------
+        dict of str to str
+            The header keys and values.
+        """
         return {
             "n": str(int(self.n)),
             "patch_x_m": f"{self.patch_x_m:g}",
@@ -161,6 +177,11 @@ def gauss_legendre(n: int):
 
     Golub–Welsch: the nodes are the eigenvalues of the Jacobi matrix of the Legendre
     recurrence, the weights twice the squared first components of its eigenvectors.
+
+    Returns
+    -------
+    t, w : numpy.ndarray, shape (n,)
+        Nodes and weights (read-only arrays).
     """
     j = np.arange(1.0, n)
     off = j / np.sqrt(4.0 * j * j - 1.0)
@@ -286,6 +307,11 @@ def shape_table(geometry: FoundationGeometry, k_max: float, refine: float = 1.0)
         Largest wavenumber needed [1/m].
     refine : float
         Divides the table step (1 = default accuracy, about 1e-6 relative).
+
+    Returns
+    -------
+    ShapeTable
+        The table (shared: do not modify).
     """
     return _shape_table(geometry.spacing_m, int(geometry.n), geometry.patch_x_m,
                         geometry.patch_y_m, table_range(k_max), float(refine))

@@ -169,6 +169,11 @@ def second_asymptote(ks2, kp2):
     ----------
     ks2, kp2 : array_like
         k_s² and k_p² of the top layer [1/m²].
+
+    Returns
+    -------
+    numpy.ndarray
+        c₂k_s² [1/m²], shaped like ``ks2``.
     """
     s, p = ks2, kp2
     return (1.5 * p * p - 2.0 * p * s + 1.5 * s * s) / (2.0 * (s - p))
@@ -183,6 +188,11 @@ def asymptote(profile: SoilProfile, omega) -> np.ndarray:
         The soil.
     omega : array_like
         Circular frequencies [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf,)
+        c [m²/N].
     """
     top = profile.layers[0]
     factor = profile.loss_factors(omega)[0]
@@ -198,6 +208,11 @@ def materials(profile: SoilProfile, omega) -> list:
         The soil.
     omega : numpy.ndarray
         Circular frequencies [rad/s], any shape; the results have that shape.
+
+    Returns
+    -------
+    list of tuple of numpy.ndarray
+        One (G* [Pa], k_s² [1/m²], k_p² [1/m²]) per layer.
     """
     omega = np.asarray(omega, dtype=float)
     factors = profile.loss_factors(omega.ravel())

@@ -101,6 +101,11 @@ class Layer:
             Warn (ClmfitWarning) for values outside the typical range of soils, and for a
             layer thicker than :data:`THICK_LAYER_M` (a thickness in cm or mm, most likely).
 
+        Returns
+        -------
+        Layer
+            ``self``.
+
         Raises
         ------
         InputError
@@ -185,6 +190,11 @@ class SoilProfile:
         warn : bool
             Warn for properties outside the typical range of soils (see
             :func:`clmfit.soil.properties.check_property`).
+
+        Returns
+        -------
+        SoilProfile
+            ``self``.
         """
         if self.damping not in DAMPING_MODELS:
             raise InputError(f"{source}: damping model {self.damping!r}, expected one of "
@@ -217,6 +227,11 @@ class SoilProfile:
         ----------
         omega : array_like, shape (nf,)
             Circular frequencies [rad/s].
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (n_layers, nf)
+            E*/E [-].
         """
         w = np.asarray(omega, dtype=float)
         if self.damping == "stiffness":
@@ -224,7 +239,13 @@ class SoilProfile:
         return np.array([np.full(w.shape, 1.0 + 2j * layer.xi) for layer in self.layers])
 
     def metadata(self) -> dict:
-        """The profile as header strings of the spectra CSV."""
+        """The profile as header strings of the spectra CSV.
+
+        Returns
+        -------
+        dict of str to str
+            The header keys and values.
+        """
         damp = "beta_s" if self.damping == "stiffness" else "xi"
         rows = []
         for layer in self.layers:

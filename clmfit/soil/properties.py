@@ -168,6 +168,11 @@ def check_property(field: str, value, where: str = "", name: str | None = None,
         Warn outside the typical range (False where the value was checked once already, e.g.
         inside the solver).
 
+    Returns
+    -------
+    float
+        The value [SI].
+
     Raises
     ------
     InputError
@@ -238,6 +243,11 @@ def validate_soils(soils, source: str = "soil") -> np.ndarray:
         Columns E [Pa], ρ [kg/m³], ν [-], β [s].
     source : str
         Named in error messages.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 4)
+        E [Pa], ρ [kg/m³], ν [-], β [s].
 
     Raises
     ------

@@ -89,6 +89,11 @@ def integrate_panels(fun, lo, hi, owner, n_integrals, scale, tol, max_levels=60,
     max_evaluations : int, optional
         Most integrand evaluations in total (run time); unbounded when None.
 
+    Returns
+    -------
+    AdaptiveResult
+        The integrals, their error estimates, the panels, evaluations and levels used.
+
     Raises
     ------
     SolverError

@@ -86,6 +86,11 @@ def radial_table(profile, omega, k_end, rho_max: float, scale_m: float, tol: flo
         Width of the initial panels in periods 2π/ρ_max of J₀.
     points : int
         Table nodes per shear wavelength.
+
+    Returns
+    -------
+    RadialTable
+        The asymptote's terms, the spline of the remainder and the evaluations used.
     """
     from clmfit.soil.kernel import materials
     from clmfit.soil.solver import REFINE_BUDGET, initial_panels, remainder_terms

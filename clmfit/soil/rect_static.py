@@ -90,6 +90,11 @@ def point_mean_inverse_distance(X, Y, a: float, b: float) -> np.ndarray:
         Offsets of the point from the rectangle's centre [m].
     a, b : float
         The rectangle's sides along x and y [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        The mean [1/m], shaped like ``X`` and ``Y`` broadcast.
     """
     X, Y = np.broadcast_arrays(np.asarray(X, dtype=float), np.asarray(Y, dtype=float))
     total = (_f(X + a / 2, Y + b / 2) - _f(X - a / 2, Y + b / 2) - _f(X + a / 2, Y - b / 2)

@@ -134,6 +134,11 @@ def row_sums(meshes, weights, deltas, grid: RowGrid, smooth_grid) -> np.ndarray:
         The coarse offsets and the interpolation.
     smooth_grid : numpy.ndarray, shape (nf, n, 2mx + 3, my + 3)
         g_s at ``grid.rho`` [m/N].
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, n)
+        The part at j = 1…n [m/N].
     """
     fine = meshes[-1]
     combined = np.zeros((deltas[0].shape[0], 2 * fine.mx - 1, fine.my), dtype=complex)
@@ -162,6 +167,11 @@ def centre_correction(lat: Lattice, a: float, b: float, c, smooth_centre, smooth
         As in :func:`rigid_correction`.
     x : numpy.ndarray, shape (n + 1,)
         Positions of the foundations [m].
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, n + 1)
+        The correction [m/N].
     """
     mx = lat.mx
     static_pt = point_mean_inverse_distance(x, 0.0, a, b)

@@ -89,7 +89,13 @@ class QuadratureSettings:
     chunk: int = 10
 
     def doubled(self) -> QuadratureSettings:
-        """Twice the resolution everywhere: tolerance/4, range ×2, panels and table step /2."""
+        """Twice the resolution everywhere: tolerance/4, range ×2, panels and table step /2.
+
+        Returns
+        -------
+        QuadratureSettings
+            The finer settings.
+        """
         return QuadratureSettings(self.tol / 4, self.k_end_factor * 2, self.panel_periods / 2,
                                   self.table_refine * 2, self.chunk)
 

@@ -35,6 +35,11 @@ def richardson(values, orders=RICHARDSON_ORDERS):
         The results on the successively halved meshes (one more than ``orders``).
     orders : sequence of float
         The orders of the leading error terms.
+
+    Returns
+    -------
+    numpy.ndarray
+        The extrapolated value, shaped like one of ``values``.
     """
     values = list(values)
     for p in orders[:len(values) - 1]:
@@ -52,6 +57,11 @@ def mesh_shape(a: float, b: float, cells: int = DEFAULT_CELLS) -> tuple[int, int
         Footprint sides along and across the track [m].
     cells : int
         About how many sub-patches.
+
+    Returns
+    -------
+    tuple of int
+        (M_x, M_y).
     """
     h = math.sqrt(a * b / cells)
     return (max(2, 2 * round(a / (2 * h))), max(2, 2 * round(b / (2 * h))))
@@ -104,6 +114,11 @@ def lattice(a: float, b: float, mx: int, my: int, spacing: float, n: int) -> Lat
         Pitch of the row [m].
     n : int
         Foundations each side.
+
+    Returns
+    -------
+    Lattice
+        The sub-patch centres and the offsets between them (shared: do not modify).
     """
     hx, hy = a / mx, b / my
     i = np.arange(mx)[:, None] * hx
@@ -217,6 +232,11 @@ def row_grid(a: float, b: float, mx: int, my: int, refine: int, spacing: float,
         Pitch [m].
     n : int
         Foundations each side.
+
+    Returns
+    -------
+    RowGrid
+        The distances and weights (shared: do not modify).
     """
     hx, hy = a / mx, b / my
     ic = np.arange(-(mx + 1), mx + 2) * hx

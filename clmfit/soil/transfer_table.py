@@ -70,6 +70,13 @@ def radial_grid(r_lo: float, r_hi: float, h: float):
         Smallest and largest distance to be read, 0 < r_lo ≤ r_hi [m].
     h : float
         Step of the uniform part [m].
+
+    Returns
+    -------
+    nodes : numpy.ndarray
+        The nodes [m].
+    head : int
+        Nodes before the uniform part.
     """
     half = STENCIL // 2 + 1
     q = 1.0 + 1.0 / HEAD_RATIO
@@ -103,6 +110,11 @@ def tabulated_patch_mean(terms: FieldTerms, x, y, a, b, progress=None) -> np.nda
         Patch sides [m].
     progress : callable, optional
         Called with the number of frequencies done.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, nd, nx)
+        The patch means [m/N].
     """
     k = np.abs(terms.kR)
     h = 2 * np.pi / (POINTS_PER_WAVELENGTH * float(k.max()))

@@ -84,6 +84,11 @@ def welded_correction(a, b, mx, my, spacing, n, c, table) -> np.ndarray:
         (1 − ν)/G* [m²/N].
     table : callable
         The smooth field g_s(ρ), shape (nf, *ρ.shape) (:class:`clmfit.soil.radial.RadialTable`).
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, n + 1)
+        The correction [m/N].
     """
     rho, static, direct, mirror, cx = welded_lattice(a, b, mx, my, spacing, n)
     D = (c[:, None, None, None] * static[None] / (2 * np.pi) + table(rho)).reshape(c.size, -1)
