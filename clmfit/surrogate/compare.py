@@ -65,6 +65,12 @@ def compare(model, soil=TABLE1_SOIL, settings=None, spectra_fn=None) -> Comparis
         Geometry and band; by default those recorded in the weights (else ``clmfit soil``'s).
     spectra_fn : callable, optional
         ``spectra_fn(soil, settings) -> Spectra`` (default the soil solver).
+
+    Returns
+    -------
+    Comparison
+        The soil, the direct and the networks' parameters [SI], the fit's status and the dataset
+        rows.
     """
     from clmfit.surrogate.sweep import (
         SweepSettings,

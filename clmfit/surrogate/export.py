@@ -18,7 +18,13 @@ from clmfit.surrogate.predictor import INPUT_NAMES, Surrogate
 
 
 def exported_names() -> list:
-    """Names of the files :func:`export_matrices` writes in its folder."""
+    """Names of the files :func:`export_matrices` writes in its folder.
+
+    Returns
+    -------
+    list of str
+        The file names.
+    """
     return [f"W{i}_{p}.csv" for p in PARAMETER_NAMES for i in (1, 2)] + ["matrices.md"]
 
 

@@ -34,6 +34,11 @@ def quality_table(soils, misfit) -> dict:
         E [Pa], ρ [kg/m³], ν [-], β [s].
     misfit : array_like, shape (n, 2)
         Relative RMS misfit of P1 and P2 of each direct fit [-].
+
+    Returns
+    -------
+    dict
+        ``soils`` and ``rel_rms`` as lists of rows, rounded to :data:`DIGITS` digits.
     """
     def short(a):
         return [[float(f"{v:.{DIGITS}g}") for v in row] for row in np.asarray(a, float)]
@@ -100,6 +105,11 @@ def expected_misfit(table, soils, k: int = NEIGHBOURS) -> np.ndarray:
         E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
     k : int
         Nearest neighbours averaged (default :data:`NEIGHBOURS`).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 2)
+        Expected relative RMS misfits of P1 and P2 [-].
     """
     from scipy.spatial import cKDTree
 

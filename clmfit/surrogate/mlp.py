@@ -45,6 +45,11 @@ def single_threaded_blas():
 
     The matrices here are tiny; a multi-threaded BLAS only spins, and on a busy machine it makes
     the L-BFGS steps an order of magnitude slower.
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        The limit (a no-op without threadpoolctl).
     """
     try:
         from threadpoolctl import threadpool_limits
@@ -105,7 +110,13 @@ class Network:
         return self.W1.shape[1]
 
     def flat(self) -> np.ndarray:
-        """All weights as one vector (W1 row by row, then W2)."""
+        """All weights as one vector (W1 row by row, then W2).
+
+        Returns
+        -------
+        numpy.ndarray
+            The weights.
+        """
         return np.concatenate([self.W1.ravel(), self.W2])
 
     @classmethod

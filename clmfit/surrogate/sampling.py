@@ -55,11 +55,23 @@ class SoilRanges:
     beta_s: tuple = (1e-4, 1.3e-3)
 
     def as_array(self) -> np.ndarray:
-        """(4, 2) array of [low, high] per input, ordered as :data:`INPUT_NAMES`."""
+        """(4, 2) array of [low, high] per input, ordered as :data:`INPUT_NAMES`.
+
+        Returns
+        -------
+        numpy.ndarray, shape (4, 2)
+            The ranges [SI].
+        """
         return np.array([getattr(self, k) for k in INPUT_NAMES], dtype=float)
 
     def as_dict(self) -> dict:
-        """{input: [low, high]}."""
+        """{input: [low, high]}.
+
+        Returns
+        -------
+        dict of str to list of float
+            The ranges [SI].
+        """
         return {k: [float(v) for v in getattr(self, k)] for k in INPUT_NAMES}
 
     def validate(self) -> SoilRanges:
@@ -67,6 +79,11 @@ class SoilRanges:
 
         Each end goes through :func:`clmfit.soil.properties.check_property` (refused outside
         the physical range, with the likely unit slip; a warning outside the typical range).
+
+        Returns
+        -------
+        SoilRanges
+            ``self``.
         """
         for name, (lo, hi) in zip(INPUT_NAMES, self.as_array(), strict=True):
             where = f"{RANGE_OPTIONS[name]} {lo:g} {hi:g}"

@@ -94,7 +94,13 @@ class Sensitivity:
         return sensitivity_figure(self, fig, title)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict {parameter: {input: {over_range, share, elasticity}}}."""
+        """JSON-ready dict {parameter: {input: {over_range, share, elasticity}}}.
+
+        Returns
+        -------
+        dict
+            The sensitivities.
+        """
         return {
             p: {s: {"over_range": float(self.over_range[i, k]), "share": float(self.share[i, k]),
                     "elasticity": float(self.elasticity[i, k])}
@@ -113,6 +119,11 @@ def sensitivity(model: Surrogate, n_soils: int = 2000, seed: int = 0) -> Sensiti
         Soils in the Latin-hypercube sample of the training range.
     seed : int
         Seed of the sample.
+
+    Returns
+    -------
+    Sensitivity
+        The sensitivities.
     """
     from clmfit.surrogate.sampling import qmc_engine
 

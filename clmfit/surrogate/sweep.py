@@ -54,6 +54,11 @@ class SweepSettings:
     def as_dict(self) -> dict:
         """JSON-ready dict (without ``foundation`` when it is today's default model, so that
         such settings read as they did before it).
+
+        Returns
+        -------
+        dict
+            The settings.
         """
         from clmfit.surrogate.geometry import MODEL_DEFAULTS
 
@@ -68,6 +73,11 @@ class SweepSettings:
 
         ``fmin_hz`` (if given) and ``fmax_hz`` must be finite, 0 <= fmin < fmax, and the band
         must hold at least :data:`clmfit.fit.MIN_BAND_FREQUENCIES` of ``freq_hz``.
+
+        Returns
+        -------
+        SweepSettings
+            ``self``.
         """
         fmin, fmax = self.fmin_hz, self.fmax_hz
         for option, v in (("--fit-fmin", fmin), ("--fit-fmax", fmax)):
@@ -134,6 +144,11 @@ def soil_spectra(soil, settings: SweepSettings):
     soil : sequence of 4 floats
         E [Pa], ρ [kg/m³], ν [-], β [s].
     settings : SweepSettings
+
+    Returns
+    -------
+    Spectra
+        The spectra X_j(ω) [m/N].
     """
     from clmfit.soil import FoundationGeometry, SoilProfile, foundation_spectra
     from clmfit.soil.foundations import Foundations
@@ -188,6 +203,11 @@ def solver_header() -> dict:
     ``method`` and ``constraints`` must match for a sweep to resume; ``versions`` (of clmfit,
     cvxpy, Clarabel, NumPy, SciPy) are compared too, but a difference only warns: a solver
     update changes the answers at the solver's tolerance, not the problem solved.
+
+    Returns
+    -------
+    dict
+        The solver's name, version and settings.
     """
     from importlib import metadata
 

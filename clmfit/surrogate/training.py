@@ -72,6 +72,13 @@ def choose_output_scales(values) -> tuple[np.ndarray, np.ndarray, list]:
     ----------
     values : array_like, shape (n, 5)
         The parameters of the training soils [SI].
+
+    Returns
+    -------
+    offsets, scales : numpy.ndarray, shape (5,)
+        Offset and scale of each output [SI].
+    reasons : list of str
+        Why each scale was chosen.
     """
     Y = np.asarray(values, dtype=float)
     offsets, scales, reasons = np.zeros(5), np.zeros(5), []
@@ -209,6 +216,11 @@ def estimate_seconds(soils, values, n_val: int, *, hidden: int, max_iter: int, r
         Soils held back for validation.
     hidden, max_iter, restarts, optimizer
         As :func:`train_surrogate`.
+
+    Returns
+    -------
+    float
+        The estimate [s].
     """
     import time
 
