@@ -117,6 +117,11 @@ def random_profile(name: str, length: float, seed: int = 0, wavelengths=(1.0, 50
         Sampling step [m].
     n_waves : int
         Number of cosines.
+
+    Returns
+    -------
+    Irregularity
+        Positions [m] and heights [m] of the profile, with its name and seed.
     """
     if name not in GERMAN_PSD:
         raise InputError(

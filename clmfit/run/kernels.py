@@ -46,7 +46,13 @@ COMPILE_S = 40
 
 
 def available() -> bool:
-    """True when the compiled stepping can run (numba is installed)."""
+    """True when the compiled stepping can run (numba is installed).
+
+    Returns
+    -------
+    bool
+        Whether numba is installed.
+    """
     return importlib.util.find_spec("numba") is not None
 
 

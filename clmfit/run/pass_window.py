@@ -167,6 +167,11 @@ def pass_layout(spacing: float, clearance_m: float, span_m: float, margin_m: flo
     n_sleepers : int, optional
         The track as given; by default the fewest that fit.
 
+    Returns
+    -------
+    PassLayout
+        Sleepers, start and end of the run [m], the window, the margin and the sleepers needed.
+
     Raises
     ------
     InputError

@@ -119,6 +119,11 @@ def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float
         The extended chain (``clmfit calibrate --extended``), needed for ``clm-extended``.
     extended_origin : str
         Where it comes from.
+
+    Returns
+    -------
+    list of RunCase
+        One per foundation and soil.
     """
     from clmfit.track.soil_scaling import factor_for_ratio, scale_soil
 

@@ -332,6 +332,11 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     dt_fmax_hz : float
         Highest frequency the default time step resolves [Hz] (default :data:`FMAX_HZ`).
 
+    Returns
+    -------
+    RunPlan
+        The cases, their assembled tracks, the vehicle, contact, speed, time step and windows.
+
     Raises
     ------
     InputError
@@ -410,6 +415,11 @@ def run_case(plan: RunPlan, k: int, irregularity=None, progress=None) -> Simulat
         Rail-top height r(x) [m], positive up.
     progress : callable, optional
         Called with the number of steps done since the last call.
+
+    Returns
+    -------
+    SimulationResult
+        The run's histories and maxima.
 
     Raises
     ------

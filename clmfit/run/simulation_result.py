@@ -168,7 +168,13 @@ class SimulationResult:
         return max(self.max_wheel_deflection, self.max_rail_deflection) / self.static_deflection
 
     def summary(self) -> dict:
-        """The figures a report or a JSON file needs (SI; deflections positive down)."""
+        """The figures a report or a JSON file needs (SI; deflections positive down).
+
+        Returns
+        -------
+        dict
+            The maxima, static values and settings.
+        """
         return {
             "foundation": self.foundation,
             "speed_m_s": self.speed,

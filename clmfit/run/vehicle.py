@@ -119,7 +119,13 @@ class VehicleParameters:
         return self
 
     def as_dict(self) -> dict:
-        """The parameters as a plain dict (SI)."""
+        """The parameters as a plain dict (SI).
+
+        Returns
+        -------
+        dict
+            The fields.
+        """
         return asdict(self)
 
     @property
@@ -145,13 +151,24 @@ class VehicleParameters:
         return m, chain(self.d_1, self.d_2), chain(self.k_1, self.k_2)
 
     def gravity_forces(self) -> np.ndarray:
-        """Weights of (car body, bogie frame, wheelset) on one rail [N], positive down."""
+        """Weights of (car body, bogie frame, wheelset) on one rail [N], positive down.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,)
+            The weights [N].
+        """
         return RAIL_SHARE * GRAVITY * np.array([self.m_c, self.m_b, self.m_w])
 
     def static_offsets(self) -> np.ndarray:
         """Static (z_c, z_b, z_w) relative to the wheelset, z_w = 0 [m], positive down.
 
         The secondary suspension carries the car body, the primary carries body and frame.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,)
+            The offsets [m].
         """
         dz_cb = GRAVITY * self.m_c / self.k_2
         dz_bw = GRAVITY * (self.m_c + self.m_b) / self.k_1
@@ -166,6 +183,11 @@ def load_vehicle(path=None) -> VehicleParameters:
     path : str or os.PathLike, optional
         JSON object with every key of :data:`REQUIRED_KEYS` (per axle, SI) and optionally
         ``wheel_radius`` and ``rail_radius`` [m].
+
+    Returns
+    -------
+    VehicleParameters
+        The vehicle.
 
     Raises
     ------

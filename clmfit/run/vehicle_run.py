@@ -52,7 +52,13 @@ class RunComparison:
     history_difference_rel: float
 
     def as_dict(self) -> dict:
-        """The row as the JSON summary writes it (SI)."""
+        """The row as the JSON summary writes it (SI).
+
+        Returns
+        -------
+        dict
+            The fields.
+        """
         return dict(self.__dict__)
 
     def __str__(self) -> str:
@@ -134,6 +140,11 @@ class VehicleRun:
     def header_lines(self) -> list[str]:
         """The time step, the track (and the train, the soil-force window), as ``clmfit
         simulate`` prints them first.
+
+        Returns
+        -------
+        list of str
+            The lines.
         """
         plan, top = self.plan, self.plan.modes
         train = self.train
@@ -293,6 +304,11 @@ class VehicleRun:
         """The JSON summary of ``clmfit simulate --json`` (SI, deflections positive down; with
         a train its layout and, per case, the largest contact force over all axles,
         ``max_contact_force_all_axles_n`` at ``max_contact_force_axle``, 1 the lead).
+
+        Returns
+        -------
+        dict
+            The summary.
         """
         from clmfit.io.simulation_files import simulation_summary
 
@@ -390,6 +406,11 @@ def run_vehicle(track, cases, *, irregularity=None, seed: int = 0, progress=None
     **options
         Passed to :func:`clmfit.run.runs.plan_runs` (vehicle, sizes, speed, time step, Hertz
         constant, frames).
+
+    Returns
+    -------
+    VehicleRun
+        The plan, the results of every case, the comparison and the wall time.
 
     Raises
     ------
