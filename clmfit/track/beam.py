@@ -161,6 +161,11 @@ def continuous_beam_receptance(EI: float, mass_per_length: float, support, omega
         Support stiffness per metre s(ω) [N/m²], complex.
     omega : array_like, shape (nf,)
         Circular frequency [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        α(ω) [m/N], shaped like ``omega``.
     """
     w = np.asarray(omega, dtype=float)
     k4 = (mass_per_length * w**2 - np.asarray(support, dtype=complex)) / EI

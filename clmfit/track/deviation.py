@@ -59,7 +59,13 @@ class DeviationSummary:
     rows: tuple
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready form."""
+        """Plain JSON-ready form.
+
+        Returns
+        -------
+        dict
+            The rows and bands.
+        """
         return {
             "reference": self.reference,
             "rows": [
@@ -75,7 +81,13 @@ class DeviationSummary:
         }
 
     def table(self) -> str:
-        """A plain-text table for a terminal."""
+        """A plain-text table for a terminal.
+
+        Returns
+        -------
+        str
+            The table.
+        """
         head = (f"{'foundation':<12} {'position':<8} {'band [Hz]':>11} {'rms err':>8} "
                 f"{'max err':>8} {'1st peak [Hz]':>13} {'ref peak [Hz]':>13}")
         lines = [f"deviation of |receptance| from {self.reference}", head]
@@ -98,6 +110,11 @@ def first_peak(freq_hz, magnitude) -> float:
         The frequency grid [Hz].
     magnitude : array_like, shape (nf,)
         A magnitude on that grid (e.g. |α| [m/N]).
+
+    Returns
+    -------
+    float
+        The frequency [Hz].
     """
     m = np.asarray(magnitude, dtype=float)
     inner = np.flatnonzero((m[1:-1] > m[:-2]) & (m[1:-1] >= m[2:])) + 1

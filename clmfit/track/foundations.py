@@ -278,6 +278,11 @@ def spectra_at(spectra: Spectra, freq_hz) -> np.ndarray:
         The soil spectra [m/N].
     freq_hz : array_like, shape (nf,)
         The frequencies wanted [Hz], within the spectra's range.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, 2n+1)
+        X_j [m/N].
     """
     f = np.asarray(freq_hz, dtype=float)
     fs = spectra.freq_hz

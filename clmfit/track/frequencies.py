@@ -32,6 +32,11 @@ def receptance_band(fmin_hz: float | None, fmax_hz: float | None, spectra=None,
         Soil spectra the band must lie in.
     to_spectra_fmax : bool
         Default the highest frequency to the spectra's highest, whatever it is.
+
+    Returns
+    -------
+    lo, hi : float
+        The band [Hz].
     """
     lo, hi = DEFAULT_FMIN_HZ, DEFAULT_FMAX_HZ
     if spectra is not None:
@@ -52,6 +57,11 @@ def frequency_count(fmin_hz: float, fmax_hz: float, df_hz: float = 1.0) -> float
         First and last frequency [Hz].
     df_hz : float
         The step [Hz] (default 1).
+
+    Returns
+    -------
+    float
+        The number of points.
     """
     steps = (fmax_hz - fmin_hz) / df_hz + 1e-9
     return float(math.floor(steps) + 1) if math.isfinite(steps) else math.inf

@@ -102,7 +102,13 @@ class TrackParameters:
         return self.rho_r * self.I_r
 
     def as_dict(self) -> dict:
-        """The parameters as a plain dict (SI)."""
+        """The parameters as a plain dict (SI).
+
+        Returns
+        -------
+        dict
+            The fields.
+        """
         return asdict(self)
 
     def validate(self, source: str = "track") -> TrackParameters:
@@ -168,6 +174,11 @@ def check_plausible(track, source: str = "track", ranges: dict | None = None):
     ranges : dict, optional
         Field → (lower, upper, unit); :data:`PLAUSIBLE_RANGES` by default.
 
+    Returns
+    -------
+    TrackParameters
+        ``track``.
+
     Raises
     ------
     InputError
@@ -216,6 +227,11 @@ def load_track(path=None, overrides: dict | None = None) -> TrackParameters:
         (``rail_model`` a string).
     overrides : dict, optional
         Further values, applied last.
+
+    Returns
+    -------
+    TrackParameters
+        The track.
 
     Raises
     ------

@@ -53,6 +53,11 @@ def receptance_cost(n_freq: int, n_theta: int | None, n_transfer: int, n_foundat
         Transfer receptances for sleepers −n..n.
     n_foundations, n_positions : int
         Foundations and load positions.
+
+    Returns
+    -------
+    seconds, memory : float
+        Time [s] and memory [bytes].
     """
     nt = TYPICAL_N_THETA if n_theta is None else n_theta
     nj = 2 * n_transfer + 1

@@ -57,6 +57,11 @@ def factor_for_ratio(params: CLMParameters, k_b: float, ratio: float) -> float:
         Ballast stiffness under one rail seat [N/m].
     ratio : float
         Wanted k_b / k_f [-], > 0 (the CLM paper: 0.3 stiff soil, 1.6 soft soil).
+
+    Returns
+    -------
+    float
+        s [-].
     """
     if not (ratio > 0 and math.isfinite(ratio)):
         raise InputError(f"--soil-ratio {ratio!r}: expected positive ratios k_b/k_f")

@@ -187,6 +187,11 @@ def rail_span_stiffness(track, omega, length: float) -> np.ndarray:
         Angular frequencies [rad/s].
     length : float
         Length of the span [m].
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, 4, 4)
+        The stiffness [N/m, N, N m].
     """
     if track.rail_model == "timoshenko":
         return span_stiffness(track.EI, track.mass_per_length, track.rotary_inertia,
