@@ -25,6 +25,11 @@ def soil_impedance(X, j, theta) -> np.ndarray:
         Foundation index of each column.
     theta : array_like, shape (nt,)
         Floquet phases [rad].
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, nt)
+        1/C [N/m].
     """
     C = np.asarray(X, dtype=complex) @ np.exp(1j * np.outer(j, theta))
     return 1.0 / C
@@ -61,6 +66,11 @@ def design(omega, theta, K: int, poles) -> np.ndarray:
         Neighbours coupled: the terms P_0 … P_K.
     poles : array_like of complex
         The poles a [rad/s], one of each complex pair (Im a > 0).
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf·nt, n)
+        The design matrix.
     """
     w, t = np.meshgrid(np.asarray(omega, dtype=float), np.asarray(theta, dtype=float),
                        indexing="ij")

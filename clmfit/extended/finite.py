@@ -45,6 +45,11 @@ def banded(y, n: int) -> np.ndarray:
         One quantity for k = 0…K (any unit).
     n : int
         Number of foundations (sleepers).
+
+    Returns
+    -------
+    numpy.ndarray, shape (K+1, n)
+        The matrix in the lower banded storage of :func:`scipy.linalg.eigvals_banded`.
     """
     y = np.asarray(y, dtype=float)[:n]  # pairs (j, j + k) exist for k < n only
     j = np.arange(n)

@@ -93,6 +93,11 @@ def term_basis(s, poles, mass: bool) -> np.ndarray:
         The poles a [rad/s].
     mass : bool
         Include the column s².
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, nterm)
+        The columns.
     """
     s = np.asarray(s, dtype=complex)
     head = [np.ones_like(s), s] + ([s**2] if mass else [])
@@ -108,6 +113,11 @@ def theta_factors(theta, K: int) -> np.ndarray:
         Phases [rad].
     K : int
         Neighbours coupled.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nt, K+1)
+        g_k(θ) [-].
     """
     t = np.asarray(theta, dtype=float)
     return np.column_stack([np.ones_like(t)] + [2 * (1 - np.cos(k * t)) for k in range(1, K + 1)])
@@ -291,7 +301,13 @@ class ExtendedCLM:
         return np.sum(self.terms(omega) * theta_factors(np.ravel(theta), self.K), axis=1)
 
     def as_dict(self) -> dict:
-        """Coefficients in SI, keyed by name, and the poles as {re, im} [rad/s]."""
+        """Coefficients in SI, keyed by name, and the poles as {re, im} [rad/s].
+
+        Returns
+        -------
+        dict
+            ``m_f``, ``poles`` and ``terms``.
+        """
         names = ["k", "d", *term_names(self.poles)]
         return {
             "m_f": self.m_f,

@@ -66,6 +66,11 @@ def cosine_coefficients(y) -> np.ndarray:
     ----------
     y : array_like, shape (m, K+1)
         The values of one quantity for k = 0…K (any unit), one row per case.
+
+    Returns
+    -------
+    numpy.ndarray, shape (m, K+1)
+        a_0 … a_K of each row.
     """
     y = np.atleast_2d(np.asarray(y, dtype=float))
     a = -2.0 * y
@@ -237,6 +242,11 @@ def check_frequencies(model: ExtendedCLM, band_rad_s) -> np.ndarray:
         The chain (SI).
     band_rad_s : array_like of float
         The band [rad/s] the sampled ω axis covers (widened by decades on each side).
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies [rad/s].
     """
     span = np.concatenate([np.ravel(band_rad_s), np.abs(model.poles)])
     lo, hi = span.min() / 10.0**DECADES, span.max() * 10.0**DECADES

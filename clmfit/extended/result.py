@@ -219,7 +219,13 @@ class ExtendedCalibrationResult:
         return f"{f.min():g}–{f.max():g} Hz" if f.size else "no frequencies"
 
     def rows(self) -> list[tuple[str, str]]:
-        """(label, text) lines of the summary."""
+        """(label, text) lines of the summary.
+
+        Returns
+        -------
+        list of (str, str)
+            The lines.
+        """
         c = self.best
         f = self.freq_hz
         return [
@@ -252,7 +258,13 @@ class ExtendedCalibrationResult:
         return f"; {lo}–{hi} Hz asked for, the spectra hold only the band above"
 
     def coefficient_lines(self) -> list[str]:
-        """The coefficients in engineering units: one line per P_k."""
+        """The coefficients in engineering units: one line per P_k.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         from clmfit.extended.model import term_names
 
         m = self.model
@@ -268,7 +280,13 @@ class ExtendedCalibrationResult:
         return lines
 
     def candidate_lines(self) -> list[str]:
-        """Every size tried, one line each."""
+        """Every size tried, one line each.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         lines = [f"  {'K':>3} {'order':>6} {'coeffs':>7} {'|P| rms':>9} {'|P| max':>9} "
                  f"{'track rms':>10} {'track max':>10} {'margin':>10}  solver"]
         for i, c in enumerate(self.candidates):

@@ -47,6 +47,11 @@ def point_receptances(track, omega, compliance, theta) -> dict:
         Foundation compliance C_f(θ, ω) [m/N] at the phases ``theta``.
     theta : numpy.ndarray, shape (nt,)
         The trapezoid rule's phases (:func:`phases`) [rad].
+
+    Returns
+    -------
+    dict of str to numpy.ndarray of complex
+        α [m/N] keyed ``sleeper`` and ``midspan``.
     """
     return {name: cell_response(track, omega, compliance, theta,
                                 frac * track.spacing)["load"].mean(axis=1)

@@ -63,6 +63,11 @@ def partial_fractions(s, poles) -> np.ndarray:
         Laplace variable s = iω [rad/s].
     poles : array_like of complex
         The poles a [rad/s], one of each pair.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, order)
+        φ_n(s).
     """
     s = np.asarray(s, dtype=complex)[:, None]
     cols = []
