@@ -58,6 +58,11 @@ def metadata_float(metadata: dict, key: str, name: str, default, positive: bool)
         Returned when the key is absent.
     positive : bool
         Refuse zero and negative values too (NaN and ±inf are always refused).
+
+    Returns
+    -------
+    float
+        The number.
     """
     if key not in metadata:
         return default
@@ -315,6 +320,11 @@ def number_array(name: str, rows, columns, expected: str) -> np.ndarray:
         The column names (a row must hold one field per column).
     expected : str
         What a row holds, in the message of a row of another width.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, len(columns))
+        The numbers.
     """
     for lineno, fields in rows:
         if len(fields) != len(columns):

@@ -266,6 +266,11 @@ def read_dataset(path) -> Dataset:
     path : str or os.PathLike
         The dataset CSV.
 
+    Returns
+    -------
+    Dataset
+        The soils, their parameters and status, with the header's settings.
+
     Raises
     ------
     InputError

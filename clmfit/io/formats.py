@@ -130,6 +130,11 @@ def register_format(name: str, description: str, suffixes, reader, writer=None, 
     ----------
     name, description, suffixes, reader, writer, sniff, kind, fallback, several
         The fields of :class:`Format` (``suffixes`` lower-cased).
+
+    Returns
+    -------
+    Format
+        The record.
     """
     fmt = Format(name, description, tuple(s.lower() for s in suffixes), reader, writer, sniff,
                  kind, fallback, several)
@@ -184,6 +189,11 @@ def find_format(path, name: str | None = None, kind: str | None = "spectra") -> 
         An explicit format name; it wins.
     kind : str or None
         Only formats of this kind compete (None: every format).
+
+    Returns
+    -------
+    Format
+        The format.
 
     Raises
     ------

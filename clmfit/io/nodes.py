@@ -66,6 +66,11 @@ class NodeTable:
             The node's label.
         where : str
             The file and line, for the message when a bare label is ambiguous (default none).
+
+        Returns
+        -------
+        float or None
+            x [m].
         """
         key = self.entry(instance, label, where)
         return None if key is None else self.x_m[key]

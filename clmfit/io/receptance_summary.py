@@ -25,6 +25,12 @@ def receptance_summary(track, parameters: dict, results, summary, provenance=Non
     summary : clmfit.track.deviation.DeviationSummary
     provenance : clmfit.provenance.Provenance, optional
         Where the sets come from and which are extrapolated (``provenance``).
+
+    Returns
+    -------
+    dict
+        The track, the foundations, the frequencies, notes, the deviation summary and the
+        provenance.
     """
     freq = results[0].freq_hz
     extra = {} if provenance is None else {"provenance": provenance.to_dict()}

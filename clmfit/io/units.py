@@ -126,6 +126,13 @@ def resolve_force(force_n, header_value, source: str) -> tuple[float, str]:
         The value of a ``force_N`` key in the file's header.
     source : str
         Name used in messages.
+
+    Returns
+    -------
+    force : float
+        The amplitude [N].
+    source : str
+        ``option``, ``header`` or ``default``.
     """
     if force_n is not None:
         f = float(force_n)
@@ -158,6 +165,11 @@ def per_newton(uz, force: float, source: str, lines=None) -> np.ndarray:
         Name used in the message.
     lines : array_like, optional
         Line of each value in the source, for the message.
+
+    Returns
+    -------
+    numpy.ndarray
+        X [m/N], shaped like ``uz``.
     """
     uz = np.asarray(uz, dtype=complex)
     with np.errstate(over="ignore", invalid="ignore"):
