@@ -50,7 +50,13 @@ class VibrationCost:
     n_out: int
 
     def describe(self) -> str:
-        """One phrase, e.g. ``~1.2 GiB and ~40 s (FFTs of 16777216 samples ...)``."""
+        """One phrase, e.g. ``~1.2 GiB and ~40 s (FFTs of 16777216 samples ...)``.
+
+        Returns
+        -------
+        str
+            The phrase.
+        """
         return (f"~{self.memory_bytes / 2**30:.3g} GiB and ~{self.seconds:.3g} s (FFTs of "
                 f"{self.n_fft} samples, {self.n_out} samples of velocity per receiver)")
 

@@ -58,6 +58,11 @@ def running_rms_max_mms(v, dt: float, window_s: float = RMS_WINDOW_S) -> np.ndar
         Time step [s].
     window_s : float
         Window length [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        The largest running RMS [mm/s], one per history.
     """
     v = np.asarray(v, dtype=float)
     n = max(1, min(v.shape[-1], round(window_s / dt)))

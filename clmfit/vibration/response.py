@@ -198,6 +198,11 @@ class GroundVibration:
     def summary(self):
         """The measures without the time histories
         (:class:`~clmfit.vibration.summary.VibrationSummary`, what a report shows).
+
+        Returns
+        -------
+        VibrationSummary
+            The receivers, PPV, running RMS and band levels.
         """
         from clmfit.vibration.summary import VibrationSummary
 
@@ -209,6 +214,11 @@ class GroundVibration:
         """The summary as JSON-ready values (SI but PPV and RMS in mm/s; a level of a band
         without signal, −inf dB, as null): :meth:`VibrationSummary.to_dict` of
         :meth:`summary`.
+
+        Returns
+        -------
+        dict
+            The JSON of ``clmfit vibration --json``.
         """
         return self.summary().to_dict()
 
@@ -225,6 +235,11 @@ def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> 
         The transfer functions of the soil [m/N].
     receivers : array_like, shape (nr, 2)
         Positions (x along the track, y from its axis) [m].
+
+    Returns
+    -------
+    dict
+        ``df`` [Hz], ``K``, ``P`` and ``y_index``.
     """
     forces.validate(forces.source or "forces")
     s = transfer.spacing_m

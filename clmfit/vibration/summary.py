@@ -142,7 +142,13 @@ class VibrationSummary:
                 f"{self.ppv_mms.max():.3g} mm/s)")
 
     def table_lines(self) -> list[str]:
-        """The measures as a text table, one line per receiver (what the command prints)."""
+        """The measures as a text table, one line per receiver (what the command prints).
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         rms = f"RMS {self.rms_window_s:g} s max [mm/s]"
         lines = [f"  {'x [m]':>8} {'y [m]':>8} {'PPV [mm/s]':>11} {rms:>19} "
                  f"{'dominant band':>22}"]
@@ -166,7 +172,13 @@ class VibrationSummary:
                 f"<th>dominant band</th></tr>{rows}</table>")
 
     def dominant(self) -> list:
-        """(band centre [Hz], level [dB]) of each receiver's highest one-third-octave band."""
+        """(band centre [Hz], level [dB]) of each receiver's highest one-third-octave band.
+
+        Returns
+        -------
+        list of (float, float)
+            One pair per receiver.
+        """
         out = []
         for lv in self.levels_db:
             finite = np.where(np.isfinite(lv), lv, -np.inf)
@@ -211,7 +223,13 @@ class VibrationSummary:
             fh.write("\n")
 
     def to_dict(self) -> dict:
-        """The JSON of ``clmfit vibration --json`` (levels of −inf, no signal, as null)."""
+        """The JSON of ``clmfit vibration --json`` (levels of −inf, no signal, as null).
+
+        Returns
+        -------
+        dict
+            The summary.
+        """
         return {
             "receivers": [
                 {"x_m": float(x), "y_m": float(y), "ppv_mms": float(p),
