@@ -61,6 +61,11 @@ def calibration_study(spectra, fmin_hz=None, fmax_hz=DEFAULT_FMAX_HZ,
         :data:`clmfit.fit.DEFAULT_FMAX_HZ`).
     weighting : str
         ``relative`` or ``absolute`` (:func:`clmfit.fit.fit_clm`).
+
+    Returns
+    -------
+    CalibrationStudy
+        The CLM and the Lysmer calibrations.
     """
     from clmfit.fit import fit_clm, fit_lysmer
 

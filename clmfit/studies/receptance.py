@@ -65,7 +65,13 @@ class ReceptanceStudy:
         return max(int(r.n_theta.max()) for r in self.results)
 
     def header_lines(self) -> list[str]:
-        """The grid and |α| at the lowest frequency, as ``clmfit receptance`` prints them."""
+        """The grid and |α| at the lowest frequency, as ``clmfit receptance`` prints them.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         f = self.freq_hz
         lines = [f"rail receptance, {f.size} frequencies {f[0]:g}–{f[-1]:g} Hz, "
                  f"up to {self.n_theta_max} Floquet phases"]
@@ -132,6 +138,11 @@ def receptance_study(track, foundations, freq_hz, bands=None, origin: str = "",
         :data:`clmfit.track.receptance.DEFAULT_N_TRANSFER`).
     provenance : clmfit.provenance.Provenance, optional
         Where the sets come from (kept on the study).
+
+    Returns
+    -------
+    ReceptanceStudy
+        The receptances, the deviation summary, the bands, the sets and the provenance.
     """
     from clmfit.track.deviation import deviation_summary
     from clmfit.track.foundations import Foundation

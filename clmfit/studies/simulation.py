@@ -336,6 +336,11 @@ def sets_provenance(kind: str, sets, track, allow_mismatch: bool = False, **fiel
     **fields
         Further fields of the provenance (e.g. ``speed_ms``).
 
+    Returns
+    -------
+    clmfit.provenance.Provenance
+        The combined provenance of the sets.
+
     Raises
     ------
     InputError
