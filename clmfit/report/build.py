@@ -205,6 +205,11 @@ def report_paths(prefix) -> tuple[Path, Path]:
     prefix : str or os.PathLike
         The report's ``-o`` prefix.
 
+    Returns
+    -------
+    html, pdf : pathlib.Path
+        The two files.
+
     Raises
     ------
     InputError

@@ -91,6 +91,11 @@ def paginate(items) -> list[list[tuple]]:
     items : sequence
         The document's items in order (as :func:`clmfit.report.pdf` lays them out), each with
         its height [in], whether it starts a section or a page, and a figure's least height.
+
+    Returns
+    -------
+    list of list of tuple
+        The pages.
     """
     _, _, height = _content()
     top = MARGIN_IN["top"]

@@ -230,6 +230,11 @@ def summary_blocks(results, info: dict, findings, warnings) -> list:
         The one-line headline of each later section: (section, headline).
     warnings : tuple of str
         Every warning of the run.
+
+    Returns
+    -------
+    list
+        The blocks of page 1 (:mod:`clmfit.report.document`).
     """
     blocks: list = [Heading("Summary")]
     about = about_rows(info, results)
