@@ -295,6 +295,11 @@ class CalibrationResult:
     def quality_lines(self) -> list:
         """Band, receivers, misfits with the verdict, active constraints and solver, one
         ``(label, text)`` pair each, as :meth:`__str__` prints them.
+
+        Returns
+        -------
+        list of str
+            The lines.
         """
         from clmfit.lsq import DEFAULT_SOLVERS, EXACT_SOLVER
 

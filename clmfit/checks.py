@@ -5,6 +5,9 @@ The public functions check their arguments here, at the entry, so that a wrong t
 is one :class:`~clmfit.errors.InputError` naming the parameter (``speed_kmh = -3: expected
 ...``, its ``field`` the parameter), not an AttributeError deep inside. The command line maps
 the parameter to its option (:mod:`clmfit.cli._fields`).
+
+Longer than 400 lines because of its numpydoc docstrings: its code is 114 lines (blank
+lines, comments and docstrings aside).
 """
 
 from __future__ import annotations
@@ -138,6 +141,11 @@ def check_number(value, name: str, lo: float | None = None, hi: float | None = N
         The unit, in brackets after the bounds (``"km/h"``).
     what : str
         What is expected instead of "a finite number" (``"a speed"``).
+
+    Returns
+    -------
+    float
+        ``value``.
 
     Raises
     ------
@@ -294,6 +302,11 @@ def check_object(value, name: str, cls, load=None, where: str = ""):
         ``load(path)``: the object of a file, for a ``str`` or ``os.PathLike`` value.
     where : str
         What the message starts with (the object whose field it is), if anything.
+
+    Returns
+    -------
+    object
+        ``value``, or what ``load`` read.
 
     Raises
     ------

@@ -278,6 +278,11 @@ def fit_lysmer(
         side.
     solvers : sequence of str, optional
         Solvers to try in order (default as for :func:`fit_clm`).
+
+    Returns
+    -------
+    CalibrationResult
+        m_f, k_f, d_f [SI] with k_c = d_c = 0, the fit's misfit, standard errors and solver.
     """
     spectra = spectra_arg(spectra)
     check_direction(spectra)

@@ -175,15 +175,33 @@ class CLMParameters:
         return self.table(caption="CLM parameters (units of the paper's Table 1)").html()
 
     def one_line(self) -> str:
-        """``m_f = 7.029 kg, k_f = 6.821 MN/m, …`` in the units of the paper's Table 1."""
+        """``m_f = 7.029 kg, k_f = 6.821 MN/m, …`` in the units of the paper's Table 1.
+
+        Returns
+        -------
+        str
+            The line.
+        """
         return values_line(self.as_dict())
 
     def as_array(self) -> np.ndarray:
-        """The parameters as an array ordered as :data:`PARAMETER_NAMES`."""
+        """The parameters as an array ordered as :data:`PARAMETER_NAMES`.
+
+        Returns
+        -------
+        numpy.ndarray, shape (5,)
+            The values [SI], ordered as :data:`PARAMETER_NAMES`.
+        """
         return np.array([getattr(self, k) for k in PARAMETER_NAMES])
 
     def as_dict(self) -> dict:
-        """The parameters as a plain dict (SI)."""
+        """The parameters as a plain dict (SI).
+
+        Returns
+        -------
+        dict of str to float
+            The values [SI].
+        """
         return asdict(self)
 
     def check_stable(self, source: str = "CLM parameters") -> None:

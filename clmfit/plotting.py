@@ -36,7 +36,13 @@ SAVE_DPI = 130
 
 
 def style():
-    """A context manager applying :data:`STYLE` (draw and save figures inside it)."""
+    """A context manager applying :data:`STYLE` (draw and save figures inside it).
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        The matplotlib rc context.
+    """
     import matplotlib
 
     return matplotlib.rc_context(STYLE)

@@ -92,7 +92,13 @@ class Provenance:
     clmfit_version: str = field(default_factory=_version)
 
     def to_dict(self) -> dict:
-        """Plain JSON types, SI; empty fields left out."""
+        """Plain JSON types, SI; empty fields left out.
+
+        Returns
+        -------
+        dict
+            The known fields, JSON types only.
+        """
         d = {"kind": self.kind, "clmfit_version": self.clmfit_version}
         for name in ("soil", "model", "track", "valid"):
             if getattr(self, name):
@@ -108,7 +114,13 @@ class Provenance:
         return d
 
     def to_text(self) -> str:
-        """One line of compact JSON (a CSV header's value)."""
+        """One line of compact JSON (a CSV header's value).
+
+        Returns
+        -------
+        str
+            Compact JSON on one line.
+        """
         return json.dumps(self.to_dict(), separators=(",", ":"), ensure_ascii=True,
                           allow_nan=False)
 
@@ -227,7 +239,13 @@ class Provenance:
         return replace(self, **changes)
 
     def lines(self) -> list[str]:
-        """What a person reads: one line per known field."""
+        """What a person reads: one line per known field.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         out = [f"soil: {describe_soil(self.soil)}"]
         if self.model:
             out.append(f"model: {describe_model(self.model)}")
@@ -500,6 +518,11 @@ def of_calibration(kind: str, recorded, model: dict, *, source: str, loaded_from
         The band fitted [Hz]: also the band the set holds for.
     track : dict, optional
         The track it was fitted for [SI].
+
+    Returns
+    -------
+    Provenance
+        The provenance.
     """
     rec = Provenance.from_dict(recorded, kind, loaded_from)
     inputs = rec.inputs or ((file_record(source, "spectra"),) if source else ())

@@ -95,7 +95,13 @@ class Spectra:
         return 2 * np.pi * self.freq_hz
 
     def summary_rows(self) -> list:
-        """``(label, text)`` pairs: source, frequencies, receivers, spacing, force, mirroring."""
+        """``(label, text)`` pairs: source, frequencies, receivers, spacing, force, mirroring.
+
+        Returns
+        -------
+        list of (str, str)
+            The pairs.
+        """
         f = self.freq_hz
         band = f"{f.min():g}–{f.max():g} Hz ({f.size} frequencies)" if f.size else "none"
         return [

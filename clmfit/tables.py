@@ -224,6 +224,11 @@ class ParameterTable:
             Whether to show the row labels (a first, left-aligned column).
         notes : dict, optional
             Row label → text appended to that row's line.
+
+        Returns
+        -------
+        str
+            The table.
         """
         w = max(width, *(len(h) for h in self.headings))
         lw = max((len(label) for label, _ in self.rows), default=0) if labels else 0
@@ -234,7 +239,13 @@ class ParameterTable:
         return "\n".join(lines)
 
     def markdown(self) -> str:
-        """The table as Markdown (a heading row ``name [unit]``, one row per parameter set)."""
+        """The table as Markdown (a heading row ``name [unit]``, one row per parameter set).
+
+        Returns
+        -------
+        str
+            The table.
+        """
         corner = f" {self.corner} " if self.corner else " "
         lines = [f"|{corner}| " + " | ".join(self.headings) + " |",
                  "|---" * (len(self.names) + 1) + "|"]
@@ -242,7 +253,13 @@ class ParameterTable:
         return "\n".join(lines)
 
     def html(self) -> str:
-        """The table as an HTML ``<table>`` (for a notebook's ``_repr_html_``)."""
+        """The table as an HTML ``<table>`` (for a notebook's ``_repr_html_``).
+
+        Returns
+        -------
+        str
+            The table.
+        """
         esc = html.escape
         head = "".join(f"<th>{esc(k)}<br>[{esc(unit(k))}]</th>" for k in self.names)
         body = "".join(
@@ -300,6 +317,11 @@ def calibration_table(params, stderr: dict, names=PARAMETER_NAMES, held=(), valu
         Significant digits of the values and of the standard errors.
     caption : str
         What the table shows.
+
+    Returns
+    -------
+    ParameterTable
+        The table.
     """
     names = tuple(names)
     rows = ((value_label, value_cells(params, names, lambda v: significant(v, digits))),
