@@ -407,17 +407,14 @@ def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
     Parameters
     ----------
     paths : str, os.PathLike or sequence of them
-        The input file(s).
-    nodes : str, os.PathLike or NodeTable, optional
-        The node table ``node,x_m[,y_m]``.
-    spacing_m : float, optional
-        Foundation pitch [m] (inferred from the positions when None).
-    freq_unit : str
-        ``"hz"`` or ``"rad/s"`` (default ``"hz"``).
-    force_n : float, optional
-        Force amplitude [N] (else from the header, else 1 N).
-    columns : str or dict, optional
-        Column map of a generic table (see :func:`clmfit.io.table.parse_columns`).
+        The XY report(s), one per part.
+    nodes : str, os.PathLike or NodeTable
+        The node table ``node,x_m[,y_m]`` that places the report's nodes (required).
+    spacing_m, freq_unit, force_n
+        Passed on to :func:`read_abaqus_report`: the pitch [m] (inferred when None), the
+        frequency unit (``"hz"`` or ``"rad/s"``) and the force amplitude [N].
+    columns : None
+        Not used (a column map is for generic tables).
 
     Returns
     -------

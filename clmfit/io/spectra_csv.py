@@ -169,18 +169,11 @@ def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
 
     Parameters
     ----------
-    paths : str, os.PathLike or sequence of them
-        The input file(s).
-    nodes : str, os.PathLike or NodeTable, optional
-        The node table ``node,x_m[,y_m]``.
-    spacing_m : float, optional
-        Foundation pitch [m] (inferred from the positions when None).
-    freq_unit : str
-        ``"hz"`` or ``"rad/s"`` (default ``"hz"``).
-    force_n : float, optional
-        Force amplitude [N] (else from the header, else 1 N).
-    columns : str or dict, optional
-        Column map of a generic table (see :func:`clmfit.io.table.parse_columns`).
+    paths : str, os.PathLike or sequence of one
+        The spectra CSV.
+    nodes, spacing_m, freq_unit, force_n, columns
+        Options of FE exports: any given (``freq_unit`` other than ``"hz"``) is refused, as the
+        file carries its own units, force and pitch.
 
     Returns
     -------

@@ -251,18 +251,13 @@ def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
 
     Parameters
     ----------
-    paths : str, os.PathLike or sequence of them
-        The input file(s).
-    nodes : str, os.PathLike or NodeTable, optional
-        The node table ``node,x_m[,y_m]``.
-    spacing_m : float, optional
-        Foundation pitch [m] (inferred from the positions when None).
-    freq_unit : str
-        ``"hz"`` or ``"rad/s"`` (default ``"hz"``).
-    force_n : float, optional
-        Force amplitude [N] (else from the header, else 1 N).
-    columns : str or dict, optional
-        Column map of a generic table (see :func:`clmfit.io.table.parse_columns`).
+    paths : str, os.PathLike or sequence of one
+        The table.
+    columns : str or dict
+        Its column map (required; see :func:`parse_columns`).
+    nodes, spacing_m, freq_unit, force_n
+        Passed on to :func:`read_table`: the node table of a ``node`` column, the pitch [m],
+        the frequency unit and the force amplitude [N].
 
     Returns
     -------
