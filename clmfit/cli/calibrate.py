@@ -139,18 +139,7 @@ def parse_bounds(items) -> dict:
 
 
 def run(args) -> int:
-    """Run ``clmfit calibrate`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit calibrate``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit calibrate`` with the parsed options ``args``; return the exit code (0)."""
     check_outputs(args, {"output": "-o", "lysmer_json": "--lysmer-json", "plot": "--plot"},
                   figures=("plot",),
                   inputs=input_files(args, args.spectra) + ([args.track] if args.track else []))

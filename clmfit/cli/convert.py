@@ -47,18 +47,7 @@ def add_args(p):
 
 
 def run(args) -> int:
-    """Run ``clmfit convert`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit convert``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit convert`` with the parsed options ``args``; return the exit code (0)."""
     check_outputs(args, {"output": "-o"}, inputs=input_files(args, args.input))
     spectra = load_spectra(args.input, args.format, nodes=args.nodes,
                            spacing_m=spacing_option(args), freq_unit=args.freq_unit,

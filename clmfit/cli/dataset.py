@@ -72,18 +72,7 @@ def add_args(p):
 
 
 def run(args) -> int:
-    """Run ``clmfit dataset`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit dataset``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit dataset`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit.soil import FoundationGeometry
     from clmfit.surrogate.dataset import check_workers, sweep
     from clmfit.surrogate.sampling import (

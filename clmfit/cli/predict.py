@@ -59,18 +59,7 @@ def add_args(p):
 
 
 def run(args) -> int:
-    """Run ``clmfit predict`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit predict``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit predict`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit.cli._output import check_outputs
     from clmfit.surrogate.weights import load_weights
 

@@ -247,18 +247,7 @@ def _build(wanted, params, spectra, n) -> list:
 
 
 def run(args) -> int:
-    """Run ``clmfit receptance`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit receptance``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit receptance`` with the parsed options ``args``; return the exit code (0)."""
     inputs = [*(args.soil or []), *args.params, args.lysmer_params, args.track, args.nodes]
     check_outputs(args, {"output": "-o", "summary": "--summary", "transfer": "--transfer",
                          "plot": "--plot"}, figures=("plot",), inputs=[p for p in inputs if p])

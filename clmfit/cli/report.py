@@ -343,18 +343,7 @@ def _vibration(args):
 
 
 def run(args) -> int:
-    """Run ``clmfit report`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit report``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit report`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit.report import build_report, check_writable, write_report
     from clmfit.studies.report import check_report_inputs, report_study
 

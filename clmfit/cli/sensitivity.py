@@ -40,18 +40,7 @@ def add_args(p):
 
 
 def run(args) -> int:
-    """Run ``clmfit sensitivity`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit sensitivity``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit sensitivity`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit.cli._output import check_outputs
     from clmfit.surrogate.weights import load_weights
 

@@ -216,18 +216,7 @@ def _train(args, vehicle):
 
 
 def run(args) -> int:
-    """Run ``clmfit simulate``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit simulate``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit simulate`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit.plotting import save_figure
     from clmfit.run.vehicle import load_vehicle
     from clmfit.studies import simulate

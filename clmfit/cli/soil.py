@@ -293,18 +293,7 @@ class _SoilProgress:
 
 
 def run(args) -> int:
-    """Run ``clmfit soil`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit soil``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit soil`` with the parsed options ``args``; return the exit code (0)."""
     check_outputs(args, {"output": "-o", "transfer": "--transfer"},
                   inputs=[args.profile] if args.profile else [])
     distances = transfer_request(args)

@@ -95,18 +95,7 @@ def check_args(args) -> None:
 
 
 def run(args) -> int:
-    """Run ``clmfit train`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit train``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit train`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit import progress
     from clmfit.io.dataset_table import read_dataset
     from clmfit.surrogate.training import (

@@ -73,18 +73,7 @@ def parse_receivers(text: str):
 
 
 def run(args) -> int:
-    """Run ``clmfit vibration`` with the parsed options.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed options of ``clmfit vibration``.
-
-    Returns
-    -------
-    int
-        The exit code: 0 (bad input raises :class:`~clmfit.errors.InputError`, exit 2).
-    """
+    """Run ``clmfit vibration`` with the parsed options ``args``; return the exit code (0)."""
     check_outputs(args, {"output": "-o", "spectra": "--spectra", "json": "--json",
                          "plot": "--plot"}, figures=("plot",),
                   inputs=[args.forces, args.transfer])
