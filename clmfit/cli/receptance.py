@@ -70,6 +70,13 @@ examples:
 
 
 def add_args(p):
+    """Add the options of ``clmfit receptance`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit receptance``.
+    """
     p.add_argument("--soil", nargs="+", metavar="FILE",
                    help=f"soil spectra ({INPUT_HELP}): calibrates clm and lysmer, enables "
                         "halfspace")
@@ -141,7 +148,8 @@ def _frequencies(args, spectra):
 
 def _read_sets(args, files: dict) -> dict:
     """The CLM and Lysmer sets of --params and --lysmer-params, by model; ``files`` gets each
-    model's calibration (for its provenance)."""
+    model's calibration (for its provenance).
+    """
     params = {}
     for path in args.params:
         extended = read_extended_calibration(path, "--params")
@@ -210,7 +218,8 @@ def _foundations(args, track, params, wanted) -> tuple:
 
 def _calibrate(args, spectra, wanted, params, info, track, files) -> None:
     """Calibrate on --soil the sets not read from files (into ``params``, their results into
-    ``files``) and say so."""
+    ``files``) and say so.
+    """
     if EXTENDED in wanted and EXTENDED not in params:
         fit = extended_calibration_study(spectra, fmin_hz=args.fit_fmin, fmax_hz=args.fit_fmax,
                                          track=track)
@@ -238,6 +247,7 @@ def _build(wanted, params, spectra, n) -> list:
 
 
 def run(args) -> int:
+    """Run ``clmfit receptance`` with the parsed options ``args``; return the exit code (0)."""
     inputs = [*(args.soil or []), *args.params, args.lysmer_params, args.track, args.nodes]
     check_outputs(args, {"output": "-o", "summary": "--summary", "transfer": "--transfer",
                          "plot": "--plot"}, figures=("plot",), inputs=[p for p in inputs if p])
@@ -281,7 +291,28 @@ def run(args) -> int:
 
 def receptance_provenance(args, wanted, files, spectra, track, freq):
     """The receptance's provenance, after checking that its sets and spectra are of one soil
-    and pitch; each set used beyond the band it was fitted on is warned about (extrapolated)."""
+    and pitch; each set used beyond the band it was fitted on is warned about (extrapolated).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options (``allow_mismatch``).
+    wanted : collection of str
+        The foundations computed.
+    files : dict
+        Foundation name → the calibration read for it.
+    spectra : Spectra or None
+        The soil spectra of the half-space reference.
+    track : TrackParameters
+        The track.
+    freq : numpy.ndarray
+        The frequencies of the receptance [Hz].
+
+    Returns
+    -------
+    clmfit.provenance.Provenance
+        The provenance, extrapolation marked.
+    """
     from clmfit.studies.simulation import sets_provenance
 
     sets = [(name, getattr(files.get(name), "loaded_from", "") or "", files.get(name))

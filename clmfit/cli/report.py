@@ -79,6 +79,13 @@ MAX_INFO_BYTES = 64 * 1024
 
 
 def add_args(p):
+    """Add the options of ``clmfit report`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit report``.
+    """
     p.add_argument("--soil", nargs="+", metavar="FILE",
                    help=f"the soil's spectra ({INPUT_HELP})")
     p.add_argument("--params", action="append", metavar="JSON",
@@ -237,7 +244,18 @@ def _read_info_file(path: str) -> dict:
 
 
 def report_info(args) -> dict:
-    """The page-1 fields: those of ``--info`` overridden by the options given."""
+    """The page-1 fields: those of ``--info`` overridden by the options given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit report``.
+
+    Returns
+    -------
+    dict of str to str
+        ``project``, ``author``, ``checker``, ``note`` (those given).
+    """
     info = _read_info_file(args.info) if args.info else {}
     for key, option in INFO_OPTIONS.items():
         value = getattr(args, key)
@@ -263,7 +281,8 @@ def _band(args) -> tuple:
 
 def _read_params(args) -> list:
     """The calibrations of --params and --lysmer-params (CalibrationResult, ``loaded_from``
-    their file), each checked for its model."""
+    their file), each checked for its model.
+    """
     from clmfit.io.calibration_json import read_calibration
 
     files = []
@@ -324,6 +343,7 @@ def _vibration(args):
 
 
 def run(args) -> int:
+    """Run ``clmfit report`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit.report import build_report, check_writable, write_report
     from clmfit.studies.report import check_report_inputs, report_study
 

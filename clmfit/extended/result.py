@@ -29,7 +29,25 @@ PLOT_THETA = (0.0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi)
 class Candidate:
     """One size tried: K, order (None: every P_k free at every frequency, the floor of that K),
     coefficients, relative impedance error (RMS, max), track receptance error (RMS, max),
-    passivity margin (min Im P/|P| on the check grid) and the solver (or why it failed)."""
+    passivity margin (min Im P/|P| on the check grid) and the solver (or why it failed).
+
+    Parameters
+    ----------
+    K : int
+        Neighbours coupled.
+    order : int or None
+        Number of poles; None for the free terms (the floor of that K).
+    n_coefficients : int or None
+        Unknowns of the fit (None for the free terms).
+    impedance_rms, impedance_max : float
+        RMS and largest relative error of the impedance on the fit grid [-].
+    track_rms, track_max : float
+        RMS and largest relative error of the track receptance [-].
+    margin : float
+        Passivity margin, min Im P/|P| on the check grid [-].
+    solver : str
+        The solver used, or why the fit failed.
+    """
 
     K: int
     order: int | None
@@ -42,6 +60,13 @@ class Candidate:
     solver: str
 
     def as_dict(self) -> dict:
+        """The candidate as written in the calibration JSON.
+
+        Returns
+        -------
+        dict
+            The fields, floats made JSON-safe (non-finite ones None).
+        """
         return {k: (_num(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
 
 
@@ -75,7 +100,9 @@ class ExtendedCalibrationResult:
     fmin_hz, fmax_hz : float
         Requested band [Hz].
     n : int
-        Receivers on each side in the spectra; spacing_m their pitch [m].
+        Receivers on each side in the spectra.
+    spacing_m : float
+        Their pitch [m].
     source, metadata : str, dict
     track : dict
         The track of the error estimate (SI).
@@ -108,7 +135,8 @@ class ExtendedCalibrationResult:
     @property
     def provenance(self):
         """Where the calibration came from (:func:`clmfit.provenance.of_calibration`): the
-        soil, the chain, the pitch, the band fitted (the band it holds for), the spectra."""
+        soil, the chain, the pitch, the band fitted (the band it holds for), the spectra.
+        """
         from clmfit.provenance import of_calibration
 
         f = self.freq_hz[np.isfinite(self.freq_hz)]
@@ -122,7 +150,38 @@ class ExtendedCalibrationResult:
     @classmethod
     def from_fit(cls, core, candidates, chosen, band, tolerance, weighting, track, met,
                  fmin_hz, fmax_hz, theta, P) -> ExtendedCalibrationResult:
-        """The result of :func:`clmfit.extended.fit.fit_clm_extended` (its pieces)."""
+        """The result of :func:`clmfit.extended.fit.fit_clm_extended` (its pieces).
+
+        Parameters
+        ----------
+        core : object
+            The chosen fit; its ``model`` is the chain.
+        candidates : sequence of Candidate
+            Every size tried.
+        chosen : int
+            Index of the size kept.
+        band : Spectra
+            The spectra in the fit's band.
+        tolerance : float
+            Requested RMS track receptance error [-].
+        weighting : str
+            The fit's weighting.
+        track : TrackParameters
+            The track of the error estimate.
+        met : bool
+            Whether the chosen size meets the tolerance.
+        fmin_hz, fmax_hz : float or None
+            The requested band [Hz] (None: open).
+        theta : array_like
+            The fit's phases [rad].
+        P : array_like of complex
+            Soil impedance on the fit grid [N/m].
+
+        Returns
+        -------
+        ExtendedCalibrationResult
+            The result, with a warning when the tolerance is not met.
+        """
         c = candidates[chosen]
         warnings = () if met else (
             f"{band.source}: no size tried meets the tolerance {100 * tolerance:g} % (track "
@@ -156,7 +215,13 @@ class ExtendedCalibrationResult:
         return f"{f.min():g}–{f.max():g} Hz" if f.size else "no frequencies"
 
     def rows(self) -> list[tuple[str, str]]:
-        """(label, text) lines of the summary."""
+        """(label, text) lines of the summary.
+
+        Returns
+        -------
+        list of (str, str)
+            The lines.
+        """
         c = self.best
         f = self.freq_hz
         return [
@@ -175,7 +240,8 @@ class ExtendedCalibrationResult:
 
     def _asked(self) -> str:
         """``; asked for …`` when the band requested reaches beyond the spectra's frequencies
-        by more than a step (the fit and its verdict hold on the band above only)."""
+        by more than a step (the fit and its verdict hold on the band above only).
+        """
         f = self.freq_hz
         if f.size < 2:
             return ""
@@ -188,7 +254,13 @@ class ExtendedCalibrationResult:
         return f"; {lo}–{hi} Hz asked for, the spectra hold only the band above"
 
     def coefficient_lines(self) -> list[str]:
-        """The coefficients in engineering units: one line per P_k."""
+        """The coefficients in engineering units: one line per P_k.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         from clmfit.extended.model import term_names
 
         m = self.model
@@ -204,7 +276,13 @@ class ExtendedCalibrationResult:
         return lines
 
     def candidate_lines(self) -> list[str]:
-        """Every size tried, one line each."""
+        """Every size tried, one line each.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         lines = [f"  {'K':>3} {'order':>6} {'coeffs':>7} {'|P| rms':>9} {'|P| max':>9} "
                  f"{'track rms':>10} {'track max':>10} {'margin':>10}  solver"]
         for i, c in enumerate(self.candidates):
@@ -278,7 +356,18 @@ class ExtendedCalibrationResult:
         return fig
 
     def to_dict(self, curves: bool = True) -> dict:
-        """The calibration JSON (see the module docstring)."""
+        """The calibration JSON (see the module docstring).
+
+        Parameters
+        ----------
+        curves : bool
+            Include the impedances on the fit grid (default True).
+
+        Returns
+        -------
+        dict
+            The JSON document.
+        """
         from clmfit.calibration import CALIBRATION_FORMAT, CALIBRATION_VERSION
         from clmfit.extended.realisation import elements
 
@@ -311,7 +400,15 @@ class ExtendedCalibrationResult:
         return doc
 
     def save(self, path, curves: bool = True) -> None:
-        """Write the calibration JSON atomically (``-`` for standard output)."""
+        """Write the calibration JSON atomically (``-`` for standard output).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON file to write (replaced atomically; ``-`` for standard output).
+        curves : bool
+            Also write the impedances on the fit grid (default True).
+        """
         import json
 
         from clmfit.files.atomic import atomic_write
@@ -322,7 +419,20 @@ class ExtendedCalibrationResult:
 
     @classmethod
     def from_dict(cls, doc: dict, name: str = "calibration") -> ExtendedCalibrationResult:
-        """Inverse of :meth:`to_dict`; a malformed document is an :class:`InputError`."""
+        """Inverse of :meth:`to_dict`; a malformed document is an :class:`InputError`.
+
+        Parameters
+        ----------
+        doc : dict
+            The parsed calibration JSON (``"model": "clm-extended"``).
+        name : str
+            The file, for the messages (default ``"calibration"``).
+
+        Returns
+        -------
+        ExtendedCalibrationResult
+            The result.
+        """
         from clmfit.calibration import CALIBRATION_FORMAT, CALIBRATION_VERSION
 
         fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
@@ -380,7 +490,18 @@ class ExtendedCalibrationResult:
 
 def load_extended_calibration(path) -> ExtendedCalibrationResult:
     """The extended CLM calibration of a calibration JSON with ``"model": "clm-extended"``
-    (what :func:`clmfit.load_calibration` gives for such a file)."""
+    (what :func:`clmfit.load_calibration` gives for such a file).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The calibration JSON.
+
+    Returns
+    -------
+    ExtendedCalibrationResult
+        The result it holds.
+    """
     from clmfit.files.formats import get_format
 
     return get_format("clmfit-calibration-extended").read(path)

@@ -68,7 +68,8 @@ def write_calibration(path, result: CalibrationResult, curves: bool = True) -> N
 
 def write_extended(path, result, curves: bool = True) -> None:
     """The registry's writer of format ``clmfit-calibration-extended``
-    (:meth:`~clmfit.extended.result.ExtendedCalibrationResult.save`, which encodes itself)."""
+    (:meth:`~clmfit.extended.result.ExtendedCalibrationResult.save`, which encodes itself).
+    """
     result.save(path, curves=curves)
 
 
@@ -158,7 +159,22 @@ def sniff_extended(head: str) -> bool:
 
 
 def calibration_from_doc(doc: dict, name: str, model: str | None = None) -> CalibrationResult:
-    """:func:`read_calibration` of a document already read (``name`` for the messages)."""
+    """:func:`read_calibration` of a document already read (``name`` for the messages).
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed calibration JSON.
+    name : str
+        Its file, for the messages.
+    model : {"clm", "lysmer"}, optional
+        The model the document must be of (default either).
+
+    Returns
+    -------
+    CalibrationResult
+        The calibration.
+    """
     if model is not None and model not in MODELS:
         raise ValueError(f"model {model!r}: expected one of {', '.join(MODELS)}")
     if "version" in doc and (

@@ -20,7 +20,18 @@ from clmfit.spectra import Spectra, spectra_arg  # noqa: F401 (spectra_arg re-ex
 
 def detect_format(path) -> str:
     """The registry's name of one spectra input's format (``"spectra-csv"``, ``"abaqus"``,
-    ``"table"``, …)."""
+    ``"table"``, …).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or sequence of them
+        The input.
+
+    Returns
+    -------
+    str
+        The format's name.
+    """
     return find_format(path).name
 
 

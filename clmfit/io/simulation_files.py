@@ -67,6 +67,13 @@ def write_simulation_csv(path, cases, results, provenance=None) -> None:
 def write_simulation_json(path, summary: dict) -> None:
     """Write a run's summary (:func:`simulation_summary`) as indented JSON.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file to write (replaced atomically; ``-`` for standard output).
+    summary : dict
+        The summary.
+
     Raises
     ------
     SolverError
@@ -83,7 +90,8 @@ def write_simulation_json(path, summary: dict) -> None:
 
 def write_run_csv(path, run) -> None:
     """The registry's writer of format ``run-csv``: a :class:`~clmfit.run.vehicle_run.VehicleRun`'s
-    time histories (:func:`write_simulation_csv`)."""
+    time histories (:func:`write_simulation_csv`).
+    """
     write_simulation_csv(path, run.cases, run.results, run.provenance)
 
 
@@ -93,7 +101,18 @@ def write_run_json(path, run) -> None:
 
 
 def read_simulation_json(path) -> dict:
-    """A run's JSON summary, read back (bounded reader; no NaN or Infinity)."""
+    """A run's JSON summary, read back (bounded reader; no NaN or Infinity).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The summary JSON.
+
+    Returns
+    -------
+    dict
+        The summary.
+    """
     from clmfit.files.text import read_json
 
     return read_json(path, "vehicle-run summary")

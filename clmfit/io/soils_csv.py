@@ -27,7 +27,20 @@ DIRECT_PREFIX = "direct_"
 
 def output_columns(header, source: str) -> list:
     """The input columns as the output CSV names them: a direct calibration's get
-    :data:`DIRECT_PREFIX`."""
+    :data:`DIRECT_PREFIX`.
+
+    Parameters
+    ----------
+    header : list of str
+        The input's column names.
+    source : str
+        The file, for the message when two names clash.
+
+    Returns
+    -------
+    list of str
+        The names.
+    """
     from clmfit.surrogate.dataset_table import RESULT_COLUMNS
 
     out = [f"{DIRECT_PREFIX}{c}" if c in RESULT_COLUMNS else c for c in header]
@@ -45,6 +58,11 @@ def read_soils_csv(path):
     (:func:`clmfit.soil.properties.check_property`): an empty cell, a non-number (``True``
     included), NaN/Inf or a non-physical value is refused naming the file, line and column; a
     value outside the typical range warns once per column.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The soils CSV.
 
     Returns
     -------
@@ -105,7 +123,8 @@ def read_soils_csv(path):
 
 def sniff(head: str) -> bool:
     """Whether a file looks like a soils CSV (what ``clmfit predict --csv`` reads, and writes
-    with the parameters added): the four soil columns, no layer thickness, no clmfit key."""
+    with the parameters added): the four soil columns, no layer thickness, no clmfit key.
+    """
     from clmfit.files.csvtext import first_columns
     from clmfit.soil.properties import INPUT_NAMES
 

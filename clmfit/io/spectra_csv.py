@@ -138,6 +138,16 @@ def sniff(head: str) -> bool:
 
     The ``# clmfit-spectra`` key, a ``freq_hz`` column, or no data line at all (an empty file:
     :func:`read_spectra` says what it lacks).
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.io.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it is a spectra CSV.
     """
     data = False
     for line in head.splitlines():
@@ -155,7 +165,21 @@ def sniff(head: str) -> bool:
 def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_spectra` of one file, refusing the options of FE exports (for
-    :func:`clmfit.io.load_spectra`)."""
+    :func:`clmfit.io.load_spectra`).
+
+    Parameters
+    ----------
+    paths : str, os.PathLike or sequence of one
+        The spectra CSV.
+    nodes, spacing_m, freq_unit, force_n, columns
+        Options of FE exports: any given (``freq_unit`` other than ``"hz"``) is refused, as the
+        file carries its own units, force and pitch.
+
+    Returns
+    -------
+    Spectra
+        The spectra.
+    """
     paths = as_paths(paths)
     given = [opt for opt, val in (("--nodes", nodes), ("--spacing", spacing_m),
                                   ("--force", force_n),

@@ -230,6 +230,16 @@ def sniff(head: str) -> bool:
 
     The fallback of :func:`clmfit.files.formats.find_format`: taken only when no other format
     claims the file.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.io.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it has a data line.
     """
     return any(line.strip() and not line.lstrip().startswith("#") for line in head.splitlines())
 
@@ -237,7 +247,23 @@ def sniff(head: str) -> bool:
 def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_table` of one file, which needs a column map (for
-    :func:`clmfit.io.load_spectra`)."""
+    :func:`clmfit.io.load_spectra`).
+
+    Parameters
+    ----------
+    paths : str, os.PathLike or sequence of one
+        The table.
+    columns : str or dict
+        Its column map (required; see :func:`parse_columns`).
+    nodes, spacing_m, freq_unit, force_n
+        Passed on to :func:`read_table`: the node table of a ``node`` column, the pitch [m],
+        the frequency unit and the force amplitude [N].
+
+    Returns
+    -------
+    Spectra
+        The spectra.
+    """
     paths = as_paths(paths)
     if columns is None:
         raise InputError(

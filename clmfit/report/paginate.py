@@ -60,7 +60,8 @@ SECTION_SPILL = 0.25
 
 def _pull_forward(items, i, room) -> None:
     """Move the text and tables after the figure ``items[i]`` that fit in ``room`` [in] in front
-    of it (the figure then opens the next page instead of leaving this one half empty)."""
+    of it (the figure then opens the next page instead of leaving this one half empty).
+    """
     k = i + 1
     moved = []
     while k < len(items) and not items[k].section_start and items[k].min_height is None:
@@ -84,6 +85,17 @@ def paginate(items) -> list[list[tuple]]:
     one and less than :data:`SECTION_START_ROOM` of the page is left, or when it is the last
     and would spill less than :data:`SECTION_SPILL` of a page onto the next (and fits on a new
     one); a figure that does not fit lets the text and tables after it fill the page first.
+
+    Parameters
+    ----------
+    items : sequence
+        The document's items in order (as :func:`clmfit.report.pdf` lays them out), each with
+        its height [in], whether it starts a section or a page, and a figure's least height.
+
+    Returns
+    -------
+    list of list of tuple
+        The pages.
     """
     _, _, height = _content()
     top = MARGIN_IN["top"]
@@ -128,7 +140,18 @@ def paginate(items) -> list[list[tuple]]:
 
 
 def page_fill(pages) -> list[float]:
-    """How much of each page's text area the placed items use [-], from 0 to 1."""
+    """How much of each page's text area the placed items use [-], from 0 to 1.
+
+    Parameters
+    ----------
+    pages : list of list of tuple
+        The pages of :func:`paginate`.
+
+    Returns
+    -------
+    list of float
+        One share per page.
+    """
     _, _, height = _content()
     top = MARGIN_IN["top"]
     return [max((y + h - top for _, y, h in placed), default=0.0) / height for placed in pages]

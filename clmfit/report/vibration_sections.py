@@ -1,5 +1,6 @@
 """Report section of the free field: PPV, running RMS and one-third-octave spectra against
-distance (``clmfit report ... --vibration vibration.json``)."""
+distance (``clmfit report ... --vibration vibration.json``).
+"""
 
 from __future__ import annotations
 
@@ -26,7 +27,8 @@ SHOWN = {"forces_train": "train", "speed_kmh": "speed [km/h]",
 
 def _shown(key: str, value) -> str:
     """A metadata value (a string) as its row shows it: E in MPa, as every other section
-    gives it; a value that is not a number as it is."""
+    gives it; a value that is not a number as it is.
+    """
     if key == "soil_E_pa":
         try:
             return fmt(float(value) / 1e6)
@@ -62,7 +64,18 @@ def _figure(summary, fig):
 
 
 def vibration_blocks(summary) -> list:
-    """The free field: what was computed, the table of measures, the figure, the inputs."""
+    """The free field: what was computed, the table of measures, the figure, the inputs.
+
+    Parameters
+    ----------
+    summary : VibrationSummary
+        The free-field levels.
+
+    Returns
+    -------
+    list
+        The section's blocks (:mod:`clmfit.report.document`).
+    """
     meta = summary.metadata
     train = meta.get("forces_train", "the vehicle run")
     rows = []
@@ -101,7 +114,18 @@ def vibration_blocks(summary) -> list:
 
 
 def vibration_headline(summary) -> str:
-    """PPV at each distance, nearest first."""
+    """PPV at each distance, nearest first.
+
+    Parameters
+    ----------
+    summary : VibrationSummary
+        The free-field levels.
+
+    Returns
+    -------
+    str
+        One line for the summary.
+    """
     parts = [f"{fixed(summary.ppv_mms[k], 3)} mm/s at {fmt(summary.receivers_m[k, 1])} m"
              for k in _order(summary)]
     return "PPV " + ", ".join(parts)

@@ -11,7 +11,8 @@ import scipy.sparse as sp
 
 def _inverse_by_parts(a) -> sp.csr_matrix:
     """A⁻¹ of a sparse matrix that falls apart into small independent groups of dofs (its
-    connected components), inverted group by group, the groups of one size at once."""
+    connected components), inverted group by group, the groups of one size at once.
+    """
     from scipy.sparse.csgraph import connected_components
 
     a = sp.csr_matrix(a)
@@ -47,6 +48,13 @@ def condense(a, q: np.ndarray) -> tuple:
     x_q = A_qq⁻¹ b_q − H x_t, where G = A_tq A_qq⁻¹, H = A_qq⁻¹ A_qt and S = A_tt − G A_qt
     (the Schur complement, banded like the track without its internal dofs; H = Gᵀ when A is
     symmetric).
+
+    Parameters
+    ----------
+    a : scipy.sparse matrix
+        The square matrix A.
+    q : numpy.ndarray of int
+        The dofs to eliminate.
 
     Returns
     -------

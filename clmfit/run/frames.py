@@ -1,5 +1,6 @@
 """The time histories of a vehicle run as a :class:`pandas.DataFrame` (conventions:
-:mod:`clmfit.frames`)."""
+:mod:`clmfit.frames`).
+"""
 
 from __future__ import annotations
 

@@ -51,7 +51,13 @@ class RunComparison:
     history_difference_rel: float
 
     def as_dict(self) -> dict:
-        """The row as the JSON summary writes it (SI)."""
+        """The row as the JSON summary writes it (SI).
+
+        Returns
+        -------
+        dict
+            The fields.
+        """
         return dict(self.__dict__)
 
     def __str__(self) -> str:
@@ -132,7 +138,13 @@ class VehicleRun:
 
     def header_lines(self) -> list[str]:
         """The time step, the track (and the train, the soil-force window), as ``clmfit
-        simulate`` prints them first."""
+        simulate`` prints them first.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         plan, top = self.plan, self.plan.modes
         train = self.train
         load = (f"wheel load {plan.vehicle.static_wheel_load / 1e3:.2f} kN (half the axle)"
@@ -157,7 +169,18 @@ class VehicleRun:
         return lines
 
     def case_lines(self, k: int) -> list[str]:
-        """What ``clmfit simulate`` prints of case ``k``: its set, peaks, cost."""
+        """What ``clmfit simulate`` prints of case ``k``: its set, peaks, cost.
+
+        Parameters
+        ----------
+        k : int
+            Index of the case.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         c, res = self.cases[k], self.results[k]
         lost = (f"; contact lost in {res.contact_loss_steps} steps"
                 if res.contact_loss_steps else "")
@@ -197,6 +220,16 @@ class VehicleRun:
         """The soil forces of case ``k`` (both rails, on the plan's output step): a
         :class:`~clmfit.run.forces.SoilForces` (:func:`clmfit.run.soil_forces
         .soil_forces`).
+
+        Parameters
+        ----------
+        k : int
+            Index of the case (default 0).
+
+        Returns
+        -------
+        SoilForces
+            The forces on the foundations of the window [N].
 
         Raises
         ------
@@ -246,6 +279,11 @@ class VehicleRun:
         Figure 11 (:func:`~clmfit.run.plots.comparison_figure`) for several; with
         ``ax``, the rail deflection of every case drawn into those axes.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw the rail deflections into; None makes a new figure.
+
         Returns
         -------
         matplotlib.figure.Figure
@@ -264,7 +302,13 @@ class VehicleRun:
     def summary(self) -> dict:
         """The JSON summary of ``clmfit simulate --json`` (SI, deflections positive down; with
         a train its layout and, per case, the largest contact force over all axles,
-        ``max_contact_force_all_axles_n`` at ``max_contact_force_axle``, 1 the lead)."""
+        ``max_contact_force_all_axles_n`` at ``max_contact_force_axle``, 1 the lead).
+
+        Returns
+        -------
+        dict
+            The summary.
+        """
         from clmfit.run.run_summary import simulation_summary
 
         data = simulation_summary(self.cases, self.results, self.comparison, self.wall_s,
@@ -280,19 +324,37 @@ class VehicleRun:
         return data
 
     def save_csv(self, path) -> None:
-        """Write the time histories (``clmfit simulate -o``; ``-``: standard output)."""
+        """Write the time histories (``clmfit simulate -o``; ``-``: standard output).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically; ``-`` for standard output).
+        """
         from clmfit.files.formats import get_format
 
         get_format("run-csv").write(path, self)
 
     def save_json(self, path) -> None:
-        """Write :meth:`summary` (``clmfit simulate --json``; ``-``: standard output)."""
+        """Write :meth:`summary` (``clmfit simulate --json``; ``-``: standard output).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON file to write (replaced atomically; ``-`` for standard output).
+        """
         from clmfit.files.formats import get_format
 
         get_format("run-json").write(path, self)
 
     def save(self, path) -> None:
-        """Write the summary (a ``.json`` path) or the time histories (any other)."""
+        """Write the summary (a ``.json`` path) or the time histories (any other).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON summary or CSV file to write (replaced atomically; ``-`` for standard output).
+        """
         if str(path).lower().endswith(".json"):
             self.save_json(path)
         else:
@@ -303,7 +365,20 @@ class VehicleRun:
 
 def max_axle_force(res) -> tuple[int, float]:
     """The axle (index) and the largest contact force over all axles of a run [N], each axle
-    from the moment it has settled (``x_settled`` of the lead axle, behind by its offset)."""
+    from the moment it has settled (``x_settled`` of the lead axle, behind by its offset).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        A run (one or more axles).
+
+    Returns
+    -------
+    axle : int
+        The axle's index.
+    force : float
+        Its largest contact force [N].
+    """
     forces = np.asarray(res.axle_contact_force)
     settled = np.asarray(res.x_wheel) >= res.x_settled
     if not settled.any():
@@ -332,6 +407,11 @@ def run_vehicle(track, cases, *, irregularity=None, seed: int = 0, progress=None
     **options
         Passed to :func:`clmfit.run.runs.plan_runs` (vehicle, sizes, speed, time step, Hertz
         constant, frames).
+
+    Returns
+    -------
+    VehicleRun
+        The plan, the results of every case, the comparison and the wall time.
 
     Raises
     ------

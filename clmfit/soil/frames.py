@@ -1,5 +1,6 @@
 """The free-field transfer functions as a :class:`pandas.DataFrame` (conventions:
-:mod:`clmfit.frames`)."""
+:mod:`clmfit.frames`).
+"""
 
 from __future__ import annotations
 

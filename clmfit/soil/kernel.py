@@ -89,7 +89,8 @@ KERNEL_BLOCK = 4096
 
 def _stack_impedance(profile, k, omega):
     """Surface impedance entries (Z00, Z01, Z10, Z11), condensed from the bottom up, in blocks
-    of :data:`KERNEL_BLOCK` nodes."""
+    of :data:`KERNEL_BLOCK` nodes.
+    """
     kf, wf = np.ravel(k), np.ravel(omega)
     Z = np.empty((4, kf.size), dtype=complex)
     for start in range(0, kf.size, KERNEL_BLOCK):
@@ -168,6 +169,11 @@ def second_asymptote(ks2, kp2):
     ----------
     ks2, kp2 : array_like
         k_s² and k_p² of the top layer [1/m²].
+
+    Returns
+    -------
+    numpy.ndarray
+        c₂k_s² [1/m²], shaped like ``ks2``.
     """
     s, p = ks2, kp2
     return (1.5 * p * p - 2.0 * p * s + 1.5 * s * s) / (2.0 * (s - p))
@@ -182,6 +188,11 @@ def asymptote(profile: SoilProfile, omega) -> np.ndarray:
         The soil.
     omega : array_like
         Circular frequencies [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf,)
+        c [m²/N].
     """
     top = profile.layers[0]
     factor = profile.loss_factors(omega)[0]
@@ -197,6 +208,11 @@ def materials(profile: SoilProfile, omega) -> list:
         The soil.
     omega : numpy.ndarray
         Circular frequencies [rad/s], any shape; the results have that shape.
+
+    Returns
+    -------
+    list of tuple of numpy.ndarray
+        One (G* [Pa], k_s² [1/m²], k_p² [1/m²]) per layer.
     """
     omega = np.asarray(omega, dtype=float)
     factors = profile.loss_factors(omega.ravel())

@@ -27,7 +27,8 @@ _SECOND = ((-1.0, 1.0), (0.0, -2.0), (1.0, 1.0))
 
 def _asinh_ratio(num, den):
     """den² · num · asinh(num/den)-type terms vanish with den: asinh(num/den) with den = 0 → 0
-    weight (callers multiply by den)."""
+    weight (callers multiply by den).
+    """
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(den > 0, np.arcsinh(num / np.where(den > 0, den, 1.0)), 0.0)
 
@@ -89,6 +90,11 @@ def point_mean_inverse_distance(X, Y, a: float, b: float) -> np.ndarray:
         Offsets of the point from the rectangle's centre [m].
     a, b : float
         The rectangle's sides along x and y [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        The mean [1/m], shaped like ``X`` and ``Y`` broadcast.
     """
     X, Y = np.broadcast_arrays(np.asarray(X, dtype=float), np.asarray(Y, dtype=float))
     total = (_f(X + a / 2, Y + b / 2) - _f(X - a / 2, Y + b / 2) - _f(X + a / 2, Y - b / 2)

@@ -72,7 +72,8 @@ class TransferFunctions:
     @property
     def provenance(self):
         """Where the transfer functions came from (:class:`clmfit.provenance.Provenance`): the
-        soil of the header, the pitch, the band."""
+        soil of the header, the pitch, the band.
+        """
         from clmfit.provenance import stored
 
         band = (float(self.freq_hz[0]), float(self.freq_hz[-1])) if self.freq_hz.size else None
@@ -134,7 +135,13 @@ class TransferFunctions:
         return ax.figure
 
     def save(self, path) -> None:
-        """Write the transfer CSV v1 (format ``clmfit-transfer``, :mod:`clmfit.io.transfer_csv`)."""
+        """Write the transfer CSV v1 (format ``clmfit-transfer``, :mod:`clmfit.io.transfer_csv`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically).
+        """
         from clmfit.files.formats import get_format
 
         get_format("clmfit-transfer").write(path, self)
@@ -143,7 +150,18 @@ class TransferFunctions:
 
 
 def load_transfer(path) -> TransferFunctions:
-    """Read a transfer CSV v1 (:func:`clmfit.io.transfer_csv.read_transfer`)."""
+    """Read a transfer CSV v1 (:func:`clmfit.io.transfer_csv.read_transfer`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The transfer CSV.
+
+    Returns
+    -------
+    TransferFunctions
+        The transfer functions the file holds.
+    """
     from clmfit.files.formats import get_format
 
     return get_format("clmfit-transfer").read(check_path(path))

@@ -65,6 +65,12 @@ def compare(model, soil=TABLE1_SOIL, settings=None, spectra_fn=None) -> Comparis
         Geometry and band; by default those recorded in the weights (else ``clmfit soil``'s).
     spectra_fn : callable, optional
         ``spectra_fn(soil, settings) -> Spectra`` (default the soil solver).
+
+    Returns
+    -------
+    Comparison
+        The soil, the direct and the networks' parameters [SI], the fit's status and the dataset
+        rows.
     """
     from clmfit.surrogate.sweep import (
         SweepSettings,
@@ -99,7 +105,22 @@ def compare(model, soil=TABLE1_SOIL, settings=None, spectra_fn=None) -> Comparis
 def comparison_rows(cmp: Comparison, direct_label: str = "Direct calibration (soil solver + fit)",
                     number=None) -> tuple:
     """The rows of the paper's Table 1 layout: direct, networks, relative difference and the
-    extra reference rows, as ``(label, cells)`` in Table 1 units (two decimals by default)."""
+    extra reference rows, as ``(label, cells)`` in Table 1 units (two decimals by default).
+
+    Parameters
+    ----------
+    cmp : Comparison
+        The direct and the networks' parameters of one soil.
+    direct_label : str
+        The label of the direct row.
+    number : callable, optional
+        Formats a value in Table 1 units (default :func:`clmfit.tables.decimals`).
+
+    Returns
+    -------
+    tuple of (str, tuple of str)
+        The rows.
+    """
     from clmfit.tables import decimals, value_cells
 
     number = number or decimals
@@ -111,7 +132,20 @@ def comparison_rows(cmp: Comparison, direct_label: str = "Direct calibration (so
 
 
 def comparison_table(cmp: Comparison, markdown: bool = False) -> str:
-    """The comparison in the paper's Table 1 layout, engineering units, as text or Markdown."""
+    """The comparison in the paper's Table 1 layout, engineering units, as text or Markdown.
+
+    Parameters
+    ----------
+    cmp : Comparison
+        The direct and the networks' parameters of one soil.
+    markdown : bool
+        A Markdown table (default False: fixed-width text).
+
+    Returns
+    -------
+    str
+        The soil's title line and the table.
+    """
     from clmfit.tables import ParameterTable
 
     table = ParameterTable(PARAMETER_NAMES, comparison_rows(cmp))

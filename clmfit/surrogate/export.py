@@ -18,12 +18,25 @@ from clmfit.surrogate.predictor import INPUT_NAMES, Surrogate
 
 
 def exported_names() -> list:
-    """Names of the files :func:`export_matrices` writes in its folder."""
+    """Names of the files :func:`export_matrices` writes in its folder.
+
+    Returns
+    -------
+    list of str
+        The file names.
+    """
     return [f"W{i}_{p}.csv" for p in PARAMETER_NAMES for i in (1, 2)] + ["matrices.md"]
 
 
 def export_matrices(model: Surrogate, folder) -> list:
     """Write ``W1_<p>.csv``, ``W2_<p>.csv`` for each parameter and ``matrices.md``.
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+    folder : str or os.PathLike
+        The folder to write into (created when missing).
 
     Returns
     -------

@@ -102,7 +102,13 @@ class TrackParameters:
         return self.rho_r * self.I_r
 
     def as_dict(self) -> dict:
-        """The parameters as a plain dict (SI)."""
+        """The parameters as a plain dict (SI).
+
+        Returns
+        -------
+        dict
+            The fields.
+        """
         return asdict(self)
 
     def validate(self, source: str = "track") -> TrackParameters:
@@ -110,6 +116,16 @@ class TrackParameters:
 
         Construction calls it (``source`` the class's name); every field must be a finite
         number, positive but for the dampings (>= 0).
+
+        Parameters
+        ----------
+        source : str
+            What the message calls the track (a file name, default ``"track"``).
+
+        Returns
+        -------
+        TrackParameters
+            ``self``.
         """
         _check_values(self.as_dict(), source)
         return self
@@ -158,6 +174,11 @@ def check_plausible(track, source: str = "track", ranges: dict | None = None):
     ranges : dict, optional
         Field → (lower, upper, unit); :data:`PLAUSIBLE_RANGES` by default.
 
+    Returns
+    -------
+    TrackParameters
+        ``track``.
+
     Raises
     ------
     InputError
@@ -175,7 +196,22 @@ def check_plausible(track, source: str = "track", ranges: dict | None = None):
 
 def track_arg(value, name: str = "track", default: bool = False) -> TrackParameters:
     """``value`` if it is a :class:`TrackParameters`, the track of the JSON if it is a path
-    (the default track for None when ``default``); :class:`InputError` naming ``name``."""
+    (the default track for None when ``default``); :class:`InputError` naming ``name``.
+
+    Parameters
+    ----------
+    value : TrackParameters, str, os.PathLike or None
+        The track, or the path of a track JSON.
+    name : str
+        The parameter's name, for the message (default ``"track"``).
+    default : bool
+        Take None for the default :class:`TrackParameters` (default False: None is refused).
+
+    Returns
+    -------
+    TrackParameters
+        The track.
+    """
     if value is None and default:
         return TrackParameters()
     return check_object(value, name, TrackParameters, load=load_track)
@@ -191,6 +227,11 @@ def load_track(path=None, overrides: dict | None = None) -> TrackParameters:
         (``rail_model`` a string).
     overrides : dict, optional
         Further values, applied last.
+
+    Returns
+    -------
+    TrackParameters
+        The track.
 
     Raises
     ------

@@ -146,6 +146,11 @@ class TrackReceptance:
         """Magnitude and phase (:func:`clmfit.track.plots.receptance_figure`); with ``ax``,
         |α| [m/N] of each load position against frequency [Hz] into those axes (log–log).
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw |α| into; None draws magnitude and phase in a new figure.
+
         Returns
         -------
         matplotlib.figure.Figure
@@ -164,7 +169,13 @@ class TrackReceptance:
 
     def save(self, path) -> None:
         """Write the point receptances as CSV (format ``receptance-csv``,
-        :func:`clmfit.io.receptance_csv.write_receptance`)."""
+        :func:`clmfit.io.receptance_csv.write_receptance`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically).
+        """
         from clmfit.files.formats import get_format
 
         get_format("receptance-csv").write(path, [self])

@@ -53,6 +53,11 @@ def receptance_cost(n_freq: int, n_theta: int | None, n_transfer: int, n_foundat
         Transfer receptances for sleepers −n..n.
     n_foundations, n_positions : int
         Foundations and load positions.
+
+    Returns
+    -------
+    seconds, memory : float
+        Time [s] and memory [bytes].
     """
     nt = TYPICAL_N_THETA if n_theta is None else n_theta
     nj = 2 * n_transfer + 1
@@ -69,6 +74,19 @@ def check_receptance_size(n_freq: int, n_theta: int | None, n_transfer: int,
     (``--n-theta``), 0 to :data:`MAX_N_TRANSFER` transfer sleepers (``--transfer-n``), and an
     estimated cost (:func:`receptance_cost`) of at most :data:`MAX_COST_S` seconds and
     :data:`MAX_RESULT_BYTES` of results.
+
+    Parameters
+    ----------
+    n_freq : int
+        Frequencies of the run.
+    n_theta : int or None
+        Fixed phases of the Floquet sum (None: the adaptive rule).
+    n_transfer : int
+        Sleepers of the transfer matrix (0: the infinite track only).
+    n_foundations : int
+        Foundation sets compared.
+    n_positions : int
+        Load positions (default 2: on and between the sleepers).
 
     Returns
     -------

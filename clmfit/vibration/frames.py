@@ -1,5 +1,6 @@
 """The free-field response and its summary as :class:`pandas.DataFrame` (conventions:
-:mod:`clmfit.frames`)."""
+:mod:`clmfit.frames`).
+"""
 
 from __future__ import annotations
 
