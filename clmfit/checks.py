@@ -150,14 +150,6 @@ def as_array(value, name: str, where: str = "", complex_ok: bool = False) -> np.
     return a.astype(complex if complex_ok else float)
 
 
-def check_choice(value, name: str, choices) -> str:
-    """``value`` if it is one of the strings ``choices``; :class:`InputError` otherwise."""
-    if not isinstance(value, str) or value not in choices:
-        raise InputError(f"{name} = {shown(value)}: expected one of {', '.join(choices)}",
-                         field=name)
-    return value
-
-
 def check_flag(value, name: str) -> bool:
     """``value`` if it is a bool (Python's or numpy's); :class:`InputError` otherwise."""
     if not isinstance(value, bool | np.bool_):

@@ -14,7 +14,7 @@ import pytest
 import clmfit
 from clmfit.errors import InputError
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile
-from clmfit.track.foundations import Foundation, read_extended_set
+from clmfit.track.foundations import Foundation, read_extended_calibration
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = {"table1": ROOT / "datasets" / "table1_soil.csv",
@@ -77,7 +77,7 @@ def test_the_calibration_json_round_trips(case, tmp_path):
     np.testing.assert_array_equal(back.model.poles, fit.model.poles)
     assert [c.as_dict() for c in back.candidates] == [c.as_dict() for c in fit.candidates]
     assert back.chosen == fit.chosen
-    assert read_extended_set(path, "--params").m_f == fit.model.m_f
+    assert read_extended_calibration(path, "--params").model.m_f == fit.model.m_f
     with pytest.raises(InputError, match="extended CLM calibration"):
         clmfit.load_calibration(path)
     assert str(back).splitlines()[1:] == str(fit).splitlines()[1:]

@@ -77,7 +77,6 @@ KNOWN_UPWARD: set[str] = {
     'clmfit.track.foundations -> clmfit.io.json_params',
     'clmfit.track.parameters -> clmfit.io.json_params',
     'clmfit.track.receptance -> clmfit.io.receptance_csv',
-    'clmfit.track.soil_scaling -> clmfit.run.run_cases',
     'clmfit.vibration.response -> clmfit.io.atomic',
     'clmfit.vibration.summary -> clmfit.io.atomic',
     'clmfit.vibration.summary -> clmfit.io.text',
@@ -89,7 +88,6 @@ KNOWN_CIRCLES: list[frozenset] = [
     frozenset({'clmfit.soil.cost', 'clmfit.soil.radial', 'clmfit.soil.rigid', 'clmfit.soil.solver'}),  # noqa: E501
     frozenset({'clmfit.surrogate.predictor', 'clmfit.surrogate.weights'}),
     frozenset({'clmfit.surrogate.plots', 'clmfit.surrogate.sensitivity'}),
-    frozenset({'clmfit.run.run_cases', 'clmfit.track.soil_scaling'}),
     frozenset({'clmfit.extended.document', 'clmfit.extended.result'}),
     frozenset({'clmfit.io.forces_csv', 'clmfit.run.forces'}),
     frozenset({'clmfit.io.transfer_csv', 'clmfit.soil.transfer_result'}),

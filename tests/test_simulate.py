@@ -22,9 +22,10 @@ from clmfit.run.contact import hertz_constant, linearised_stiffness, solve_conta
 from clmfit.run.fe import assemble_track
 from clmfit.run.integrate import check_time_step, choose_time_step, integrate, local_modes
 from clmfit.run.irregularity import GERMAN_PSD, Irregularity, german_psd, random_profile
+from clmfit.run.run_cases import comparison_cases
 from clmfit.run.vehicle import GRAVITY, VehicleParameters, load_vehicle
 from clmfit.track.parameters import TrackParameters
-from clmfit.track.soil_scaling import TABLE1_MANUAL, comparison_soils, factor_for_ratio
+from clmfit.track.soil_scaling import TABLE1_MANUAL, factor_for_ratio
 
 V300 = 300 / 3.6
 
@@ -208,8 +209,8 @@ def test_soil_ratio_scaling():
     k_b = 60e6
     for ratio in (0.3, 1.6):
         s = factor_for_ratio(TABLE1_MANUAL, k_b, ratio)
-        cases = comparison_soils(TABLE1_MANUAL, ["lysmer", "clm"], [ratio], k_b)
-        lys, clm = cases[0]["soil"], cases[1]["soil"]
+        cases = comparison_cases(TABLE1_MANUAL, ["lysmer", "clm"], [ratio], k_b)
+        lys, clm = cases[0].soil, cases[1].soil
         assert k_b / clm.k_f == pytest.approx(ratio, rel=1e-12)
         assert clm.d_f == pytest.approx(TABLE1_MANUAL.d_f * math.sqrt(s), rel=1e-12)
         assert clm.k_c == pytest.approx(TABLE1_MANUAL.k_c * s, rel=1e-12)

@@ -109,16 +109,6 @@ def hertz_constant(wheel_radius: float = 0.46, rail_radius: float = 0.30,
     return float(c ** -1.5)
 
 
-def hertz_force(c_h: float, penetration: float) -> float:
-    """Contact force C_H δ^{3/2} for δ > 0, else 0 [N]; ``penetration`` δ in [m]."""
-    return c_h * penetration**1.5 if penetration > 0.0 else 0.0
-
-
-def static_penetration(c_h: float, load: float) -> float:
-    """Penetration δ = (F / C_H)^{2/3} [m] under a static load F [N]."""
-    return (load / c_h) ** (2.0 / 3.0) if load > 0 else 0.0
-
-
 def linearised_stiffness(c_h: float, load: float) -> float:
     """Tangent contact stiffness dF/dδ = 1.5 C_H^{2/3} F^{1/3} at the load F [N], in [N/m]."""
     return 1.5 * c_h ** (2.0 / 3.0) * load ** (1.0 / 3.0)

@@ -33,11 +33,6 @@ def _passage_window(result, half_width: float = 4.0) -> tuple[float, float]:
     return float(t[0]), float(t[1])
 
 
-def plot_run(result, path) -> None:
-    """Save :func:`run_figure` of ``result`` to ``path`` (.png, .pdf or .svg)."""
-    _save(run_figure(result), path)
-
-
 def run_figure(result):
     """Rail, sleeper and foundation deflection at the reference sleeper, and the contact force.
 
@@ -67,11 +62,6 @@ def run_figure(result):
     ax2.set_ylabel("contact force [kN]")
     ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
-
-
-def plot_comparison(cases, path) -> None:
-    """Save :func:`comparison_figure` of ``cases`` to ``path`` (.png, .pdf or .svg)."""
-    _save(comparison_figure(cases), path)
 
 
 def comparison_figure(cases):

@@ -134,10 +134,6 @@ class VehicleParameters:
 
         return m, chain(self.d_1, self.d_2), chain(self.k_1, self.k_2)
 
-    def gravity_forces(self) -> np.ndarray:
-        """Weights of (car body, bogie frame, wheelset) on one rail [N], positive down."""
-        return RAIL_SHARE * GRAVITY * np.array([self.m_c, self.m_b, self.m_w])
-
     def static_offsets(self) -> np.ndarray:
         """Static (z_c, z_b, z_w) relative to the wheelset, z_w = 0 [m], positive down.
 

@@ -145,11 +145,6 @@ class Surrogate:
             np.maximum(values[:, k], 0.0, out=values[:, k])
         return values
 
-    def predict_one(self, E_pa: float, rho_kgm3: float, nu: float, beta_s: float) -> dict:
-        """Parameters of one soil as a dict keyed by :data:`PARAMETER_NAMES` [SI]."""
-        values = self.predict([[E_pa, rho_kgm3, nu, beta_s]])[0]
-        return {k: float(v) for k, v in zip(PARAMETER_NAMES, values, strict=True)}
-
     def gradient(self, soils) -> tuple[np.ndarray, np.ndarray]:
         """Parameters and their analytic derivatives with respect to the soil properties.
 

@@ -119,41 +119,12 @@ def check_support(params: CLMParameters, source: str) -> None:
                          "the track has no support; expected a calibrated set")
 
 
-def read_foundation_set(path, option: str, model: str,
-                        also: str | None = None) -> tuple[CLMParameters, str]:
-    """The parameters of a calibration JSON meant for one foundation model.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        A calibration JSON (``clmfit calibrate``).
-    option : str
-        The option that named it (``--params``, ``--lysmer-params``), for messages.
-    model : str
-        ``clm`` or ``lysmer``: the model the option expects.
-    also : str, optional
-        A second model still accepted (for a deprecated use); the caller warns.
-
-    Returns
-    -------
-    (CLMParameters, str)
-        The set and the model of the file.
-
-    Raises
-    ------
-    InputError
-        Everything :func:`clmfit.io.calibration_json.load_calibration` refuses (missing
-        parameters of the file's model among them), and a file of another model.
-    """
-    calibration = read_calibration_set(path, option, model, also)
-    return calibration.parameters, calibration.model
-
-
 def read_calibration_set(path, option: str, model: str, also: str | None = None):
     """The calibration of a JSON meant for one foundation model, its warnings repeated.
 
-    As :func:`read_foundation_set`, but the whole
-    :class:`~clmfit.calibration.CalibrationResult` (its provenance among it). Each warning
+    The whole :class:`~clmfit.calibration.CalibrationResult` (its provenance among it), refused
+    unless its model is ``model`` (or ``also``, a model still accepted), the message naming
+    ``option`` (``--params``, ``--lysmer-params``). Each warning
     the calibration recorded (a poor fit, say) is warned again, one line naming the file, so
     that every command that uses the file says it.
     """
@@ -180,21 +151,9 @@ def repeat_warnings(calibration, path) -> None:
                       stacklevel=3)
 
 
-def read_extended_set(path, option: str) -> ExtendedCLM | None:
-    """The extended chain of a calibration JSON, or None when the file is of another model.
-
-    Raises
-    ------
-    InputError
-        A file that cannot be read, or a malformed extended calibration (naming ``option``).
-    """
-    result = read_extended_calibration(path, option)
-    return None if result is None else result.model
-
-
 def read_extended_calibration(path, option: str):
     """The extended calibration of a JSON (its warnings repeated), or None when the file is of
-    another model (see :func:`read_extended_set`)."""
+    another model."""
     from clmfit.extended.result import MODEL, ExtendedCalibrationResult
     from clmfit.io.json_params import read_json_object
 

@@ -51,18 +51,3 @@ def factor_for_ratio(params: CLMParameters, k_b: float, ratio: float) -> float:
         raise InputError("soil ratio: the base foundation has k_f = 0, it cannot be scaled")
     return k_b / (ratio * params.k_f)
 
-
-def comparison_soils(base: CLMParameters, foundations, ratios, k_b: float,
-                     lysmer: CLMParameters | None = None) -> list[dict]:
-    """The foundation of every case of a comparison, as dicts.
-
-    The cases of :func:`clmfit.run.runs.comparison_cases` (same parameters), each as a dict
-    with the keys ``foundation``, ``ratio`` (None for the base soil), ``scale`` (modulus factor
-    s), ``soil`` (CLMParameters or None), ``note`` (where the set comes from) and
-    ``lysmer_set`` (which of :data:`clmfit.run.run_cases.LYSMER_SETS`, None but for lysmer).
-    """
-    from clmfit.run.run_cases import comparison_cases
-
-    return [{"foundation": c.foundation, "ratio": c.ratio, "scale": c.scale, "soil": c.soil,
-             "note": c.note, "lysmer_set": c.lysmer_set}
-            for c in comparison_cases(base, foundations, ratios, k_b, lysmer)]
