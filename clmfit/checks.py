@@ -23,6 +23,10 @@ from clmfit.errors import InputError
 #: dynamics end well below it (rail modes near 1-2 kHz); above it the soil and track numerics
 #: are not meant to hold (e^{-ikr} and ω² m overflow or lose every digit).
 MAX_FREQ_HZ = 1e5
+#: Plausible sleeper pitch of a track [m]: the range of a track file's ``spacing`` and of a
+#: ``--spacing`` option (60, in cm, is refused; the library takes isolated foundations farther
+#: apart).
+SPACING_LIMITS_M = (0.1, 5.0)
 
 
 def shown(value) -> str:

@@ -64,7 +64,6 @@ KNOWN_UPWARD: set[str] = {
     'clmfit.run.vehicle -> clmfit.io.json_params',
     'clmfit.run.vehicle_run -> clmfit.io.simulation_files',
     'clmfit.soil -> clmfit.io.profile_csv',
-    'clmfit.soil.geometry -> clmfit.track.parameters',
     'clmfit.soil.transfer_result -> clmfit.io.transfer_csv',
     'clmfit.spectra -> clmfit.io.spectra_csv',
     'clmfit.surrogate.dataset -> clmfit.io.atomic',

@@ -25,15 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clmfit.checks import SPACING_LIMITS_M
 from clmfit.errors import InputError
 from clmfit.soil.properties import LENGTH_SLIPS, slip_hint
-from clmfit.track.parameters import PLAUSIBLE_RANGES
 
 #: Accepted lengths of the pitch and of the foundations' sides [m]: a sleeper is 0.2–3 m.
 LENGTH_LIMITS_M = (1e-3, 100.0)
-#: Pitch a ``--spacing`` option takes [m], the plausible sleeper spacing of a track file:
-#: 60 (cm) is refused there (the library takes isolated foundations farther apart).
-SPACING_LIMITS_M = PLAUSIBLE_RANGES["spacing"][:2]
 #: Each length's accepted range [m], what it is, and the range a unit slip must land in to be
 #: suggested ("did you mean 0.6 m (the value in cm)?") [m].
 _LENGTHS = {

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields, replace
 
-from clmfit.checks import check_object
+from clmfit.checks import SPACING_LIMITS_M, check_object
 from clmfit.errors import InputError
 from clmfit.io.json_params import check_physical, numeric_fields, read_json_object
 
@@ -140,7 +140,7 @@ PLAUSIBLE_RANGES = {
     "m_s": (1.0, 5e3, "kg"),
     "k_b": (1e5, 1e11, "N/m"),
     "d_b": (0.0, 1e7, "N s/m"),
-    "spacing": (0.1, 5.0, "m"),
+    "spacing": (*SPACING_LIMITS_M, "m"),
     "G_r": (1e9, 1e12, "Pa"),
     "kappa_r": (0.05, 1.0, "-"),
 }
