@@ -19,17 +19,7 @@ import numpy as np
 
 from clmfit.checks import check_fields
 from clmfit.errors import InputError
-
-PARAMETER_NAMES = ("m_f", "k_f", "d_f", "k_c", "d_c")
-
-#: Factor from SI to the engineering units of the paper's Table 1, and the unit's label.
-TABLE1_UNITS = {
-    "m_f": (1.0, "kg"),
-    "k_f": (1e-6, "MN/m"),
-    "d_f": (1e-3, "kNs/m"),
-    "k_c": (1e-6, "MN/m"),
-    "d_c": (1e-3, "kNs/m"),
-}
+from clmfit.units import PARAMETER_NAMES, values_line
 
 #: The chain's stability and passivity constraints, written once: name and coefficient row
 #: over :data:`PARAMETER_NAMES`, each meaning row · (m_f, k_f, d_f, k_c, d_c) ≥ 0. The extremes
@@ -161,13 +151,6 @@ class CLMParameters:
                 f"{source}: the foundation would be unstable or active: {', '.join(failed)} "
                 "does not hold"
             )
-
-
-def values_line(values: dict) -> str:
-    """Parameters given as a dict (SI) in one line, Table 1 units, 4 significant digits."""
-    return ", ".join(f"{k} = {float(v) * TABLE1_UNITS[k][0]:.4g} {TABLE1_UNITS[k][1]}"
-                     for k, v in values.items() if k in TABLE1_UNITS
-                     and isinstance(v, int | float) and not isinstance(v, bool))
 
 
 def chain_stiffness(params: CLMParameters, omega, theta) -> np.ndarray:

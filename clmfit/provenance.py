@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 
 from clmfit.checks import shown
 from clmfit.errors import InputError
+from clmfit.units import values_line
 
 #: Header key (CSV) and document key (JSON) of the provenance.
 KEY = "provenance"
@@ -279,8 +280,6 @@ def describe_soil(soil: dict) -> str:
 
 def describe_model(model: dict) -> str:
     """``clm from clm.json: m_f = 7.03 kg, k_f = 6.82 MN/m, …``."""
-    from clmfit.model import values_line
-
     values = values_line(model.get("values") or {})
     head = f"{model.get('name', '?')} ({model.get('source') or 'source not stated'})"
     return head + (": " + values if values else "")

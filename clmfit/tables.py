@@ -13,7 +13,7 @@ import html
 import math
 from dataclasses import dataclass
 
-from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS
+from clmfit.units import PARAMETER_NAMES, TABLE1_UNITS
 
 #: The mark of a parameter held by an active constraint (it has no standard error).
 HELD = "held"
@@ -78,7 +78,7 @@ class ParameterTable:
     Attributes
     ----------
     names : tuple of str
-        The parameter columns, a subset of :data:`clmfit.model.PARAMETER_NAMES` in order.
+        The parameter columns, a subset of :data:`clmfit.units.PARAMETER_NAMES` in order.
     rows : tuple of (str, tuple of str)
         Row label and one cell per column.
     caption : str

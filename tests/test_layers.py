@@ -2,8 +2,9 @@
 
 The order (``docs/design.md``, "Layers"), from the bottom:
 
-0. base: errors, checks, progress, provenance, combination, plotting and ``files`` (atomic
-   writes, text, CSV and JSON helpers, the format registry), which know no physics;
+0. base: errors, checks, progress, provenance, combination, plotting, ``units`` (the CLM
+   parameters' names and Table 1 units) and ``files`` (atomic writes, text, CSV and JSON
+   helpers, the format registry), which know no physics;
 1. core: the CLM model, spectra, least squares, the fit and its result;
 2. the soil (layered half-space) and the extended CLM model;
 3. the track in the frequency domain (parameters, foundations, receptance);
@@ -30,7 +31,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "clmfit"
 #: The layer of each top-level part of the package.
 LAYERS = {
     "errors": 0, "checks": 0, "progress": 0, "provenance": 0, "combination": 0,
-    "plotting": 0, "files": 0,
+    "plotting": 0, "files": 0, "units": 0,
     "model": 1, "tables": 1, "spectra": 1, "lsq": 1, "fit": 1, "calibration": 1,
     "fit_plots": 1,
     "soil": 2, "extended": 2,
@@ -57,7 +58,6 @@ KNOWN_UPWARD: set[str] = {
     'clmfit.extended.track_error -> clmfit.track.receptance',
     'clmfit.fit -> clmfit.io.load',
     'clmfit.plotting -> clmfit.io.atomic',
-    'clmfit.provenance -> clmfit.model',
     'clmfit.run.forces -> clmfit.io.forces_csv',
     'clmfit.run.plots -> clmfit.io.atomic',
     'clmfit.run.train -> clmfit.io.json_params',
@@ -81,7 +81,6 @@ KNOWN_UPWARD: set[str] = {
     'clmfit.vibration.summary -> clmfit.io.text',
 }
 KNOWN_CIRCLES: list[frozenset] = [
-    frozenset({'clmfit.model', 'clmfit.tables'}),
     frozenset({'clmfit.calibration', 'clmfit.io.calibration_json'}),
     frozenset({'clmfit.io.spectra_csv', 'clmfit.io.spectra_records', 'clmfit.spectra'}),
     frozenset({'clmfit.soil.cost', 'clmfit.soil.radial', 'clmfit.soil.rigid', 'clmfit.soil.solver'}),  # noqa: E501
@@ -93,7 +92,6 @@ KNOWN_CIRCLES: list[frozenset] = [
 ]
 #: Package circles still to be broken.
 KNOWN_PACKAGE_CIRCLES: list[frozenset] = [
-    frozenset({'model', 'tables'}),
     frozenset({'calibration', 'extended', 'fit', 'fit_plots', 'io', 'plotting', 'run', 'soil', 'spectra', 'surrogate', 'track'}),  # noqa: E501
 ]
 

@@ -20,13 +20,13 @@ from clmfit.cli import main
 from clmfit.errors import InputError
 from clmfit.fit import fit_clm, fit_lysmer
 from clmfit.io import write_spectra
-from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS
 from clmfit.report import build_report, report_paths, write_report
 from clmfit.report import paginate as paginate_module
 from clmfit.report import pdf as pdf_module
 from clmfit.report.build import report_date
 from clmfit.report.document import Heading, KeyValues, Table
 from clmfit.report.figures import calibration_figure
+from clmfit.units import PARAMETER_NAMES, TABLE1_UNITS
 
 ROOT = Path(__file__).resolve().parents[1]
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")

@@ -19,8 +19,9 @@ from test_report import _browser, _page_requests, _screenshot, _squash
 from clmfit.cli import main
 from clmfit.fit import fit_clm
 from clmfit.io import write_spectra
-from clmfit.model import PARAMETER_NAMES, TABLE1_UNITS, CLMParameters
+from clmfit.model import CLMParameters
 from clmfit.report import report_paths
+from clmfit.units import PARAMETER_NAMES, TABLE1_UNITS
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "reports" / "make_reports.sh"
