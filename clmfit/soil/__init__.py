@@ -6,7 +6,8 @@ receptances X_j(ω) of a row of surface foundations, ready for :func:`clmfit.fit
 
 from clmfit.soil.geometry import FoundationGeometry
 from clmfit.soil.profile import Layer, SoilProfile
-from clmfit.soil.solver import DEFAULT_FREQ_HZ, QuadratureSettings, foundation_spectra
+from clmfit.soil.solver import DEFAULT_FREQ_HZ, foundation_spectra
+from clmfit.soil.wavenumber import QuadratureSettings
 
 __all__ = [
     "DEFAULT_FREQ_HZ",

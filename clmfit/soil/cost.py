@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,10 +22,13 @@ from clmfit.soil.geometry import (
     table_range,
 )
 from clmfit.soil.profile import SoilProfile
-
-if TYPE_CHECKING:
-    from clmfit.soil.solver import QuadratureSettings
-
+from clmfit.soil.wavenumber import (
+    DEFAULT_SETTINGS,
+    QuadratureSettings,
+    _k_end,
+    _seeds,
+    _wavenumbers,
+)
 
 #: A solve estimated to take longer than this is refused [s] (the default run takes ~0.3 s).
 MAX_SECONDS = 300.0
@@ -124,9 +126,6 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
     -------
     CostEstimate
     """
-    # The quadrature's own rules (the solver imports this module: imported here).
-    from clmfit.soil.solver import DEFAULT_SETTINGS, _k_end, _seeds, _wavenumbers
-
     settings = DEFAULT_SETTINGS if settings is None else settings
     omega = 2 * np.pi * np.atleast_1d(np.asarray(freq_hz, dtype=float))
     with np.errstate(over="ignore", invalid="ignore"):
@@ -260,7 +259,6 @@ def estimate_footprint_cost(profile: SoilProfile, geometry: FoundationGeometry, 
     from clmfit.soil.kernel import materials
     from clmfit.soil.radial import POINTS_PER_WAVELENGTH, RADIAL_MARGIN
     from clmfit.soil.rigid import RADIAL_PANEL_PERIODS
-    from clmfit.soil.solver import DEFAULT_SETTINGS
     from clmfit.soil.sub_patches import mesh_shape
 
     settings = DEFAULT_SETTINGS if settings is None else settings

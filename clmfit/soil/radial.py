@@ -41,7 +41,7 @@ class RadialTable:
     Attributes
     ----------
     c, c2ks2, kappa : numpy.ndarray, shape (nf,)
-        The subtracted terms' coefficients (see :func:`clmfit.soil.solver.remainder_terms`).
+        The subtracted terms' coefficients (see :func:`clmfit.soil.wavenumber.remainder_terms`).
     spline : ShapeTable
         The remainder's integral as a function of ρ, columns = frequencies.
     evaluations : int
@@ -75,7 +75,7 @@ def radial_table(profile, omega, k_end, rho_max: float, scale_m: float, tol: flo
     omega : numpy.ndarray, shape (nf,)
         Circular frequencies [rad/s].
     k_end : numpy.ndarray, shape (nf,)
-        End of each remainder integral [1/m] (:func:`clmfit.soil.solver._k_end`).
+        End of each remainder integral [1/m] (:func:`clmfit.soil.wavenumber._k_end`).
     rho_max : float
         Largest distance needed [m].
     scale_m : float
@@ -88,7 +88,7 @@ def radial_table(profile, omega, k_end, rho_max: float, scale_m: float, tol: flo
         Table nodes per shear wavelength.
     """
     from clmfit.soil.kernel import materials
-    from clmfit.soil.solver import REFINE_BUDGET, initial_panels, remainder_terms
+    from clmfit.soil.wavenumber import REFINE_BUDGET, initial_panels, remainder_terms
 
     c, c2ks2, kappa, remainder = remainder_terms(profile, omega)
     ks = max(float(np.max(np.abs(np.sqrt(m[1])))) for m in materials(profile, omega))

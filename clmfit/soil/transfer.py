@@ -61,7 +61,6 @@ from clmfit.soil.solver import (
     DEFAULT_FREQ_HZ,
     DEFAULT_GEOMETRY,
     _check_frequencies,
-    rayleigh_speed_ratio,
 )
 from clmfit.soil.transfer_patch import BLOCK_ENTRIES, STENCIL
 from clmfit.soil.transfer_rest import REST_WAVELENGTHS, _rest_grid
@@ -73,6 +72,7 @@ from clmfit.soil.transfer_terms import (
     rule_order,
     static_patch_mean,
 )
+from clmfit.soil.wavenumber import rayleigh_speed_ratio
 
 #: x range when no train is given: a 400 m train (two coupled high-speed sets), plus the
 #: largest distance (added by :func:`default_x_max`) [m].

@@ -17,7 +17,7 @@ from scipy import special
 from clmfit.soil.geometry import _interval_polynomials, bspline_coefficients, gauss_legendre
 from clmfit.soil.kernel import _homogeneous, asymptote, materials, second_asymptote
 from clmfit.soil.profile import SoilProfile
-from clmfit.soil.solver import rayleigh_speed_ratio
+from clmfit.soil.wavenumber import rayleigh_speed_ratio
 
 #: The body-wave remainder is integrated out to this many shear wavelengths (see the module
 #: docstring) and tapered to zero over the last quarter of it.

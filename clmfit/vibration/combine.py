@@ -31,7 +31,7 @@ def rayleigh_speed(E_pa: float, rho_kgm3: float, nu: float) -> float:
     """Rayleigh-wave speed of an elastic half-space [m/s], as ``clmfit soil --transfer``
     writes it (c_s of the layer times the Rayleigh ratio)."""
     from clmfit.soil.profile import Layer
-    from clmfit.soil.solver import rayleigh_speed_ratio
+    from clmfit.soil.wavenumber import rayleigh_speed_ratio
 
     return Layer(math.inf, E_pa, rho_kgm3, nu).cs_ms * rayleigh_speed_ratio(nu)
 
