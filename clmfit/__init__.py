@@ -42,7 +42,7 @@ _HOME = {
     "fit_lysmer": ("clmfit.fit", "fit_lysmer"),
     "load_calibration": ("clmfit.io.calibration_json", "load_calibration"),
     "load_spectra": ("clmfit.io.load", "load_spectra"),
-    "predict": ("clmfit.surrogate.predictor", "predict"),
+    "predict": ("clmfit.surrogate.prediction", "predict"),
     "save_calibration": ("clmfit.io.calibration_json", "save_calibration"),
     "soil_spectra": ("clmfit.soil.solver", "foundation_spectra"),
     "track_receptance": ("clmfit.track.receptance", "track_receptance"),

@@ -15,7 +15,7 @@ from clmfit.cli import main
 from clmfit.errors import ClmfitWarning, InputError
 from clmfit.io.dataset_table import read_dataset
 from clmfit.surrogate.fit_quality import MARGIN, expected_misfit, poor_fit_line
-from clmfit.surrogate.predictor import predict
+from clmfit.surrogate.prediction import predict
 from clmfit.surrogate.weights import load_weights, surrogate_from_dict, surrogate_to_dict
 
 HELDOUT = "datasets/heldout.csv"

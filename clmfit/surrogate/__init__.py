@@ -5,6 +5,7 @@
 - :mod:`~clmfit.surrogate.training`: the five networks trained on a dataset;
 - :mod:`~clmfit.surrogate.predictor`: the five-network predictor;
 - :mod:`~clmfit.surrogate.weights`: the JSON weights file (and the weights shipped with clmfit);
+- :mod:`~clmfit.surrogate.prediction`: :func:`clmfit.predict`, a soil's parameters from them;
 - :mod:`~clmfit.surrogate.sensitivity`, :mod:`~clmfit.surrogate.compare`,
   :mod:`~clmfit.surrogate.export`, :mod:`~clmfit.surrogate.plots`: what a reader checks.
 """

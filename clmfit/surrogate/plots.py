@@ -5,13 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from clmfit.model import PARAMETER_NAMES
-from clmfit.surrogate.sensitivity import Sensitivity
 
 _LABELS = {"E_pa": "E", "rho_kgm3": "ρ", "nu": "ν", "beta_s": "β"}
 _COLORS = ["#4477aa", "#66ccee", "#228833", "#ccbb44"]
 
 
-def sensitivity_figure(result: Sensitivity, fig=None, title: str | None = None, rows: int = 1):
+def sensitivity_figure(result, fig=None, title: str | None = None, rows: int = 1):
     """Draw the bars of the sensitivity over the range, R = (∂p/∂s)·Δs/Δp, into ``fig``.
 
     Parameters
@@ -59,7 +58,7 @@ def sensitivity_figure(result: Sensitivity, fig=None, title: str | None = None, 
     return fig
 
 
-def plot_sensitivity(result: Sensitivity, path, title: str | None = None) -> None:
+def plot_sensitivity(result, path, title: str | None = None) -> None:
     """Save :func:`sensitivity_figure` to ``path`` (format from the suffix, e.g. ``.png``).
 
     Parameters
