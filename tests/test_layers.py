@@ -83,7 +83,6 @@ KNOWN_UPWARD: set[str] = {
 KNOWN_CIRCLES: list[frozenset] = [
     frozenset({'clmfit.calibration', 'clmfit.io.calibration_json'}),
     frozenset({'clmfit.io.spectra_csv', 'clmfit.io.spectra_records', 'clmfit.spectra'}),
-    frozenset({'clmfit.extended.document', 'clmfit.extended.result'}),
     frozenset({'clmfit.io.forces_csv', 'clmfit.run.forces'}),
     frozenset({'clmfit.io.transfer_csv', 'clmfit.soil.transfer_result'}),
 ]

@@ -8,7 +8,7 @@ in one line naming the key, as the train files' reader refuses them.
 from __future__ import annotations
 
 from clmfit.errors import InputError
-from clmfit.extended.result import CANDIDATE_KEYS
+from clmfit.extended.candidate import CANDIDATE_KEYS
 from clmfit.io.json_params import check_keys, json_number
 
 #: The keys of the calibration JSON (:meth:`ExtendedCalibrationResult.to_dict`), of its fit

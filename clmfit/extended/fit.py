@@ -23,10 +23,11 @@ import numpy as np
 
 from clmfit.checks import check_integer, check_number
 from clmfit.errors import InputError, SolverError
+from clmfit.extended.candidate import Candidate
 from clmfit.extended.design import soil_impedance
 from clmfit.extended.fit_core import fit_fixed, free_terms
 from clmfit.extended.model import theta_factors
-from clmfit.extended.result import Candidate, ExtendedCalibrationResult
+from clmfit.extended.result import ExtendedCalibrationResult
 from clmfit.extended.track_error import phases, point_receptances, receptance_errors
 from clmfit.spectra import Spectra, check_direction, check_symmetry
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from clmfit.calibration import _num
 from clmfit.errors import InputError
+from clmfit.extended.candidate import Candidate
 from clmfit.extended.model import ExtendedCLM
 from clmfit.io.calibration_json import EXTENDED_MODEL
 from clmfit.provenance import recorded_provenance
@@ -24,30 +25,6 @@ from clmfit.provenance import recorded_provenance
 MODEL = EXTENDED_MODEL
 #: Phases [rad] :meth:`ExtendedCalibrationResult.plot` draws (the nearest of the fit grid).
 PLOT_THETA = (0.0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi)
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """One size tried: K, order (None: every P_k free at every frequency, the floor of that K),
-    coefficients, relative impedance error (RMS, max), track receptance error (RMS, max),
-    passivity margin (min Im P/|P| on the check grid) and the solver (or why it failed)."""
-
-    K: int
-    order: int | None
-    n_coefficients: int | None
-    impedance_rms: float
-    impedance_max: float
-    track_rms: float
-    track_max: float
-    margin: float
-    solver: str
-
-    def as_dict(self) -> dict:
-        return {k: (_num(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
-
-
-#: The keys of a candidate in the calibration JSON.
-CANDIDATE_KEYS = tuple(Candidate.__dataclass_fields__)
 
 
 @dataclass(frozen=True)
