@@ -69,7 +69,7 @@ _HOME = {
     "soil_forces": ("clmfit.run.soil_forces", "soil_forces"),
     "VibrationSummary": ("clmfit.vibration.summary", "VibrationSummary"),
     "load_vibration_summary": ("clmfit.vibration.summary", "load_vibration_summary"),
-    "fit_clm_extended": ("clmfit.extended.fit", "fit_clm_extended"),
+    "fit_clm_extended": ("clmfit.track.extended_fit", "fit_clm_extended"),
     "ExtendedCLM": ("clmfit.extended.model", "ExtendedCLM"),
     "ExtendedCalibrationResult": ("clmfit.extended.result", "ExtendedCalibrationResult"),
     "load_extended_calibration": ("clmfit.extended.result", "load_extended_calibration"),

@@ -213,7 +213,7 @@ def test_an_extended_fit_too_big_for_memory_is_refused_before_any_work(n_freq, k
     monkeypatch.setattr(fit, "soil_impedance", no_work)
     big = _resampled(clmfit.load_spectra(ROOT / "datasets" / "table1_soil.csv"), n_freq)
     with pytest.raises(InputError, match=words) as err:
-        fit.fit_clm_extended(big, **kwargs)
+        clmfit.fit_clm_extended(big, **kwargs)
     gib = float(str(err.value).split("would take ~")[1].split(" GiB")[0])
     assert 2 < gib < 6, err.value
     assert fit.fit_memory(100, 6, 16) < 0.15 * fit.MAX_FIT_BYTES  # a usual band is far below

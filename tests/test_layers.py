@@ -3,8 +3,8 @@
 The order (``docs/design.md``, "Layers"), from the bottom:
 
 0. base: errors, checks, progress, provenance, combination, plotting, ``units`` (the CLM
-   parameters' names and Table 1 units) and ``files`` (atomic writes, text, CSV and JSON
-   helpers, the format registry), which know no physics;
+   parameters' names and Table 1 units), ``threads`` (BLAS held to one thread) and ``files``
+   (atomic writes, text, CSV and JSON helpers, the format registry), which know no physics;
 1. core: the CLM model, spectra, least squares, the fit and its result;
 2. the soil (layered half-space) and the extended CLM model;
 3. the track in the frequency domain (parameters, foundations, receptance);
@@ -31,7 +31,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "clmfit"
 #: The layer of each top-level part of the package.
 LAYERS = {
     "errors": 0, "checks": 0, "progress": 0, "provenance": 0, "combination": 0,
-    "plotting": 0, "files": 0, "units": 0,
+    "plotting": 0, "files": 0, "units": 0, "threads": 0,
     "model": 1, "tables": 1, "spectra": 1, "lsq": 1, "fit": 1, "calibration": 1,
     "fit_plots": 1,
     "soil": 2, "extended": 2,
@@ -49,13 +49,10 @@ KNOWN_UPWARD: set[str] = {
     'clmfit.calibration -> clmfit.io.calibration_json',
     'clmfit.extended.document -> clmfit.io.json_params',
     'clmfit.extended.fit -> clmfit.io.load',
-    'clmfit.extended.fit -> clmfit.surrogate.mlp',
-    'clmfit.extended.fit -> clmfit.track.parameters',
     'clmfit.extended.model -> clmfit.io.json_params',
     'clmfit.extended.result -> clmfit.io.atomic',
     'clmfit.extended.result -> clmfit.io.calibration_json',
     'clmfit.extended.result -> clmfit.io.json_params',
-    'clmfit.extended.track_error -> clmfit.track.receptance',
     'clmfit.fit -> clmfit.io.load',
     'clmfit.plotting -> clmfit.io.atomic',
     'clmfit.run.forces -> clmfit.io.forces_csv',

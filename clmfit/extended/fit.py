@@ -1,4 +1,7 @@
-"""Calibration of the extended CLM from soil spectra: :func:`fit_clm_extended`.
+"""Calibration of the extended CLM from soil spectra: :func:`fit_sized`.
+
+The public :func:`clmfit.fit_clm_extended` (:mod:`clmfit.track.extended_fit`) checks the
+arguments here (:func:`checked_band`), takes the track and gives the fit its error.
 
 The soil's Floquet impedance 1/C(θ, ω), C = Σ_j X_j e^{ijθ}, is fitted over θ ∈ [0, π] and the
 band by P(θ, ω) = P_0(ω) + Σ_{k=1..K} 2(1 − cos kθ) P_k(ω) (:mod:`clmfit.extended.model`):
@@ -10,7 +13,7 @@ band by P(θ, ω) = P_0(ω) + Σ_{k=1..K} 2(1 − cos kθ) P_k(ω) (:mod:`clmfit
    e^{iωt}, P(θ, 0) ≥ 0, m_f ≥ 0, the damping limits), linear in the coefficients, so a convex
    programme (Clarabel) (:mod:`clmfit.extended.fit_core`), checked on a grid 4× denser;
 3. the size (K, order) chosen for the user: the smallest whose track feels the soil to
-   ``tolerance`` (:mod:`clmfit.extended.track_error`: rail receptance of the track on the model
+   ``tolerance`` (:mod:`clmfit.track.extended_fit`: rail receptance of the track on the model
    against the same track on the soil, RMS ≤ tolerance and largest ≤ 3·tolerance over the band,
    above a sleeper and at mid-span). K grows first from 1; a K is tried with poles only when the
    chain with P_k free at every frequency (the best any order can do, to the fit's weighting)
@@ -28,8 +31,8 @@ from clmfit.extended.design import soil_impedance
 from clmfit.extended.fit_core import fit_fixed, free_terms
 from clmfit.extended.model import theta_factors
 from clmfit.extended.result import ExtendedCalibrationResult
-from clmfit.extended.track_error import phases, point_receptances, receptance_errors
 from clmfit.spectra import Spectra, check_direction, check_symmetry
+from clmfit.threads import single_threaded_blas
 
 #: Most coupling orders K and most poles tried when the user leaves them open.
 MAX_NEIGHBOURS = 6
@@ -139,54 +142,44 @@ def check_fit_memory(band: Spectra, neighbours: int, order: int) -> None:
             "fewer neighbours or poles")
 
 
-def fit_clm_extended(spectra: Spectra, neighbours: int | None = None, order: int | None = None,
-                     tolerance: float = 0.01, fit_fmin_hz: float | None = None,
-                     fit_fmax_hz: float | None = DEFAULT_FMAX_HZ,
-                     track=None) -> ExtendedCalibrationResult:
-    """Fit the extended CLM to the soil's Floquet impedance, choosing its size.
+def checked_band(spectra, fit_fmin_hz, fit_fmax_hz, neighbours, order, tolerance) -> Spectra:
+    """The band of ``spectra`` (a :class:`Spectra` or its file) the extended CLM is fitted on,
+    the arguments of :func:`clmfit.fit_clm_extended` checked (:class:`InputError` otherwise)."""
+    from clmfit.io.load import spectra_arg
+
+    spectra = spectra_arg(spectra)
+    return _checked(spectra, fit_fmin_hz, fit_fmax_hz, neighbours, order, tolerance)
+
+
+def fit_sized(band: Spectra, error_of, track, neighbours: int | None = None,
+              order: int | None = None, tolerance: float = 0.01,
+              fit_fmin_hz: float | None = None,
+              fit_fmax_hz: float | None = DEFAULT_FMAX_HZ) -> ExtendedCalibrationResult:
+    """The extended CLM of a band (:func:`checked_band`), its size chosen by a track's error.
 
     Parameters
     ----------
-    spectra : Spectra
-        Soil spectra X_j(ω) [m/N].
-    neighbours : int, optional
-        Coupling orders K (foundations j ± 1 … j ± K); chosen when None.
-    order : int, optional
-        Number of poles of every P_k (a complex pair counts two); chosen when None.
-    tolerance : float
-        Largest RMS relative error of the track's rail receptance (above a sleeper and at
-        mid-span) against the track on the soil; the largest error may reach 3× it.
-    fit_fmin_hz, fit_fmax_hz : float, optional
-        The band [Hz] (default: the spectra's lowest frequency to 100 Hz).
-    track : TrackParameters, optional
-        The track of the error estimate (default :class:`clmfit.TrackParameters()`).
+    band : Spectra
+        The checked band of the soil spectra X_j(ω) [m/N].
+    error_of : callable
+        ``error_of(band)`` gives ``error(stiffness) -> (rms, largest)``, the relative error of
+        what the track feels of a foundation against the same track on the soil; the
+        foundation is ``stiffness(theta)``, its P(θ, ω) [N/m] of shape (nf, nθ) at the
+        Floquet phases ``theta`` [rad] the error's rule takes
+        (:func:`clmfit.track.extended_fit.receptance_error`).
+    track : TrackParameters
+        The track of the error, recorded in the result.
+    neighbours, order, tolerance, fit_fmin_hz, fit_fmax_hz
+        As :func:`clmfit.fit_clm_extended`.
 
     Returns
     -------
     ExtendedCalibrationResult
-
-    Raises
-    ------
-    InputError
-        A band, size or tolerance out of range, or spectra that cannot be inverted.
     """
-    from clmfit.io.load import spectra_arg
-    from clmfit.surrogate.mlp import single_threaded_blas
-    from clmfit.track.parameters import track_arg
-
-    spectra = spectra_arg(spectra)
-    band = _checked(spectra, fit_fmin_hz, fit_fmax_hz, neighbours, order, tolerance)
-    track = track_arg(track, default=True)
     omega = band.omega
     theta = np.linspace(0.0, np.pi, N_THETA_FIT)
     P = _checked_impedance(band, theta)
-    t_track = phases()
-    reference = point_receptances(track, omega, band.X @ np.exp(1j * np.outer(band.j, t_track)),
-                                  t_track)
-
-    def track_error(stiffness):
-        return receptance_errors(point_receptances(track, omega, 1.0 / stiffness, t_track),
-                                 reference)
+    track_error = error_of(band)
 
     def meets(rms, top):
         return rms <= tolerance and top <= MAX_TO_RMS * tolerance
@@ -197,7 +190,7 @@ def fit_clm_extended(spectra: Spectra, neighbours: int | None = None, order: int
     candidates, fits, screened = [], {}, {}
 
     def record(K, M, core) -> bool:
-        rms, top = track_error(core.model.stiffness(omega, t_track))
+        rms, top = track_error(lambda t: core.model.stiffness(omega, t))
         candidates.append(Candidate(K, M, core.model.coefficients.size + 1, core.rel_rms,
                                     core.rel_max, rms, top, core.margin, core.solver))
         return meets(rms, top)
@@ -229,7 +222,7 @@ def fit_clm_extended(spectra: Spectra, neighbours: int | None = None, order: int
             if len(k_range) > 1 and K < k_range[-1]:
                 free = free_terms(P, theta, K)
                 e = np.abs(free @ theta_factors(theta, K).T / P - 1)
-                rms, top = track_error(free @ theta_factors(t_track, K).T)
+                rms, top = track_error(lambda t, free=free, K=K: free @ theta_factors(t, K).T)
                 candidates.append(Candidate(K, None, None, float(np.sqrt(np.mean(e**2))),
                                             float(e.max()), rms, top, float("nan"), "free"))
                 if not meets(rms, top):

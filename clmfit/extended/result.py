@@ -100,7 +100,7 @@ class ExtendedCalibrationResult:
     @classmethod
     def from_fit(cls, core, candidates, chosen, band, tolerance, weighting, track, met,
                  fmin_hz, fmax_hz, theta, P) -> ExtendedCalibrationResult:
-        """The result of :func:`clmfit.extended.fit.fit_clm_extended` (its pieces)."""
+        """The result of :func:`clmfit.extended.fit.fit_sized` (its pieces)."""
         c = candidates[chosen]
         warnings = () if met else (
             f"{band.source}: no size tried meets the tolerance {100 * tolerance:g} % (track "

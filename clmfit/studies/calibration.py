@@ -90,7 +90,7 @@ def extended_calibration_study(spectra, neighbours=None, order=None, tolerance=0
     -------
     clmfit.extended.result.ExtendedCalibrationResult
     """
-    from clmfit.extended.fit import fit_clm_extended
+    from clmfit.track.extended_fit import fit_clm_extended
     from clmfit.track.parameters import TrackParameters, load_track
 
     if track is not None and not isinstance(track, TrackParameters):

@@ -61,9 +61,9 @@ def extended_study(spectra, track, freq_hz, fit_band=(None, None), receptance=No
     -------
     ExtendedStudy
     """
-    from clmfit.extended.fit import fit_clm_extended
     from clmfit.studies.receptance import ReceptanceStudy, receptance_study
     from clmfit.track.deviation import deviation_summary
+    from clmfit.track.extended_fit import fit_clm_extended
     from clmfit.track.foundations import Foundation
 
     f = np.asarray(freq_hz, dtype=float)

@@ -23,31 +23,18 @@ References
 
 from __future__ import annotations
 
-import contextlib
 from dataclasses import dataclass
 
 import numpy as np
 
 from clmfit.checks import check_count
 from clmfit.errors import InputError
+from clmfit.threads import single_threaded_blas
 
 OPTIMIZERS = ("lbfgs", "adam")
 #: Accepted ranges of the training settings (inclusive).
 LIMITS = {"hidden": (1, 1000), "max_iter": (1, 1_000_000), "patience": (1, 1_000_000),
           "restarts": (1, 100)}
-
-
-def single_threaded_blas():
-    """A context limiting BLAS to one thread (if threadpoolctl is installed).
-
-    The matrices here are tiny; a multi-threaded BLAS only spins, and on a busy machine it makes
-    the L-BFGS steps an order of magnitude slower.
-    """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - optional
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def sigmoid(a):

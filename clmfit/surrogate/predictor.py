@@ -17,7 +17,8 @@ import numpy as np
 
 from clmfit.model import PARAMETER_NAMES, constraint_violations
 from clmfit.soil.properties import INPUT_NAMES, validate_soils
-from clmfit.surrogate.mlp import Network, sigmoid, single_threaded_blas
+from clmfit.surrogate.mlp import Network, sigmoid
+from clmfit.threads import single_threaded_blas
 
 #: Soil inputs, in this order, SI units.
 #: Input normalisation of the paper (E 400 MPa, ρ 2600 kg/m³, ν 0.45, β 0.0013 s).

@@ -63,7 +63,7 @@ def _init_worker(parent: int):
     if os.getppid() != parent:  # the sweep died before the signal was set (or while forking)
         os._exit(1)
     threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True).start()
-    from clmfit.surrogate.mlp import single_threaded_blas
+    from clmfit.threads import single_threaded_blas
 
     single_threaded_blas().__enter__()
 
@@ -89,7 +89,7 @@ def run_task_one_blas_thread(task) -> dict:
     """:func:`run_one` as on a local worker: BLAS held to one thread (the soil's matrices are
     small; more threads only contend) and glibc's allocator as numpy expects it
     (:func:`_numpy_friendly_malloc`)."""
-    from clmfit.surrogate.mlp import single_threaded_blas
+    from clmfit.threads import single_threaded_blas
 
     with single_threaded_blas(), _numpy_friendly_malloc():
         return run_one(*task)
