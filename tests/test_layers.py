@@ -85,7 +85,7 @@ KNOWN_CIRCLES: list[frozenset] = [
 ]
 #: Package circles still to be broken.
 KNOWN_PACKAGE_CIRCLES: list[frozenset] = [
-    frozenset({'calibration', 'extended', 'fit', 'fit_plots', 'io', 'plotting', 'run', 'soil', 'spectra', 'surrogate', 'track'}),  # noqa: E501
+    frozenset({'calibration', 'extended', 'fit', 'fit_plots', 'io', 'plotting', 'run', 'soil', 'spectra', 'track'}),  # noqa: E501
 ]
 
 
