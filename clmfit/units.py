@@ -8,6 +8,7 @@ m_f [kg], k_f [MN/m], d_f [kNs/m], k_c [MN/m], d_c [kNs/m]. The model
 
 from __future__ import annotations
 
+#: The CLM parameters, in the order of every array and table of them.
 PARAMETER_NAMES = ("m_f", "k_f", "d_f", "k_c", "d_c")
 
 #: Factor from SI to the engineering units of the paper's Table 1, and the unit's label.

@@ -1,7 +1,7 @@
 """Figures of vehicle runs: time histories, the paper's Figure 11 and the Figure 12 animation.
 
-Plotting only: every function takes :class:`clmfit.run.integrate.SimulationResult` objects and
-a file name, and imports matplotlib (Agg backend) when called.
+Plotting only: every function takes :class:`clmfit.run.integrate.SimulationResult` objects (the
+animation a file name too), and imports matplotlib (Agg backend) when called.
 """
 
 from __future__ import annotations
@@ -17,13 +17,6 @@ def _figure(width_in: float, height_in: float):
     from clmfit.plotting import new_figure
 
     return new_figure(width_in, height_in, layout="constrained")
-
-
-def _save(fig, path) -> None:
-    """Save ``fig`` atomically, in the format of the suffix (.png, .pdf or .svg)."""
-    from clmfit.plotting import save_figure
-
-    save_figure(fig, path)
 
 
 def _passage_window(result, half_width: float = 4.0) -> tuple[float, float]:
