@@ -23,6 +23,10 @@ from clmfit.errors import InputError
 #: dynamics end well below it (rail modes near 1-2 kHz); above it the soil and track numerics
 #: are not meant to hold (e^{-ikr} and ω² m overflow or lose every digit).
 MAX_FREQ_HZ = 1e5
+#: Plausible sleeper pitch of a track [m]: the range of a track file's ``spacing`` and of a
+#: ``--spacing`` option (60, in cm, is refused; the library takes isolated foundations farther
+#: apart).
+SPACING_LIMITS_M = (0.1, 5.0)
 
 
 def shown(value) -> str:
@@ -239,29 +243,6 @@ def as_array(value, name: str, where: str = "", complex_ok: bool = False) -> np.
         raise InputError((f"{where}: " if where else "")
                          + f"{name} = {shown(value)}: expected an array of {want}", field=name)
     return a.astype(complex if complex_ok else float)
-
-
-def check_choice(value, name: str, choices) -> str:
-    """``value`` if it is one of the strings ``choices``; :class:`InputError` otherwise.
-
-    Parameters
-    ----------
-    value : object
-        What was given.
-    name : str
-        The parameter's name, for the message and the error's ``field``.
-    choices : sequence of str
-        The accepted strings.
-
-    Returns
-    -------
-    str
-        ``value`` itself.
-    """
-    if not isinstance(value, str) or value not in choices:
-        raise InputError(f"{name} = {shown(value)}: expected one of {', '.join(choices)}",
-                         field=name)
-    return value
 
 
 def check_flag(value, name: str) -> bool:

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 
 from clmfit.checks import shown
 from clmfit.errors import InputError
+from clmfit.units import values_line
 
 #: Header key (CSV) and document key (JSON) of the provenance.
 KEY = "provenance"
@@ -396,8 +397,6 @@ def describe_model(model: dict) -> str:
     str
         The model's name, its source in brackets and its values in Table 1 units.
     """
-    from clmfit.model import values_line
-
     values = values_line(model.get("values") or {})
     head = f"{model.get('name', '?')} ({model.get('source') or 'source not stated'})"
     return head + (": " + values if values else "")

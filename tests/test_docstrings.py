@@ -108,7 +108,7 @@ def argument_names(func) -> set[str]:
         The names, variadic ones (``*args``, ``**kwargs``) without their stars.
     """
     names = list(inspect.signature(func).parameters)
-    if names and (names[0] == "self" or names[0] == "cls" and "." in func.__qualname__):
+    if names and (names[0] == "self" or (names[0] == "cls" and "." in func.__qualname__)):
         names = names[1:]
     return set(names)
 

@@ -2,8 +2,9 @@
 
 The order (``docs/design.md``, "Layers"), from the bottom:
 
-0. base: errors, checks, progress, provenance, combination, plotting and ``files`` (atomic
-   writes, text, CSV and JSON helpers, the format registry), which know no physics;
+0. base: errors, checks, progress, provenance, combination, plotting, ``units`` (the CLM
+   parameters' names and Table 1 units), ``threads`` (BLAS held to one thread) and ``files``
+   (atomic writes, text, CSV and JSON helpers, the format registry), which know no physics;
 1. core: the CLM model, spectra, least squares, the fit and its result;
 2. the soil (layered half-space) and the extended CLM model;
 3. the track in the frequency domain (parameters, foundations, receptance);
@@ -30,7 +31,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "clmfit"
 #: The layer of each top-level part of the package.
 LAYERS = {
     "errors": 0, "checks": 0, "progress": 0, "provenance": 0, "combination": 0,
-    "plotting": 0, "files": 0,
+    "plotting": 0, "files": 0, "units": 0, "threads": 0,
     "model": 1, "tables": 1, "spectra": 1, "lsq": 1, "fit": 1, "calibration": 1,
     "fit_plots": 1,
     "frames": 1,
@@ -42,31 +43,6 @@ LAYERS = {
     "report": 7,
     "cli": 8, "__main__": 8,
 }
-
-#: Imports against the order that are still to be removed ("module -> target"), and module
-#: circles still to be broken (each a frozenset of modules). Both only shrink.
-KNOWN_UPWARD: set[str] = {
-    'clmfit.extended.fit -> clmfit.surrogate.mlp',
-    'clmfit.extended.fit -> clmfit.track.parameters',
-    'clmfit.extended.track_error -> clmfit.track.receptance',
-    'clmfit.provenance -> clmfit.model',
-    'clmfit.soil.geometry -> clmfit.track.parameters',
-    'clmfit.track.soil_scaling -> clmfit.run.run_cases',
-}
-KNOWN_CIRCLES: list[frozenset] = [
-    frozenset({'clmfit.model', 'clmfit.tables'}),
-    frozenset({'clmfit.soil.cost', 'clmfit.soil.radial', 'clmfit.soil.rigid', 'clmfit.soil.solver'}),  # noqa: E501
-    frozenset({'clmfit.surrogate.predictor', 'clmfit.surrogate.weights'}),
-    frozenset({'clmfit.surrogate.plots', 'clmfit.surrogate.sensitivity'}),
-    frozenset({'clmfit.run.run_cases', 'clmfit.track.soil_scaling'}),
-    frozenset({'clmfit.extended.document', 'clmfit.extended.result'}),
-]
-#: Package circles still to be broken.
-KNOWN_PACKAGE_CIRCLES: list[frozenset] = [
-    frozenset({'model', 'tables'}),
-    frozenset({'extended', 'run', 'soil', 'surrogate', 'track'}),
-]
-
 
 def _module_name(path: Path) -> str:
     name = ".".join(path.relative_to(PACKAGE.parent).with_suffix("").parts)
@@ -188,25 +164,17 @@ def test_every_part_has_a_layer():
 
 def test_no_import_against_the_layer_order():
     found = _upward()
-    new = {edge: line for edge, line in found.items() if edge not in KNOWN_UPWARD}
-    assert not new, f"imports against the layer order: {new}"
-
-
-def test_the_list_of_known_upward_imports_only_shrinks():
-    stale = KNOWN_UPWARD - set(_upward())
-    assert not stale, f"remove from KNOWN_UPWARD, they are gone: {sorted(stale)}"
+    assert not found, f"imports against the layer order: {found}"
 
 
 def test_no_circle_between_packages():
-    new = [sorted(c) for c in _circles(_package_graph())
-           if not any(c <= known for known in KNOWN_PACKAGE_CIRCLES)]
-    assert not new, f"packages importing each other round a circle: {new}"
+    found = [sorted(c) for c in _circles(_package_graph())]
+    assert not found, f"packages importing each other round a circle: {found}"
 
 
 def test_no_circle_between_modules():
-    new = [sorted(c) for c in _circles(_module_graph())
-           if not any(c <= known for known in KNOWN_CIRCLES)]
-    assert not new, f"modules importing each other round a circle: {new}"
+    found = [sorted(c) for c in _circles(_module_graph())]
+    assert not found, f"modules importing each other round a circle: {found}"
 
 
 def test_the_rules_catch_what_they_forbid():

@@ -17,61 +17,13 @@ import numpy as np
 
 from clmfit.calibration import EXTENDED_MODEL, _num
 from clmfit.errors import InputError
+from clmfit.extended.candidate import Candidate
 from clmfit.extended.model import ExtendedCLM
 from clmfit.provenance import recorded_provenance
 
 MODEL = EXTENDED_MODEL
 #: Phases [rad] :meth:`ExtendedCalibrationResult.plot` draws (the nearest of the fit grid).
 PLOT_THETA = (0.0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi)
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """One size tried: K, order (None: every P_k free at every frequency, the floor of that K),
-    coefficients, relative impedance error (RMS, max), track receptance error (RMS, max),
-    passivity margin (min Im P/|P| on the check grid) and the solver (or why it failed).
-
-    Parameters
-    ----------
-    K : int
-        Neighbours coupled.
-    order : int or None
-        Number of poles; None for the free terms (the floor of that K).
-    n_coefficients : int or None
-        Unknowns of the fit (None for the free terms).
-    impedance_rms, impedance_max : float
-        RMS and largest relative error of the impedance on the fit grid [-].
-    track_rms, track_max : float
-        RMS and largest relative error of the track receptance [-].
-    margin : float
-        Passivity margin, min Im P/|P| on the check grid [-].
-    solver : str
-        The solver used, or why the fit failed.
-    """
-
-    K: int
-    order: int | None
-    n_coefficients: int | None
-    impedance_rms: float
-    impedance_max: float
-    track_rms: float
-    track_max: float
-    margin: float
-    solver: str
-
-    def as_dict(self) -> dict:
-        """The candidate as written in the calibration JSON.
-
-        Returns
-        -------
-        dict
-            The fields, floats made JSON-safe (non-finite ones None).
-        """
-        return {k: (_num(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
-
-
-#: The keys of a candidate in the calibration JSON.
-CANDIDATE_KEYS = tuple(Candidate.__dataclass_fields__)
 
 
 @dataclass(frozen=True)
@@ -150,7 +102,7 @@ class ExtendedCalibrationResult:
     @classmethod
     def from_fit(cls, core, candidates, chosen, band, tolerance, weighting, track, met,
                  fmin_hz, fmax_hz, theta, P) -> ExtendedCalibrationResult:
-        """The result of :func:`clmfit.extended.fit.fit_clm_extended` (its pieces).
+        """The result of :func:`clmfit.extended.fit.fit_sized` (its pieces).
 
         Parameters
         ----------

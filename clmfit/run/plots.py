@@ -1,7 +1,7 @@
 """Figures of vehicle runs: time histories, the paper's Figure 11 and the Figure 12 animation.
 
-Plotting only: every function takes :class:`clmfit.run.integrate.SimulationResult` objects and
-a file name, and imports matplotlib (Agg backend) when called.
+Plotting only: every function takes :class:`clmfit.run.integrate.SimulationResult` objects (the
+animation a file name too), and imports matplotlib (Agg backend) when called.
 """
 
 from __future__ import annotations
@@ -19,31 +19,11 @@ def _figure(width_in: float, height_in: float):
     return new_figure(width_in, height_in, layout="constrained")
 
 
-def _save(fig, path) -> None:
-    """Save ``fig`` atomically, in the format of the suffix (.png, .pdf or .svg)."""
-    from clmfit.plotting import save_figure
-
-    save_figure(fig, path)
-
-
 def _passage_window(result, half_width: float = 4.0) -> tuple[float, float]:
     """Times at which the wheel is ``half_width`` [m] before and after the reference sleeper."""
     t = np.interp([result.x_ref - half_width, result.x_ref + half_width], result.x_wheel,
                   result.t)
     return float(t[0]), float(t[1])
-
-
-def plot_run(result, path) -> None:
-    """Save :func:`run_figure` of ``result`` to ``path`` (.png, .pdf or .svg).
-
-    Parameters
-    ----------
-    result : SimulationResult
-        The run.
-    path : str or os.PathLike
-        The image file (replaced atomically).
-    """
-    _save(run_figure(result), path)
 
 
 def run_figure(result):
@@ -80,20 +60,6 @@ def run_figure(result):
     ax2.set_ylabel("contact force [kN]")
     ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
-
-
-def plot_comparison(cases, path) -> None:
-    """Save :func:`comparison_figure` of ``cases`` to ``path`` (.png, .pdf or .svg).
-
-    Parameters
-    ----------
-    cases : list of (str, float or None, SimulationResult)
-        Case label, soil ratio k_b/k_f (None: the base soil) and result, as
-        :func:`comparison_figure` takes them.
-    path : str or os.PathLike
-        The image file (replaced atomically).
-    """
-    _save(comparison_figure(cases), path)
 
 
 def comparison_figure(cases):

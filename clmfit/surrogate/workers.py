@@ -81,7 +81,7 @@ def _init_worker(parent: int):
     if os.getppid() != parent:  # the sweep died before the signal was set (or while forking)
         os._exit(1)
     threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True).start()
-    from clmfit.surrogate.mlp import single_threaded_blas
+    from clmfit.threads import single_threaded_blas
 
     single_threaded_blas().__enter__()
 
@@ -118,7 +118,7 @@ def run_task_one_blas_thread(task) -> dict:
     dict
         The dataset row.
     """
-    from clmfit.surrogate.mlp import single_threaded_blas
+    from clmfit.threads import single_threaded_blas
 
     with single_threaded_blas(), _numpy_friendly_malloc():
         return run_one(*task)
