@@ -25,7 +25,7 @@ from timing import case
 from clmfit.soil import SoilProfile, foundation_spectra
 from clmfit.soil.cost import estimate_footprint_cost
 from clmfit.soil.footprint import make_footprint
-from clmfit.soil.foundations import Foundations
+from clmfit.soil.foundations import FoundationRow
 
 FREQ = np.arange(1.0, 101.0)
 SOIL = SoilProfile.homogeneous(160e6, 1600.0, 0.30, 4e-4)
@@ -46,8 +46,8 @@ def interleaved(fns, repeat=REPEAT):
 def footprint_times(name: str, model: str = "rigid", receiver: str = "mean"):
     """(flexible, other) best seconds for the footprint ``name``, and the other geometry."""
     fp = make_footprint(name)
-    flexible = Foundations(patch_x_m=fp.patch_x_m, patch_y_m=fp.patch_y_m, rails=fp.rails)
-    other = Foundations(patch_x_m=fp.patch_x_m, patch_y_m=fp.patch_y_m, rails=fp.rails,
+    flexible = FoundationRow(patch_x_m=fp.patch_x_m, patch_y_m=fp.patch_y_m, rails=fp.rails)
+    other = FoundationRow(patch_x_m=fp.patch_x_m, patch_y_m=fp.patch_y_m, rails=fp.rails,
                         foundation=model, receiver=receiver)
     for g in (flexible, other):  # build the caches
         foundation_spectra(SOIL, g, FREQ)

@@ -35,6 +35,7 @@ _HOME = {
     "CLMParameters": ("clmfit.model", "CLMParameters"),
     "CalibrationResult": ("clmfit.calibration", "CalibrationResult"),
     "Foundation": ("clmfit.track.foundations", "Foundation"),
+    "FoundationRow": ("clmfit.soil.foundations", "FoundationRow"),
     "SoilProfile": ("clmfit.soil.profile", "SoilProfile"),
     "Spectra": ("clmfit.spectra", "Spectra"),
     "TrackParameters": ("clmfit.track.parameters", "TrackParameters"),
@@ -77,7 +78,7 @@ _HOME = {
 
 __all__ = [  # noqa: RUF022 (grouped: the errors, then the names of _HOME)
     "ClmfitError", "ClmfitWarning", "InputError", "SolverError", "__version__",
-    "CLMParameters", "CalibrationResult", "Foundation", "SoilProfile", "Spectra",
+    "CLMParameters", "CalibrationResult", "Foundation", "FoundationRow", "SoilProfile", "Spectra",
     "TrackParameters", "fit_clm", "fit_lysmer", "load_calibration", "load_spectra", "predict",
     "save_calibration", "soil_spectra", "track_receptance",
     "TrackReceptance", "VehicleParameters", "VehicleRun", "simulate",

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from clmfit.fit import fit_clm
 from clmfit.soil import SoilProfile, foundation_spectra
 from clmfit.soil.footprint import make_footprint
-from clmfit.soil.foundations import Foundations
+from clmfit.soil.foundations import FoundationRow
 from clmfit.surrogate.compare import PAPER_MANUAL
 
 SOIL = SoilProfile.homogeneous(160e6, 1600.0, 0.30, 4e-4)
@@ -39,7 +39,7 @@ def _cells(p) -> str:
 def row(footprint: str, model: str) -> str:
     """One row of the table: the fit of the Table 1 soil's spectra for this footprint."""
     fp = make_footprint(footprint)
-    geometry = Foundations(patch_x_m=fp.patch_x_m, patch_y_m=fp.patch_y_m, foundation=model,
+    geometry = FoundationRow(patch_x_m=fp.patch_x_m, patch_y_m=fp.patch_y_m, foundation=model,
                            footprint=fp.description, rails=fp.rails)
     spectra = foundation_spectra(SOIL, geometry, np.arange(1.0, 101.0))
     fit = fit_clm(spectra)

@@ -9,7 +9,7 @@ from clmfit.errors import InputError
 from clmfit.io import read_spectra
 from clmfit.soil import FoundationGeometry, SoilProfile, foundation_spectra
 from clmfit.soil.footprint import make_footprint, spread_ratio
-from clmfit.soil.foundations import Foundations
+from clmfit.soil.foundations import FoundationRow
 
 SOIL = ["--E", "160e6", "--rho", "1600", "--nu", "0.30", "--beta", "4e-4"]
 FAST = ["--n", "3", "--fmin", "5", "--fmax", "50", "--df", "5"]
@@ -37,7 +37,7 @@ def test_a_sleeper_carrying_two_rails_gives_twice_its_displacement_per_newton():
     # X_j per newton on one rail = 2 x the displacement per newton on the sleeper: the same
     # footprint computed as one rail (rails=1) is exactly half.
     soil = SoilProfile.homogeneous(160e6, 1600, 0.3, 4e-4)
-    two = foundation_spectra(soil, Foundations(n=2, patch_y_m=2.6, rails=2), [10.0, 20.0])
+    two = foundation_spectra(soil, FoundationRow(n=2, patch_y_m=2.6, rails=2), [10.0, 20.0])
     one = foundation_spectra(soil, FoundationGeometry(n=2, patch_y_m=2.6), [10.0, 20.0])
     np.testing.assert_allclose(two.X, 2 * one.X, rtol=1e-15)
     assert "2 rails" in two.metadata["load"] and two.metadata["rails"] == "2"
@@ -122,10 +122,10 @@ def test_the_cost_of_the_footprint_is_estimated_before_any_work(tmp_path, capsys
 
     soil = SoilProfile.homogeneous(160e6, 1600, 0.3, 4e-4)
     freq = np.arange(1.0, 101.0)
-    flexible = Foundations()
+    flexible = FoundationRow()
     assert estimate_soil_cost(soil, flexible, freq) == estimate_cost(soil, flexible, freq)
-    rigid = estimate_soil_cost(soil, Foundations(foundation="rigid"), freq)
-    welded = estimate_soil_cost(soil, Foundations(foundation="rigid", welded=True), freq)
+    rigid = estimate_soil_cost(soil, FoundationRow(foundation="rigid"), freq)
+    welded = estimate_soil_cost(soil, FoundationRow(foundation="rigid", welded=True), freq)
     assert estimate_cost(soil, flexible, freq).seconds < rigid.seconds < welded.seconds
     # 401 welded foundations: their coupling would not fit in memory; refused, nothing written.
     out = tmp_path / "s.csv"

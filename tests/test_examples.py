@@ -251,7 +251,7 @@ def test_rigid_footprint_is_stiffer_and_not_stale(runs):
     for a disc and 1.09 for a square (docs/soil.md), measured 1.059 for this long rectangle."""
     import numpy as np
 
-    from clmfit.soil.foundations import Foundations
+    from clmfit.soil.foundations import FoundationRow
 
     (_, stdout, _), _ = runs["rigid_footprint"]
     printed = {m[1]: (float(m[2]), float(m[3])) for m in re.finditer(
@@ -259,7 +259,7 @@ def test_rigid_footprint_is_stiffer_and_not_stale(runs):
     soil = clmfit.SoilProfile.homogeneous(E=160e6, rho=1600, nu=0.3, beta=4e-4)
     freq = np.arange(2.0, 62.0, 4.0)
     for model in ("flexible", "rigid"):
-        row = Foundations(patch_x_m=0.25, patch_y_m=2.6, rails=2, foundation=model,
+        row = FoundationRow(patch_x_m=0.25, patch_y_m=2.6, rails=2, foundation=model,
                           footprint="sleeper")
         spectra = clmfit.soil_spectra(soil, geometry=row, freq_hz=freq)
         ref = (abs(spectra.X[0, spectra.n]), clmfit.fit_clm(spectra, 2.0, 58.0).parameters.k_f)

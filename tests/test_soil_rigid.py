@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
-from clmfit.soil.foundations import Foundations
+from clmfit.soil.foundations import FoundationRow
 from clmfit.soil.rigid import rigid_pressure
 from clmfit.soil.sub_patches import lattice, richardson
 
@@ -76,7 +76,7 @@ def test_sub_patch_refinement_converges_at_the_stated_rates():
 @pytest.mark.parametrize(("a", "b"), [(1.0, 1.0), (1.0, 2.0)])
 def test_static_stiffness_of_a_rigid_square_and_rectangle_is_within_the_formulas(a, b):
     # The whole solver at 0.01 Hz (Rayleigh wavelength 20 km: static to 1e-6).
-    geometry = Foundations(spacing_m=3 * max(a, b), n=1, patch_x_m=a, patch_y_m=b,
+    geometry = FoundationRow(spacing_m=3 * max(a, b), n=1, patch_x_m=a, patch_y_m=b,
                            foundation="rigid")
     X0 = foundation_spectra(_quiet_soil(), geometry, [0.01, 0.02]).at(0)[0]
     k = 1.0 / X0.real * (1 - NU) / (G * min(a, b) / 2)
@@ -96,7 +96,7 @@ def test_rigid_is_stiffer_than_the_flexible_mean_by_the_reference_ratio():
     # (lower) and Pais & Kausel (upper): I_f·k/4 = 1.074…1.112 (the disc's exact ratio is
     # 32/(3π²) = 1.081).
     side = 0.5
-    rigid = Foundations(spacing_m=3.0, n=1, patch_x_m=side, patch_y_m=side, foundation="rigid")
+    rigid = FoundationRow(spacing_m=3.0, n=1, patch_x_m=side, patch_y_m=side, foundation="rigid")
     flexible = FoundationGeometry(spacing_m=3.0, n=1, patch_x_m=side, patch_y_m=side)
     freq = [0.01, 5.0, 10.0, 20.0]
     Xr = foundation_spectra(_quiet_soil(), rigid, freq).at(0)
@@ -116,7 +116,7 @@ def test_dynamic_compliance_follows_lysmers_analogue_at_low_a0():
     # above) and its spring softens by 1.6 % up to a0 = 0.36; the dashpot is within 3.5 %.
     side = 0.5
     R = side / math.sqrt(math.pi)
-    geometry = Foundations(spacing_m=3.0, n=1, patch_x_m=side, patch_y_m=side, foundation="rigid")
+    geometry = FoundationRow(spacing_m=3.0, n=1, patch_x_m=side, patch_y_m=side, foundation="rigid")
     freq = np.array([5.0, 10.0, 20.0, 30.0, 40.0])
     Z = 1.0 / foundation_spectra(_quiet_soil(), geometry, freq).at(0)
     spring = 4 * G * R / (1 - NU)
@@ -139,7 +139,7 @@ def test_far_foundations_see_the_same_field_rigid_or_flexible():
     # ×3.6 measured), reaching 3 % at 100 Hz where k_R·b/2 = 0.7.
     freq = np.array([10.0, 20.0, 50.0])
     flexible = foundation_spectra(SOIL, FoundationGeometry(), freq)
-    rigid = foundation_spectra(SOIL, Foundations(foundation="rigid"), freq)
+    rigid = foundation_spectra(SOIL, FoundationRow(foundation="rigid"), freq)
     far = np.abs(flexible.j) >= 5
     dev = np.max(np.abs(rigid.X[:, far] / flexible.X[:, far] - 1), axis=1)
     assert np.all(dev < 0.01), dev
@@ -151,7 +151,7 @@ def test_centre_receiver_is_boussinesq_at_the_centres():
     # foundation 0: the corner formula (tests/test_soil_static.py), independent of the code.
     from test_soil_static import boussinesq_rectangle
 
-    spectra = foundation_spectra(SOIL, Foundations(receiver="centre"), [0.01, 0.02])
+    spectra = foundation_spectra(SOIL, FoundationRow(receiver="centre"), [0.01, 0.02])
     x = np.arange(21) * 0.6
     expected = boussinesq_rectangle(x, 0.0, 0.25, 0.40)
     assert np.allclose(spectra.X[0, 20:].real, expected, rtol=1e-4, atol=0)
@@ -159,8 +159,8 @@ def test_centre_receiver_is_boussinesq_at_the_centres():
 
 def test_a_rigid_foundation_moves_as_a_whole_whatever_the_receiver():
     freq = [10.0, 20.0]
-    mean = foundation_spectra(SOIL, Foundations(foundation="rigid"), freq)
-    centre = foundation_spectra(SOIL, Foundations(foundation="rigid", receiver="centre"),
+    mean = foundation_spectra(SOIL, FoundationRow(foundation="rigid"), freq)
+    centre = foundation_spectra(SOIL, FoundationRow(foundation="rigid", receiver="centre"),
                                 freq)
     assert np.array_equal(mean.X, centre.X)
     assert centre.metadata["receiver"] == "centre" and "rigid" in centre.metadata["load"]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from clmfit.errors import InputError
-from clmfit.soil.foundations import Foundations
+from clmfit.soil.foundations import FoundationRow
 from clmfit.surrogate.dataset import sweep
 from clmfit.surrogate.geometry import check_spectra_model, split_geometry
 from clmfit.surrogate.sweep import SweepSettings, default_settings, soil_spectra
@@ -17,17 +17,17 @@ from clmfit.surrogate.weights import check_info
 def test_default_settings_read_as_before_and_a_rigid_model_is_recorded():
     # Today's model leaves no trace: settings (and resumable datasets) read as before.
     assert "foundation" not in default_settings().as_dict()
-    rigid = default_settings(geometry=Foundations(patch_y_m=2.6, rails=2, foundation="rigid"))
+    rigid = default_settings(geometry=FoundationRow(patch_y_m=2.6, rails=2, foundation="rigid"))
     d = rigid.as_dict()
     assert d["geometry"] == {"spacing_m": 0.6, "n": 20, "patch_x_m": 0.25, "patch_y_m": 2.6}
     assert d["foundation"]["foundation"] == "rigid" and d["foundation"]["rails"] == 2
     check_info({"settings": d}, "w.json")  # accepted
     back = SweepSettings(**{**d, "freq_hz": tuple(d["freq_hz"])})
-    assert split_geometry(Foundations(**back.geometry, **back.foundation))[1] == d["foundation"]
+    assert split_geometry(FoundationRow(**back.geometry, **back.foundation))[1] == d["foundation"]
 
 
 def test_a_rigid_dataset_row_is_the_rigid_solvers(tmp_path):
-    settings = default_settings(geometry=Foundations(n=3, foundation="rigid"))
+    settings = default_settings(geometry=FoundationRow(n=3, foundation="rigid"))
     settings = SweepSettings(**{**settings.as_dict(),
                                 "freq_hz": tuple(np.arange(2.0, 41.0, 2.0)), "fmax_hz": 40.0})
     soil = (160e6, 1600.0, 0.3, 4e-4)

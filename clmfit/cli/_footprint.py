@@ -10,7 +10,7 @@ from clmfit.soil.footprint import (
     PRESETS,
     make_footprint,
 )
-from clmfit.soil.foundations import FOUNDATIONS, RECEIVERS, Foundations
+from clmfit.soil.foundations import FOUNDATIONS, RECEIVERS, FoundationRow
 
 #: How the user writes the footprint's parameters (for messages).
 FOOTPRINT_OPTIONS = {"footprint": "--footprint", "ballast_depth_m": "--ballast-depth",
@@ -40,13 +40,13 @@ def add_footprint_args(group) -> None:
 
 
 def foundations_from_args(args, spacing_m: float, n: int, patch_x_m=None, patch_y_m=None,
-                          row_options=None) -> Foundations:
+                          row_options=None) -> FoundationRow:
     """The validated foundations of the footprint options on a row of ``2n + 1`` foundations
     at ``spacing_m`` [m]; ``patch_x_m``/``patch_y_m`` [m] replace the preset's sizes;
     ``row_options`` names the row's own options in messages.
     """
     fp = make_footprint(args.footprint, patch_x_m, patch_y_m, args.ballast_depth,
                         args.spread_slope, FOOTPRINT_OPTIONS)
-    geometry = Foundations(spacing_m, n, fp.patch_x_m, fp.patch_y_m, args.foundation,
+    geometry = FoundationRow(spacing_m, n, fp.patch_x_m, fp.patch_y_m, args.foundation,
                            args.receiver, fp.description, fp.rails, args.welded)
     return geometry.validate("", {**(row_options or {}), **FOOTPRINT_OPTIONS})

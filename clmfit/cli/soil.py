@@ -22,7 +22,7 @@ from clmfit.progress import Progress
 from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
 from clmfit.soil.cost import MAX_MEMORY_BYTES, MAX_SECONDS, check_cost, estimate_soil_cost
 from clmfit.soil.footprint import DEFAULT_BALLAST_DEPTH_M, DEFAULT_SPREAD_SLOPE
-from clmfit.soil.foundations import Foundations
+from clmfit.soil.foundations import FoundationRow
 from clmfit.soil.geometry import (
     LENGTH_LIMITS_M,
     MAX_N,
@@ -331,7 +331,7 @@ def with_writing(cost, rows: int):
                                                 + 16.0 * rows))
 
 
-def geometry_from_args(args) -> Foundations:
+def geometry_from_args(args) -> FoundationRow:
     """The validated foundations of the options (footprint, model, receiver, row).
 
     Parameters
@@ -341,7 +341,7 @@ def geometry_from_args(args) -> Foundations:
 
     Returns
     -------
-    Foundations
+    FoundationRow
         The foundations.
     """
     check_length("track_pitch", args.spacing, "--spacing")  # a track's: 60 (cm) is refused
@@ -401,7 +401,7 @@ def run_transfer(args, profile, geometry, freq, distances, cost) -> None:
         The parsed options of ``clmfit soil``.
     profile : SoilProfile
         The soil (a homogeneous half-space).
-    geometry : Foundations
+    geometry : FoundationRow
         The foundations (flexible).
     freq : numpy.ndarray
         The frequencies [Hz].
@@ -435,7 +435,7 @@ def run_spectra(args, profile, geometry, freq) -> None:
         The parsed options of ``clmfit soil``.
     profile : SoilProfile
         The soil.
-    geometry : Foundations
+    geometry : FoundationRow
         The foundations.
     freq : numpy.ndarray
         The frequencies [Hz].

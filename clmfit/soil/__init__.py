@@ -4,6 +4,7 @@
 receptances X_j(ω) of a row of surface foundations, ready for :func:`clmfit.fit.fit_clm`.
 """
 
+from clmfit.soil.foundations import FoundationRow
 from clmfit.soil.geometry import FoundationGeometry
 from clmfit.soil.profile import Layer, SoilProfile
 from clmfit.soil.solver import DEFAULT_FREQ_HZ, foundation_spectra
@@ -12,6 +13,7 @@ from clmfit.soil.wavenumber import QuadratureSettings
 __all__ = [
     "DEFAULT_FREQ_HZ",
     "FoundationGeometry",
+    "FoundationRow",
     "Layer",
     "QuadratureSettings",
     "SoilProfile",
@@ -27,4 +29,8 @@ def __getattr__(name):
         from clmfit.files.formats import get_format
 
         return get_format("soil-profile").reader_function
+    if name == "Foundations":  # the old name of FoundationRow, for one release
+        from clmfit.soil import foundations
+
+        return foundations.__getattr__(name)
     raise AttributeError(f"module 'clmfit.soil' has no attribute {name!r}")

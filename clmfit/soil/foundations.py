@@ -1,6 +1,6 @@
 """The foundations as built: the row's geometry plus the foundation model, receiver and rails.
 
-:class:`Foundations` extends :class:`clmfit.soil.geometry.FoundationGeometry` (whose four
+:class:`FoundationRow` extends :class:`clmfit.soil.geometry.FoundationGeometry` (whose four
 dimensions the surrogate's settings and the geometric tables key on) with what changes the
 meaning of X_j: a flexible or rigid foundation, the mean or centre receiver, the footprint's
 name and the rails it carries (:mod:`clmfit.soil.footprint`).
@@ -8,18 +8,19 @@ name and the rails it carries (:mod:`clmfit.soil.footprint`).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 from clmfit.errors import InputError
 from clmfit.soil.geometry import FoundationGeometry
 
-#: The foundation models and receivers (see :class:`Foundations`).
+#: The foundation models and receivers (see :class:`FoundationRow`).
 FOUNDATIONS = ("flexible", "rigid")
 RECEIVERS = ("mean", "centre")
 
 
 @dataclass(frozen=True)
-class Foundations(FoundationGeometry):
+class FoundationRow(FoundationGeometry):
     """The row of foundations and how each bears on the soil.
 
     Parameters
@@ -51,7 +52,7 @@ class Foundations(FoundationGeometry):
     rails: int = 1
     welded: bool = False
 
-    def validate(self, source: str = "geometry", names: dict | None = None) -> Foundations:
+    def validate(self, source: str = "geometry", names: dict | None = None) -> FoundationRow:
         """Raise :class:`InputError` for impossible geometry or an unknown model; return self.
 
         Parameters
@@ -63,7 +64,7 @@ class Foundations(FoundationGeometry):
 
         Returns
         -------
-        Foundations
+        FoundationRow
             ``self``.
         """
         super().validate(source, names)
@@ -151,3 +152,15 @@ def is_welded(geometry) -> bool:
         True for a welded row.
     """
     return bool(getattr(geometry, "welded", False))
+
+
+#: Names that changed, old → new; the old ones stay for one release with a DeprecationWarning.
+RENAMED = {"Foundations": "FoundationRow"}
+
+
+def __getattr__(name):
+    if name in RENAMED:
+        warnings.warn(f"clmfit.soil.foundations.{name} is called {RENAMED[name]} now; the old "
+                      "name goes in the next release", DeprecationWarning, stacklevel=2)
+        return globals()[RENAMED[name]]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -210,7 +210,7 @@ def footprint_correction(profile, geometry, omega, k_end, chunk: int = 10,
     profile : SoilProfile
         The soil.
     geometry : FoundationGeometry
-        The row; a :class:`clmfit.soil.foundations.Foundations` says rigid or flexible and
+        The row; a :class:`clmfit.soil.foundations.FoundationRow` says rigid or flexible and
         which receiver.
     omega : numpy.ndarray, shape (nf,)
         Circular frequencies [rad/s].

@@ -1,6 +1,6 @@
 """Welded foundations: every foundation of the row rigid, all of them interacting.
 
-Option ``--welded`` of a rigid row (:class:`clmfit.soil.Foundations` ``welded=True``): the
+Option ``--welded`` of a rigid row (:class:`clmfit.soil.FoundationRow` ``welded=True``): the
 2n + 1 foundations are massless rigid bodies on the soil, each free to settle and to pitch
 (rotate about the axis across the track; rolling is not excited, the row being symmetric
 across it). Foundation 0 carries the unit force, the others no force and no moment, and every

@@ -25,11 +25,11 @@ COMPARED = ("foundation", "receiver", "rails", "welded")
 
 def split_geometry(geometry) -> tuple[dict, dict]:
     """(dimensions, model) of a :class:`clmfit.soil.FoundationGeometry` (or
-    :class:`clmfit.soil.Foundations`), as the settings keep them.
+    :class:`clmfit.soil.FoundationRow`), as the settings keep them.
 
     Parameters
     ----------
-    geometry : FoundationGeometry or Foundations
+    geometry : FoundationGeometry or FoundationRow
         The foundations of the soil model.
 
     Returns

@@ -151,10 +151,10 @@ def soil_spectra(soil, settings: SweepSettings):
         The spectra X_j(ω) [m/N].
     """
     from clmfit.soil import FoundationGeometry, SoilProfile, foundation_spectra
-    from clmfit.soil.foundations import Foundations
+    from clmfit.soil.foundations import FoundationRow
 
     E, rho, nu, beta = (float(v) for v in soil)
-    geometry = (Foundations(**settings.geometry, **settings.foundation) if settings.foundation
+    geometry = (FoundationRow(**settings.geometry, **settings.foundation) if settings.foundation
                 else FoundationGeometry(**settings.geometry))
     return foundation_spectra(
         SoilProfile.homogeneous(E, rho, nu, beta), geometry,

@@ -10,13 +10,13 @@ import numpy as np
 from _output import output_folder
 
 import clmfit
-from clmfit.soil.foundations import Foundations
+from clmfit.soil.foundations import FoundationRow
 
 out = output_folder()
 soil = clmfit.SoilProfile.homogeneous(E=160e6, rho=1600, nu=0.3, beta=4e-4)
 freq = np.arange(2.0, 62.0, 4.0)  # [Hz]: a coarse grid, a second or two
 for model in ("flexible", "rigid"):
-    row = Foundations(patch_x_m=0.25, patch_y_m=2.6, rails=2, foundation=model,
+    row = FoundationRow(patch_x_m=0.25, patch_y_m=2.6, rails=2, foundation=model,
                       footprint="sleeper")
     spectra = clmfit.soil_spectra(soil, geometry=row, freq_hz=freq)
     fit = clmfit.fit_clm(spectra, 2.0, 58.0)
