@@ -13,6 +13,7 @@ from clmfit import extended
 from clmfit.cli import main
 from clmfit.cli._fields import FILE_KEYS, GEOMETRY_FIELDS, OPTIONS, SOIL_FIELDS, option_of
 from clmfit.errors import InputError
+from clmfit.io import units
 from clmfit.run import runs, time_step, vehicle
 from clmfit.run.contact import hertz_constant
 from clmfit.run.time_step import LocalModes, check_time_step, choose_time_step
@@ -23,7 +24,7 @@ from clmfit.track.receptance_size import check_receptance_size
 
 #: Every list of fields the library exports: those set from options, and those read from files.
 OPTION_FIELDS = (*properties.FIELDS, *time_step.FIELDS, *receptance_size.FIELDS, *runs.FIELDS,
-                 *extended.FIELDS)
+                 *extended.FIELDS, *units.FIELDS)
 FILE_FIELDS = (*parameters.FIELDS, *vehicle.FIELDS)
 
 
@@ -87,6 +88,7 @@ def test_the_table_covers_every_field_the_library_exports():
 
 
 _CHAIN = str(Path(__file__).resolve().parents[1] / "datasets" / "clm_chain_table1.csv")
+_FE = Path(__file__).resolve().parents[1] / "datasets" / "abaqus"
 _SOIL = ["soil", "--E", "160e6", "--rho", "1600", "--nu", "0.3", "--beta", "4e-4"]
 
 
@@ -124,6 +126,8 @@ CLI_CASES = {
     "elements_per_bay": ["simulate", "--elements-per-bay", "0"],
     "clearance_m": ["simulate", "--clearance", "-1"],
     "c_h": ["simulate", "--hertz", "-1"],
+    "n_frames": ["simulate", "--animate", "never-written.gif", "--frames", "100000"],
+    "irregularity": ["simulate", "--irregularity", "german-none"],
     "freq_hz": ["receptance", "--fmin", "1", "--fmax", "1000", "--df", "0.001"],
     "n_theta": ["receptance", "--n-theta", "1"],
     "n_transfer": ["receptance", "--transfer-n", "-1"],
@@ -134,6 +138,8 @@ CLI_CASES = {
                   "--tolerance", "2"],
     "fit_fmin_hz": ["calibrate", _CHAIN, "--extended",
                     "--fit-fmin", "99.5"],
+    "force_n": ["calibrate", str(_FE / "ssd-u3.rpt"), "--nodes", str(_FE / "nodes.csv"),
+                "--force", "-1"],
 }
 
 

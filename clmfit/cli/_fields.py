@@ -11,6 +11,8 @@ is the field itself: :data:`FILE_KEYS`.
 
 from __future__ import annotations
 
+import re
+
 from clmfit.run.vehicle import FIELDS as VEHICLE_FIELDS
 from clmfit.track.parameters import FIELDS as TRACK_FIELDS
 
@@ -40,6 +42,8 @@ OPTIONS = {
     "elements_per_bay": "--elements-per-bay",
     "clearance_m": "--clearance",
     "c_h": "--hertz",
+    "n_frames": "--frames",
+    "irregularity": "--irregularity",
     # track receptance (clmfit.track.receptance_size.FIELDS): clmfit receptance
     "freq_hz": "--fmin/--fmax/--df",
     "n_theta": "--n-theta",
@@ -49,7 +53,23 @@ OPTIONS = {
     "order": "--order",
     "tolerance": "--tolerance",
     "fit_fmin_hz": "--fit-fmin",
+    # the FE exports' force amplitude (clmfit.io.units.FIELDS): clmfit calibrate, convert, ...
+    "force_n": "--force",
 }
+
+#: Field → the parameters a message with that field names in its advice after its start
+#: (``use dt 0.0001 or smaller``), rewritten to their options there too; ``(name)``: only
+#: where it stands in parentheses (``1e6 frequencies (freq_hz)``).
+ADVICE = {
+    "dt": ("dt",),
+    "speed_kmh": ("speed_kmh", "dt", "dt_fmax_hz"),
+    "forces_length_m": ("forces_length_m", "dt"),
+    "freq_hz": ("(freq_hz)", "(n_theta)", "(n_transfer)"),
+}
+
+#: A field whose library wording differs from the option's beyond the name: (library start,
+#: option start).
+WORDED = {"freq_hz": ("freq_hz has", "--fmin/--fmax/--df give")}
 
 #: Fields named by their key in a file (``--track``, ``--vehicle``), not by an option.
 FILE_KEYS = frozenset(TRACK_FIELDS) | frozenset(VEHICLE_FIELDS)
@@ -70,9 +90,37 @@ def option_of(error) -> str | None:
 
 
 def as_option(error):
-    """``error`` with the library's parameter name that starts its message (``speed_kmh = -3:
-    ...``) replaced by the option the user typed (``--speed = -3: ...``); else ``error``."""
+    """``error`` in the options' words: the library's parameter name that starts its message
+    (``speed_kmh -3: ...``) replaced by the option the user typed (``--speed -3: ...``), and the
+    parameters of :data:`ADVICE` it names later (``use dt 0.0001``: ``use --dt 0.0001``); else
+    ``error``.
+
+    Only a message that starts with its field, or whose field is one of :data:`ADVICE`, is
+    reworded: a file's message naming a key (``profile.csv: E_pa = -1``) stays as it is.
+    """
     option, text = option_of(error), str(error)
-    if option is None or not text.startswith(f"{error.field} "):
+    if option is None:
         return error
-    return type(error)(option + text[len(error.field):], field=error.field)
+    field = error.field
+    start, replacement = WORDED.get(field, (f"{field} ", f"{option} "))
+    head = ""
+    if text.startswith(start):
+        head, text = replacement, text[len(start):]
+    elif field not in ADVICE:
+        return error
+    if field in ADVICE:
+        text = _advice_pattern(ADVICE[field]).sub(lambda m: _option_words(m.group(0)), text)
+    return type(error)(head + text, field=field)
+
+
+def _advice_pattern(names) -> re.Pattern:
+    """The whole words ``names``: not part of a longer name (``forces_dt``) nor an option
+    (``--dt``)."""
+    words = "|".join(re.escape(n) for n in sorted(names, key=len, reverse=True))
+    return re.compile(rf"(?<![\w.-])(?:{words})(?![\w-])")
+
+
+def _option_words(name: str) -> str:
+    """``dt`` → ``--dt``; ``(n_theta)`` → ``(--n-theta)``."""
+    inner = name.strip("()")
+    return name.replace(inner, OPTIONS[inner])

@@ -79,8 +79,8 @@ def load_spectra(
         raise InputError("no input file given")
     unit = normalise_freq_unit(freq_unit)
     if spacing_m is not None and not (math.isfinite(spacing_m) and spacing_m > 0):
-        raise InputError(f"--spacing {spacing_m:g}: expected a positive foundation pitch [m] "
-                         "(the distance between neighbouring foundations)")
+        raise InputError(f"spacing_m {spacing_m:g}: expected a positive foundation pitch [m] "
+                         "(the distance between neighbouring foundations)", field="spacing_m")
     node_table = read_node_table(nodes) if isinstance(nodes, (str, Path)) else nodes
     name = format if format is not None else ("table" if columns is not None else None)
     found = {str(p): find_format(p, name) for p in paths}

@@ -15,6 +15,8 @@ import numpy as np
 from clmfit.errors import ClmfitWarning, InputError
 
 FREQ_UNITS = ("hz", "rad/s")
+#: The parameters checked here, as their messages name them (``field``).
+FIELDS = ("force_n",)
 _ALIASES = {"hz": "hz", "rad/s": "rad/s", "rad_s": "rad/s", "rads": "rad/s", "rad/sec": "rad/s"}
 _NICE_STEPS = (5.0, 2.5, 2.0, 1.0)
 
@@ -23,7 +25,8 @@ def normalise_freq_unit(unit: str) -> str:
     """``"Hz"``, ``"rad/s"`` (or ``rad_s``) → ``"hz"`` / ``"rad/s"``; anything else an error."""
     key = str(unit).strip().lower()
     if key not in _ALIASES:
-        raise InputError(f"--freq-unit {unit!r}: expected one of {', '.join(FREQ_UNITS)}")
+        raise InputError(f"freq_unit {unit!r}: expected one of {', '.join(FREQ_UNITS)}",
+                         field="freq_unit")
     return _ALIASES[key]
 
 
@@ -106,7 +109,8 @@ def resolve_force(force_n, header_value, source: str) -> tuple[float, str]:
     if force_n is not None:
         f = float(force_n)
         if not math.isfinite(f) or f <= 0:
-            raise InputError(f"--force {force_n!r}: expected a positive force amplitude [N]")
+            raise InputError(f"force_n {force_n!r}: expected a positive force amplitude [N]",
+                             field="force_n")
         return f, "option"
     if header_value is not None:
         try:

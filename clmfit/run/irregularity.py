@@ -59,21 +59,24 @@ class Irregularity:
 
     def __post_init__(self):
         x, z = np.asarray(self.x, dtype=float), np.asarray(self.z, dtype=float)
-        where = f"--irregularity {self.source}"
+        where = f"irregularity {self.source}"
         if x.ndim != 1 or x.shape != z.shape or x.size < 2:
-            raise InputError(f"{where}: expected at least 2 positions and heights of equal count")
+            raise InputError(f"{where}: expected at least 2 positions and heights of equal count",
+                             field="irregularity")
         if x.size > MAX_SAMPLES:
-            raise InputError(f"{where}: {x.size} samples, expected at most {MAX_SAMPLES}")
+            raise InputError(f"{where}: {x.size} samples, expected at most {MAX_SAMPLES}",
+                             field="irregularity")
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(z))):
-            raise InputError(f"{where}: positions and heights must be finite numbers")
+            raise InputError(f"{where}: positions and heights must be finite numbers",
+                             field="irregularity")
         if np.any(np.diff(x) <= 0):
-            raise InputError(f"{where}: positions must increase strictly")
+            raise InputError(f"{where}: positions must increase strictly", field="irregularity")
         k = int(np.argmax(np.abs(z)))
         if abs(z[k]) > MAX_HEIGHT_M:
             raise InputError(
                 f"{where}: height {z[k]:g} m at x = {x[k]:g} m; expected at most "
-                f"{MAX_HEIGHT_M:g} m either way (heights are in metres: 1 mm is 0.001)"
-            )
+                f"{MAX_HEIGHT_M:g} m either way (heights are in metres: 1 mm is 0.001)",
+                field="irregularity")
 
     def __call__(self, x) -> np.ndarray:
         """Height at positions ``x`` [m]."""
@@ -107,9 +110,9 @@ def random_profile(name: str, length: float, seed: int = 0, wavelengths=(1.0, 50
     """
     if name not in GERMAN_PSD:
         raise InputError(
-            f"--irregularity {name!r}: expected a CSV file or one of {', '.join(GERMAN_PSD)}"
-        )
-    check_count(seed, "--seed", 0)
+            f"irregularity {name!r}: expected a CSV file or one of {', '.join(GERMAN_PSD)}",
+            field="irregularity")
+    check_count(seed, "seed", 0)
     lo, hi = wavelengths
     if not 0 < lo < hi:
         raise InputError(

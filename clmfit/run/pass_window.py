@@ -148,9 +148,10 @@ def pass_layout(spacing: float, clearance_m: float, span_m: float, margin_m: flo
         if n < needed:
             what = ("the pass and its recorded window" if window else "a pass of the whole train")
             raise InputError(
-                f"--sleepers {n}: the track ({(n - 1) * spacing:g} m) is too short for {what} "
+                f"n_sleepers {n}: the track ({(n - 1) * spacing:g} m) is too short for {what} "
                 f"({clearance_m:g} m clearance, {span_m:g} m lead to last axle"
                 + (f", {margin_m:.3g} m static decay each side of a {window_m:g} m window"
-                   if window else "") + f"); expected at least {needed} sleepers")
+                   if window else "") + f"); expected at least {needed} sleepers",
+                field="n_sleepers")
     x_end = (n - 1) * spacing - clearance_m
     return PassLayout(n, float(x_start), float(x_end), window, float(margin_m), needed)

@@ -97,4 +97,4 @@ def check_run_cost(steps: float, n_dof: int, n_axles: int, n_forces: int, coupli
     if history_bytes(steps, n_axles, n_forces) > MAX_HISTORY_BYTES:
         raise InputError(f"{what} recording {n_forces} soil forces and {n_axles} contact forces: "
                          f"{cost}; expected at most {MAX_HISTORY_BYTES / 2**30:g} GiB: shorten "
-                         "--forces-length or raise --dt")
+                         "forces_length_m or raise dt", field="forces_length_m")

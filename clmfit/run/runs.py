@@ -62,7 +62,7 @@ MIN_FORCES_DT_S, MAX_FORCES_DT_S = DT_LIMITS_S
 MAX_FORCES_LENGTH_M = 1000.0
 #: The run's parameters, as their checks here and in clmfit.simulate name them (``field``).
 FIELDS = ("forces_dt", "forces_length_m", "forces_taper_m", "speed_kmh", "n_sleepers",
-          "elements_per_bay", "clearance_m", "c_h")
+          "elements_per_bay", "clearance_m", "c_h", "n_frames", "irregularity")
 #: Default fade-in and fade-out of the soil forces at each end of the window, as a share of
 #: its length (:mod:`clmfit.run.soil_forces` explains why).
 TAPER_SHARE = 0.25
@@ -229,6 +229,12 @@ def _layout(track, cases, train: Train, n_sleepers, elements_per_bay: int, clear
                        n_sleepers)
 
 
+def _in_parameters(how: str) -> str:
+    """The time step's origin ``how`` (in the options' words, as a run records it) naming
+    the parameters instead, for a library message."""
+    return how.replace("--dt-fmax", "dt_fmax_hz").replace("--dt", "dt")
+
+
 def _time_step(modes, dt, dt_fmax_hz: float, forces_dt: float | None) -> tuple[float, str]:
     """The time step and why; with soil forces, shrunk to a whole number of steps per
     output step ``forces_dt`` [s]."""
@@ -309,8 +315,8 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     _check_speed(speed_kmh)
     taper = _check_forces(forces_length_m, forces_dt, forces_taper_m)
     if not 0 <= n_frames <= MAX_FRAMES:
-        raise InputError(f"--frames {n_frames}: expected 1 to {MAX_FRAMES} (each frame is one "
-                         "GIF image, ~0.1 s to encode)")
+        raise InputError(f"n_frames {n_frames}: expected 1 to {MAX_FRAMES} (each frame is one "
+                         "GIF image, ~0.1 s to encode)", field="n_frames")
     if not cases:
         raise InputError("no foundation to run")
     for c in cases:
@@ -350,10 +356,10 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     cost = cost_text(int(total), dof, train.n_axles, len(window), couplings)
     if total > MAX_STEPS:
         raise InputError(
-            f"--speed {speed_kmh:g} km/h, time step {dt:g} s ({how}), {x1 - x0:.4g} m run: "
-            f"{total:.3g} time steps for {len(cases)} case(s), {cost}; expected at most "
-            f"{MAX_STEPS}: raise --speed or --dt, or shorten the track"
-        )
+            f"speed_kmh {speed_kmh:g} km/h, time step {dt:g} s ({_in_parameters(how)}), "
+            f"{x1 - x0:.4g} m run: {total:.3g} time steps for {len(cases)} case(s), {cost}; "
+            f"expected at most {MAX_STEPS}: raise speed_kmh or dt, or shorten the track",
+            field="speed_kmh")
     check_run_cost(total, dof, train.n_axles, len(window), couplings,
                    f"{total:.3g} time steps for {len(cases)} case(s)")
     n_steps = step_count(x0, x1, speed, dt)

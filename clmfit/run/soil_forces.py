@@ -76,7 +76,7 @@ def output_steps(dt: float, output_dt: float) -> int:
     """
     q = round(output_dt / dt)
     if q < 1 or abs(q * dt - output_dt) > 1e-9 * output_dt:
-        raise InputError(f"--forces-dt {output_dt:g} s: expected a whole multiple of the run's "
+        raise InputError(f"forces_dt {output_dt:g} s: expected a whole multiple of the run's "
                          f"time step {dt:g} s", field="forces_dt")
     return q
 

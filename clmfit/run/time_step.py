@@ -145,7 +145,7 @@ def choose_time_step(modes: LocalModes, fmax_hz: float = FMAX_HZ) -> float:
     ``MIN_STEPS_HIGHEST_MODE`` per period of the highest local mode, rounded down to 1, 2, 5·10^k.
     """
     if not (fmax_hz > 0 and math.isfinite(fmax_hz)):
-        raise InputError(f"--dt-fmax {fmax_hz!r}: expected a positive frequency in Hz",
+        raise InputError(f"dt_fmax_hz {fmax_hz!r}: expected a positive frequency in Hz",
                          field="dt_fmax_hz")
     dt = min(1.0 / (STEPS_PER_PERIOD * fmax_hz),
              1.0 / (MIN_STEPS_HIGHEST_MODE * modes.highest_hz))
@@ -156,12 +156,12 @@ def check_time_step(dt: float, modes: LocalModes) -> None:
     """Raise :class:`InputError` when dt resolves the highest local mode by fewer than
     ``MIN_STEPS_HIGHEST_MODE`` steps per period, suggesting a time step that does."""
     if not (dt > 0 and math.isfinite(dt)):
-        raise InputError(f"--dt {dt!r}: expected a positive time step in s", field="dt")
+        raise InputError(f"dt {dt!r}: expected a positive time step in s", field="dt")
     limit = 1.0 / (MIN_STEPS_HIGHEST_MODE * modes.highest_hz)
     if dt > limit * (1 + 1e-9):
         raise InputError(
-            f"--dt {dt:g} s is too large for the track's highest mode ({modes.highest_name}, "
+            f"dt {dt:g} s is too large for the track's highest mode ({modes.highest_name}, "
             f"{modes.highest_hz:.0f} Hz, needs {MIN_STEPS_HIGHEST_MODE} steps per period); "
-            f"use --dt {_round_down(limit):g} or smaller", field="dt"
+            f"use dt {_round_down(limit):g} or smaller", field="dt"
         )
 

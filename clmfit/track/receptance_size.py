@@ -76,25 +76,25 @@ def check_receptance_size(n_freq: int, n_theta: int | None, n_transfer: int,
         Estimated wall time [s] and result memory [bytes].
     """
     if n_freq > MAX_FREQUENCIES:
-        raise InputError(f"--fmin/--fmax/--df give {n_freq} frequencies, expected at most "
+        raise InputError(f"freq_hz has {n_freq} frequencies, expected at most "
                          f"{MAX_FREQUENCIES} (" + _cost_text(*receptance_cost(
                              n_freq, n_theta, n_transfer, n_foundations, n_positions)) + ")",
                          field="freq_hz")
     if n_theta is not None and not 2 <= n_theta <= MAX_N_THETA:
-        raise InputError(f"--n-theta {n_theta}: expected 2 to {MAX_N_THETA} Floquet phases",
+        raise InputError(f"n_theta {n_theta}: expected 2 to {MAX_N_THETA} Floquet phases",
                          field="n_theta")
     if not 0 <= n_transfer <= MAX_N_TRANSFER:
-        raise InputError(f"--transfer-n {n_transfer}: expected 0 to {MAX_N_TRANSFER}",
+        raise InputError(f"n_transfer {n_transfer}: expected 0 to {MAX_N_TRANSFER}",
                          field="n_transfer")
     seconds, memory = receptance_cost(n_freq, n_theta, n_transfer, n_foundations, n_positions)
     if seconds > MAX_COST_S or memory > MAX_RESULT_BYTES:
         raise InputError(
-            f"{n_freq} frequencies (--fmin/--fmax/--df), "
-            f"{'adaptive' if n_theta is None else n_theta} Floquet phases (--n-theta), transfer "
-            f"to ±{n_transfer} sleepers (--transfer-n), {n_foundations} foundation(s): "
+            f"{n_freq} frequencies (freq_hz), "
+            f"{'adaptive' if n_theta is None else n_theta} Floquet phases (n_theta), transfer "
+            f"to ±{n_transfer} sleepers (n_transfer), {n_foundations} foundation(s): "
             f"{_cost_text(seconds, memory)}; expected at most {MAX_COST_S:g} s and "
-            f"{MAX_RESULT_BYTES / 2**30:g} GiB: use fewer frequencies, phases or sleepers"
-        )
+            f"{MAX_RESULT_BYTES / 2**30:g} GiB: use fewer frequencies, phases or sleepers",
+            field="freq_hz")
     return seconds, memory
 
 

@@ -46,7 +46,7 @@ def factor_for_ratio(params: CLMParameters, k_b: float, ratio: float) -> float:
         Wanted k_b / k_f [-], > 0 (the CLM paper: 0.3 stiff soil, 1.6 soft soil).
     """
     if not (ratio > 0 and math.isfinite(ratio)):
-        raise InputError(f"--soil-ratio {ratio!r}: expected positive ratios k_b/k_f")
+        raise InputError(f"ratio {ratio!r}: expected a positive ratio k_b/k_f", field="ratio")
     if params.k_f <= 0:
         raise InputError("soil ratio: the base foundation has k_f = 0, it cannot be scaled")
     return k_b / (ratio * params.k_f)
