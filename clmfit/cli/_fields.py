@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 
+from clmfit.errors import InputError
 from clmfit.run.vehicle import FIELDS as VEHICLE_FIELDS
 from clmfit.track.parameters import FIELDS as TRACK_FIELDS
 
@@ -58,14 +59,15 @@ OPTIONS = {
 }
 
 #: Field → the parameters a message with that field names in its advice after its start
-#: (``use dt 0.0001 or smaller``), rewritten to their options there too; ``(name)``: only
-#: where it stands in parentheses (``1e6 frequencies (freq_hz)``).
+#: (``use dt 0.0001 or smaller``), rewritten to their options there too.
 ADVICE = {
     "dt": ("dt",),
     "speed_kmh": ("speed_kmh", "dt", "dt_fmax_hz"),
     "forces_length_m": ("forces_length_m", "dt"),
-    "freq_hz": ("(freq_hz)", "(n_theta)", "(n_transfer)"),
 }
+#: Parameters named in parentheses, rewritten in any message (the receptance's cost: ``1e6
+#: frequencies (freq_hz), 64 Floquet phases (n_theta)``; no one parameter is at fault).
+ANYWHERE = ("(freq_hz)", "(n_theta)", "(n_transfer)")
 
 #: A field whose library wording differs from the option's beyond the name: (library start,
 #: option start).
@@ -91,26 +93,28 @@ def option_of(error) -> str | None:
 
 def as_option(error):
     """``error`` in the options' words: the library's parameter name that starts its message
-    (``speed_kmh -3: ...``) replaced by the option the user typed (``--speed -3: ...``), and the
-    parameters of :data:`ADVICE` it names later (``use dt 0.0001``: ``use --dt 0.0001``); else
-    ``error``.
+    (``speed_kmh -3: ...``) replaced by the option the user typed (``--speed -3: ...``), the
+    parameters of :data:`ADVICE` it names later (``use dt 0.0001``: ``use --dt 0.0001``) and
+    those of :data:`ANYWHERE`; else ``error``.
 
-    Only a message that starts with its field, or whose field is one of :data:`ADVICE`, is
-    reworded: a file's message naming a key (``profile.csv: E_pa = -1``) stays as it is.
+    The advice is reworded only in a message that starts with its field, or whose field is one
+    of :data:`ADVICE`: a file's message naming a key (``profile.csv: E_pa = -1``) stays as it
+    is.
     """
-    option, text = option_of(error), str(error)
-    if option is None:
+    if not isinstance(error, InputError):
         return error
-    field = error.field
-    start, replacement = WORDED.get(field, (f"{field} ", f"{option} "))
-    head = ""
-    if text.startswith(start):
-        head, text = replacement, text[len(start):]
-    elif field not in ADVICE:
+    field, text = error.field, str(error)
+    option, head, names = option_of(error), "", ANYWHERE
+    if option is not None:
+        start, replacement = WORDED.get(field, (f"{field} ", f"{option} "))
+        if text.startswith(start):
+            head, text = replacement, text[len(start):]
+        if head or field in ADVICE:
+            names = (*names, *ADVICE.get(field, ()))
+    worded = _advice_pattern(names).sub(lambda m: _option_words(m.group(0)), text)
+    if not head and worded == text:
         return error
-    if field in ADVICE:
-        text = _advice_pattern(ADVICE[field]).sub(lambda m: _option_words(m.group(0)), text)
-    return type(error)(head + text, field=field)
+    return type(error)(head + worded, field=field)
 
 
 def _advice_pattern(names) -> re.Pattern:

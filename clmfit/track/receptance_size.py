@@ -93,8 +93,8 @@ def check_receptance_size(n_freq: int, n_theta: int | None, n_transfer: int,
             f"{'adaptive' if n_theta is None else n_theta} Floquet phases (n_theta), transfer "
             f"to ±{n_transfer} sleepers (n_transfer), {n_foundations} foundation(s): "
             f"{_cost_text(seconds, memory)}; expected at most {MAX_COST_S:g} s and "
-            f"{MAX_RESULT_BYTES / 2**30:g} GiB: use fewer frequencies, phases or sleepers",
-            field="freq_hz")
+            f"{MAX_RESULT_BYTES / 2**30:g} GiB: use fewer frequencies, phases or sleepers"
+        )
     return seconds, memory
 
 
