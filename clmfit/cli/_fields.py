@@ -65,13 +65,27 @@ ADVICE = {
     "speed_kmh": ("speed_kmh", "dt", "dt_fmax_hz"),
     "forces_length_m": ("forces_length_m", "dt"),
 }
-#: Parameters named in parentheses, rewritten in any message (the receptance's cost: ``1e6
-#: frequencies (freq_hz), 64 Floquet phases (n_theta)``; no one parameter is at fault).
-ANYWHERE = ("(freq_hz)", "(n_theta)", "(n_transfer)")
 
-#: A field whose library wording differs from the option's beyond the name: (library start,
-#: option start).
-WORDED = {"freq_hz": ("freq_hz has", "--fmin/--fmax/--df give")}
+#: A field whose library wording differs from the command line's beyond the option: (library
+#: start, command-line start). ``clmfit soil --transfer`` has always written ``x-max`` and
+#: ``distances`` without their dashes.
+WORDED = {
+    "freq_hz": ("freq_hz has", "--fmin/--fmax/--df give"),
+    "x_max_m": ("x_max_m ", "x-max "),
+    "distances_m": ("distances_m:", "distances:"),
+}
+
+#: Library phrases naming parameters, rewritten in any message: where no one parameter is at
+#: fault (the receptance's cost: ``1e6 frequencies (freq_hz), 64 Floquet phases (n_theta)``),
+#: or where the command line names other options than the library's parameter.
+PHRASES = {
+    "(freq_hz)": "(--fmin/--fmax/--df)",
+    "(n_theta)": "(--n-theta)",
+    "(n_transfer)": "(--transfer-n)",
+    "a shorter x_max_m": "a shorter --x-max",
+    "give a homogeneous SoilProfile (SoilProfile.homogeneous)":
+        "give --E --rho --nu and --beta or --xi instead of --profile",
+}
 
 #: Fields named by their key in a file (``--track``, ``--vehicle``), not by an option.
 FILE_KEYS = frozenset(TRACK_FIELDS) | frozenset(VEHICLE_FIELDS)
@@ -92,29 +106,29 @@ def option_of(error) -> str | None:
 
 
 def as_option(error):
-    """``error`` in the options' words: the library's parameter name that starts its message
-    (``speed_kmh -3: ...``) replaced by the option the user typed (``--speed -3: ...``), the
-    parameters of :data:`ADVICE` it names later (``use dt 0.0001``: ``use --dt 0.0001``) and
-    those of :data:`ANYWHERE`; else ``error``.
+    """``error`` in the command line's words: the library's parameter name that starts its
+    message (``speed_kmh -3: ...``) replaced by the option the user typed (``--speed -3:
+    ...``; :data:`WORDED`), the parameters of :data:`ADVICE` it names later (``use dt
+    0.0001``: ``use --dt 0.0001``) and the :data:`PHRASES`; else ``error``.
 
-    The advice is reworded only in a message that starts with its field, or whose field is one
-    of :data:`ADVICE`: a file's message naming a key (``profile.csv: E_pa = -1``) stays as it
-    is.
+    A file's message naming a key (``profile.csv: E_pa = -1``) stays as it is.
     """
     if not isinstance(error, InputError):
         return error
     field, text = error.field, str(error)
-    option, head, names = option_of(error), "", ANYWHERE
-    if option is not None:
-        start, replacement = WORDED.get(field, (f"{field} ", f"{option} "))
-        if text.startswith(start):
-            head, text = replacement, text[len(start):]
-        if head or field in ADVICE:
-            names = (*names, *ADVICE.get(field, ()))
-    worded = _advice_pattern(names).sub(lambda m: _option_words(m.group(0)), text)
-    if not head and worded == text:
+    option = option_of(error)
+    start, replacement = WORDED.get(field) or ((f"{field} ", f"{option} ") if option
+                                               else ("", ""))
+    head = ""
+    if start and text.startswith(start):
+        head, text = replacement, text[len(start):]
+    if field in ADVICE:
+        text = _advice_pattern(ADVICE[field]).sub(lambda m: OPTIONS[m.group(0)], text)
+    for phrase, words in PHRASES.items():
+        text = text.replace(phrase, words)
+    if head + text == str(error):
         return error
-    return type(error)(head + worded, field=field)
+    return type(error)(head + text, field=field)
 
 
 def _advice_pattern(names) -> re.Pattern:
@@ -122,9 +136,3 @@ def _advice_pattern(names) -> re.Pattern:
     (``--dt``)."""
     words = "|".join(re.escape(n) for n in sorted(names, key=len, reverse=True))
     return re.compile(rf"(?<![\w.-])(?:{words})(?![\w-])")
-
-
-def _option_words(name: str) -> str:
-    """``dt`` → ``--dt``; ``(n_theta)`` → ``(--n-theta)``."""
-    inner = name.strip("()")
-    return name.replace(inner, OPTIONS[inner])

@@ -109,8 +109,8 @@ def check_transfer_profile(profile: SoilProfile) -> None:
     """Raise :class:`InputError` for a profile the transfer functions do not support (layers)."""
     if not profile.is_homogeneous:
         raise InputError("transfer functions: only a homogeneous half-space is supported so "
-                         "far (the guided modes of layers are not located); give --E --rho "
-                         "--nu and --beta or --xi instead of --profile")
+                         "far (the guided modes of layers are not located); give a "
+                         "homogeneous SoilProfile (SoilProfile.homogeneous)", field="profile")
 
 
 def check_distances(distances_m, geometry: FoundationGeometry) -> np.ndarray:
@@ -118,16 +118,19 @@ def check_distances(distances_m, geometry: FoundationGeometry) -> np.ndarray:
     d = np.atleast_1d(as_array(distances_m, "distances_m"))
     lo = max(MIN_DISTANCE_M, MIN_DISTANCE_FACTOR * geometry.patch_y_m)
     if d.ndim != 1 or d.size == 0:
-        raise InputError("distances: expected one or more lateral distances [m]")
+        raise InputError("distances_m: expected one or more lateral distances [m]",
+                         field="distances_m")
     if d.size > MAX_DISTANCES:
-        raise InputError(f"distances: {d.size} given; at most {MAX_DISTANCES}")
+        raise InputError(f"distances_m: {d.size} given; at most {MAX_DISTANCES}",
+                         field="distances_m")
     bad = ~(np.isfinite(d) & (d >= lo) & (d <= MAX_DISTANCE_M))
     if bad.any():
-        raise InputError(f"distances: {d[bad][0]:g} m; expected distances from {lo:g} to "
+        raise InputError(f"distances_m: {d[bad][0]:g} m; expected distances from {lo:g} to "
                          f"{MAX_DISTANCE_M:g} m from the track axis (a receiver beside the "
-                         "loaded patch, not on it)")
+                         "loaded patch, not on it)", field="distances_m")
     if np.any(np.diff(d) <= 0):
-        raise InputError("distances: expected strictly increasing distances, each once")
+        raise InputError("distances_m: expected strictly increasing distances, each once",
+                         field="distances_m")
     return d
 
 
@@ -135,7 +138,8 @@ def check_x_max(x_max_m: float, geometry: FoundationGeometry) -> int:
     """The number of offsets 0, spacing, … up to ``x_max_m`` (rounded up onto the grid)."""
     if not (isinstance(x_max_m, int | float) and math.isfinite(x_max_m)
             and 0 <= x_max_m <= MAX_DISTANCE_M):
-        raise InputError(f"x-max {x_max_m!r}: expected a length from 0 to {MAX_DISTANCE_M:g} m")
+        raise InputError(f"x_max_m {x_max_m!r}: expected a length from 0 to {MAX_DISTANCE_M:g} m",
+                         field="x_max_m")
     return math.ceil(x_max_m / geometry.spacing_m * (1 - 1e-12)) + 1
 
 
@@ -296,6 +300,6 @@ def check_transfer_cost(cost: CostEstimate, max_seconds: float = MAX_SECONDS,
             f"these transfer functions would take {_duration(cost.seconds)}, "
             f"~{cost.memory_bytes / 2**30:.2g} GiB (receivers x patch points x frequencies); "
             f"the limits are {_duration(max_seconds).lstrip('~')} and "
-            f"{max_memory_bytes / 2**30:.3g} GiB: fewer distances, a shorter --x-max, fewer "
+            f"{max_memory_bytes / 2**30:.3g} GiB: fewer distances, a shorter x_max_m, fewer "
             "frequencies or a lower highest frequency cost less")
     return cost
