@@ -43,6 +43,7 @@ from clmfit.run.run_cost import (  # noqa: F401 (the cost model, named here too)
     history_bytes,
     step_seconds,
 )
+from clmfit.run.time_step import in_parameters
 from clmfit.run.train import Train
 from clmfit.run.vehicle import VehicleParameters
 from clmfit.track.parameters import TrackParameters
@@ -229,12 +230,6 @@ def _layout(track, cases, train: Train, n_sleepers, elements_per_bay: int, clear
                        n_sleepers)
 
 
-def _in_parameters(how: str) -> str:
-    """The time step's origin ``how`` (in the options' words, as a run records it) naming
-    the parameters instead, for a library message."""
-    return how.replace("--dt-fmax", "dt_fmax_hz").replace("--dt", "dt")
-
-
 def _time_step(modes, dt, dt_fmax_hz: float, forces_dt: float | None) -> tuple[float, str]:
     """The time step and why; with soil forces, shrunk to a whole number of steps per
     output step ``forces_dt`` [s]."""
@@ -356,7 +351,7 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     cost = cost_text(int(total), dof, train.n_axles, len(window), couplings)
     if total > MAX_STEPS:
         raise InputError(
-            f"speed_kmh {speed_kmh:g} km/h, time step {dt:g} s ({_in_parameters(how)}), "
+            f"speed_kmh {speed_kmh:g} km/h, time step {dt:g} s ({in_parameters(how)}), "
             f"{x1 - x0:.4g} m run: {total:.3g} time steps for {len(cases)} case(s), {cost}; "
             f"expected at most {MAX_STEPS}: raise speed_kmh or dt, or shorten the track",
             field="speed_kmh")

@@ -165,3 +165,8 @@ def check_time_step(dt: float, modes: LocalModes) -> None:
             f"use dt {_round_down(limit):g} or smaller", field="dt"
         )
 
+
+def in_parameters(how: str) -> str:
+    """A time step's origin as a run records it (``from --dt-fmax 500 Hz``, ``given by --dt``),
+    naming the parameters instead of the options, for a library message."""
+    return how.replace("--dt-fmax", "dt_fmax_hz").replace("--dt", "dt")
