@@ -279,3 +279,56 @@ def test_a_file_message_and_an_unmapped_field_keep_their_words():
         assert as_option(error) is error
     assert as_option(InputError("n_frames 5000: expected 1 to 1000", field="n_frames")).args \
         == ("--frames 5000: expected 1 to 1000",)
+
+
+def _cases(*args, **kwargs):
+    from clmfit.run.run_cases import comparison_cases
+    from clmfit.track.soil_scaling import TABLE1_MANUAL
+
+    base = TABLE1_MANUAL if args[0] == "table1" else None
+    return comparison_cases(base, *args[1:], 6e7, None, **kwargs)
+
+
+def _second_file():
+    from clmfit.studies.report import _file_parameters
+    from clmfit.track.soil_scaling import TABLE1_MANUAL
+
+    class Loaded:
+        model, loaded_from, parameters = "clm", "a.json", TABLE1_MANUAL
+
+    return _file_parameters([Loaded(), Loaded()])
+
+
+_EXTENDED = {"m_f": 100.0, "poles": np.array([-10.0 + 0j]), "coefficients": np.ones((2, 3))}
+
+#: (call, the library's words, the command line's words as it has always written them).
+WORDINGS = [
+    (lambda: _cases("table1", ["clm-extended"], []),
+     "(extended, from fit_clm_extended)",
+     "foundation clm-extended: needs an extended calibration (--params of clmfit calibrate "
+     "--extended)"),
+    (lambda: _cases("table1", ["clm-extended"], [0.5], extended=clmfit.ExtendedCLM(**_EXTENDED)),
+     "soil_ratios: the extended CLM",
+     "--soil-ratio: the extended CLM is not scaled to other soils; calibrate it on that soil "
+     "(clmfit calibrate --extended)"),
+    (lambda: _cases(None, ["winkler"], [0.5]), "soil_ratios: needs",
+     "--soil-ratio: needs a foundation set to scale"),
+    (lambda: _cases(None, ["clm"], []), "(params)", "foundation clm: needs a CLM set (--params)"),
+    (_second_file, "files a.json",
+     "--params a.json: a second clm calibration (give one CLM file with --params and one "
+     "Lysmer file with --lysmer-params)"),
+    (lambda: clmfit.Foundation("clm-extended"), "(extended, from fit_clm_extended)",
+     "foundation clm-extended: needs an extended CLM (clmfit calibrate --extended)"),
+    (lambda: clmfit.track_receptance(clmfit.TrackParameters(),
+                                     clmfit.Foundation("halfspace", spectra=_spectra()), [500.0]),
+     "(set freq_hz inside that range)",
+     f"{DATA / 'table1_soil.csv'}: the spectra cover 1–100 Hz; the half-space receptance was "
+     "asked at 500 Hz (set --fmin/--fmax inside that range)"),
+]
+
+
+@pytest.mark.parametrize(("call", "library", "cli"), WORDINGS)
+def test_the_library_says_its_parameter_and_the_command_line_its_option(call, library, cli):
+    error = _error(call)
+    assert library in str(error) and not OPTION.search(str(error)), str(error)
+    assert str(as_option(error)) == cli

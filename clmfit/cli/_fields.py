@@ -73,6 +73,8 @@ WORDED = {
     "freq_hz": ("freq_hz has", "--fmin/--fmax/--df give"),
     "x_max_m": ("x_max_m ", "x-max "),
     "distances_m": ("distances_m:", "distances:"),
+    "soil_ratios": ("soil_ratios:", "--soil-ratio:"),
+    "files": ("files ", "--params "),
 }
 
 #: Library phrases naming parameters, rewritten in any message: where no one parameter is at
@@ -85,6 +87,21 @@ PHRASES = {
     "a shorter x_max_m": "a shorter --x-max",
     "give a homogeneous SoilProfile (SoilProfile.homogeneous)":
         "give --E --rho --nu and --beta or --xi instead of --profile",
+    "a larger x_max_m": "a larger --x-max",
+    "(e.g. freq_hz = 1, 2, 3, ... Hz)": "(e.g. clmfit soil --fmin 1 --df 1)",
+    "(set freq_hz inside that range)": "(set --fmin/--fmax inside that range)",
+    "needs an extended calibration (extended, from fit_clm_extended)":
+        "needs an extended calibration (--params of clmfit calibrate --extended)",
+    "needs an extended CLM (extended, from fit_clm_extended)":
+        "needs an extended CLM (clmfit calibrate --extended)",
+    "calibrate it on that soil (fit_clm_extended)":
+        "calibrate it on that soil (clmfit calibrate --extended)",
+    "needs a CLM set (params)": "needs a CLM set (--params)",
+    "(give one CLM file and one Lysmer file)":
+        "(give one CLM file with --params and one Lysmer file with --lysmer-params)",
+    "not a five-parameter one; read it with clmfit.load_extended_calibration":
+        "not a five-parameter one; use it as --params with --foundation clm-extended, or "
+        "read it with clmfit.load_extended_calibration",
 }
 
 #: Fields named by their key in a file (``--track``, ``--vehicle``), not by an option.

@@ -106,8 +106,7 @@ def calibration_from_doc(doc: dict, name: str, model: str | None = None) -> Cali
     found = fit.get("model", "clm")
     if EXTENDED_MODEL in (found, doc.get("model")):
         raise InputError(f"{name}: an extended CLM calibration (\"model\": "
-                         f"\"{EXTENDED_MODEL}\"), not a five-parameter one; use it as "
-                         "--params with --foundation clm-extended, or read it with "
+                         f"\"{EXTENDED_MODEL}\"), not a five-parameter one; read it with "
                          "clmfit.load_extended_calibration")
     if found not in MODELS:
         raise InputError(f"{name}: fit.model {found!r}, expected one of {', '.join(MODELS)}")

@@ -114,15 +114,15 @@ def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float
     cases = []
     if "clm-extended" in foundations:
         if extended is None:
-            raise InputError("foundation clm-extended: needs an extended calibration (--params "
-                             "of clmfit calibrate --extended)")
+            raise InputError("foundation clm-extended: needs an extended calibration "
+                             "(extended, from fit_clm_extended)", field="extended")
         if list(ratios):
-            raise InputError("--soil-ratio: the extended CLM is not scaled to other soils; "
-                             "calibrate it on that soil (clmfit calibrate --extended)")
+            raise InputError("soil_ratios: the extended CLM is not scaled to other soils; "
+                             "calibrate it on that soil (fit_clm_extended)", field="soil_ratios")
     for ratio in (list(ratios) or [None]):
         ref = base if base is not None else lysmer
         if ratio is not None and ref is None:
-            raise InputError("--soil-ratio: needs a foundation set to scale")
+            raise InputError("soil_ratios: needs a foundation set to scale", field="soil_ratios")
         s = 1.0 if ratio is None else factor_for_ratio(ref, k_b, ratio)
         for f in foundations:
             which, origin = None, base_origin
@@ -132,7 +132,7 @@ def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float
                 soil, note, origin = extended, extended_note(extended), extended_origin
             elif f == "clm":
                 if base is None:
-                    raise InputError("foundation clm: needs a CLM set (--params)")
+                    raise InputError("foundation clm: needs a CLM set (params)", field="params")
                 soil = scale_soil(base, s)
                 note = f"CLM set ({base_origin or 'as given'}): {soil.one_line()}"
             elif lysmer is not None:

@@ -92,9 +92,8 @@ def _file_parameters(files) -> dict:
     params = {}
     for f in files:
         if f.model in params:
-            raise InputError(f"--params {f.loaded_from}: a second {f.model} calibration "
-                             "(give one CLM file with --params and one Lysmer file with "
-                             "--lysmer-params)")
+            raise InputError(f"files {f.loaded_from}: a second {f.model} calibration "
+                             "(give one CLM file and one Lysmer file)", field="files")
         params[f.model] = f.parameters
     return params
 

@@ -71,8 +71,8 @@ class Foundation:
             raise InputError("foundation halfspace: needs soil spectra")
         if self.kind == "clm-extended":
             if self.extended is None:
-                raise InputError("foundation clm-extended: needs an extended CLM (clmfit "
-                                 "calibrate --extended)")
+                raise InputError("foundation clm-extended: needs an extended CLM (extended, "
+                                 "from fit_clm_extended)", field="extended")
             from clmfit.extended.fit_core import check_passive
 
             check_passive(self.extended, "foundation clm-extended")
@@ -223,7 +223,7 @@ def spectra_at(spectra: Spectra, freq_hz) -> np.ndarray:
     if outside.size:
         raise InputError(
             f"{spectra.source}: the spectra cover {fs[0]:g}–{fs[-1]:g} Hz; the half-space "
-            f"receptance was asked at {outside[0]:g} Hz (set --fmin/--fmax inside that range)"
+            f"receptance was asked at {outside[0]:g} Hz (set freq_hz inside that range)"
         )
     idx = np.clip(np.searchsorted(fs, f), 0, fs.size - 1)
     exact = np.isclose(fs[idx], f, rtol=FREQ_MATCH_RTOL, atol=0.0)

@@ -205,7 +205,7 @@ def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> 
     if f.size < 2 or abs(K * df - f[-1]) > MATCH_TOLERANCE * f[-1] or not np.allclose(
             grid, f, rtol=MATCH_TOLERANCE, atol=0):
         raise InputError(f"{transfer.source}: the frequencies must be multiples k*df of one "
-                         "step df (e.g. clmfit soil --fmin 1 --df 1); they are not")
+                         "step df (e.g. freq_hz = 1, 2, 3, ... Hz); they are not")
     dt = forces.dt_s
     if 0.5 / dt < f[-1] * (1 - MATCH_TOLERANCE):
         raise InputError(f"the forces' time step {dt:g} s aliases the transfer band: its "
@@ -221,7 +221,7 @@ def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> 
         raise InputError(f"the forces' foundations span {span:g} m ({x[0]:g} to {x[-1]:g} m), "
                          f"more than twice the transfer file's x range {transfer.x_max_m:g} m: "
                          "no receiver sees them all; recompute the transfer with a larger "
-                         "--x-max")
+                         "x_max_m")
     y_index = []
     for xr, yr in receivers:
         d = np.abs(transfer.y_m - yr)
