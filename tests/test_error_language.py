@@ -266,6 +266,11 @@ def test_the_command_line_keeps_the_run_cost_and_transfer_wording():
     assert str(history).endswith("GiB: shorten --forces-length or raise --dt")
     assert str(as_option(_error(check_x_max, -1.0, FoundationGeometry()))) == \
         "x-max -1.0: expected a length from 0 to 2000 m"
+    from clmfit.io.transfer_csv import check_transfer_rows
+
+    rows = _error(check_transfer_rows, (10**6, 10, 10), "t.csv")
+    assert str(rows).endswith("or a shorter x_max_m")
+    assert str(as_option(rows)).endswith("fewer frequencies or distances, or a shorter --x-max")
     distances = as_option(_error(clmfit.transfer_functions, _profile(), [-1.0]))
     assert str(distances).startswith("distances: -1 m; expected distances from 1 to 2000 m")
 

@@ -84,7 +84,7 @@ PHRASES = {
     "(freq_hz)": "(--fmin/--fmax/--df)",
     "(n_theta)": "(--n-theta)",
     "(n_transfer)": "(--transfer-n)",
-    "a shorter x_max_m": "a shorter --x-max",
+    "a shorter x_max_m": "a shorter --x-max",  # the transfer's cost and its CSV's rows
     "give a homogeneous SoilProfile (SoilProfile.homogeneous)":
         "give --E --rho --nu and --beta or --xi instead of --profile",
     "a larger x_max_m": "a larger --x-max",

@@ -61,7 +61,7 @@ def check_transfer_rows(shape, what: str = "the transfer CSV") -> int:
     if rows > MAX_ROWS:
         raise InputError(f"{what} would have {rows} rows ({nf} frequencies x {nd} distances x "
                          f"{nx} offsets), more than the {MAX_ROWS} clmfit vibration reads: "
-                         "fewer frequencies or distances, or a shorter --x-max")
+                         "fewer frequencies or distances, or a shorter x_max_m")
     return rows
 
 
