@@ -211,7 +211,7 @@ def test_a_thalys_plan_sizes_the_track_for_the_pass_and_shrinks_dt_to_the_output
 
 
 def test_a_pass_whose_recorded_forces_exceed_the_memory_limit_is_refused_with_its_cost():
-    with pytest.raises(InputError, match=r"GiB of memory; expected at most 2 GiB.*forces-length"):
+    with pytest.raises(InputError, match=r"GiB of memory; expected at most 2 GiB.*forces_length_m"):
         _plan(speed_kmh=30.0, forces_length_m=1000.0)
 
 
