@@ -7,6 +7,10 @@ puts an option name into a message, or hands option names to a library check (``
 
 Parameters read from a file (the track and vehicle JSON) are named by their key there, which
 is the field itself: :data:`FILE_KEYS`.
+
+Library messages name parameters only (``dt 1 s is too large ...; use dt 0.0001 or
+smaller``); the command line's error handler shows them in its options' words through
+:func:`as_option` (``--dt 1 s ...; use --dt 0.0001 or smaller``).
 """
 
 from __future__ import annotations
