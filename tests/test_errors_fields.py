@@ -18,13 +18,14 @@ from clmfit.run import runs, time_step, vehicle
 from clmfit.run.contact import hertz_constant
 from clmfit.run.time_step import LocalModes, check_time_step, choose_time_step
 from clmfit.soil import FoundationGeometry, properties
+from clmfit.surrogate import dataset
 from clmfit.track import parameters, receptance_size
 from clmfit.track.parameters import load_track
 from clmfit.track.receptance_size import check_receptance_size
 
 #: Every list of fields the library exports: those set from options, and those read from files.
 OPTION_FIELDS = (*properties.FIELDS, *time_step.FIELDS, *receptance_size.FIELDS, *runs.FIELDS,
-                 *extended.FIELDS, *units.FIELDS)
+                 *extended.FIELDS, *units.FIELDS, *dataset.FIELDS)
 FILE_FIELDS = (*parameters.FIELDS, *vehicle.FIELDS)
 
 
@@ -138,6 +139,9 @@ CLI_CASES = {
                   "--tolerance", "2"],
     "fit_fmin_hz": ["calibrate", _CHAIN, "--extended",
                     "--fit-fmin", "99.5"],
+    "n_samples": ["dataset", "-o", "never-written.csv", "--samples", "0"],
+    "workers": ["dataset", "-o", "never-written.csv", "--workers", "0"],
+    "connect_timeout_s": ["dataset", "-o", "never-written.csv", "--scheduler-timeout", "nan"],
     "force_n": ["calibrate", str(_FE / "ssd-u3.rpt"), "--nodes", str(_FE / "nodes.csv"),
                 "--force", "-1"],
 }

@@ -58,6 +58,10 @@ OPTIONS = {
     "order": "--order",
     "tolerance": "--tolerance",
     "fit_fmin_hz": "--fit-fmin",
+    # the soil sweep (clmfit.surrogate.dataset.FIELDS): clmfit dataset
+    "n_samples": "--samples",
+    "workers": "--workers",
+    "connect_timeout_s": "--scheduler-timeout",
     # the FE exports' force amplitude (clmfit.io.units.FIELDS): clmfit calibrate, convert, ...
     "force_n": "--force",
 }

@@ -52,6 +52,8 @@ from clmfit.surrogate.workers import dask_rows, local_rows
 MAX_WORKERS_PER_CPU = 4
 #: Longest wait for a Dask scheduler [s].
 MAX_CONNECT_TIMEOUT_S = 600.0
+#: The sweep's parameters, as its checks name them (``field``).
+FIELDS = ("n_samples", "workers", "connect_timeout_s")
 #: The option that sets each design or settings entry of the header, for messages.
 HEADER_OPTIONS = {"method": "--design", "seed": "--seed", "samples": "--samples",
                   "fmin_hz": "--fit-fmin", "fmax_hz": "--fit-fmax"}
@@ -63,11 +65,12 @@ def check_workers(workers) -> int:
     """Return ``workers`` if it is 1 to :data:`MAX_WORKERS_PER_CPU` processes per CPU."""
     cpus = os.cpu_count() or 1
     if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
-        raise InputError(f"--workers {workers}: expected at least 1")
+        raise InputError(f"workers {workers}: expected at least 1", field="workers")
     if workers > MAX_WORKERS_PER_CPU * cpus:
-        raise InputError(f"--workers {workers}: at most {MAX_WORKERS_PER_CPU * cpus} here "
+        raise InputError(f"workers {workers}: at most {MAX_WORKERS_PER_CPU * cpus} here "
                          f"({MAX_WORKERS_PER_CPU} per CPU, {cpus} CPU(s)); each worker holds a "
-                         "soil solver (~100 MB), and more workers than cores only compete")
+                         "soil solver (~100 MB), and more workers than cores only compete",
+                         field="workers")
     return int(workers)
 
 
@@ -170,8 +173,8 @@ def sweep(
     }
     workers = (os.cpu_count() or 1) if workers is None else check_workers(workers)
     if not 0 < connect_timeout_s <= MAX_CONNECT_TIMEOUT_S:  # (also NaN)
-        raise InputError(f"--scheduler-timeout {connect_timeout_s:g}: expected more than 0 and "
-                         f"at most {MAX_CONNECT_TIMEOUT_S:g} s")
+        raise InputError(f"connect_timeout_s {connect_timeout_s:g}: expected more than 0 and "
+                         f"at most {MAX_CONNECT_TIMEOUT_S:g} s", field="connect_timeout_s")
     with _locked(path):
         return _sweep_locked(path, header, soils, settings, compute, workers, scheduler,
                              progress, connect_timeout_s, t_start)

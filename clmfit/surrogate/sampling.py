@@ -75,14 +75,14 @@ DEFAULT_RANGES = SoilRanges()
 def check_samples(n) -> int:
     """Return ``n`` if it is a number of soils clmfit computes (1 to :data:`MAX_SAMPLES`)."""
     if isinstance(n, bool) or not isinstance(n, int | np.integer):
-        raise InputError(f"--samples {n!r}: expected a whole number of soils")
+        raise InputError(f"n_samples {n!r}: expected a whole number of soils", field="n_samples")
     n = int(n)
     if n < 1:
-        raise InputError(f"--samples {n}: expected at least 1")
+        raise InputError(f"n_samples {n}: expected at least 1", field="n_samples")
     if n > MAX_SAMPLES:
-        raise InputError(f"--samples {n}: at most {MAX_SAMPLES} soils per dataset; this many "
+        raise InputError(f"n_samples {n}: at most {MAX_SAMPLES} soils per dataset; this many "
                          f"would take about {duration_text(n * SECONDS_PER_SOIL)} of one core "
-                         f"(~{SECONDS_PER_SOIL:g} s per soil)")
+                         f"(~{SECONDS_PER_SOIL:g} s per soil)", field="n_samples")
     return n
 
 
