@@ -191,6 +191,8 @@ NOT_REACHED = {
     "soil_forces": "checks output_dt and taper_m only after the SimulationResult of a run, "
                    "which takes a compiled vehicle run to build",
     "Spectra": "a value object: its numbers are not checked when it is built",
+    "FoundationRow": "a value object: soil_spectra checks it (FoundationRow.validate) before "
+                     "any work; its numbers are not checked when it is built",
     "Train": "a value object: load_train checks the file; the object's numbers are not "
              "checked when it is built",
     "VibrationSummary": "a value object: load_vibration_summary checks the file; the "

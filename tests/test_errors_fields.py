@@ -13,7 +13,7 @@ from clmfit import extended
 from clmfit.cli import main
 from clmfit.cli._fields import FILE_KEYS, GEOMETRY_FIELDS, OPTIONS, SOIL_FIELDS, option_of
 from clmfit.errors import InputError
-from clmfit.io import units
+from clmfit.files import units
 from clmfit.run import runs, time_step, vehicle
 from clmfit.run.contact import hertz_constant
 from clmfit.run.time_step import LocalModes, check_time_step, choose_time_step

@@ -62,7 +62,7 @@ OPTIONS = {
     "n_samples": "--samples",
     "workers": "--workers",
     "connect_timeout_s": "--scheduler-timeout",
-    # the FE exports' force amplitude (clmfit.io.units.FIELDS): clmfit calibrate, convert, ...
+    # the FE exports' force amplitude (clmfit.files.units.FIELDS): clmfit calibrate, convert, ...
     "force_n": "--force",
 }
 

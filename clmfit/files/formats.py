@@ -132,7 +132,7 @@ class Format:
         Parameters
         ----------
         head : str
-            The first :data:`clmfit.io.formats.SNIFF_LINES` lines of a file.
+            The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
 
         Returns
         -------

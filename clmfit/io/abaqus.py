@@ -385,7 +385,7 @@ def sniff(head: str) -> bool:
     Parameters
     ----------
     head : str
-        The first :data:`clmfit.io.formats.SNIFF_LINES` lines of a file.
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
 
     Returns
     -------
