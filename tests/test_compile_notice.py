@@ -5,10 +5,6 @@ import os
 import subprocess
 import sys
 
-import pytest
-
-pytest.importorskip("numba")
-
 
 def _python(code, cache_dir):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}

@@ -21,8 +21,6 @@ from clmfit.run.integrate import block_band, block_size, condensed_dofs, integra
 from clmfit.run.vehicle import VehicleParameters
 from clmfit.track.parameters import TrackParameters
 
-pytest.importorskip("numba")
-
 DT = 1e-4
 
 

@@ -16,7 +16,6 @@ import pytest
 from scipy.sparse.linalg import splu
 
 from clmfit.errors import InputError
-from clmfit.run import stepping
 from clmfit.run.fe import assemble_track, hermite
 from clmfit.run.integrate import integrate
 from clmfit.run.irregularity import Irregularity
@@ -59,7 +58,6 @@ def test_static_start_ballast_carries_every_wheel_load(foundation):
     assert res.contact_force is not None and res.n_axles == 3
 
 
-@pytest.mark.skipif(not stepping.available(), reason="needs numba")
 def test_compiled_equals_reference_with_three_axles():
     fe = _track()
     runs = [_run(fe, [0.0, BOGIE, 7.0], 13.0, 17.0, method=m, irregularity=_rough(fe))

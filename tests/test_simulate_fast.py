@@ -28,8 +28,6 @@ from clmfit.run.vehicle import VehicleParameters
 from clmfit.track.parameters import TrackParameters
 from clmfit.track.soil_scaling import TABLE1_MANUAL
 
-pytest.importorskip("numba")
-
 ROUND_OFF = 1e-11
 HISTORIES = ("rail_ref", "sleeper_ref", "foundation_ref", "rail_wheel", "contact_force",
              "z_vehicle", "frames_rail", "frames_foundation")

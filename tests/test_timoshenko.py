@@ -135,7 +135,6 @@ def test_rail_model_is_checked():
 
 
 def test_vehicle_run_on_a_timoshenko_rail():
-    from clmfit.run import stepping
     from clmfit.run.integrate import integrate
     from clmfit.run.vehicle import VehicleParameters
     from clmfit.track.soil_scaling import TABLE1_MANUAL
@@ -148,7 +147,7 @@ def test_vehicle_run_on_a_timoshenko_rail():
     floquet = track_receptance(RAIL, Foundation("clm", TABLE1_MANUAL), [0.01],
                                positions=("sleeper",)).point["sleeper"][0]
     assert static == pytest.approx(floquet.real, rel=1e-3)  # 18 m of track (measured 2e-5)
-    methods = ("numpy", "compiled") if stepping.available() else ("numpy",)
+    methods = ("numpy", "compiled")
     runs = [integrate(fe, VehicleParameters(), 5 / 3.6, 1e-4, x_ref - 0.6, x_ref + 0.6, method=m)
             for m in methods]
     slow = runs[0]

@@ -173,7 +173,7 @@ def integrate(
     method : str
         ``numpy``: the reference loop, one Python iteration per step; ``compiled``: the same
         scheme compiled by numba (:mod:`clmfit.run.stepping`), equal to round-off;
-        ``auto``: compiled when numba is installed.
+        ``auto``: compiled.
     vehicles : sequence of VehicleParameters, optional
         One per axle, the lead axle first (default: ``(vehicle,)``). Every axle is its own
         half-bogie; the axles interact only through the track.
@@ -190,11 +190,9 @@ def integrate(
     """
     wall0 = time.perf_counter()
     if method == "auto":
-        method = "compiled" if stepping.available() else "numpy"
+        method = "compiled"
     if method not in ("compiled", "numpy"):
         raise InputError(f"method {method!r}: expected auto, compiled or numpy", field="method")
-    if method == "compiled" and not stepping.available():
-        raise InputError("method 'compiled' needs numba, which is not installed")
     if not (speed_ms > 0 and math.isfinite(speed_ms)):
         raise InputError(f"speed_ms = {speed_ms!r} m/s: expected a positive speed",
                          field="speed_ms")

@@ -1,4 +1,4 @@
-"""The compiled kernels of the time stepping (numba, when installed): products, solves, steps.
+"""The compiled kernels of the time stepping (numba): products, solves, steps.
 
 Longer than 400 lines because numba's compiled kernels call each other through this module's
 globals (:func:`jit` binds them here), so they live in one module.
@@ -18,7 +18,6 @@ name imported before :func:`jit`.
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 
 import numpy as np
@@ -45,18 +44,9 @@ _compiled = False
 COMPILE_S = 40
 
 
-def available() -> bool:
-    """True when the compiled stepping can run (numba is installed)."""
-    return importlib.util.find_spec("numba") is not None
-
-
 def jit() -> None:
-    """Compile the kernels (or load them from numba's cache) and bind them in this module.
-
-    Raises
-    ------
-    ImportError
-        numba is not installed.
+    """Compile the kernels (or load them from numba's cache) and bind them in this module
+    (numba is imported here, not with the module: the commands without a run do not pay for it).
     """
     global _compiled
     if _compiled:

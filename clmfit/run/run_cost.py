@@ -8,11 +8,8 @@ from __future__ import annotations
 
 from clmfit.errors import InputError
 
-#: Cost model of a step [s]: a fixed part plus a part per degree of freedom, the slow end of
-#: ``benchmarks/bench_simulate.py`` on a loaded 2-core machine, for the numpy reference loop
-#: and (with numba) the compiled stepping.
-STEP_FIXED_S = 40e-6
-STEP_PER_DOF_S = 0.1e-6
+#: Cost model of a compiled step [s]: a fixed part plus a part per degree of freedom, the slow
+#: end of ``benchmarks/bench_simulate.py`` on a loaded 2-core machine.
 STEP_FIXED_S_COMPILED = 4e-6
 STEP_PER_DOF_S_COMPILED = 8e-9
 #: Memory of the recorded histories per step [bytes] (11 columns of float64), per step of
@@ -24,9 +21,8 @@ BYTES_PER_STEP = 11 * 8
 BYTES_PER_COLUMN = 8
 BYTES_PER_SOIL_FORCE = 4 * 8
 #: Cost of each axle beyond the first per step [s] (its contact, coupled to the others through
-#: the track): measured 44 µs (reference loop) and 1.4 µs (compiled, 200 sleepers) to 4.9 µs
-#: (compiled, the 26-axle Thalys on 901 sleepers) on the shared 2-core machine; the slow end.
-STEP_PER_AXLE_S = 50e-6
+#: the track): measured 1.4 µs (compiled, 200 sleepers) to 4.9 µs (compiled, the 26-axle
+#: Thalys on 901 sleepers) on the shared 2-core machine; the slow end.
 STEP_PER_AXLE_S_COMPILED = 5e-6
 #: Cost of an extended chain's couplings per step [s per coupling order and sleeper]: measured
 #: 0.1 µs (K = 8 to 64 on 100 sleepers, compiled, the shared 2-core machine); the slow end.
@@ -41,15 +37,10 @@ MAX_COUPLING_ORDERS = 50
 
 def step_seconds(n_dof: int, n_axles: int = 1, couplings: int = 0) -> float:
     """Estimated wall time of one time step [s] for ``n_dof`` degrees of freedom, ``n_axles``
-    axles and ``couplings`` = K × sleepers of an extended chain (compiled stepping when numba
-    is installed, else the reference loop)."""
-    from clmfit.run import stepping
-
-    extra = STEP_PER_COUPLING_S * couplings
-    if stepping.available():
-        return (STEP_FIXED_S_COMPILED + STEP_PER_DOF_S_COMPILED * n_dof
-                + STEP_PER_AXLE_S_COMPILED * (n_axles - 1) + extra)
-    return STEP_FIXED_S + STEP_PER_DOF_S * n_dof + STEP_PER_AXLE_S * (n_axles - 1) + extra
+    axles and ``couplings`` = K × sleepers of an extended chain (the compiled stepping, which
+    every run of the commands takes)."""
+    return (STEP_FIXED_S_COMPILED + STEP_PER_DOF_S_COMPILED * n_dof
+            + STEP_PER_AXLE_S_COMPILED * (n_axles - 1) + STEP_PER_COUPLING_S * couplings)
 
 
 def history_bytes(steps: float, n_axles: int = 1, n_forces: int = 0) -> float:

@@ -1,4 +1,4 @@
-"""Compiled time stepping of :func:`clmfit.run.integrate.integrate` (numba, when installed).
+"""Compiled time stepping of :func:`clmfit.run.integrate.integrate` (numba).
 
 The same implicit Newmark scheme as the reference loop in :mod:`clmfit.run.integrate`, with the
 same contact treatment, written as one compiled loop, so that no Python runs per step, and
@@ -27,8 +27,7 @@ reformulated so that a step is a few passes along the track that vectorise:
 
 The results agree with the reference loop to round-off (``tests/test_simulate_fast.py``).
 numba is imported, and the kernels compiled (or loaded from numba's on-disk cache), only when
-a compiled run starts (:func:`jit`); without numba, :func:`available` is False and the
-reference loop runs.
+a compiled run starts (:func:`jit`).
 """
 
 from __future__ import annotations
@@ -49,10 +48,10 @@ from clmfit.run.blocks import (
     sparse_pairs,
 )
 from clmfit.run.condense import condense
-from clmfit.run.kernels import available, jit
+from clmfit.run.kernels import jit
 from clmfit.run.newmark import CHECK_PARAMETERS, STEP_EQUATIONS
 
-__all__ = ["CHUNK", "BlockTridiagonal", "available", "block_factor", "jit", "march", "prepare"]
+__all__ = ["CHUNK", "BlockTridiagonal", "block_factor", "jit", "march", "prepare"]
 
 
 #: Steps per call of the compiled loop (between two calls of the progress callback).
