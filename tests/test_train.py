@@ -190,11 +190,13 @@ def test_soil_forces_double_the_one_rail_force_on_the_tracks_grid():
                     fe)
 
 
-def _plan(**options):
+def _plan(train=None, **options):
     from clmfit.run.runs import plan_runs
+    from clmfit.run.settings import RunSettings
 
     tr = TrackParameters()
-    return plan_runs(tr, comparison_cases(TABLE1_MANUAL, ["clm"], [], tr.k_b), **options)
+    return plan_runs(tr, comparison_cases(TABLE1_MANUAL, ["clm"], [], tr.k_b),
+                     RunSettings(**options), train=train)
 
 
 def test_a_thalys_plan_sizes_the_track_for_the_pass_and_shrinks_dt_to_the_output_step():

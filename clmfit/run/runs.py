@@ -21,7 +21,6 @@ from clmfit.run.contact import hertz_constant
 from clmfit.run.fe import assemble_track
 from clmfit.run.forces import DT_LIMITS_S
 from clmfit.run.integrate import (
-    FMAX_HZ,
     MIN_STEPS_HIGHEST_MODE,
     STEPS_PER_PERIOD,
     LocalModes,
@@ -43,6 +42,7 @@ from clmfit.run.run_cost import (  # noqa: F401 (the cost model, named here too)
     history_bytes,
     step_seconds,
 )
+from clmfit.run.settings import FORCES_DT_S, RunSettings
 from clmfit.run.train import Train
 from clmfit.run.vehicle import VehicleParameters
 from clmfit.track.parameters import TrackParameters
@@ -55,9 +55,9 @@ MAX_ELEMENTS_PER_BAY = 16
 MAX_STEPS = 2_000_000
 #: Most animation frames (each is a GIF frame: ~0.1 s to encode).
 MAX_FRAMES = 1000
-#: Default output step of the soil forces [s] (1 kHz: the transfer's band up to 500 Hz), and
-#: the shortest and longest, those ``clmfit vibration`` reads; the longest recorded window [m].
-FORCES_DT_S = 1e-3
+#: The shortest and longest output step of the soil forces [s], those ``clmfit vibration``
+#: reads (the default is :data:`clmfit.run.settings.FORCES_DT_S`); the longest recorded
+#: window [m].
 MIN_FORCES_DT_S, MAX_FORCES_DT_S = DT_LIMITS_S
 MAX_FORCES_LENGTH_M = 1000.0
 #: The run's parameters, as their checks here and in clmfit.simulate name them (``field``).
@@ -253,49 +253,28 @@ def _time_step(modes, dt, dt_fmax_hz: float, forces_dt: float | None) -> tuple[f
     return float(dt), how
 
 
-def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | None = None,
-              train: Train | None = None, n_sleepers: int | None = None,
-              elements_per_bay: int = 4, clearance_m: float = 6.0,
-              speed_kmh: float = 300.0, dt: float | None = None,
-              dt_fmax_hz: float = FMAX_HZ, c_h: float | None = None,
-              n_frames: int = 0, forces_length_m: float | None = None,
-              forces_dt: float = FORCES_DT_S, forces_taper_m: float | None = None) -> RunPlan:
+def plan_runs(track: TrackParameters, cases, settings: RunSettings | None = None, *,
+              vehicle: VehicleParameters | None = None, train: Train | None = None) -> RunPlan:
     """Check the runs' sizes and assemble them.
 
     Parameters
     ----------
     track : TrackParameters
     cases : sequence of RunCase
+    settings : RunSettings, optional
+        The runs' options (default ``RunSettings()``, :mod:`clmfit.run.settings`). Their
+        limits here: at most :data:`MAX_SLEEPERS` sleepers (by default 100 for a single axle
+        without soil forces, else the fewest the pass needs,
+        :func:`clmfit.run.pass_window.pass_layout`), :data:`MAX_ELEMENTS_PER_BAY` elements
+        per bay, :data:`MAX_FRAMES` frames; the time step by default
+        :func:`clmfit.run.integrate.choose_time_step` at ``dt_fmax_hz`` for the stiffest
+        case, with soil forces shrunk to a whole number of steps per ``forces_dt``; the fade
+        of the soil forces 0 to half the window (by default :data:`TAPER_SHARE` of it).
     vehicle : VehicleParameters, optional
         The paper's axle by default (the axle of the single-axle train).
     train : Train, optional
         The axles; :meth:`Train.single` of ``vehicle`` by default. A train starts with its
         last axle ``clearance_m`` from the left end.
-    n_sleepers : int, optional
-        The finite track (at most :data:`MAX_SLEEPERS`). By default 100 for a single axle
-        without soil forces, else the fewest the pass needs
-        (:func:`clmfit.run.pass_window.pass_layout`).
-    elements_per_bay : int
-        Rail elements per bay (at most :data:`MAX_ELEMENTS_PER_BAY`).
-    clearance_m : float
-        Distance of the run's start (last axle) and end (lead axle) from the rail ends [m].
-    speed_kmh : float
-        Vehicle speed [km/h].
-    dt : float, optional
-        Time step [s]; by default :func:`clmfit.run.integrate.choose_time_step` at
-        ``dt_fmax_hz`` [Hz] for the stiffest case; with soil forces shrunk to a whole number
-        of steps per ``forces_dt``.
-    c_h : float, optional
-        Hertz constant [N/m^1.5]; from the lead vehicle's radii by default.
-    n_frames : int
-        Snapshots to keep per run (at most :data:`MAX_FRAMES`).
-    forces_length_m : float, optional
-        Record the soil forces under a window of this length [m] (None: none).
-    forces_dt : float
-        Output step of the soil forces [s].
-    forces_taper_m : float, optional
-        Fade the soil forces in and out over this length at each end of the window [m]
-        (0 to half the window; by default :data:`TAPER_SHARE` of it).
 
     Raises
     ------
@@ -304,10 +283,14 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
         the sleepers needed), an unstable foundation set, a time step too large for the
         highest local mode.
     """
+    s = RunSettings() if settings is None else settings
+    n_sleepers, elements_per_bay, clearance_m = s.n_sleepers, s.elements_per_bay, s.clearance_m
+    speed_kmh, n_frames, forces_length_m, forces_dt = (s.speed_kmh, s.n_frames,
+                                                       s.forces_length_m, s.forces_dt)
     vehicle = vehicle or VehicleParameters()
     train = train or Train.single(vehicle)
     _check_speed(speed_kmh)
-    taper = _check_forces(forces_length_m, forces_dt, forces_taper_m)
+    taper = _check_forces(forces_length_m, forces_dt, s.forces_taper_m)
     if not 0 <= n_frames <= MAX_FRAMES:
         raise InputError(f"--frames {n_frames}: expected 1 to {MAX_FRAMES} (each frame is one "
                          "GIF image, ~0.1 s to encode)")
@@ -330,6 +313,7 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     couplings = check_couplings(cases, n_sleepers)
     check_extended_tracks(cases, n_sleepers)
     lead = train.vehicles[0]
+    c_h = s.c_h
     if c_h is None:
         c_h = hertz_constant(lead.wheel_radius, lead.rail_radius)
     fes = tuple(assemble_track(track, c.foundation, c.soil, n_sleepers, elements_per_bay)
@@ -337,7 +321,8 @@ def plan_runs(track: TrackParameters, cases, *, vehicle: VehicleParameters | Non
     length = fes[0].length
     modes = max((local_modes(fe, v, c_h) for fe in fes for v in dict.fromkeys(train.vehicles)),
                 key=lambda m: m.highest_hz)
-    dt, how = _time_step(modes, dt, dt_fmax_hz, None if forces_length_m is None else forces_dt)
+    dt, how = _time_step(modes, s.dt, s.dt_fmax_hz,
+                         None if forces_length_m is None else forces_dt)
     check_time_step(dt, modes)
     speed = speed_kmh / 3.6
     x0, x1 = ((clearance_m, length - clearance_m) if layout is None

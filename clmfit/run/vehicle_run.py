@@ -18,6 +18,7 @@ import numpy as np
 
 from clmfit.run.run_cases import LYSMER_SETS
 from clmfit.run.runs import RunPlan, plan_runs, run_case
+from clmfit.run.settings import RunSettings
 
 
 @dataclass(frozen=True)
@@ -309,25 +310,22 @@ def max_axle_force(res) -> tuple[int, float]:
     return k, float(peaks[k])
 
 
-def run_vehicle(track, cases, *, irregularity=None, seed: int = 0, progress=None,
-                **options) -> VehicleRun:
+def run_vehicle(track, cases, settings: RunSettings | None = None, *, vehicle=None,
+                train=None, progress=None) -> VehicleRun:
     """Plan the runs of ``cases``, run each and compare CLM with Lysmer.
 
     Parameters
     ----------
     track : clmfit.track.parameters.TrackParameters
     cases : sequence of clmfit.run.run_cases.RunCase
-    irregularity : Irregularity or str, optional
-        A rail profile, or the name of a random one (``german-low``, ``german-high``) drawn
-        with ``seed`` over the whole track.
-    seed : int
-        Seed of a random profile.
+    settings : RunSettings, optional
+        The runs' options (default ``RunSettings()``); a random irregularity (``german-low``,
+        ``german-high``) is drawn with its ``seed`` over the whole track.
+    vehicle, train : optional
+        As :func:`clmfit.run.runs.plan_runs`.
     progress : callable, optional
         ``progress(n_steps, label=...)`` returns a context manager with an ``update(steps)``
         method for each case (e.g. :class:`clmfit.progress.Progress`).
-    **options
-        Passed to :func:`clmfit.run.runs.plan_runs` (vehicle, sizes, speed, time step, Hertz
-        constant, frames).
 
     Raises
     ------
@@ -336,12 +334,14 @@ def run_vehicle(track, cases, *, irregularity=None, seed: int = 0, progress=None
     SolverError
         A run produced a non-finite value.
     """
-    plan = plan_runs(track, cases, **options)
+    settings = RunSettings() if settings is None else settings
+    plan = plan_runs(track, cases, settings, vehicle=vehicle, train=train)
+    irregularity = settings.irregularity
     if isinstance(irregularity, str):
         from clmfit.run.irregularity import random_profile
 
         irregularity = random_profile(irregularity, (plan.n_sleepers - 1) * track.spacing,
-                                      seed=seed)
+                                      seed=settings.seed)
     results = []
     wall0 = time.perf_counter()
     for k, c in enumerate(plan.cases):

@@ -10,10 +10,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from clmfit.checks import (
-    check_integer,
     check_number,
     check_object,
-    optional_number,
     shown,
 )
 from clmfit.errors import InputError
@@ -102,6 +100,7 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
         The time step is the one ``clmfit simulate`` chooses for the stiffest case.
     """
     from clmfit.run.run_cases import LYSMER_FITTED, LYSMER_UNCOUPLED, comparison_cases
+    from clmfit.run.settings import RunSettings
     from clmfit.run.vehicle_run import run_vehicle
 
     if "lysmer" in soils and lysmer_set is None:
@@ -117,9 +116,9 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
         progress(label)
         return nullcontext()
 
-    run = run_vehicle(track, cases, n_sleepers=n_sleepers, elements_per_bay=elements_per_bay,
-                      clearance_m=clearance_m, speed_kmh=speed_kmh,
-                      progress=None if progress is None else announce)
+    settings = RunSettings(speed_kmh=speed_kmh, n_sleepers=n_sleepers,
+                           elements_per_bay=elements_per_bay, clearance_m=clearance_m)
+    run = run_vehicle(track, cases, settings, progress=None if progress is None else announce)
     used = {c.foundation: c.soil for c in run.cases if c.soil is not None}
     return SimulationStudy(run.results, used, int(n_sleepers), int(elements_per_bay),
                            float(clearance_m), origin, why,
@@ -256,6 +255,7 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
     """
     from clmfit.provenance import TABLE1_SET
     from clmfit.run.run_cases import comparison_cases
+    from clmfit.run.settings import RunSettings
     from clmfit.run.vehicle_run import run_vehicle
     from clmfit.track.parameters import track_arg
     from clmfit.track.soil_scaling import TABLE1_MANUAL
@@ -270,18 +270,12 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
                              f"{', '.join(FOUNDATION_NAMES)}", field="foundations")
     track = track_arg(track, default=True)
     vehicle, train = _vehicle(vehicle), _train(train)
-    # the types here; the ranges where the run is planned (clmfit.run.runs), named alike
-    speed_kmh = check_number(speed_kmh, "speed_kmh", unit="km/h")
-    if n_sleepers is not None:
-        n_sleepers = check_integer(n_sleepers, "n_sleepers")
-    elements_per_bay = check_integer(elements_per_bay, "elements_per_bay")
-    clearance_m = check_number(clearance_m, "clearance_m", unit="m")
-    dt, c_h = optional_number(dt, "dt", unit="s"), optional_number(c_h, "c_h", unit="N/m^1.5")
-    dt_fmax_hz = check_number(dt_fmax_hz, "dt_fmax_hz", unit="Hz")
-    seed, n_frames = check_integer(seed, "seed", lo=0), check_integer(n_frames, "n_frames", lo=0)
-    forces_length_m = optional_number(forces_length_m, "forces_length_m", unit="m")
-    forces_dt = check_number(forces_dt, "forces_dt", unit="s")
-    forces_taper_m = optional_number(forces_taper_m, "forces_taper_m", unit="m")
+    # the types checked here; the ranges where the run is planned (clmfit.run.runs)
+    settings = RunSettings(
+        speed_kmh=speed_kmh, n_sleepers=n_sleepers, elements_per_bay=elements_per_bay,
+        clearance_m=clearance_m, dt=dt, dt_fmax_hz=dt_fmax_hz, c_h=c_h,
+        irregularity=irregularity, seed=seed, n_frames=n_frames,
+        forces_length_m=forces_length_m, forces_dt=forces_dt, forces_taper_m=forces_taper_m)
     if not isinstance(soil_ratios, list | tuple | np.ndarray):
         raise InputError(f"soil_ratios = {shown(soil_ratios)}: expected a list of ratios "
                          "k_b/k_f", field="soil_ratios")
@@ -301,13 +295,8 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
                                           "clm-extended": extended}[c.foundation]
                  if c.foundation != "lysmer" or lysmer_params is not None else params)
                 for c in cases if c.foundation != "winkler"],
-        track, allow_mismatch, speed_kmh=float(speed_kmh))
-    run = run_vehicle(track, cases, irregularity=irregularity, seed=seed, progress=progress,
-                       vehicle=vehicle, train=train, n_sleepers=n_sleepers,
-                       elements_per_bay=elements_per_bay, clearance_m=clearance_m,
-                       speed_kmh=speed_kmh, dt=dt, dt_fmax_hz=dt_fmax_hz, c_h=c_h,
-                       n_frames=n_frames, forces_length_m=forces_length_m,
-                       forces_dt=forces_dt, forces_taper_m=forces_taper_m)
+        track, allow_mismatch, speed_kmh=settings.speed_kmh)
+    run = run_vehicle(track, cases, settings, vehicle=vehicle, train=train, progress=progress)
     return replace(run, provenance=provenance)
 
 
