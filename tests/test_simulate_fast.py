@@ -129,7 +129,7 @@ def test_compiled_equals_reference_on_the_extended_chain(extended_table1):
     factor = stepping.prepare(fe.K + 2e4 * fe.C + 4e8 * fe.M, fe.K, fe.C, fe.n_dof,
                               block_size(fe), 1e-4, False, condensed_dofs(fe),
                               block_band(fe))[1]
-    assert factor[8][0].shape[0] > 0  # the banded sweeps ran (the chain couples K = 3 bays)
+    assert factor.band.near.shape[0] > 0  # the banded sweeps ran (the chain couples K = 3 bays)
     with pytest.raises(ValueError, match="expected at most 3"):  # not as block-tridiagonal
         stepping.prepare(fe.K + 2e4 * fe.C + 4e8 * fe.M, fe.K, fe.C, fe.n_dof,
                          3 * block_size(fe), 1e-4, False, condensed_dofs(fe))

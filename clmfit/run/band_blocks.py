@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from clmfit.run.blocks import BlockLayout, _close, _inverse, kept_inverse_pairs
+from clmfit.run.blocks import BlockLayout, _close, _inverse, factor_of
+from clmfit.run.kernel_data import Band, Factor
 
 
 def _dense_blocks_of(a, layout: BlockLayout, band: int) -> tuple:
@@ -37,7 +38,7 @@ def _dense_blocks_of(a, layout: BlockLayout, band: int) -> tuple:
 
 
 def band_factor(a, m: int, band: int, definite: bool = True, keep=None,
-                eliminated=None) -> tuple:
+                eliminated=None) -> Factor:
     """Block LDLᵀ elimination of a symmetric matrix whose blocks of ``m`` dofs (one sleeper
     bay) couple up to ``band`` blocks apart (the K neighbours of an extended CLM chain), for
     :func:`clmfit.run.kernels._block_solve`.
@@ -68,7 +69,7 @@ def band_factor(a, m: int, band: int, definite: bool = True, keep=None,
 
     Returns
     -------
-    tuple
+    Factor
         As :func:`~clmfit.run.blocks.block_factor`, its sweeps left empty, and ``band`` as
         :func:`_band_sweep_data` makes it.
 
@@ -105,14 +106,10 @@ def band_factor(a, m: int, band: int, definite: bool = True, keep=None,
             inv[k + 1:end] = inv[k]
             w[:, k + 1:end] = w[:, k:k + 1]
         k = end
-    dense, eliminated = kept_inverse_pairs(inv, keep, eliminated)
-    empty = np.zeros((nb, m, 3))
-    three = np.arange(3, dtype=np.int64)
-    return (dense, empty, empty, three, three, np.zeros((0, 0, 0)), keep, eliminated,
-            _band_sweep_data(w, inv, keep))
+    return factor_of(inv, keep, eliminated, band=_band_sweep_data(w, inv, keep))
 
 
-def _band_sweep_data(w: np.ndarray, inv: np.ndarray, keep: np.ndarray) -> tuple:
+def _band_sweep_data(w: np.ndarray, inv: np.ndarray, keep: np.ndarray) -> Band:
     """The ``band`` entry of :func:`band_factor`'s result from its W (w[d, k] = W_{k+d,k})
     and S⁻¹, in the shape :func:`clmfit.run.kernels._band_sweeps` takes.
 
@@ -122,13 +119,7 @@ def _band_sweep_data(w: np.ndarray, inv: np.ndarray, keep: np.ndarray) -> tuple:
 
     Returns
     -------
-    tuple
-        ``near`` (nb, 3, 5): W_{k,k−1}[P, R] (zero for k = 0); ``far`` (nb, K − 1, 3): row f
-        of W_{k,k−d}[P, P] for d = 2…K; S⁻¹[R, P] (nb, 5, 3) and S⁻¹[P, R] (nb, 3, 5); their
-        products with ``near``, (nb, 5, 5) and (nb, 3, 3); S⁻¹[rest_f, P] and S⁻¹[rest_b, R]
-        with the block index last, (3, len(rest_f), nb) and (5, len(rest_b), nb); P; R;
-        rest_f (the kept rows not in R) and rest_b (not in P); work arrays (3, nb) and (5, nb)
-        for t and u; [f] (the position in P of the foundation row the farther W hold).
+    Band
 
     Raises
     ------
@@ -167,9 +158,9 @@ def _band_sweep_data(w: np.ndarray, inv: np.ndarray, keep: np.ndarray) -> tuple:
     srv[_repeats(rcol)] = 0.0
     m_r = gp_r @ near  # the recurrences' products, block to block
     n_p = sr_p @ near[np.minimum(np.arange(nb) + 1, nb - 1)].transpose(0, 2, 1)
-    return (near, far, np.ascontiguousarray(gp_r), np.ascontiguousarray(sr_p), m_r, n_p, gpv,
-            srv, prow, rcol, rest_f.astype(np.int64), rest_b.astype(np.int64), np.zeros((3, nb)),
-            np.zeros((5, nb)), np.array([f], dtype=np.int64))
+    return Band(near, far, np.ascontiguousarray(gp_r), np.ascontiguousarray(sr_p), m_r, n_p,
+                gpv, srv, prow, rcol, rest_f.astype(np.int64), rest_b.astype(np.int64),
+                np.zeros((3, nb)), np.zeros((5, nb)), np.array([f], dtype=np.int64))
 
 
 #: Rows P and columns R of the couplings W of a :func:`band_factor`, as its kernel holds them:

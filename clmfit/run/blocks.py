@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from clmfit.run.kernel_data import NO_BAND, Band, Condensed, Factor
+
 
 class BlockLayout:
     """Blocks of ``m`` consecutive degrees of freedom along a track of ``nt``: block k holds
@@ -192,7 +194,7 @@ DENSE_BLOCK = 24
 
 
 def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
-                 eliminated=None) -> tuple:
+                 eliminated=None) -> Factor:
     """Block LDLᵀ elimination of an SPD block-tridiagonal matrix, for
     :func:`clmfit.run.kernels._block_solve`; with ``definite`` False, of a symmetric
     indefinite one (the Schur complements are then inverted as they are, without a Cholesky
@@ -218,21 +220,18 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
         diagonal and no coupling in ``a`` (the dofs :func:`~clmfit.run.condense.condense`
         eliminated): their rows of S⁻¹ are left out of the products, and the solve fills them
         from ``eliminated``.
-    eliminated : tuple, optional
+    eliminated : Condensed, optional
         (−G, A_qq⁻¹, −H) of :func:`~clmfit.run.condense.condense` as :func:`sparse_pairs`,
         and a one-element array (an empty one: nothing condensed).
 
     Returns
     -------
-    tuple
-        (S⁻¹, forward, backward, R, Cs, S⁻¹ by block, keep, eliminated, band): the products
-        with S⁻¹ as :func:`_operator_pairs` and, for blocks of :data:`DENSE_BLOCK` unknowns or
-        more, as the inverses themselves, shape (nb, m, m), which
-        :func:`clmfit.run.kernels._dense_blocks` multiplies block by block (else shape
-        (0, 0, 0)); the two recurrences as :func:`clmfit.run.kernels._sweep` takes them
-        (``forward[k]`` = S_k⁻¹[:, Cs] E_kᵀ, ``backward[k]`` = S_k⁻¹[:, R] E_{k+1}), R and Cs
-        padded to three rows; without ``eliminated``, three times the first product and an
-        empty array in its place; ``band`` is :data:`NO_BAND` (see
+    Factor
+        The products with S⁻¹ as :func:`_operator_pairs` and, for blocks of
+        :data:`DENSE_BLOCK` unknowns or more, the inverses themselves, shape (nb, m, m), which
+        :func:`clmfit.run.kernels._dense_blocks` multiplies block by block; the two
+        recurrences as :func:`clmfit.run.kernels._sweep` takes them, R and Cs padded to three
+        rows; ``band`` is :data:`~clmfit.run.kernel_data.NO_BAND` (see
         :func:`~clmfit.run.band_blocks.band_factor`).
 
     Raises
@@ -272,29 +271,45 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
             bwd[k:end - 1] = s_inv[:, rr] @ a.coupling[k]
         s_prev = s_inv
         k = end
-    dense, eliminated = kept_inverse_pairs(inv, keep, eliminated)
     rest_r = np.setdiff1d(np.arange(m), rr)
     rest_c = np.setdiff1d(np.arange(m), cc)
-    dense_inv = len(keep) >= DENSE_BLOCK
-    blocks = inv[np.ix_(np.arange(nb), keep, keep)] if dense_inv else np.zeros((0, 0, 0))
-    return (dense, _three(fwd), _three(bwd), _padded(rr, rest_r),
-            _padded(cc, rest_c), np.ascontiguousarray(blocks), keep, eliminated, NO_BAND)
+    sweeps = (_three(fwd), _three(bwd), _padded(rr, rest_r), _padded(cc, rest_c))
+    return factor_of(inv, keep, eliminated, sweeps, dense_inverses=len(keep) >= DENSE_BLOCK)
 
 
-def kept_inverse_pairs(inv: np.ndarray, keep: np.ndarray, eliminated=None) -> tuple:
-    """The products with the inverted Schur complements ``inv`` (nb, m, m) on the ``keep``
-    rows as :func:`_operator_pairs`, and ``eliminated`` (the condensed dofs' products), or in
-    its place, when nothing was condensed, three times that product and an empty array."""
+def factor_of(inv: np.ndarray, keep: np.ndarray, eliminated: Condensed | None = None,
+              sweeps: tuple | None = None, dense_inverses: bool = False,
+              band: Band = NO_BAND) -> Factor:
+    """The :class:`~clmfit.run.kernel_data.Factor` of the inverted Schur complements ``inv``
+    (nb, m, m) on the ``keep`` rows (of :func:`block_factor` and
+    :func:`~clmfit.run.band_blocks.band_factor`, the only place one is made).
+
+    Parameters
+    ----------
+    inv : numpy.ndarray, shape (nb, m, m)
+    keep : numpy.ndarray of int
+    eliminated : Condensed, optional
+        The condensed dofs' products; without, three times the products with ``inv`` and an
+        empty array.
+    sweeps : tuple, optional
+        (forward, backward, R, Cs) of a block-tridiagonal factor; without (a banded one),
+        zeros and R = Cs = (0, 1, 2).
+    dense_inverses : bool
+        Whether the solve multiplies by the inverses block by block
+        (:func:`clmfit.run.kernels._dense_blocks`) rather than by their products.
+    band : Band
+        The recurrences of a banded factor.
+    """
+    nb, m = inv.shape[0], inv.shape[1]
     i, j = (v.ravel() for v in np.meshgrid(keep, keep, indexing="ij"))
     dense = _operator_pairs(j, i, np.zeros(len(i)), inv[:, i, j].T)
-    return dense, (dense, dense, dense, np.zeros(0)) if eliminated is None else eliminated
-
-
-#: The ``band`` entry of a block-tridiagonal factor (those of
-#: :func:`~clmfit.run.band_blocks.band_factor` are not empty).
-NO_BAND = (*(np.zeros((0, 0, 0)) for _ in range(8)), *(np.zeros(0, dtype=np.int64)
-                                                       for _ in range(4)),
-           np.zeros((0, 0)), np.zeros((0, 0)), np.zeros(1, dtype=np.int64))
+    if eliminated is None:
+        eliminated = Condensed(dense, dense, dense, np.zeros(0))
+    if sweeps is None:
+        empty, three = np.zeros((nb, m, 3)), np.arange(3, dtype=np.int64)
+        sweeps = (empty, empty, three, three)
+    blocks = inv[np.ix_(np.arange(nb), keep, keep)] if dense_inverses else np.zeros((0, 0, 0))
+    return Factor(dense, *sweeps, np.ascontiguousarray(blocks), keep, eliminated, band)
 
 
 def _close(a: np.ndarray, b: np.ndarray) -> bool:

@@ -48,6 +48,7 @@ from clmfit.run.blocks import (
     sparse_pairs,
 )
 from clmfit.run.condense import condense
+from clmfit.run.kernel_data import Condensed, Moving, Operators, Path, Records
 from clmfit.run.kernels import jit
 from clmfit.run.newmark import CHECK_PARAMETERS, STEP_EQUATIONS
 
@@ -138,7 +139,7 @@ def prepare(a, k, c, nt: int, m: int, dt: float, definite: bool = True,
         if condensed:
             a_t, *ops = condense(a_t, eliminate)
             keep = np.setdiff1d(np.arange(m), np.asarray(eliminate) % m)
-            eliminated = (*(sparse_pairs(o, m, nb, band) for o in ops), np.ones(1))
+            eliminated = Condensed(*(sparse_pairs(o, m, nb, band) for o in ops), np.ones(1))
         if not is_symmetric(a_t):
             raise SolverError(f"{STEP_EQUATIONS} are not symmetric once the foundation's "
                               "internal states are eliminated (they are for any chain of "
@@ -212,24 +213,22 @@ def march(run):
     force[0] = past_f[1]
     counters = np.array([0, 0, 1 if len(frame_steps) else 0], dtype=np.int64)
     delta = np.array(run.delta0, dtype=float)
-    cols = np.zeros((na, 4, ntp))
-    col_dofs = np.zeros((na, 4), dtype=np.int64)
-    win = np.zeros((na, 4, 2), dtype=np.int64)
-    e_cur = np.full(na, -1, dtype=np.int64)
-    fixed = (stiff, damp, factor, veh, dof(fe.rail_w), dof(fe.rail_theta), fe.element_length,
-             fe.phi, run.last_element, run.x, np.asarray(run.offsets, dtype=float),
-             np.ascontiguousarray(run.r), _to_blocks(run.u_s, blocks), dof(run.iw),
-             _to_blocks(run.f_const, blocks), run.c_h, dof(run.rec), hist, w_wheel, force,
-             dof(top), dof(below), elong, run.frame_every, dof(frame_dofs), frames, counters,
-             delta)
+    moving = Moving(state, past_dofs, past_n, past_f, np.zeros((na, 4, ntp)),
+                    np.zeros((na, 4), dtype=np.int64), np.zeros((na, 4, 2), dtype=np.int64),
+                    np.full(na, -1, dtype=np.int64), delta)
+    ops = Operators(stiff, damp, factor, *veh)
+    path = Path(dof(fe.rail_w), dof(fe.rail_theta), fe.element_length, fe.phi,
+                run.last_element, run.x, np.asarray(run.offsets, dtype=float),
+                np.ascontiguousarray(run.r), _to_blocks(run.u_s, blocks), dof(run.iw),
+                _to_blocks(run.f_const, blocks), run.c_h)
+    records = Records(dof(run.rec), hist, w_wheel, force, dof(top), dof(below), elong,
+                      run.frame_every, dof(frame_dofs), frames, counters)
     t_load = time.perf_counter()
-    # no step: loads the kernels
-    kernels._steps(1, 1, state, past_dofs, past_n, past_f, cols, col_dofs, win, e_cur, *fixed)
+    kernels._steps(1, 1, moving, ops, path, records)  # no step: loads the kernels
     load_s += time.perf_counter() - t_load
     for i0 in range(1, n_steps + 1, CHUNK):
         i1 = min(i0 + CHUNK, n_steps + 1)
-        kernels._steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, win, e_cur,
-                       *fixed)
+        kernels._steps(i0, i1, moving, ops, path, records)
         if run.progress is not None:
             run.progress(i1 - i0)
     du = np.zeros((len(frame_steps), run.n))
