@@ -32,13 +32,10 @@ _KERNELS = {"_hermite": False, "_contact": False, "_contacts": False, "_apply": 
             "_sweep": True, "_band_sweeps": True, "_dense_blocks": True,
             "_block_solve": False,
             "_solve_kept": False,
-            "_unit_column": False, "_move_column": False, "_window": False,
-            "_follow": False, "_free_step": False, "_flexibilities": False, "_advance": False,
-            "_record": False, "_steps": False}
+            "_unit_column": False, "_move_column": False, "_steps": False}
 #: Kernels inlined where they are called (no call boundary: the factor's many arrays are not
 #: passed, and counted, once more per solve).
-_INLINE = ("_block_solve", "_solve_kept", "_window", "_follow", "_free_step", "_flexibilities",
-           "_advance", "_record")
+_INLINE = ("_block_solve", "_solve_kept")
 _hermite = hermite
 _contact = solve_contact
 _compiled = False
@@ -376,19 +373,34 @@ def _move_column(src, dst, src_win, dst_win, m, nb):
 def _steps(i0, i1, mv, ops, path, out):
     """Steps i0 to i1 − 1 of the run (see the module docstring); ``mv``
     (:class:`~clmfit.run.kernel_data.Moving`) and ``out``
-    (:class:`~clmfit.run.kernel_data.Records`) are updated in place.
+    (:class:`~clmfit.run.kernel_data.Records`) are updated in place, ``ops``
+    (:class:`~clmfit.run.kernel_data.Operators`) and ``path``
+    (:class:`~clmfit.run.kernel_data.Path`) are what the run does not change.
 
     Vectors hold the track block-major and padded to whole blocks (see
     :meth:`clmfit.run.blocks.BlockTridiagonal.index`, which every dof index here already went
-    through), then the vehicles (z_c, z_b, z_w of each axle). A step: the wheels' elements and
-    shape functions (:func:`_follow`), the right-hand side and its solve (:func:`_free_step`),
-    the contacts' free penetrations and flexibilities (:func:`_flexibilities`), the contact
-    forces (:func:`_contacts`), Δu_i (:func:`_advance`) and what is recorded
-    (:func:`_record`).
+    through), then the vehicles (z_c, z_b, z_w of each axle). One loop, not helpers: numba
+    counts a reference to every array of a named tuple each time an inlined helper takes it
+    (the factor's are about 70) and flattens it into scalar arguments for a helper it calls,
+    which cost 10–40 % of a step (measured, 100 sleepers).
     """
-    nb = ops.factor.fwd.shape[0]
-    na = len(path.offsets)
-    n = mv.du.shape[1]
+    # every field taken out once (each taking counts a reference to every array it holds)
+    state, past_dofs, past_n, past_f = mv.du, mv.past_dofs, mv.past_n, mv.past_f
+    cols, col_dofs, win, e_cur, delta = mv.cols, mv.col_dofs, mv.win, mv.e_cur, mv.delta
+    stiff, damp, factor = ops.stiff, ops.damp, ops.factor
+    veh = (ops.kv, ops.cv, ops.av_inv)
+    rail_w, rail_t, le, phi, last_element = (path.rail_w, path.rail_t, path.le, path.phi,
+                                             path.last_element)
+    x, offsets, r, u_s, iw, f_const, c_h = (path.x, path.offsets, path.r, path.u_s, path.iw,
+                                            path.f_const, path.c_h)
+    rec, hist, w_wheel, force = out.rec, out.hist, out.w_wheel, out.force
+    soil_top, soil_below, elong = out.soil_top, out.soil_below, out.elong
+    frame_every, frame_dofs, frames, counters = (out.frame_every, out.frame_dofs, out.frames,
+                                                 out.counters)
+    nb = factor.fwd.shape[0]
+    na = len(offsets)
+    kv, cv, av_inv = veh
+    n = state.shape[1]
     ntp = n - 3 * na  # the padded track
     m = ntp // nb
     work = np.empty(n)
@@ -401,17 +413,75 @@ def _steps(i0, i1, mv, ops, path, out):
     nvec = np.empty((na, 4))
     w_lo = np.empty(na, dtype=np.int64)
     w_hi = np.empty(na, dtype=np.int64)
-    # (the arrays taken out of the tuples once: each use inside a loop would count a
-    # reference to it)
-    du, past_f, delta, counters, c_h = mv.du, mv.past_f, mv.delta, out.counters, path.c_h
     for a in range(na):
-        _window(mv.win, a, w_lo, w_hi)
+        w_lo[a] = min(win[a, 0, 0], win[a, 1, 0], win[a, 2, 0], win[a, 3, 0])
+        w_hi[a] = max(win[a, 0, 1], win[a, 1, 1], win[a, 2, 1], win[a, 3, 1])
     for i in range(i0, i1):
-        _follow(i, mv, ops.factor, path, unit, nvec, w_lo, w_hi, m, nb)
-        now = du[(i - 1) % 2]
-        old = du[i % 2]
-        _free_step(mv, ops, path, now, old, work, sol, dw, ntp, m, nb)
-        _flexibilities(i, mv, ops, path, now, old, sol, nvec, w_lo, w_hi, d_star, h, nb)
+        for a in range(na):
+            xa = x[i] - offsets[a]
+            e = min(max(int(xa // le), 0), last_element)
+            if e != e_cur[a]:
+                if e_cur[a] >= 0 and e == e_cur[a] + 1:  # the shared node's columns are kept
+                    for k in range(2):
+                        _move_column(cols[a, k + 2], cols[a, k], win[a, k + 2], win[a, k], m, nb)
+                        win[a, k, :] = win[a, k + 2]
+                    k0 = 2
+                else:
+                    k0 = 0
+                col_dofs[a, 0], col_dofs[a, 1] = rail_w[e], rail_t[e]
+                col_dofs[a, 2], col_dofs[a, 3] = rail_w[e + 1], rail_t[e + 1]
+                for k in range(k0, 4):
+                    win[a, k] = _unit_column(factor, col_dofs[a, k], unit, cols[a, k], m, nb,
+                                             win[a, k])
+                w_lo[a] = min(win[a, 0, 0], win[a, 1, 0], win[a, 2, 0], win[a, 3, 0])
+                w_hi[a] = max(win[a, 0, 1], win[a, 1, 1], win[a, 2, 1], win[a, 3, 1])
+                e_cur[a] = e
+            nvec[a] = _hermite((xa - e * le) / le, le, phi)
+        now = state[(i - 1) % 2]
+        old = state[i % 2]
+        # right-hand side −4K Δu − (4/dt) C (Δu − Δu₋) + F (K, C scaled in the arrays)
+        for j in range(n):
+            work[j] = f_const[j]
+            dw[j] = now[j] - old[j]
+        _apply(stiff, now[:ntp].reshape((m, nb)), work[:ntp].reshape((m, nb)), 0, nb)
+        _apply(damp, dw[:ntp].reshape((m, nb)), work[:ntp].reshape((m, nb)), 0, nb)
+        for a in range(na):
+            v0 = ntp + 3 * a
+            for p in range(3):
+                for q in range(3):
+                    work[v0 + p] += kv[a, p, q] * now[v0 + q] + cv[a, p, q] * dw[v0 + q]
+            for k in range(4):
+                work[past_dofs[1, a, k]] += 2.0 * past_f[1, a] * past_n[1, a, k]
+                work[past_dofs[0, a, k]] += past_f[0, a] * past_n[0, a, k]
+            work[iw[a]] -= 2.0 * past_f[1, a] + past_f[0, a]
+        _block_solve(factor, work[:ntp].reshape((m, nb)), sol[:ntp].reshape((m, nb)), 0, nb)
+        for a in range(na):
+            v0 = ntp + 3 * a
+            for p in range(3):
+                s = 0.0
+                for q in range(3):
+                    s += av_inv[a, p, q] * work[v0 + q]
+                sol[v0 + p] = s
+        # Δu* = 2Δu − Δu₋ + sol at the contacts; the free penetrations and the flexibilities
+        for a in range(na):
+            ia = iw[a]
+            d = u_s[ia] + 2.0 * now[ia] - old[ia] + sol[ia] + r[i, a]
+            for k in range(4):
+                dk = col_dofs[a, k]
+                d -= nvec[a, k] * (u_s[dk] + 2.0 * now[dk] - old[dk] + sol[dk])
+            d_star[a] = d
+            blk = col_dofs[a, 0] % nb  # a's element spans blocks blk and blk + 1
+            for b in range(na):  # N_a · A⁻¹[dofs_a, dofs_b] · N_b (zero beyond b's window)
+                if b != a and (blk + 1 < w_lo[b] or blk >= w_hi[b]):
+                    h[a, b] = 0.0
+                    continue
+                acc = 0.0
+                for k in range(4):
+                    dk = col_dofs[a, k]
+                    for q in range(4):
+                        acc += nvec[a, k] * cols[b, q, dk] * nvec[b, q]
+                h[a, b] = acc
+            h[a, a] += av_inv[a, 2, 2]
         for a in range(na):
             f[a] = past_f[1, a]
         counters[0] = max(counters[0], _contacts(c_h, d_star, h, delta, f))
@@ -422,151 +492,41 @@ def _steps(i0, i1, mv, ops, path, out):
                 f[a] = 0.0
         if lost:
             counters[1] += 1
-        _advance(mv, ops, now, old, sol, nvec, f, w_lo, w_hi, ntp, m, nb)
-        _record(i, out, path, old, mv.col_dofs, nvec, f)
-
-
-def _window(win, a, w_lo, w_hi):
-    """The blocks where any of axle a's four columns of A⁻¹ does not vanish."""
-    w_lo[a] = min(win[a, 0, 0], win[a, 1, 0], win[a, 2, 0], win[a, 3, 0])
-    w_hi[a] = max(win[a, 0, 1], win[a, 1, 1], win[a, 2, 1], win[a, 3, 1])
-
-
-def _follow(i, mv, factor, path, unit, nvec, w_lo, w_hi, m, nb):
-    """Every axle's rail element at step i (its columns of A⁻¹ solved anew when it changes,
-    those of the shared node moved when it is the next one) and its shape functions ``nvec``."""
-    cols, col_dofs, win, e_cur = mv.cols, mv.col_dofs, mv.win, mv.e_cur
-    le, phi, last, offsets = path.le, path.phi, path.last_element, path.offsets
-    rail_w, rail_t = path.rail_w, path.rail_t
-    xi = path.x[i]
-    for a in range(len(offsets)):
-        xa = xi - offsets[a]
-        e = min(max(int(xa // le), 0), last)
-        if e != e_cur[a]:
-            if e_cur[a] >= 0 and e == e_cur[a] + 1:  # the shared node's columns are kept
-                for k in range(2):
-                    _move_column(cols[a, k + 2], cols[a, k], win[a, k + 2], win[a, k], m, nb)
-                    win[a, k, :] = win[a, k + 2]
-                k0 = 2
-            else:
-                k0 = 0
-            col_dofs[a, 0], col_dofs[a, 1] = rail_w[e], rail_t[e]
-            col_dofs[a, 2], col_dofs[a, 3] = rail_w[e + 1], rail_t[e + 1]
-            for k in range(k0, 4):
-                win[a, k] = _unit_column(factor, col_dofs[a, k], unit, cols[a, k], m, nb,
-                                         win[a, k])
-            _window(win, a, w_lo, w_hi)
-            e_cur[a] = e
-        nvec[a] = _hermite((xa - e * le) / le, le, phi)
-
-
-def _free_step(mv, ops, path, now, old, work, sol, dw, ntp, m, nb):
-    """``sol`` = A⁻¹ (−4K Δu − (4/dt) C (Δu − Δu₋) + F) with the last two steps' contact
-    forces (K, C scaled in the arrays), the vehicles' rows by their own A_v⁻¹; ``work`` is left
-    holding the right-hand side (its track rows as the solve leaves them), ``dw`` Δu − Δu₋."""
-    n = len(work)
-    kv, cv, av_inv = ops.kv, ops.cv, ops.av_inv
-    past_dofs, past_n, past_f, iw = mv.past_dofs, mv.past_n, mv.past_f, path.iw
-    f_const = path.f_const
-    for j in range(n):
-        work[j] = f_const[j]
-        dw[j] = now[j] - old[j]
-    _apply(ops.stiff, now[:ntp].reshape((m, nb)), work[:ntp].reshape((m, nb)), 0, nb)
-    _apply(ops.damp, dw[:ntp].reshape((m, nb)), work[:ntp].reshape((m, nb)), 0, nb)
-    for a in range(len(iw)):
-        v0 = ntp + 3 * a
-        for p in range(3):
-            for q in range(3):
-                work[v0 + p] += kv[a, p, q] * now[v0 + q] + cv[a, p, q] * dw[v0 + q]
+        # Δu_i = Δu* − Σ_a f_a (g_w,a − Σ_k N_ak A⁻¹e_ak), written over Δu_{i−2}
+        for j in range(ntp):
+            old[j] = 2.0 * now[j] - old[j] + sol[j]
+        for a in range(na):
+            c0, c1, c2, c3 = (f[a] * nvec[a, 0], f[a] * nvec[a, 1], f[a] * nvec[a, 2],
+                              f[a] * nvec[a, 3])
+            ca = cols[a]
+            for p in range(m):  # the columns vanish outside their window (see _unit_column)
+                for j in range(p * nb + w_lo[a], p * nb + w_hi[a]):
+                    old[j] += c0 * ca[0, j] + c1 * ca[1, j] + c2 * ca[2, j] + c3 * ca[3, j]
+            v0 = ntp + 3 * a
+            for p in range(3):
+                old[v0 + p] = 2.0 * now[v0 + p] - old[v0 + p] + sol[v0 + p] - f[a] * av_inv[a, p, 2]
+        past_dofs[0, :, :] = past_dofs[1]
+        past_n[0, :, :] = past_n[1]
+        past_f[0, :] = past_f[1]
+        past_dofs[1, :, :] = col_dofs
+        past_n[1, :, :] = nvec
+        past_f[1, :] = f
+        for k in range(len(rec)):
+            hist[i, k] = old[rec[k]]
+        w = 0.0
         for k in range(4):
-            work[past_dofs[1, a, k]] += 2.0 * past_f[1, a] * past_n[1, a, k]
-            work[past_dofs[0, a, k]] += past_f[0, a] * past_n[0, a, k]
-        work[iw[a]] -= 2.0 * past_f[1, a] + past_f[0, a]
-    _block_solve(ops.factor, work[:ntp].reshape((m, nb)), sol[:ntp].reshape((m, nb)), 0, nb)
-    for a in range(len(iw)):
-        v0 = ntp + 3 * a
-        for p in range(3):
-            s = 0.0
-            for q in range(3):
-                s += av_inv[a, p, q] * work[v0 + q]
-            sol[v0 + p] = s
-
-
-def _flexibilities(i, mv, ops, path, now, old, sol, nvec, w_lo, w_hi, d_star, h, nb):
-    """Δu* = 2Δu − Δu₋ + sol at the contacts: the free penetrations ``d_star`` and the
-    flexibilities ``h`` of the wheels (N_a · A⁻¹[dofs_a, dofs_b] · N_b, zero beyond b's
-    window, and the wheel's own A_v⁻¹)."""
-    col_dofs, cols, u_s, iw, r, av_inv = mv.col_dofs, mv.cols, path.u_s, path.iw, path.r, ops.av_inv
-    na = len(iw)
-    for a in range(na):
-        ia = iw[a]
-        d = u_s[ia] + 2.0 * now[ia] - old[ia] + sol[ia] + r[i, a]
-        for k in range(4):
-            dk = col_dofs[a, k]
-            d -= nvec[a, k] * (u_s[dk] + 2.0 * now[dk] - old[dk] + sol[dk])
-        d_star[a] = d
-        blk = col_dofs[a, 0] % nb  # a's element spans blocks blk and blk + 1
-        for b in range(na):
-            if b != a and (blk + 1 < w_lo[b] or blk >= w_hi[b]):
-                h[a, b] = 0.0
-                continue
-            acc = 0.0
-            for k in range(4):
-                dk = col_dofs[a, k]
-                for q in range(4):
-                    acc += nvec[a, k] * cols[b, q, dk] * nvec[b, q]
-            h[a, b] = acc
-        h[a, a] += av_inv[a, 2, 2]
-
-
-def _advance(mv, ops, now, old, sol, nvec, f, w_lo, w_hi, ntp, m, nb):
-    """Δu_i = Δu* − Σ_a f_a (g_w,a − Σ_k N_ak A⁻¹e_ak), written over Δu_{i−2}; the contacts
-    of this step become the latest of ``mv``'s two."""
-    cols, av_inv = mv.cols, ops.av_inv
-    for j in range(ntp):
-        old[j] = 2.0 * now[j] - old[j] + sol[j]
-    for a in range(len(f)):
-        c0, c1, c2, c3 = (f[a] * nvec[a, 0], f[a] * nvec[a, 1], f[a] * nvec[a, 2],
-                          f[a] * nvec[a, 3])
-        ca = cols[a]
-        for p in range(m):  # the columns vanish outside their window (see _unit_column)
-            for j in range(p * nb + w_lo[a], p * nb + w_hi[a]):
-                old[j] += c0 * ca[0, j] + c1 * ca[1, j] + c2 * ca[2, j] + c3 * ca[3, j]
-        v0 = ntp + 3 * a
-        for p in range(3):
-            old[v0 + p] = 2.0 * now[v0 + p] - old[v0 + p] + sol[v0 + p] - f[a] * av_inv[a, p, 2]
-    past_dofs, past_n, past_f = mv.past_dofs, mv.past_n, mv.past_f
-    past_dofs[0, :, :] = past_dofs[1]
-    past_n[0, :, :] = past_n[1]
-    past_f[0, :] = past_f[1]
-    past_dofs[1, :, :] = mv.col_dofs
-    past_n[1, :, :] = nvec
-    past_f[1, :] = f
-
-
-def _record(i, out, path, du, col_dofs, nvec, f):
-    """Row i of ``out``'s histories from Δu_i ``du``, and a frame every ``frame_every``
-    steps."""
-    rec, hist, force, elong = out.rec, out.hist, out.force, out.elong
-    soil_top, soil_below, u_s = out.soil_top, out.soil_below, path.u_s
-    for k in range(len(rec)):
-        hist[i, k] = du[rec[k]]
-    w = 0.0
-    for k in range(4):
-        w += nvec[0, k] * (u_s[col_dofs[0, k]] + du[col_dofs[0, k]])
-    out.w_wheel[i] = w
-    for a in range(len(f)):
-        force[i, a] = f[a]
-    for k in range(len(soil_top)):
-        below = soil_below[k]
-        elong[i, k] = du[soil_top[k]] - (du[below] if below >= 0 else 0.0)
-    every = out.frame_every
-    if every > 0 and i % every == 0:
-        frame_dofs, frames, counters = out.frame_dofs, out.frames, out.counters
-        slot = counters[2]
-        for k in range(len(frame_dofs)):
-            frames[slot, k] = du[frame_dofs[k]]
-        counters[2] = slot + 1
+            w += nvec[0, k] * (u_s[col_dofs[0, k]] + old[col_dofs[0, k]])
+        w_wheel[i] = w
+        for a in range(na):
+            force[i, a] = f[a]
+        for k in range(len(soil_top)):
+            below = soil_below[k]
+            elong[i, k] = old[soil_top[k]] - (old[below] if below >= 0 else 0.0)
+        if frame_every > 0 and i % frame_every == 0:
+            slot = counters[2]
+            for k in range(len(frame_dofs)):
+                frames[slot, k] = old[frame_dofs[k]]
+            counters[2] = slot + 1
 
 
 #: Relative change of the contact forces under which the coupled contacts count as solved.
