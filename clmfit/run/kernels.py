@@ -1,4 +1,4 @@
-"""The compiled kernels of the time stepping (numba, when installed): products, solves, steps.
+"""The compiled kernels of the time stepping (numba): products, solves, steps.
 
 Longer than 400 lines because numba's compiled kernels call each other through this module's
 globals (:func:`jit` binds them here), so they live in one module.
@@ -18,7 +18,6 @@ name imported before :func:`jit`.
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 
 import numpy as np
@@ -45,24 +44,9 @@ _compiled = False
 COMPILE_S = 40
 
 
-def available() -> bool:
-    """True when the compiled stepping can run (numba is installed).
-
-    Returns
-    -------
-    bool
-        Whether numba is installed.
-    """
-    return importlib.util.find_spec("numba") is not None
-
-
 def jit() -> None:
-    """Compile the kernels (or load them from numba's cache) and bind them in this module.
-
-    Raises
-    ------
-    ImportError
-        numba is not installed.
+    """Compile the kernels (or load them from numba's cache) and bind them in this module
+    (numba is imported here, not with the module: the commands without a run do not pay for it).
     """
     global _compiled
     if _compiled:
@@ -194,31 +178,31 @@ def _block_solve(factor, b, x, k0, k1):
     outside: exact when b vanishes outside and x is negligible there. With condensed dofs q,
     b's other rows are overwritten by b_t − G b_q (unchanged where b_q = 0).
     """
-    dense, fwd, bwd, rows, cols, inv, keep, (g_op, h_op, gt_op, condensed), band = factor
-    if not condensed.shape[0]:
-        _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1)
+    eliminated = factor.eliminated
+    if not eliminated.condensed.shape[0]:
+        _solve_kept(factor, b, x, k0, k1)
         return
     # condensed (see clmfit.run.condense.condense): b_t − G b_q first, in place (G maps the
     # rows q into the others, so b_q is still there for x_q below)
-    _apply(g_op, b, b, k0, k1)
-    _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1)
+    _apply(eliminated.g_op, b, b, k0, k1)
+    _solve_kept(factor, b, x, k0, k1)
     # x_q = A_qq⁻¹ b_q − H x_t (the rows q, which the solve left at zero)
-    _apply(h_op, b, x, k0, k1)
-    _apply(gt_op, x, x, k0, k1)
+    _apply(eliminated.h_op, b, x, k0, k1)
+    _apply(eliminated.gt_op, x, x, k0, k1)
 
 
-def _solve_kept(dense, fwd, bwd, rows, cols, inv, keep, band, b, x, k0, k1):
+def _solve_kept(factor, b, x, k0, k1):
     """:func:`_block_solve` of the kept rows (all but the condensed ones, left at zero)."""
     x[:, k0:k1] = 0.0
-    if inv.shape[0]:
-        _dense_blocks(inv, keep, b, x, k0, k1)
+    if factor.inv.shape[0]:
+        _dense_blocks(factor.inv, factor.keep, b, x, k0, k1)
     else:
-        _apply(dense, b, x, k0, k1)
-    if band[0].shape[0]:
-        _band_sweeps(band, keep, x, k0, k1)
+        _apply(factor.dense, b, x, k0, k1)
+    if factor.band.near.shape[0]:
+        _band_sweeps(factor.band, factor.keep, x, k0, k1)
     else:
-        _sweep(fwd, rows, x, k0 + 1, k1, 1)
-        _sweep(bwd, cols, x, k1 - 2, k0 - 1, -1)
+        _sweep(factor.fwd, factor.rows, x, k0 + 1, k1, 1)
+        _sweep(factor.bwd, factor.cols, x, k1 - 2, k0 - 1, -1)
 
 
 def _band_sweeps(band, keep, x, k0, k1):
@@ -232,7 +216,11 @@ def _band_sweeps(band, keep, x, k0, k1):
     t and u held in registers: this is the sequential part of a solve. The other rows follow
     in one pass along the track for all blocks at once (it vectorises).
     """
-    near, far, gp_r, sr_p, m_r, n_p, gpv, srv, prow, rcol, rest_f, rest_b, t, u, fr = band
+    near, far, gp_r, sr_p = band.near, band.far, band.gp_r, band.sr_p
+    m_r, n_p = band.m_r, band.n_p
+    gpv, srv, prow, rcol, rest_f, rest_b = (band.gpv, band.srv, band.prow, band.rcol,
+                                            band.rest_f, band.rest_b)
+    t, u, fr = band.t, band.u, band.fr
     nd = far.shape[1] + 1 if near.shape[0] > 0 else 1
     f = fr[0]
     q0, q1, q2 = prow[0], prow[1], prow[2]
@@ -394,30 +382,34 @@ def _move_column(src, dst, src_win, dst_win, m, nb):
     d2[:, src_win[0]:src_win[1]] = s2[:, src_win[0]:src_win[1]]
 
 
-def _steps(i0, i1, state, past_dofs, past_n, past_f, cols, col_dofs, win, e_cur, stiff, damp,
-           factor, veh, rail_w, rail_t, le, phi, last_element, x, offsets, r, u_s, iw, f_const, c_h,
-           rec, hist, w_wheel, force, soil_top, soil_below, elong, frame_every, frame_dofs,
-           frames, counters, delta):
-    """Steps i0 to i1 − 1 of the run (see the module docstring); every array is updated in place.
+def _steps(i0, i1, mv, ops, path, out):
+    """Steps i0 to i1 − 1 of the run (see the module docstring); ``mv``
+    (:class:`~clmfit.run.kernel_data.Moving`) and ``out``
+    (:class:`~clmfit.run.kernel_data.Records`) are updated in place, ``ops``
+    (:class:`~clmfit.run.kernel_data.Operators`) and ``path``
+    (:class:`~clmfit.run.kernel_data.Path`) are what the run does not change.
 
     Vectors hold the track block-major and padded to whole blocks (see
     :meth:`clmfit.run.blocks.BlockTridiagonal.index`, which every dof index here already went
-    through), then the vehicles (z_c, z_b, z_w of each axle); ``stiff`` and ``damp`` are −4K
-    and −(4/dt) C as :func:`_apply` takes them, ``factor`` is A's from
-    :func:`~clmfit.run.blocks.block_factor`, ``veh`` = (−4K_v, −(4/dt) C_v, A_v⁻¹), each of
-    shape (axles, 3, 3). ``f_const`` is −4 times the static contact pairs.
-    ``state[(i − 1) % 2]`` holds Δu_{i−1} and ``state[i % 2]`` Δu_{i−2}, overwritten by Δu_i.
-    ``past_*`` hold every axle's contact (dofs, shape functions, force) at the two previous
-    steps, row 1 the latest. ``cols[a, k]`` is column ``col_dofs[a, k]`` of A⁻¹ for the four
-    dofs of axle a's current element ``e_cur[a]``, zero outside the blocks ``win[a, k, 0]`` to
-    ``win[a, k, 1]``. ``x`` is the lead wheel's position, ``offsets`` each axle's distance
-    behind it, ``r`` the irregularity under each wheel. ``soil_top``/``soil_below`` are the
-    ballast ends whose compression goes to ``elong`` (below −1: the ground); ``phi`` is the
-    rail elements' shear parameter (0: Euler–Bernoulli, see :func:`clmfit.run.fe.hermite`).
-    ``counters`` = (most Newton iterations, steps with a wheel off the rail, frames stored);
-    ``delta`` holds the last penetrations, Newton's first guesses.
+    through), then the vehicles (z_c, z_b, z_w of each axle). One loop, not helpers: numba
+    counts a reference to every array of a named tuple each time an inlined helper takes it
+    (the factor's are about 70) and flattens it into scalar arguments for a helper it calls,
+    which cost 10–40 % of a step (measured, 100 sleepers).
     """
-    nb = factor[1].shape[0]
+    # every field taken out once (each taking counts a reference to every array it holds)
+    state, past_dofs, past_n, past_f = mv.du, mv.past_dofs, mv.past_n, mv.past_f
+    cols, col_dofs, win, e_cur, delta = mv.cols, mv.col_dofs, mv.win, mv.e_cur, mv.delta
+    stiff, damp, factor = ops.stiff, ops.damp, ops.factor
+    veh = (ops.kv, ops.cv, ops.av_inv)
+    rail_w, rail_t, le, phi, last_element = (path.rail_w, path.rail_t, path.le, path.phi,
+                                             path.last_element)
+    x, offsets, r, u_s, iw, f_const, c_h = (path.x, path.offsets, path.r, path.u_s, path.iw,
+                                            path.f_const, path.c_h)
+    rec, hist, w_wheel, force = out.rec, out.hist, out.w_wheel, out.force
+    soil_top, soil_below, elong = out.soil_top, out.soil_below, out.elong
+    frame_every, frame_dofs, frames, counters = (out.frame_every, out.frame_dofs, out.frames,
+                                                 out.counters)
+    nb = factor.fwd.shape[0]
     na = len(offsets)
     kv, cv, av_inv = veh
     n = state.shape[1]
