@@ -387,3 +387,35 @@ def optional_number(value, name: str, **bounds) -> float | None:
         The checked number, or None.
     """
     return None if value is None else check_number(value, name, **bounds)
+
+
+def renamed_keyword(old_value, new_value, old: str, new: str):
+    """The value of a keyword argument that was renamed: ``new_value``, or ``old_value`` given
+    under the old name, with a DeprecationWarning (the old name stays for one release).
+
+    Parameters
+    ----------
+    old_value, new_value : object
+        What was given under the old and the new name (None: not given).
+    old, new : str
+        The two names.
+
+    Returns
+    -------
+    object
+        The value given, under whichever name.
+
+    Raises
+    ------
+    InputError
+        Both names given.
+    """
+    if old_value is None:
+        return new_value
+    if new_value is not None:
+        raise InputError(f"{old} and {new}: give {new} only ({old} is its old name)", field=new)
+    import warnings
+
+    warnings.warn(f"{old} is called {new} now; the old name goes in the next release",
+                  DeprecationWarning, stacklevel=3)
+    return old_value

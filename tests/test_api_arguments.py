@@ -79,7 +79,7 @@ CASES = {
     "simulate-zero-forces-dt": (lambda: clmfit.simulate(_clm(), forces_length_m=20,
                                                         forces_dt=0.0), "forces_dt"),
     "simulate-none-foundations": (lambda: clmfit.simulate(foundations=None), "foundations"),
-    "simulate-dict-params": (lambda: clmfit.simulate(TABLE1), "params"),
+    "simulate-dict-parameters": (lambda: clmfit.simulate(TABLE1), "parameters"),
     "simulate-dict-track": (lambda: clmfit.simulate(_clm(), track={"m_s": 145}), "track"),
     "simulate-dict-vehicle": (lambda: clmfit.simulate(_clm(), vehicle={}), "vehicle"),
     "simulate-int-train": (lambda: clmfit.simulate(_clm(), train=3), "train"),

@@ -104,7 +104,7 @@ PHRASES = {
         "needs an extended CLM (clmfit calibrate --extended)",
     "calibrate it on that soil (fit_clm_extended)":
         "calibrate it on that soil (clmfit calibrate --extended)",
-    "needs a CLM set (params)": "needs a CLM set (--params)",
+    "needs a CLM set (parameters)": "needs a CLM set (--params)",
     "(give one CLM file and one Lysmer file)":
         "(give one CLM file with --params and one Lysmer file with --lysmer-params)",
     "not a five-parameter one; read it with clmfit.load_extended_calibration":

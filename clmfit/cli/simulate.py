@@ -186,8 +186,8 @@ def _sets(args) -> dict:
             warnings.warn(f"{path} is not used: the run is on {', '.join(foundations)} "
                           f"(--compare {','.join([*foundations, name])} runs it too)",
                           ClmfitWarning, stacklevel=2)
-    return {"params": base, "foundations": foundations, "soil_ratios": ratios,
-            "lysmer_params": lysmer, "origin": origin or TABLE1_SET,
+    return {"parameters": base, "foundations": foundations, "soil_ratios": ratios,
+            "lysmer_parameters": lysmer, "origin": origin or TABLE1_SET,
             "lysmer_origin": args.lysmer_params or "", "extended": extended,
             "extended_origin": extended_origin}
 

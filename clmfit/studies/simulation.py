@@ -13,6 +13,7 @@ import numpy as np
 from clmfit.checks import (
     check_number,
     check_object,
+    renamed_keyword,
     shown,
 )
 from clmfit.errors import InputError
@@ -172,7 +173,7 @@ def _train(train, name: str = "train"):
 
     return None if train is None else check_object(train, name, Train, load=load_train)
 
-def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=(),
+def simulate(parameters=None, *, foundations="clm", lysmer_parameters=None, soil_ratios=(),
              track=None, vehicle=None, train=None, speed_kmh: float = 300.0,
              n_sleepers: int | None = None, elements_per_bay: int = 4,
              clearance_m: float = 6.0, dt: float | None = None, dt_fmax_hz: float = 500.0,
@@ -180,18 +181,18 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
              progress=None, origin: str | None = None, lysmer_origin: str = "",
              forces_length_m: float | None = None, forces_dt: float = 1e-3,
              forces_taper_m: float | None = None, extended=None, extended_origin: str = "",
-             allow_mismatch: bool = False):
+             allow_mismatch: bool = False, params=None, lysmer_params=None):
     """Run the paper's single-axle vehicle, or a train, over the track (what ``clmfit
     simulate`` computes).
 
     Parameters
     ----------
-    params : CLMParameters or CalibrationResult, optional
+    parameters : CLMParameters or CalibrationResult, optional
         The CLM set of the soil [SI] (default: the paper's Table 1, manual calibration).
     foundations : str or sequence of str
         ``winkler``, ``lysmer``, ``clm``, ``clm-extended``: one run each, in this order (e.g.
         ``("lysmer", "clm")`` for the paper's Figure 11).
-    lysmer_params : CLMParameters or CalibrationResult, optional
+    lysmer_parameters : CLMParameters or CalibrationResult, optional
         A Lysmer set fitted to the soil; without it the lysmer foundation is the CLM set with
         k_c = d_c = 0.
     soil_ratios : sequence of float
@@ -243,6 +244,9 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
     allow_mismatch : bool
         Run sets of different soils, or calibrated at another sleeper pitch than the
         track's, with a warning (refused by default).
+    params, lysmer_params : optional
+        The old names of ``parameters`` and ``lysmer_parameters``: accepted for one release,
+        with a DeprecationWarning.
     dt_fmax_hz : float
         Highest frequency the default time step resolves [Hz] (default 500).
     seed : int
@@ -288,14 +292,16 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
         raise InputError(f"soil_ratios = {shown(soil_ratios)}: expected a list of ratios "
                          "k_b/k_f", field="soil_ratios")
     soil_ratios = [check_number(r, "soil_ratios", lo=0, above=True) for r in soil_ratios]
-    params, lysmer_params = _given(params, "params"), _given(lysmer_params, "lysmer_params")
+    params = _given(renamed_keyword(params, parameters, "params", "parameters"), "parameters")
+    lysmer_params = _given(renamed_keyword(lysmer_params, lysmer_parameters, "lysmer_params",
+                                           "lysmer_parameters"), "lysmer_parameters")
     extended = _given(extended, "extended", extended=True)
-    base = TABLE1_MANUAL if params is None else _parameters(params, "params")
+    base = TABLE1_MANUAL if params is None else _parameters(params, "parameters")
     if origin is None:
         origin = TABLE1_SET if params is None else (
             getattr(params, "loaded_from", "") or "the given parameters")
     cases = comparison_cases(base, names, list(soil_ratios), track.k_b,
-                             _parameters(lysmer_params, "lysmer_params"), base_origin=origin,
+                             _parameters(lysmer_params, "lysmer_parameters"), base_origin=origin,
                              lysmer_origin=lysmer_origin, extended=_extended(extended),
                              extended_origin=extended_origin)
     provenance = sets_provenance(
