@@ -390,6 +390,18 @@ def spectra_arg(value, name: str = "spectra") -> Spectra:
     """``value`` if it is a :class:`Spectra`, the spectra of the file if it is a path (any
     spectra format, through the registry's ``load_spectra``); :class:`InputError` naming
     ``name`` otherwise.
+
+    Parameters
+    ----------
+    value : Spectra, str or os.PathLike
+        The spectra, or their file.
+    name : str
+        The parameter's name, for the message (default ``"spectra"``).
+
+    Returns
+    -------
+    Spectra
+        The spectra.
     """
     from clmfit.checks import check_object
 

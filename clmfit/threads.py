@@ -11,6 +11,11 @@ def single_threaded_blas():
     The matrices here are tiny (the networks' L-BFGS steps, the extended fit's least squares,
     a soil's solve in a sweep worker); a multi-threaded BLAS only spins, and on a busy machine
     it makes the L-BFGS steps an order of magnitude slower.
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        The limit (a no-op without threadpoolctl).
     """
     try:
         from threadpoolctl import threadpool_limits

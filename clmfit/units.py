@@ -22,7 +22,19 @@ TABLE1_UNITS = {
 
 
 def values_line(values: dict) -> str:
-    """Parameters given as a dict (SI) in one line, Table 1 units, 4 significant digits."""
+    """Parameters given as a dict (SI) in one line, Table 1 units, 4 significant digits.
+
+    Parameters
+    ----------
+    values : dict
+        Parameter values [SI] keyed by name; keys without a Table 1 unit and non-numbers are
+        left out.
+
+    Returns
+    -------
+    str
+        ``m_f = 146.8 kg, k_f = 36.24 MN/m, …``.
+    """
     return ", ".join(f"{k} = {float(v) * TABLE1_UNITS[k][0]:.4g} {TABLE1_UNITS[k][1]}"
                      for k, v in values.items() if k in TABLE1_UNITS
                      and isinstance(v, int | float) and not isinstance(v, bool))

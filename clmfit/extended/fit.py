@@ -171,6 +171,38 @@ def check_fit_memory(band: Spectra, neighbours: int, order: int) -> None:
 def checked_band(spectra, fit_fmin_hz, fit_fmax_hz, neighbours, order, tolerance) -> Spectra:
     """The band of ``spectra`` (a :class:`Spectra` or its file) the extended CLM is fitted on,
     the arguments of :func:`clmfit.fit_clm_extended` checked (:class:`InputError` otherwise).
+
+    Parameters
+    ----------
+    spectra : Spectra, str or os.PathLike
+        Soil spectra X_j(ω) [m/N], or their file (any spectra format).
+    fit_fmin_hz : float or None
+        Lowest frequency of the band [Hz]; None for the spectra's lowest.
+    fit_fmax_hz : float or None
+        Highest frequency of the band [Hz]; None for :data:`DEFAULT_FMAX_HZ` (100 Hz).
+    neighbours : int or None
+        Coupling orders K, 1 to the spectra's receivers on each side (at most
+        :data:`MAX_NEIGHBOURS` when None: chosen by the fit).
+    order : int or None
+        Number of poles of every P_k, 0 to 2 · :data:`MAX_ORDER` (at most :data:`MAX_ORDER` when
+        None: chosen by the fit).
+    tolerance : float
+        Largest RMS relative error of the track's receptance, a fraction in (0, 1) [-].
+
+    Returns
+    -------
+    Spectra
+        The spectra between ``fit_fmin_hz`` and ``fit_fmax_hz``: at least
+        :data:`MIN_FREQUENCIES` frequencies over at least an octave, finite compliances whose
+        sum is not zero, two sides alike, and the largest size the fit would try estimated
+        within :data:`MAX_FIT_BYTES`.
+
+    Raises
+    ------
+    InputError
+        A number out of range, a band too narrow, spectra of the loaded foundation alone,
+        sign-flipped or with two sides that differ, a fit too large, or compliances that are
+        not finite or sum to zero.
     """
     from clmfit.spectra import spectra_arg
 

@@ -62,13 +62,33 @@ def save_calibration(result: CalibrationResult, path, curves: bool = True) -> No
 
 
 def write_calibration(path, result: CalibrationResult, curves: bool = True) -> None:
-    """The registry's writer of format ``clmfit-calibration`` (:func:`save_calibration`)."""
+    """The registry's writer of format ``clmfit-calibration`` (:func:`save_calibration`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file to write (replaced atomically; ``-`` for standard output).
+    result : CalibrationResult
+        The five-parameter calibration (anything else is an :class:`InputError`).
+    curves : bool
+        Also write the ``curves`` block, so that the reloaded result can plot (default True).
+    """
     save_calibration(result, path, curves=curves)
 
 
 def write_extended(path, result, curves: bool = True) -> None:
     """The registry's writer of format ``clmfit-calibration-extended``
     (:meth:`~clmfit.extended.result.ExtendedCalibrationResult.save`, which encodes itself).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file to write (replaced atomically; ``-`` for standard output).
+    result : clmfit.extended.result.ExtendedCalibrationResult
+        The extended CLM calibration.
+    curves : bool
+        Also write the impedances on the fit grid, so that the reloaded result can plot
+        (default True).
     """
     result.save(path, curves=curves)
 
@@ -130,31 +150,95 @@ def read_calibration(path, model: str | None = None) -> CalibrationResult:
 
 
 def read_extended(path):
-    """The extended CLM calibration of a calibration JSON (the registry's reader)."""
+    """The extended CLM calibration of a calibration JSON (the registry's reader).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A calibration JSON of ``"model": "clm-extended"`` (``clmfit calibrate --extended``).
+
+    Returns
+    -------
+    clmfit.extended.result.ExtendedCalibrationResult
+        The calibration; ``loaded_from`` is ``path``.
+
+    Raises
+    ------
+    InputError
+        Missing file, invalid JSON, not a JSON object, or what
+        :meth:`~clmfit.extended.result.ExtendedCalibrationResult.from_dict` refuses (another
+        model, format or version, a malformed block).
+    """
     return extended_from_doc(read_json_object(path, "calibration results"), str(path))
 
 
 def extended_from_doc(doc: dict, name: str):
-    """The extended CLM calibration of a document already read (``name`` for messages)."""
+    """The extended CLM calibration of a document already read (``name`` for messages).
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed calibration JSON (``"model": "clm-extended"``).
+    name : str
+        Its file, for the messages.
+
+    Returns
+    -------
+    clmfit.extended.result.ExtendedCalibrationResult
+        The calibration.
+    """
     from clmfit.extended.result import ExtendedCalibrationResult
 
     return ExtendedCalibrationResult.from_dict(doc, name)
 
 
 def is_extended(doc: dict) -> bool:
-    """Whether a calibration document is of the extended CLM model."""
+    """Whether a calibration document is of the extended CLM model.
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed calibration JSON.
+
+    Returns
+    -------
+    bool
+        Whether its ``fit.model`` or its top-level ``model`` is ``"clm-extended"``.
+    """
     fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
     return EXTENDED_MODEL in (fit.get("model"), doc.get("model"))
 
 
 def sniff(head: str) -> bool:
-    """Whether the first lines of a file look like a five-parameter calibration JSON."""
+    """Whether the first lines of a file look like a five-parameter calibration JSON.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        A JSON object with a ``"parameters"`` key that does not name ``"clm-extended"``.
+    """
     return (head.lstrip().startswith("{") and '"parameters"' in head
             and f'"{EXTENDED_MODEL}"' not in head)
 
 
 def sniff_extended(head: str) -> bool:
-    """Whether the first lines of a file look like an extended CLM calibration JSON."""
+    """Whether the first lines of a file look like an extended CLM calibration JSON.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        A JSON object holding ``"model": "clm-extended"``.
+    """
     return head.lstrip().startswith("{") and f'"model": "{EXTENDED_MODEL}"' in head
 
 

@@ -127,7 +127,18 @@ def read_forces(path) -> SoilForces:
 
 
 def sniff(head: str) -> bool:
-    """Whether the first lines of a file carry the ``# clmfit-forces`` key."""
+    """Whether the first lines of a file carry the ``# clmfit-forces`` key.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it is a soil-forces CSV.
+    """
     from clmfit.files.csvtext import has_key
 
     return has_key(head, FORMAT_KEY)

@@ -78,7 +78,18 @@ def read_irregularity(path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def sniff(head: str) -> bool:
-    """Whether the first data line of a file is the irregularity header ``x_m,z_m``."""
+    """Whether the first data line of a file is the irregularity header ``x_m,z_m``.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it is an irregularity CSV.
+    """
     from clmfit.files.csvtext import first_columns
 
     return tuple(first_columns(head)) == COLUMNS

@@ -109,7 +109,18 @@ def read_profile(path) -> SoilProfile:
 
 
 def sniff(head: str) -> bool:
-    """Whether the first data line of a file is a soil profile's header (``thickness_m``, …)."""
+    """Whether the first data line of a file is a soil profile's header (``thickness_m``, …).
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether the header holds every column of :data:`REQUIRED`.
+    """
     from clmfit.files.csvtext import first_columns
 
     return set(REQUIRED) <= set(first_columns(head))

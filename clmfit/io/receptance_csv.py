@@ -112,6 +112,17 @@ class ReceptanceFile:
 def read_receptance(path) -> ReceptanceFile:
     """Read a point-receptance CSV (:func:`write_receptance`) back.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+
+    Returns
+    -------
+    ReceptanceFile
+        Every foundation's point receptances [m/N] by position, in the file's order, and the
+        file's provenance.
+
     Raises
     ------
     InputError
@@ -156,5 +167,16 @@ def _receptance(foundation: str, positions: dict, name: str) -> TrackReceptance:
 
 
 def sniff(head: str) -> bool:
-    """Whether the first data line of a file is the point-receptance header."""
+    """Whether the first data line of a file is the point-receptance header.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether the header is :data:`POINT_COLUMNS`, in order.
+    """
     return first_columns(head) == list(POINT_COLUMNS)

@@ -81,5 +81,16 @@ def read_receptance_summary(path) -> dict:
 
 
 def sniff(head: str) -> bool:
-    """Whether the first lines of a file look like a receptance summary JSON."""
+    """Whether the first lines of a file look like a receptance summary JSON.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        A JSON object with an ``"n_theta_max"`` key.
+    """
     return head.lstrip().startswith("{") and '"n_theta_max"' in head

@@ -91,12 +91,32 @@ def write_simulation_json(path, summary: dict) -> None:
 def write_run_csv(path, run) -> None:
     """The registry's writer of format ``run-csv``: a :class:`~clmfit.run.vehicle_run.VehicleRun`'s
     time histories (:func:`write_simulation_csv`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output file (written atomically; ``-``: standard output).
+    run : clmfit.run.vehicle_run.VehicleRun
+        The run: its cases, their results and its provenance are written.
     """
     write_simulation_csv(path, run.cases, run.results, run.provenance)
 
 
 def write_run_json(path, run) -> None:
-    """The registry's writer of format ``run-json``: a run's :meth:`summary`."""
+    """The registry's writer of format ``run-json``: a run's :meth:`summary`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file to write (replaced atomically; ``-`` for standard output).
+    run : clmfit.run.vehicle_run.VehicleRun
+        The run whose :meth:`~clmfit.run.vehicle_run.VehicleRun.summary` is written.
+
+    Raises
+    ------
+    SolverError
+        The summary holds a non-finite number (nothing is written).
+    """
     write_simulation_json(path, run.summary())
 
 
@@ -151,6 +171,17 @@ class RunFile:
 def read_simulation_csv(path) -> RunFile:
     """Read a run's time-history CSV (:func:`write_simulation_csv`) back.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file (of the current columns or of :data:`OLD_CSV_COLUMNS`).
+
+    Returns
+    -------
+    RunFile
+        The time histories of every case [SI; deflections positive down], the cases' notes and
+        the file's provenance.
+
     Raises
     ------
     InputError
@@ -192,7 +223,19 @@ def read_simulation_csv(path) -> RunFile:
 
 
 def sniff_csv(head: str) -> bool:
-    """Whether the first data line of a file is a vehicle-run CSV's header."""
+    """Whether the first data line of a file is a vehicle-run CSV's header.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether the header ends with :data:`CSV_COLUMNS` (or :data:`OLD_CSV_COLUMNS`) after at
+        most one more column (the ``case`` column of several cases).
+    """
     from clmfit.files.csvtext import first_columns
 
     columns = first_columns(head)
@@ -201,7 +244,19 @@ def sniff_csv(head: str) -> bool:
 
 
 def sniff_json(head: str) -> bool:
-    """Whether the first lines of a file look like a vehicle run's JSON summary."""
+    """Whether the first lines of a file look like a vehicle run's JSON summary.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        A JSON object with a ``max_rail_deflection_down_m`` (or older
+        ``max_rail_deflection_m``) key.
+    """
     return head.lstrip().startswith("{") and any(
         f'"{key}"' in head for key in ("max_rail_deflection_down_m", "max_rail_deflection_m"))
 

@@ -124,6 +124,16 @@ def read_soils_csv(path):
 def sniff(head: str) -> bool:
     """Whether a file looks like a soils CSV (what ``clmfit predict --csv`` reads, and writes
     with the parameters added): the four soil columns, no layer thickness, no clmfit key.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it is a soils CSV.
     """
     from clmfit.files.csvtext import first_columns
     from clmfit.soil.properties import INPUT_NAMES

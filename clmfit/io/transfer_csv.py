@@ -211,7 +211,18 @@ def _assemble(name, data, lines, force, spacing, speed, metadata) -> TransferFun
 
 
 def sniff(head: str) -> bool:
-    """Whether the first lines of a file carry the ``# clmfit-transfer`` key."""
+    """Whether the first lines of a file carry the ``# clmfit-transfer`` key.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it is a transfer-function CSV.
+    """
     from clmfit.files.csvtext import has_key
 
     return has_key(head, FORMAT_KEY)

@@ -22,6 +22,11 @@ def simulation_summary(cases, results, comparison, wall_s: float, irregularity=N
     irregularity : clmfit.run.irregularity.Irregularity, optional
     train : clmfit.run.train.Train, optional
         With several axles: its layout (``train``).
+
+    Returns
+    -------
+    dict
+        The summary.
     """
     multi = train is not None and train.n_axles > 1
 

@@ -217,5 +217,16 @@ def check_time_step(dt: float, modes: LocalModes) -> None:
 def in_parameters(how: str) -> str:
     """A time step's origin as a run records it (``from --dt-fmax 500 Hz``, ``given by --dt``),
     naming the parameters instead of the options, for a library message.
+
+    Parameters
+    ----------
+    how : str
+        The origin, in the options' words, as the run plan gives it.
+
+    Returns
+    -------
+    str
+        The same text with ``--dt-fmax`` read ``dt_fmax_hz`` and ``--dt`` read ``dt``
+        (``from dt_fmax_hz 500 Hz``, ``given by dt``).
     """
     return how.replace("--dt-fmax", "dt_fmax_hz").replace("--dt", "dt")

@@ -45,7 +45,13 @@ class QuadratureSettings:
     chunk: int = 10
 
     def doubled(self) -> QuadratureSettings:
-        """Twice the resolution everywhere: tolerance/4, range ×2, panels and table step /2."""
+        """Twice the resolution everywhere: tolerance/4, range ×2, panels and table step /2.
+
+        Returns
+        -------
+        QuadratureSettings
+            The finer settings.
+        """
         return QuadratureSettings(self.tol / 4, self.k_end_factor * 2, self.panel_periods / 2,
                                   self.table_refine * 2, self.chunk)
 
@@ -55,7 +61,18 @@ DEFAULT_SETTINGS = QuadratureSettings()
 
 
 def rayleigh_speed_ratio(nu: float) -> float:
-    """c_R / c_s of an elastic half-space: the root in (0, 1) of the Rayleigh cubic [-]."""
+    """c_R / c_s of an elastic half-space: the root in (0, 1) of the Rayleigh cubic [-].
+
+    Parameters
+    ----------
+    nu : float
+        Poisson's ratio [-], 0 ≤ ν < 0.5.
+
+    Returns
+    -------
+    float
+        c_R / c_s.
+    """
     q = (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu))
     roots = np.roots([1.0, -8.0, 24.0 - 16.0 * q, -16.0 * (1.0 - q)])
     xi = roots[(np.abs(roots.imag) < 1e-12) & (roots.real > 0) & (roots.real < 1)].real
@@ -118,6 +135,24 @@ REFINE_BUDGET = 20
 def initial_panels(profile, omega, k_end, width):
     """The initial panels (lo, hi, owner) of every frequency's remainder integral: uniform of
     ``width`` [1/m] up to ``k_end``, graded towards the near-real singular points.
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        The soil.
+    omega : numpy.ndarray, shape (nf,)
+        Angular frequencies [rad/s].
+    k_end : numpy.ndarray, shape (nf,)
+        End of each frequency's remainder integral [1/m].
+    width : float
+        Width of the uniform panels [1/m].
+
+    Returns
+    -------
+    lo, hi : numpy.ndarray
+        Ends of every panel [1/m].
+    owner : numpy.ndarray of int
+        The frequency index each panel belongs to.
     """
     seeds = _seeds(profile, omega)
     lo, hi, owner = [], [], []
@@ -131,6 +166,13 @@ def initial_panels(profile, omega, k_end, width):
 
 def remainder_terms(profile, omega):
     """The subtracted large-k terms and the remainder of the kernel at the frequencies ``omega``.
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        The soil.
+    omega : numpy.ndarray, shape (nf,)
+        Angular frequencies [rad/s].
 
     Returns
     -------

@@ -25,7 +25,18 @@ N_THETA = 64
 
 
 def phases(n_theta: int = N_THETA) -> np.ndarray:
-    """The trapezoid rule's phases 2πi/N − π, i = 0…N−1 [rad]."""
+    """The trapezoid rule's phases 2πi/N − π, i = 0…N−1 [rad].
+
+    Parameters
+    ----------
+    n_theta : int
+        Number of phases N (default :data:`N_THETA`).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        The phases [rad].
+    """
     return 2 * np.pi * np.arange(n_theta) / n_theta - np.pi
 
 
@@ -41,6 +52,11 @@ def point_receptances(track, omega, compliance, theta) -> dict:
         Foundation compliance C_f(θ, ω) [m/N] at the phases ``theta``.
     theta : numpy.ndarray, shape (nt,)
         The trapezoid rule's phases (:func:`phases`) [rad].
+
+    Returns
+    -------
+    dict of str to numpy.ndarray of complex
+        α [m/N] keyed ``sleeper`` and ``midspan``.
     """
     return {name: cell_response(track, omega, compliance, theta,
                                 frac * track.spacing)["load"].mean(axis=1)
@@ -48,7 +64,19 @@ def point_receptances(track, omega, compliance, theta) -> dict:
 
 
 def receptance_errors(model_alpha: dict, reference_alpha: dict) -> tuple[float, float]:
-    """RMS and largest relative error of |α| over the band, the worse of the positions."""
+    """RMS and largest relative error of |α| over the band, the worse of the positions.
+
+    Parameters
+    ----------
+    model_alpha, reference_alpha : dict of str to numpy.ndarray
+        Receptances [m/N] of the chain and of the reference, by position (every position of
+        ``reference_alpha`` must be in ``model_alpha``).
+
+    Returns
+    -------
+    rms, largest : float
+        Relative errors [-].
+    """
     rms, top = 0.0, 0.0
     for name, ref in reference_alpha.items():
         e = np.abs(np.abs(model_alpha[name]) / np.abs(ref) - 1)
@@ -58,6 +86,13 @@ def receptance_errors(model_alpha: dict, reference_alpha: dict) -> tuple[float, 
 
 def receptance_error(track, band: Spectra):
     """The error of the track on a foundation against the same track on the soil of ``band``.
+
+    Parameters
+    ----------
+    track : TrackParameters
+        The track whose rail receptance, above a sleeper and at mid-span, is compared.
+    band : Spectra
+        The soil spectra X_j(ω) [m/N] on the fit's band (:func:`clmfit.extended.fit.checked_band`).
 
     Returns
     -------
