@@ -23,6 +23,7 @@ import inspect
 import pkgutil
 import re
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -31,8 +32,8 @@ import clmfit
 #: The parts of the package checked: top-level modules of clmfit (the base layer and the core)
 #: and the subpackages. Each is the first part of a module's name after ``clmfit.``; ``""``
 #: stands for the modules directly under clmfit.
-CHECKED = ("", "lsq", "soil", "extended", "track", "run", "surrogate", "vibration", "io",
-           "studies", "report", "cli")
+CHECKED = ("", "files", "lsq", "soil", "extended", "track", "run", "surrogate", "vibration",
+           "io", "studies", "report", "cli")
 
 #: Modules that need an optional extra not installed with ``clmfit[test]`` (none today).
 NEEDS_EXTRAS: frozenset[str] = frozenset()
@@ -298,3 +299,9 @@ def test_the_check_catches_an_undocumented_field():
     (entry,) = [item for item in _class_callables(sys.modules[__name__], "_FakeFields",
                                                    _FakeFields)]
     assert entry[0].endswith("._FakeFields") and entry[3] == CLASS_SECTIONS
+
+
+def test_every_subpackage_is_checked():
+    root = Path(clmfit.__file__).parent
+    parts = {p.parent.name for p in root.glob("*/__init__.py")}
+    assert parts <= set(CHECKED), f"subpackages the check misses: {sorted(parts - set(CHECKED))}"

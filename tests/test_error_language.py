@@ -323,7 +323,8 @@ WORDINGS = [
      "(clmfit calibrate --extended)"),
     (lambda: _cases(None, ["winkler"], [0.5]), "soil_ratios: needs",
      "--soil-ratio: needs a foundation set to scale"),
-    (lambda: _cases(None, ["clm"], []), "(parameters)", "foundation clm: needs a CLM set (--params)"),
+    (lambda: _cases(None, ["clm"], []), "(parameters)",
+     "foundation clm: needs a CLM set (--params)"),
     (_second_file, "files a.json",
      "--params a.json: a second clm calibration (give one CLM file with --params and one "
      "Lysmer file with --lysmer-params)"),

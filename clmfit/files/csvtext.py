@@ -394,12 +394,36 @@ def _shape(token: str) -> tuple:
 
 
 def has_key(head: str, key: str) -> bool:
-    """Whether the first lines of a file hold a ``# key: value`` comment (a sniffer's test)."""
+    """Whether the first lines of a file hold a ``# key: value`` comment (a sniffer's test).
+
+    Parameters
+    ----------
+    head : str
+        The first lines of the file.
+    key : str
+        The comment's key (``clmfit-spectra``).
+
+    Returns
+    -------
+    bool
+        Whether a line ``# key: ...`` is among them.
+    """
     return any(pair is not None and pair[0] == key
                for pair in map(comment_pair, head.split("\n")))
 
 
 def first_columns(head: str) -> list[str]:
-    """The fields of the first line that is neither blank nor a comment ([] when none)."""
+    """The fields of the first line that is neither blank nor a comment ([] when none).
+
+    Parameters
+    ----------
+    head : str
+        The first lines of a CSV file.
+
+    Returns
+    -------
+    list of str
+        The comma-separated fields of its first data line (the header), stripped.
+    """
     lines = data_lines(head)
     return [c.strip() for c in lines[0][1].split(",")] if lines else []

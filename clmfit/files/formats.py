@@ -105,7 +105,25 @@ class Format:
         return _resolve(self.reader)
 
     def decode(self, doc: dict, name: str):
-        """The object of a document already read (``name`` for messages)."""
+        """The object of a document already read (``name`` for messages).
+
+        Parameters
+        ----------
+        doc : dict
+            The parsed document (a JSON object).
+        name : str
+            Where it came from, for the messages.
+
+        Returns
+        -------
+        object
+            What the format's decoder builds from it.
+
+        Raises
+        ------
+        InputError
+            A format that is read from files only.
+        """
         if self.decoder is None:
             raise InputError(f"format {self.name}: clmfit reads it from a file only")
         return _resolve(self.decoder)(doc, name)
@@ -169,7 +187,23 @@ def register_format(name: str, description: str, suffixes, reader, writer=None, 
 
 
 def get_format(name: str) -> Format:
-    """The registered format called ``name``, of any kind."""
+    """The registered format called ``name``, of any kind.
+
+    Parameters
+    ----------
+    name : str
+        The format's name (``spectra-csv``, ``clmfit-transfer``, ...).
+
+    Returns
+    -------
+    Format
+        Its record.
+
+    Raises
+    ------
+    InputError
+        No format has that name (the message lists the known ones).
+    """
     try:
         return _REGISTRY[name]
     except KeyError:
@@ -178,12 +212,31 @@ def get_format(name: str) -> Format:
 
 
 def register_loader(kind: str, ref) -> None:
-    """Name the one entry point of a kind: ``ref(path, **options)``, ``"module:function"``."""
+    """Name the one entry point of a kind: ``ref(path, **options)``, ``"module:function"``.
+
+    Parameters
+    ----------
+    kind : str
+        The kind (``"spectra"``, ``"calibration"``).
+    ref : str or callable
+        The reader of any file of that kind, or its ``"module:function"``.
+    """
     _LOADERS[kind] = ref
 
 
 def loader(kind: str):
-    """The entry point that reads any file of ``kind`` (imported on first use)."""
+    """The entry point that reads any file of ``kind`` (imported on first use).
+
+    Parameters
+    ----------
+    kind : str
+        A kind named by :func:`register_loader`.
+
+    Returns
+    -------
+    callable
+        ``reader(path, **options)``.
+    """
     return _resolve(_LOADERS[kind])
 
 
@@ -191,6 +244,21 @@ def load(path, kind: str, **options):
     """The object of one file of ``kind`` (``"transfer"``, ``"run"``, ...): the kind's entry
     point where it has one (:func:`loader`: spectra, calibration), else the reader of the
     format :func:`find_format` finds among the kind's.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    kind : str
+        What it holds: ``"spectra"``, ``"calibration"``, ``"transfer"``, ``"forces"``,
+        ``"receptance"``, ``"run"``, ...
+    **options
+        Passed to the reader.
+
+    Returns
+    -------
+    object
+        The object the file holds.
     """
     if kind in _LOADERS:
         return loader(kind)(path, **options)

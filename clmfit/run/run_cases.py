@@ -148,7 +148,8 @@ def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float
                 soil, note, origin = extended, extended_note(extended), extended_origin
             elif f == "clm":
                 if base is None:
-                    raise InputError("foundation clm: needs a CLM set (parameters)", field="parameters")
+                    raise InputError("foundation clm: needs a CLM set (parameters)",
+                                     field="parameters")
                 soil = scale_soil(base, s)
                 note = f"CLM set ({base_origin or 'as given'}): {soil.one_line()}"
             elif lysmer is not None:
