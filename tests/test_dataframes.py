@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -238,3 +239,35 @@ def test_import_clmfit_loads_no_pandas():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+
+def test_extended_calibration_frame_holds_soil_and_model_on_the_fit_grid():
+    """Every (θ, f) of the fit grid once, the soil's 1/C exactly, the model's P(θ, ω) as
+    ExtendedCLM.stiffness gives it (the reference: the object's own arrays)."""
+    import json
+
+    path = Path(__file__).parent / "data" / "old_formats" / "1022ad8" / "extended.json"
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    freq, theta = np.linspace(2.0, 40.0, 7), np.linspace(0.0, np.pi, 5)
+    data = np.outer(1 + 0.1j * freq, 1 + theta) * 3e7  # curves added: the fixture has none
+    doc["curves"] = {"freq_hz": freq.tolist(), "theta": theta.tolist(),
+                     "data": {"re": data.real.tolist(), "im": data.imag.tolist()}}
+    ext = clmfit.ExtendedCalibrationResult.from_dict(doc, "extended.json")
+    assert ext.data.shape == (7, 5)
+    with pytest.raises(clmfit.InputError, match="no curves"):
+        clmfit.load_calibration(path).to_dataframe()
+    df = ext.to_dataframe()
+    nf, nt = ext.freq_hz.size, ext.theta.size
+    assert len(df) == nf * nt
+    assert list(df.columns[:2]) == ["theta_rad", "freq_hz"]
+    assert df.attrs["units"]["theta_rad"] == "rad" and df.attrs["units"]["data_re_n_per_m"] == "N/m"
+    k = 3  # the fourth phase: rows k*nf .. (k+1)*nf
+    rows = df.iloc[k * nf:(k + 1) * nf]
+    np.testing.assert_array_equal(rows.theta_rad, ext.theta[k])
+    np.testing.assert_array_equal(rows.freq_hz, ext.freq_hz)
+    np.testing.assert_array_equal(rows.data_re_n_per_m + 1j * rows.data_im_n_per_m,
+                                  ext.data[:, k])
+    model = ext.model.stiffness(2 * np.pi * ext.freq_hz, ext.theta)[:, k]
+    np.testing.assert_array_equal(rows.model_re_n_per_m + 1j * rows.model_im_n_per_m, model)
+    assert df.attrs["provenance"] == ext.provenance.to_dict()

@@ -18,6 +18,7 @@ import numpy as np
 from clmfit.calibration import EXTENDED_MODEL, _num
 from clmfit.errors import InputError
 from clmfit.extended.candidate import Candidate
+from clmfit.extended.frames import extended_calibration_frame
 from clmfit.extended.model import ExtendedCLM
 from clmfit.provenance import recorded_provenance
 
@@ -368,6 +369,8 @@ class ExtendedCalibrationResult:
         with atomic_write(path) as fh:
             json.dump(self.to_dict(curves=curves), fh, indent=2, allow_nan=False)
             fh.write("\n")
+
+    to_dataframe = extended_calibration_frame
 
     @classmethod
     def from_dict(cls, doc: dict, name: str = "calibration") -> ExtendedCalibrationResult:
