@@ -73,6 +73,9 @@ _HOME = {
     "ExtendedCLM": ("clmfit.extended.model", "ExtendedCLM"),
     "ExtendedCalibrationResult": ("clmfit.extended.result", "ExtendedCalibrationResult"),
     "load_extended_calibration": ("clmfit.extended.result", "load_extended_calibration"),
+    "dispersion": ("clmfit.soil.dispersion", "dispersion"),
+    "DispersionCurves": ("clmfit.soil.dispersion", "DispersionCurves"),
+    "load_dispersion": ("clmfit.io.dispersion_csv", "load_dispersion"),
 }
 
 __all__ = [  # noqa: RUF022 (grouped: the errors, then the names of _HOME)
@@ -87,6 +90,7 @@ __all__ = [  # noqa: RUF022 (grouped: the errors, then the names of _HOME)
     "ground_vibration", "GroundVibration", "Train", "load_train", "soil_forces",
     "VibrationSummary", "load_vibration_summary",
     "fit_clm_extended", "ExtendedCLM", "ExtendedCalibrationResult", "load_extended_calibration",
+    "dispersion", "DispersionCurves", "load_dispersion",
 ]
 
 

@@ -23,6 +23,7 @@ SHIPPED = {
     "abaqus": (EXAMPLES / "ssd-u3.rpt", "spectra"),
     "table": (EXAMPLES / "table.csv", "spectra"),
     "clmfit-dataset": (ROOT / "datasets" / "training.csv", "dataset"),
+    "clmfit-dispersion": (ROOT / "datasets" / "table1_dispersion.csv", "dispersion"),
 }
 
 

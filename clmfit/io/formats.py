@@ -25,7 +25,8 @@ from clmfit.errors import InputError
 #: Lines of a file its sniffers see.
 SNIFF_LINES = 200
 #: What the formats of each kind return, for messages.
-KIND_WHAT = {"spectra": "a spectra file", "dataset": "a clmfit dataset CSV"}
+KIND_WHAT = {"spectra": "a spectra file", "dataset": "a clmfit dataset CSV",
+             "dispersion": "a dispersion CSV"}
 
 
 @dataclass(frozen=True)
@@ -192,3 +193,7 @@ register_format("table", "generic table of nodal displacements, read with --colu
 register_format("clmfit-dataset", "the training dataset of clmfit dataset", (".csv",),
                 "clmfit.io.dataset_table:read_dataset", None, "clmfit.io.dataset_table:sniff",
                 kind="dataset")
+register_format("clmfit-dispersion", "dispersion curves CSV v1, what clmfit dispersion writes",
+                (".csv",), "clmfit.io.dispersion_csv:load_dispersion",
+                "clmfit.io.dispersion_csv:write_dispersion", "clmfit.io.dispersion_csv:sniff",
+                kind="dispersion")

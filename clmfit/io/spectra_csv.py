@@ -137,14 +137,17 @@ def sniff(head: str) -> bool:
     """Whether the first lines of a file look like a spectra CSV v1.
 
     The ``# clmfit-spectra`` key, a ``freq_hz`` column, or no data line at all (an empty file:
-    :func:`read_spectra` says what it lacks).
+    :func:`read_spectra` says what it lacks); not a dispersion CSV (``# clmfit-dispersion``).
     """
     data = False
     for line in head.splitlines():
         s = line.strip()
         if s.startswith("#"):
-            if s.lstrip("#").strip().startswith(FORMAT_KEY):
+            key = s.lstrip("#").strip()
+            if key.startswith(FORMAT_KEY):
                 return True
+            if key.startswith("clmfit-dispersion:"):  # another format with a freq_hz column
+                return False
         elif s:
             data = True
             if "freq_hz" in [c.strip() for c in s.split(",")]:
