@@ -40,6 +40,7 @@ SUBCOMMANDS = {
     "simulate": "simulate",
     "report": "report",
     "vibration": "vibration",
+    "dispersion": "dispersion",
 }
 
 

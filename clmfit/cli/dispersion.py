@@ -1,0 +1,110 @@
+"""``clmfit dispersion``: phase and group velocity of the Rayleigh modes of a layered soil."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from clmfit.cli._output import check_outputs
+from clmfit.cli.soil import SOIL_OPTIONS
+from clmfit.errors import InputError
+from clmfit.io import read_profile
+from clmfit.io.dispersion_csv import write_dispersion, write_summary
+from clmfit.plotting import save_figure
+from clmfit.soil.dispersion import MAX_MODES, dispersion
+from clmfit.soil.profile import Layer, SoilProfile
+from clmfit.soil.properties import check_property
+
+HELP = "dispersion curves: phase and group velocity of a soil's Rayleigh modes"
+DESCRIPTION = f"""\
+Phase and group velocity of the first Rayleigh modes (0: the fundamental) of a homogeneous or
+layered soil against frequency, from the layers' stiffness matrices, for the elastic soil (its
+damping is ignored). A mode below its cut-off, or faster than the half-space's shear waves
+(leaky), is nan. See docs/dispersion.md.
+
+examples:
+  clmfit dispersion --E 20e6 --rho 1800 --nu 0.35 --beta 4e-4 -o d.csv
+  clmfit dispersion --profile layers.csv --fmin 0.5 --fmax 100 --df 0.5 --modes 3 \\
+      -o d.csv --json d.json --plot d.png
+
+At most {MAX_MODES} modes.
+"""
+
+#: Most frequencies of one run.
+MAX_FREQUENCIES = 10_000
+
+
+def add_args(p):
+    soil = p.add_argument_group("soil (a homogeneous half-space, or --profile)")
+    soil.add_argument("--E", type=float, metavar="PA", help="Young's modulus [Pa]")
+    soil.add_argument("--rho", type=float, metavar="KGM3", help="density [kg/m^3]")
+    soil.add_argument("--nu", type=float, help="Poisson's ratio, in [0, 0.495]")
+    soil.add_argument("--beta", type=float, metavar="S",
+                      help="damping beta [s] (recorded; the curves are of the elastic soil)")
+    soil.add_argument("--profile", metavar="CSV",
+                      help="layers.csv: thickness_m,E_pa,rho_kgm3,nu,beta_s (or xi), top down; "
+                           "last row with empty thickness = half-space")
+    fr = p.add_argument_group("frequencies")
+    fr.add_argument("--fmin", type=float, default=1.0, metavar="HZ", help="first [Hz] (default 1)")
+    fr.add_argument("--fmax", type=float, default=100.0, metavar="HZ",
+                    help="last [Hz] (default 100)")
+    fr.add_argument("--df", type=float, default=1.0, metavar="HZ", help="step [Hz] (default 1)")
+    p.add_argument("--modes", type=int, default=1,
+                   help=f"number of modes, 1 (the fundamental) to {MAX_MODES} (default 1)")
+    p.add_argument("-o", "--output", metavar="CSV", help="dispersion CSV to write")
+    p.add_argument("--json", metavar="FILE", help="JSON summary")
+    p.add_argument("--plot", metavar="PNG", help="figure: phase and group velocity")
+
+
+def profile_from_args(args) -> SoilProfile:
+    """The soil of the options: a profile file, or --E --rho --nu [--beta]."""
+    single = {opt: getattr(args, opt.lstrip("-")) for opt in ("--E", "--rho", "--nu", "--beta")}
+    if args.profile:
+        given = [k for k, v in single.items() if v is not None]
+        if given:
+            raise InputError(f"--profile and {', '.join(given)} given; the profile file holds "
+                             "the soil, give one or the other")
+        return read_profile(args.profile)
+    missing = [k for k in ("--E", "--rho", "--nu") if single[k] is None]
+    if missing:
+        raise InputError(f"missing {', '.join(missing)}: give --E --rho --nu for a homogeneous "
+                         "half-space, or --profile layers.csv")
+    layer = Layer(math.inf, args.E, args.rho, args.nu, beta_s=args.beta or 0.0)
+    names = {k: v for k, v in SOIL_OPTIONS.items() if k != "beta_s"}
+    for field in ("E_pa", "rho_kgm3", "nu"):  # the damping is not used
+        check_property(field, getattr(layer, field), "", names.get(field), True)
+    return SoilProfile((layer,), "stiffness")
+
+
+def frequencies_from_args(args) -> np.ndarray:
+    """fmin, fmin + df, …, up to fmax (included when on the grid) [Hz]."""
+    for name in ("fmin", "fmax", "df"):
+        v = getattr(args, name)
+        if not (math.isfinite(v) and v > 0):
+            raise InputError(f"--{name} {v:g}: expected a positive frequency [Hz]")
+    if args.fmin > args.fmax:
+        raise InputError(f"--fmin {args.fmin:g} must not be above --fmax {args.fmax:g} [Hz]")
+    steps = (args.fmax - args.fmin) / args.df * (1 + 1e-12)
+    if steps >= MAX_FREQUENCIES:
+        raise InputError(f"--df {args.df:g}: more than {MAX_FREQUENCIES} frequencies from "
+                         f"--fmin {args.fmin:g} to --fmax {args.fmax:g} Hz; give a larger --df")
+    return args.fmin + args.df * np.arange(math.floor(steps) + 1)
+
+
+def run(args) -> int:
+    check_outputs(args, {"output": "-o", "json": "--json", "plot": "--plot"},
+                  figures=("plot",), inputs=[args.profile] if args.profile else [],
+                  no_stdout={"json": "the JSON summary"})
+    if not 1 <= args.modes <= MAX_MODES:
+        raise InputError(f"--modes {args.modes}: expected 1 to {MAX_MODES}")
+    profile = profile_from_args(args)
+    curves = dispersion(profile, frequencies_from_args(args), args.modes)
+    if args.output:
+        write_dispersion(args.output, curves)
+    if args.json:
+        write_summary(args.json, curves)
+    if args.plot:
+        save_figure(curves.plot(), args.plot)
+    print(curves)
+    return 0
