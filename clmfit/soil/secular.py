@@ -159,41 +159,42 @@ def _roots_in_order(profile, grids, values, omega, modes) -> list:
 
 
 def _close_pairs(profile, grids, values, omega, limit) -> list:
-    """Roots missed by the grid below ``limit`` (per frequency): where |F| has a local minimum
-    with no sign change beside it, two roots (or none: an osculation) may share an interval;
-    those intervals are sampled again, :data:`SPLIT_PASSES` times, and any sign change found
-    is refined."""
+    """Roots missed by the grid below ``limit`` (per frequency).
+
+    Where |F| has a local minimum with no sign change on either side, two roots (or none: an
+    osculation) may share an interval: the two intervals beside it are sampled again with
+    :data:`SPLIT_POINTS` points each, and so on inside the new samples, :data:`SPLIT_PASSES`
+    times; every sign change found is refined. The intervals resampled never held a sign
+    change, so no root is found twice.
+    """
     found = [np.empty(0) for _ in omega]
-    t = np.linspace(0.0, 1.0, SPLIT_POINTS + 2)[1:-1]
+    rows = [(c[None, :], F[None, :]) for c, F in zip(grids, values, strict=True)]
+    t = np.linspace(0.0, 1.0, SPLIT_POINTS + 2)
     for _ in range(SPLIT_PASSES):
-        sub = []
-        for i, (c, F) in enumerate(zip(grids, values, strict=True)):
-            mag = np.abs(F)
-            change = np.signbit(F[:-1]) != np.signbit(F[1:])
-            j = np.arange(1, F.size - 1)
-            dip = (mag[j] < mag[j - 1]) & (mag[j] < mag[j + 1]) & ~change[j - 1] & ~change[j]
-            j = j[dip & (c[j] < limit[i])]
-            sub.append(np.concatenate([c[j - 1, None] + (c[j] - c[j - 1])[:, None] * t,
-                                       c[j, None] + (c[j + 1] - c[j])[:, None] * t], axis=1))
-        which = np.array([i for i, s in enumerate(sub) if s.size])
+        new = []
+        for i, (c, F) in enumerate(rows):
+            mag, change = np.abs(F), np.signbit(F[:, :-1]) != np.signbit(F[:, 1:])
+            dip = ((mag[:, 1:-1] < mag[:, :-2]) & (mag[:, 1:-1] < mag[:, 2:])
+                   & ~change[:, :-1] & ~change[:, 1:] & (c[:, 1:-1] < limit[i]))
+            r, j = np.nonzero(dip)
+            j = j + 1
+            left, mid, right = c[r, j - 1, None], c[r, j, None], c[r, j + 1, None]
+            new.append(np.concatenate([left + (mid - left) * t[:-1], mid + (right - mid) * t],
+                                      axis=1))
+        which = np.array([i for i, rc in enumerate(new) if rc.size], dtype=int)
         if which.size == 0:
             break
-        grids = [s.ravel() for s in sub]  # each dip's two intervals, resampled
-        values = [np.empty(0)] * len(grids)
-        for i, F in zip(which, _evaluate(profile, grids, which, omega), strict=True):
-            values[i] = F
-        # sign changes only inside each dip's own points (rows), not between dips
-        rows = [s for s in sub]
-        a, b, fa, fb, owner = [], [], [], [], []
+        flat = [rc.ravel() for rc in new]
+        rows = [(rc, np.empty(rc.shape)) for rc in new]
+        for i, F in zip(which, _evaluate(profile, flat, which, omega), strict=True):
+            rows[i] = (new[i], F.reshape(new[i].shape))
+        parts = []
         for i in which:
-            c, F = rows[i], values[i].reshape(rows[i].shape)
-            cells = np.nonzero(np.signbit(F[:, :-1]) != np.signbit(F[:, 1:]))
-            a.append(c[:, :-1][cells])
-            b.append(c[:, 1:][cells])
-            fa.append(F[:, :-1][cells])
-            fb.append(F[:, 1:][cells])
-            owner.append(np.full(cells[0].size, i))
-        a, b, fa, fb, owner = (np.concatenate(v) for v in (a, b, fa, fb, owner))
+            c, F = rows[i]
+            cell = np.nonzero(np.signbit(F[:, :-1]) != np.signbit(F[:, 1:]))
+            after = (cell[0], cell[1] + 1)
+            parts.append((c[cell], c[after], F[cell], F[after], np.full(cell[0].size, i)))
+        a, b, fa, fb, owner = (np.concatenate(v) for v in zip(*parts, strict=True))
         if a.size:
             x, ok = _refine(profile, a, b, fa, fb, omega[owner])
             for i in np.unique(owner[ok]):
