@@ -39,8 +39,10 @@ POINTS_PER_RADIAN = 4.0
 SPLIT_POINTS = 12
 SPLIT_PASSES = 3
 #: Relative width of a bracket at which its root is taken as found.
-ROOT_RTOL = 2e-14
+ROOT_RTOL = 1e-12
 MAX_ITERATIONS = 100
+#: Every this many steps of the false position, one bisection (so that every bracket shrinks).
+BISECT_EVERY = 4
 #: A bracket whose F grows by this factor over its ends' is a pole: its refinement stops.
 POLE_GROWTH = 100.0
 #: Relative steps of the central differences of F in k and ω (group velocity).
@@ -206,16 +208,18 @@ def _refine(profile, a, b, fa, fb, omega):
     """The sign change inside each bracket [a, b] of F(·, ω), all at once, and whether it is a
     root (|F| vanishing there) rather than a pole.
 
-    Illinois false position (the endpoint kept twice has its value halved), with a bisection
-    whenever a step did not halve the bracket; each bracket is refined to :data:`ROOT_RTOL`,
-    or until F grows :data:`POLE_GROWTH` times above its ends' (a pole).
+    Illinois false position (the end kept twice has its value halved, so both ends close in),
+    with a bisection where the step falls outside the bracket and every
+    :data:`BISECT_EVERY`-th step. A bracket is done when it, or the last step, is narrower than
+    :data:`ROOT_RTOL` of the speed, or when F grows :data:`POLE_GROWTH` times above its first ends'
+    (a pole).
     """
     a, b, fa, fb = (np.array(v, dtype=float) for v in (a, b, fa, fb))
     start = np.minimum(np.abs(fa), np.abs(fb))
-    width = np.abs(b - a)
+    top = POLE_GROWTH * np.maximum(np.abs(fa), np.abs(fb))
     pole = np.zeros(a.shape, bool)
     active = np.ones(a.shape, bool)
-    for _ in range(MAX_ITERATIONS):
+    for it in range(MAX_ITERATIONS):
         active &= np.abs(b - a) > ROOT_RTOL * np.abs(b)
         idx = np.flatnonzero(active)
         if idx.size == 0:
@@ -223,24 +227,22 @@ def _refine(profile, a, b, fa, fb, omega):
         ai, bi, fai, fbi = a[idx], b[idx], fa[idx], fb[idx]
         with np.errstate(invalid="ignore", divide="ignore"):
             x = bi - fbi * (bi - ai) / (fbi - fai)
-        slow = np.abs(bi - ai) > 0.5 * width[idx]
-        bad = ~np.isfinite(x) | (x <= np.minimum(ai, bi)) | (x >= np.maximum(ai, bi)) | slow
+        bad = ~np.isfinite(x) | (x <= np.minimum(ai, bi)) | (x >= np.maximum(ai, bi))
+        bad |= it % BISECT_EVERY == BISECT_EVERY - 1
         x = np.where(bad, 0.5 * (ai + bi), x)
-        width[idx] = np.abs(bi - ai)
         fx = _secular_c(profile, x, omega[idx])
-        grows = np.abs(fx) > POLE_GROWTH * np.maximum(np.abs(fai), np.abs(fbi))
+        grows = np.abs(fx) > top[idx]
         pole[idx[grows]] = True
-        active[idx[grows]] = False
+        converged = (np.abs(x - bi) <= ROOT_RTOL * np.abs(x)) | (fx == 0.0)
         swap = np.signbit(fx) != np.signbit(fbi)
         # swap: the sign change lies between b and x; otherwise between a (kept, its value
         # halved after a false-position step) and x
         a[idx] = np.where(swap, bi, ai)
         fa[idx] = np.where(swap, fbi, np.where(bad, fai, 0.5 * fai))
         b[idx], fb[idx] = x, fx
-    pick_b = np.abs(fb) <= np.abs(fa)
-    root = np.where(pick_b, b, a)
-    final = np.where(pick_b, np.abs(fb), np.abs(fa))
-    return root, (final < 1e-3 * start) & ~pole
+        active[idx[grows | converged]] = False
+    root = b
+    return root, (np.abs(fb) < 1e-3 * start) & ~pole
 
 
 def group_velocity(profile: SoilProfile, c: np.ndarray, omega: np.ndarray) -> np.ndarray:
