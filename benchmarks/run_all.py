@@ -13,7 +13,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 #: Benchmark modules with a ``cases()`` function, in the order of the table.
-BENCHMARKS = ("calibrate", "soil", "transfer", "simulate", "dataset", "rigid", "extended")
+BENCHMARKS = ("calibrate", "soil", "transfer", "simulate", "dataset", "rigid", "extended",
+              "dispersion")
 
 
 def _met(row):

@@ -27,6 +27,10 @@ THIN_SOFT = _layers((0.5, 30e6, 1800, 0.35), (math.inf, 400e6, 2000, 0.3))
 FIVE = _layers((2.0, 50e6, 1800, 0.35), (3.0, 100e6, 1900, 0.3), (4.0, 150e6, 1900, 0.3),
                (5.0, 300e6, 2000, 0.3), (6.0, 500e6, 2000, 0.3), (math.inf, 1e9, 2100, 0.3))
 INVERTED = _layers((3.0, 400e6, 2000, 0.3), (math.inf, 50e6, 1800, 0.35))
+#: The benchmarks' five layers (bench_soil.py): a softer second layer under the first.
+BENCH_FIVE = _layers((0.5, 80e6, 1800, 0.33), (1.0, 60e6, 1750, 0.35), (1.5, 120e6, 1900, 0.3),
+                     (2.0, 200e6, 1950, 0.3), (3.0, 300e6, 2000, 0.28),
+                     (math.inf, 500e6, 2100, 0.28))
 
 
 def _rayleigh_ratio(nu):
@@ -58,8 +62,9 @@ def _disba(profile, f, mode):
     return 1.0 / r.period, r.velocity * 1e3
 
 
-@pytest.mark.parametrize("profile", [SOFT_OVER_STIFF, THIN_SOFT, FIVE],
-                         ids=["soft-over-stiff", "thin-soft-layer", "five-layers"])
+@pytest.mark.parametrize("profile", [SOFT_OVER_STIFF, THIN_SOFT, FIVE, BENCH_FIVE],
+                         ids=["soft-over-stiff", "thin-soft-layer", "five-layers",
+                              "five-layers-softer-second"])
 def test_the_modes_agree_with_disba(profile):
     pytest.importorskip("disba")
     d = clmfit.dispersion(profile, F, modes=3)
@@ -72,16 +77,55 @@ def test_the_modes_agree_with_disba(profile):
         assert np.isfinite(d.phase_velocity_m_s[mode]).sum() - fd.size in (0, 1)
 
 
-def test_a_stiff_crust_is_found_where_disba_fails_and_becomes_leaky():
+def test_a_stiff_crust_agrees_with_disba_where_it_succeeds_and_becomes_leaky():
+    """Over a softer half-space the fundamental mode exists at 1 and 2 Hz only (above, it is
+    faster than the half-space's shear waves); disba finds it there, and fails ("failed to find
+    root for fundamental mode") on any band reaching 2.5 Hz, where ours is NaN."""
     pytest.importorskip("disba")
-    with pytest.raises(Exception):  # noqa: B017 (disba's own error: "failed to find root")
-        _disba(INVERTED, F, 0)
+    fd, cd = _disba(INVERTED, np.array([1.0, 2.0]), 0)
     with pytest.warns(ClmfitWarning, match="leaky .* from 3 Hz"):
         d = clmfit.dispersion(INVERTED, F, modes=2)
     c = d.phase_velocity_m_s[0]
-    assert np.isfinite(c[:2]).all() and np.isnan(c[2:]).all()
+    np.testing.assert_allclose(c[[0, 1]], cd[np.argsort(fd)], rtol=1e-4)  # measured 6e-7
+    assert np.isnan(c[2:]).all() and (c[:2] < INVERTED.halfspace.cs_ms).all()
     assert np.isnan(d.phase_velocity_m_s[1]).all()  # no layer slower than the half-space
-    assert (c[:2] < INVERTED.halfspace.cs_ms).all()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert np.isnan(clmfit.dispersion(INVERTED, [1.0, 2.5]).phase_velocity_m_s[0, 1])
+
+
+def test_two_roots_in_one_grid_interval_are_both_found(monkeypatch):
+    """On a grid eight times coarser than the default, two of the five-layer soil's roots at
+    77 Hz share an interval (|F| dips there without a sign change): the resampling around the
+    dip finds the second mode (114.46 m/s, as disba), the grid alone skips it."""
+    import clmfit.soil.mode_roots as roots
+
+    pytest.importorskip("disba")
+    _, cd = _disba(FIVE, np.array([77.0]), 1)
+    monkeypatch.setattr(roots, "BASE_POINTS", 8)
+    monkeypatch.setattr(roots, "POINTS_PER_RADIAN", 0.5)
+    found = clmfit.dispersion(FIVE, [77.0], modes=3).phase_velocity_m_s[:, 0]
+    assert found[1] == pytest.approx(cd[0], rel=1e-4)
+    monkeypatch.setattr(roots, "SPLIT_PASSES", 0)
+    without = clmfit.dispersion(FIVE, [77.0], modes=3).phase_velocity_m_s[:, 0]
+    assert without[1] != pytest.approx(cd[0], rel=1e-2)  # mode 2 taken for mode 1
+
+
+def test_a_root_next_to_a_pole_is_found():
+    """At 21.5 Hz the benchmarks' five-layer soil has a mode (228.886 m/s, as disba) 6 mm/s
+    from a pole of the surface impedance's determinant F0: F0 shows no sign change there on
+    any grid; the global stiffness determinant F1 has no pole there."""
+    from clmfit.soil.secular import elastic, secular
+
+    pytest.importorskip("disba")
+    layers = BENCH_FIVE
+    _, cd = _disba(layers, np.array([21.5]), 1)
+    found = clmfit.dispersion(layers, [21.5], modes=3).phase_velocity_m_s[:, 0]
+    assert found[1] == pytest.approx(cd[0], rel=1e-4)
+    c = np.array([228.870, 228.883, 228.890])  # pole of F0 at 228.8805, root at 228.8861
+    F0, F1 = secular(elastic(layers), 2 * np.pi * 21.5 / c, 2 * np.pi * 21.5)
+    assert np.sign(F0[0]) == np.sign(F0[2]) != np.sign(F0[1])  # the pole's flip, then the root's
+    assert np.sign(F1[0]) == np.sign(F1[1]) != np.sign(F1[2])  # the root's alone
 
 
 def test_no_mode_is_skipped_or_duplicated():

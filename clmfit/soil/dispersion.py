@@ -2,7 +2,7 @@
 
 ``dispersion(profile, freq_hz, modes=1)`` finds the trapped Rayleigh modes of the elastic
 profile (damping set to zero: β = ξ = 0) from the project's own layer stiffness matrices, as
-the zeros of the secular function of :mod:`clmfit.soil.secular`, and returns
+the zeros of the secular functions of :mod:`clmfit.soil.secular`, and returns
 :class:`DispersionCurves` (prints, plots, saves as the dispersion CSV v1). Modes are numbered
 0 (the fundamental) upwards in increasing phase velocity at each frequency; a mode below its
 cut-off is NaN. Only modes slower than the half-space's shear speed are trapped; faster ones
@@ -27,8 +27,9 @@ from clmfit.checks import check_frequencies, check_integer, check_object
 from clmfit.errors import ClmfitWarning, InputError
 from clmfit.plotting import figure_and_axes
 from clmfit.provenance import Provenance, stored
+from clmfit.soil.mode_roots import find_roots
 from clmfit.soil.profile import Layer, SoilProfile
-from clmfit.soil.secular import elastic, find_roots, group_velocity
+from clmfit.soil.secular import elastic, group_velocity
 
 #: Most modes computed at once.
 MAX_MODES = 10

@@ -1,0 +1,232 @@
+"""The roots of the secular functions: the phase velocities of the Rayleigh modes.
+
+At each frequency both secular functions of :mod:`clmfit.soil.secular` are sampled on a grid
+of phase velocities that is dense where the layers' vertical phases turn quickly; every sign
+change of either is refined (all brackets of all frequencies at once: a vectorised Illinois
+false position, bisection-safeguarded) and kept only where the function vanishes (a pole's
+value grows instead). A root found in both functions is one mode. Where |F| has a local
+minimum between grid points without a sign change (two roots closer than the grid), that
+stretch is sampled again more finely.
+
+Refining one bracket at a time with :func:`scipy.optimize.brentq` would cost one call of the
+kernel per step (about 2 ms for five layers, for 10⁵ steps); together, a step of every
+bracket is one call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from clmfit.soil.profile import SoilProfile
+from clmfit.soil.secular import secular, speed_range
+
+#: Grid points over the phase-velocity range, and per radian of the layers' vertical phase.
+BASE_POINTS = 48
+POINTS_PER_RADIAN = 4.0
+#: Points put into each of the two intervals beside a dip of |F|, and how many times.
+SPLIT_POINTS = 12
+SPLIT_PASSES = 3
+#: Relative width of a bracket (or of the last step) at which its root is taken as found.
+ROOT_RTOL = 1e-12
+MAX_ITERATIONS = 100
+#: Every this many steps of the false position, one bisection (so that every bracket shrinks).
+BISECT_EVERY = 4
+#: A bracket whose F grows by this factor over its first ends' is a pole: its refinement stops.
+POLE_GROWTH = 100.0
+#: Two roots closer than this (relative) are one mode found in both functions.
+SAME_ROOT = 1e-8
+
+
+def find_roots(profile: SoilProfile, omega: np.ndarray, modes: int) -> np.ndarray:
+    """Phase velocities of the first ``modes`` Rayleigh modes at each ω [m/s], NaN where the
+    mode does not exist (below its cut-off), shape (modes, nω).
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        An elastic profile (:func:`clmfit.soil.secular.elastic`).
+    omega : numpy.ndarray, shape (nω,)
+        Circular frequencies [rad/s] > 0.
+    modes : int
+        How many modes, the fundamental first.
+    """
+    lo, hi = speed_range(profile)
+    grids = [phase_grid(profile, w, lo, hi) for w in omega]
+    values = _evaluate(profile, grids, np.arange(omega.size), omega)
+    roots = _roots_in_order(profile, grids, values, omega, modes)
+    # Only below the last mode wanted: resample where two roots may share an interval.
+    limit = np.array([r[modes - 1] if len(r) >= modes else hi for r in roots])
+    extra = _close_pairs(profile, grids, values, omega, limit)
+    out = np.full((modes, omega.size), np.nan)
+    for i in range(omega.size):
+        found = _distinct(np.concatenate([roots[i], extra[i]]))[:modes]
+        out[:found.size, i] = found
+    return out
+
+
+def phase_grid(profile: SoilProfile, omega: float, lo: float, hi: float) -> np.ndarray:
+    """Phase velocities at which F is sampled at one ω [m/s], increasing from ``lo`` to ``hi``.
+
+    Evenly spaced in t(c) = BASE_POINTS·(c − lo)/(hi − lo) + POINTS_PER_RADIAN·Φ(c), with Φ the
+    sum over the layers of the vertical phases ω h √(1/c_w² − 1/c²) of their propagating S and
+    P waves: consecutive roots are about π apart in Φ, and Φ turns steeply just above each
+    layer's wave speeds, where the roots crowd.
+    """
+    c = np.linspace(lo, hi, 4001)
+    slow2 = 1.0 / (c * c)
+    phase = np.zeros_like(c)
+    for layer in profile.layers[:-1]:
+        for speed in (layer.cs_ms, layer.cp_ms):
+            phase += omega * layer.thickness_m * np.sqrt(np.maximum(speed**-2 - slow2, 0.0))
+    t = BASE_POINTS * (c - lo) / (hi - lo) + POINTS_PER_RADIAN * phase
+    n = int(np.ceil(t[-1])) + 1
+    return np.interp(np.linspace(0.0, t[-1], n), t, c)
+
+
+def _distinct(x: np.ndarray) -> np.ndarray:
+    """Sorted, with roots closer than :data:`SAME_ROOT` (relative) taken once."""
+    x = np.sort(x)
+    if x.size < 2:
+        return x
+    keep = np.concatenate([[True], np.diff(x) > SAME_ROOT * x[1:]])
+    return x[keep]
+
+
+def _evaluate(profile, grids, which, omega) -> list:
+    """Both secular functions, shape (2, n), on the grids of the frequencies ``which``
+    (indices into ``omega``), in one call."""
+    sizes = [grids[i].size for i in which]
+    if not sizes:
+        return []
+    c = np.concatenate([grids[i] for i in which])
+    w = np.repeat(omega[which], sizes)
+    F = secular(profile, w / c, w)
+    return np.split(F, np.cumsum(sizes)[:-1], axis=1)
+
+
+def _changes(F):
+    """Where consecutive values along the last axis change sign (both finite)."""
+    ok = np.isfinite(F[..., :-1]) & np.isfinite(F[..., 1:])
+    return ok & (np.signbit(F[..., :-1]) != np.signbit(F[..., 1:]))
+
+
+def _brackets(grids, values):
+    """(a, b, F(a), F(b), function, frequency index, rank) of every sign change of either
+    function; ranked by speed within each frequency."""
+    parts = []
+    for i, (c, F) in enumerate(zip(grids, values, strict=True)):
+        kind, cell = np.nonzero(_changes(F))
+        order = np.argsort(c[cell], kind="stable")
+        kind, cell = kind[order], cell[order]
+        parts.append((c[cell], c[cell + 1], F[kind, cell], F[kind, cell + 1], kind,
+                      np.full(cell.size, i), np.arange(cell.size)))
+    return tuple(np.concatenate(v) for v in zip(*parts, strict=True))
+
+
+def _roots_in_order(profile, grids, values, omega, modes) -> list:
+    """The roots of each frequency's sign changes, lowest first, until ``modes`` are found:
+    the brackets are refined a few per frequency at a time (poles are refined too, then
+    dropped), so that the many above the last mode wanted cost nothing."""
+    a, b, fa, fb, kind, owner, rank = _brackets(grids, values)
+    roots = [np.empty(0) for _ in omega]
+    done = np.zeros(omega.size, int)  # brackets refined per frequency
+    while True:
+        need = np.array([modes - len(r) for r in roots])
+        # each mode is a sign change of both functions (and poles are some more)
+        take = ((rank >= done[owner]) & (rank < done[owner] + 2 * need[owner] + 2)
+                & (need[owner] > 0))
+        if not take.any():
+            return roots
+        x, ok = _refine(profile, a[take], b[take], fa[take], fb[take], kind[take],
+                        omega[owner[take]])
+        for i in np.unique(owner[take]):
+            mine = owner[take] == i
+            roots[i] = _distinct(np.concatenate([roots[i], x[mine & ok]]))
+            done[i] += int(mine.sum())
+
+
+def _close_pairs(profile, grids, values, omega, limit) -> list:
+    """Roots missed by the grid below ``limit`` (per frequency).
+
+    Where |F| of either function has a local minimum with no sign change on either side, two
+    roots (or none: an osculation) may share an interval: the two intervals beside it are
+    sampled again with :data:`SPLIT_POINTS` points each, and so on inside the new samples,
+    :data:`SPLIT_PASSES` times; every sign change found is refined. The intervals resampled
+    held no sign change of that function.
+    """
+    found = [np.empty(0) for _ in omega]
+    # rows of samples per frequency: the function of each row, its speeds and its values
+    rows = [(np.array([0, 1]), np.stack([c, c]), F) for c, F in zip(grids, values, strict=True)]
+    t = np.linspace(0.0, 1.0, SPLIT_POINTS + 2)
+    for _ in range(SPLIT_PASSES):
+        new = []
+        for i, (kinds, c, F) in enumerate(rows):
+            mag, change = np.abs(F), _changes(F)
+            dip = ((mag[:, 1:-1] < mag[:, :-2]) & (mag[:, 1:-1] < mag[:, 2:])
+                   & ~change[:, :-1] & ~change[:, 1:] & (c[:, 1:-1] < limit[i]))
+            r, j = np.nonzero(dip)
+            j = j + 1
+            left, mid, right = c[r, j - 1, None], c[r, j, None], c[r, j + 1, None]
+            new.append((kinds[r], np.concatenate([left + (mid - left) * t[:-1],
+                                                  mid + (right - mid) * t], axis=1)))
+        which = np.array([i for i, (_, rc) in enumerate(new) if rc.size], dtype=int)
+        if which.size == 0:
+            break
+        flat = [rc.ravel() for _, rc in new]
+        rows = [(kinds, rc, np.empty(rc.shape)) for kinds, rc in new]
+        for i, F in zip(which, _evaluate(profile, flat, which, omega), strict=True):
+            kinds, rc = new[i]
+            rows[i] = (kinds, rc, F.reshape(2, *rc.shape)[kinds, np.arange(kinds.size)])
+        parts = []
+        for i in which:
+            kinds, c, F = rows[i]
+            cell = np.nonzero(_changes(F))
+            after = (cell[0], cell[1] + 1)
+            parts.append((c[cell], c[after], F[cell], F[after], kinds[cell[0]],
+                          np.full(cell[0].size, i)))
+        a, b, fa, fb, kind, owner = (np.concatenate(v) for v in zip(*parts, strict=True))
+        if a.size:
+            x, ok = _refine(profile, a, b, fa, fb, kind, omega[owner])
+            for i in np.unique(owner[ok]):
+                found[i] = np.concatenate([found[i], x[ok & (owner == i)]])
+    return found
+
+
+def _refine(profile, a, b, fa, fb, kind, omega):
+    """The sign change inside each bracket [a, b] of F_kind(·, ω), all at once, and whether it
+    is a root (F vanishing there) rather than a pole.
+
+    Illinois false position (the end kept twice has its value halved, so both ends close in),
+    with a bisection where the step falls outside the bracket and every
+    :data:`BISECT_EVERY`-th step. A bracket is done when it, or the last step, is narrower than
+    :data:`ROOT_RTOL` of the speed, or when F grows :data:`POLE_GROWTH` times above its first
+    ends' (a pole).
+    """
+    a, b, fa, fb = (np.array(v, dtype=float) for v in (a, b, fa, fb))
+    start = np.minimum(np.abs(fa), np.abs(fb))
+    top = POLE_GROWTH * np.maximum(np.abs(fa), np.abs(fb))
+    pole = np.zeros(a.shape, bool)
+    active = np.ones(a.shape, bool)
+    for it in range(MAX_ITERATIONS):
+        active &= np.abs(b - a) > ROOT_RTOL * np.abs(b)
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        ai, bi, fai, fbi = a[idx], b[idx], fa[idx], fb[idx]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            x = bi - fbi * (bi - ai) / (fbi - fai)
+        bad = ~np.isfinite(x) | (x <= np.minimum(ai, bi)) | (x >= np.maximum(ai, bi))
+        bad |= it % BISECT_EVERY == BISECT_EVERY - 1
+        x = np.where(bad, 0.5 * (ai + bi), x)
+        fx = secular(profile, omega[idx] / x, omega[idx])[kind[idx], np.arange(idx.size)]
+        grows = ~(np.abs(fx) <= top[idx])  # NaN too
+        pole[idx[grows]] = True
+        converged = (np.abs(x - bi) <= ROOT_RTOL * np.abs(x)) | (fx == 0.0)
+        swap = np.signbit(fx) != np.signbit(fbi)
+        # swap: the sign change lies between b and x; otherwise between a (kept, its value
+        # halved after a false-position step) and x
+        a[idx] = np.where(swap, bi, ai)
+        fa[idx] = np.where(swap, fbi, np.where(bad, fai, 0.5 * fai))
+        b[idx], fb[idx] = x, fx
+        active[idx[grows | converged]] = False
+    return b, (np.abs(fb) < 1e-3 * start) & ~pole
