@@ -95,7 +95,7 @@ def test_a_stiff_crust_agrees_with_disba_where_it_succeeds_and_becomes_leaky():
 
 
 def test_two_roots_in_one_grid_interval_are_both_found(monkeypatch):
-    """On a grid eight times coarser than the default, two of the five-layer soil's roots at
+    """On a grid six to eight times coarser than the default, two of the five-layer soil's roots at
     77 Hz share an interval (|F| dips there without a sign change): the resampling around the
     dip finds the second mode (114.46 m/s, as disba), the grid alone skips it."""
     import clmfit.soil.mode_roots as roots

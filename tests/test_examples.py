@@ -40,6 +40,7 @@ WRITES = {
     "rigid_footprint": {"sleeper_flexible.json", "sleeper_rigid.json"},
     "extended_clm": {"extended.json", "extended.png"},
     "extended_run": {"extended_run.json", "extended_run.png"},
+    "dispersion": {"dispersion.csv", "dispersion.json", "dispersion.png"},
 }
 NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
 
@@ -335,6 +336,26 @@ def test_extended_run_static_deflections_are_the_floquet_ones(runs):
     assert "K = " in saved[1]["soil_note"]
 
 
+def test_dispersion_rayleigh_speed_and_the_top_layers_limit(runs):
+    """The half-space's speed against the Rayleigh equation solved here (Viktorov's
+    approximation is not enough: the cubic in (c/c_s)^2); the layered soil's slowest
+    fundamental phase velocity, at 100 Hz, tends to the top layer's Rayleigh speed."""
+    from scipy.optimize import brentq
+
+    stdout = runs["dispersion"][0][1]
+    values = _values(stdout)
+
+    def c_r(E, rho, nu):
+        a = (1 - 2 * nu) / (2 * (1 - nu))
+        x = brentq(lambda x: x**3 - 8 * x**2 + (24 - 16 * a) * x - 16 * (1 - a), 1e-6,
+                   1 - 1e-12, xtol=1e-15)
+        return np.sqrt(x * E / (2 * (1 + nu)) / rho)
+
+    assert values["rayleigh speed"] == pytest.approx(c_r(20e6, 1800, 0.35), rel=1e-6)
+    assert values["min phase velocity"] == pytest.approx(c_r(50e6, 1800, 0.35), rel=1e-3)
+    assert "mode 1: from 18 Hz" in stdout and "reloaded the same curves: True" in stdout
+
+
 def test_readme_python_snippet_runs(tmp_path, monkeypatch):
     """The README's first python block runs as written, in a fresh folder beside datasets/."""
     text = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -348,6 +369,7 @@ def test_readme_python_snippet_runs(tmp_path, monkeypatch):
     assert scope["p"].k_f == pytest.approx(scope["r"].parameters.k_f, rel=0.02)
     assert scope["rec"].freq_hz.tolist() == [1, 10, 50]
     assert scope["run"].results[0].max_rail_deflection > 0
+    assert scope["d"].modes == 3
 
 
 def test_api_page_lists_every_public_name_and_existing_examples():

@@ -216,7 +216,8 @@ class DispersionCurves:
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("velocity [m/s]")
         ax.set_title("Rayleigh modes (elastic profile)")
-        ax.legend(ncols=2)
+        ax.legend(ncols=2, loc="best")
+        ax.margins(y=0.12)
         return fig
 
     def csv_text(self) -> str:
