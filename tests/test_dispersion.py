@@ -215,9 +215,9 @@ def test_the_cli_writes_the_csv_json_and_figure(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("bad", [["--modes", "0"], ["--fmin", "-1"], ["--nu", "0.7"],
-                                 ["--df", "0"]])
+                                 ["--df", "0"], ["--fmax", "inf"], ["--xi", "0.02"]])
 def test_the_cli_refuses_bad_input_in_one_line_writing_nothing(bad, tmp_path, capsys):
-    args = {"--E": "20e6", "--rho": "1800", "--nu": "0.35"}
+    args = {"--E": "20e6", "--rho": "1800", "--nu": "0.35", "--beta": "4e-4"}
     args.update(dict(zip(bad[::2], bad[1::2], strict=True)))
     argv = ["dispersion", *sum(args.items(), ()), "-o", str(tmp_path / "d.csv"),
             "--json", str(tmp_path / "d.json")]
@@ -225,3 +225,33 @@ def test_the_cli_refuses_bad_input_in_one_line_writing_nothing(bad, tmp_path, ca
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "error:" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_cli_reads_a_profile_and_refuses_one_without_trapped_modes(tmp_path, capsys):
+    good = tmp_path / "layers.csv"
+    good.write_text("thickness_m,E_pa,rho_kgm3,nu,beta_s\n3,50e6,1800,0.35,4e-4\n"
+                    ",400e6,2000,0.3,4e-4\n")
+    out = tmp_path / "d.csv"
+    assert main(["dispersion", "--profile", str(good), "--modes", "3", "-o", str(out),
+                 "-q"]) == 0
+    d = clmfit.load_dispersion(out)
+    ref = clmfit.dispersion(SOFT_OVER_STIFF, F, modes=3)
+    np.testing.assert_array_equal(d.phase_velocity_m_s, ref.phase_velocity_m_s)
+    assert "mode 2: from" in capsys.readouterr().out
+    inverted = tmp_path / "inverted.csv"
+    inverted.write_text("thickness_m,E_pa,rho_kgm3,nu,beta_s\n3,400e6,2000,0.3,4e-4\n"
+                        ",50e6,1800,0.35,4e-4\n")
+    argv = ["dispersion", "--profile", str(inverted), "--fmin", "20", "-o",
+            str(tmp_path / "e.csv"), "--json", str(tmp_path / "e.json")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no trapped Rayleigh mode" in err and "20 to 100 Hz" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.csv", "inverted.csv", "layers.csv"]
+
+
+def test_the_cli_writes_the_csv_to_standard_output_and_the_summary_to_stderr(capsys):
+    assert main(["dispersion", "--E", "20e6", "--rho", "1800", "--nu", "0.35", "--beta",
+                 "4e-4", "--fmax", "3", "-o", "-"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.startswith("# clmfit-dispersion: 1\n")
+    assert "Rayleigh speed" in captured.err and "Rayleigh speed" not in captured.out

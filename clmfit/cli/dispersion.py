@@ -3,28 +3,29 @@
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
 from clmfit.cli._output import check_outputs
-from clmfit.cli.soil import SOIL_OPTIONS
+from clmfit.cli.soil import profile_from_args
 from clmfit.errors import InputError
-from clmfit.io import read_profile
+from clmfit.io.atomic import STDOUT
 from clmfit.io.dispersion_csv import write_dispersion, write_summary
 from clmfit.plotting import save_figure
 from clmfit.soil.dispersion import MAX_MODES, dispersion
-from clmfit.soil.profile import Layer, SoilProfile
-from clmfit.soil.properties import check_property
 
 HELP = "dispersion curves: phase and group velocity of a soil's Rayleigh modes"
 DESCRIPTION = f"""\
 Phase and group velocity of the first Rayleigh modes (0: the fundamental) of a homogeneous or
-layered soil against frequency, from the layers' stiffness matrices, for the elastic soil (its
-damping is ignored). A mode below its cut-off, or faster than the half-space's shear waves
+layered soil against frequency, from the layers' stiffness matrices, for the elastic soil: the
+damping (--beta or --xi, as clmfit soil takes them, or the profile's) is recorded but does not
+change the curves. A mode below its cut-off, or faster than the half-space's shear waves
 (leaky), is nan. See docs/dispersion.md.
 
 examples:
   clmfit dispersion --E 20e6 --rho 1800 --nu 0.35 --beta 4e-4 -o d.csv
+  clmfit dispersion --E 20e6 --rho 1800 --nu 0.35 --beta 4e-4 -o - | head
   clmfit dispersion --profile layers.csv --fmin 0.5 --fmax 100 --df 0.5 --modes 3 \\
       -o d.csv --json d.json --plot d.png
 
@@ -41,7 +42,10 @@ def add_args(p):
     soil.add_argument("--rho", type=float, metavar="KGM3", help="density [kg/m^3]")
     soil.add_argument("--nu", type=float, help="Poisson's ratio, in [0, 0.495]")
     soil.add_argument("--beta", type=float, metavar="S",
-                      help="damping beta [s] (recorded; the curves are of the elastic soil)")
+                      help="stiffness-proportional damping beta [s] (recorded; the curves are "
+                           "those of the elastic soil)")
+    soil.add_argument("--xi", type=float,
+                      help="hysteretic damping ratio instead of --beta (recorded)")
     soil.add_argument("--profile", metavar="CSV",
                       help="layers.csv: thickness_m,E_pa,rho_kgm3,nu,beta_s (or xi), top down; "
                            "last row with empty thickness = half-space")
@@ -52,29 +56,10 @@ def add_args(p):
     fr.add_argument("--df", type=float, default=1.0, metavar="HZ", help="step [Hz] (default 1)")
     p.add_argument("--modes", type=int, default=1,
                    help=f"number of modes, 1 (the fundamental) to {MAX_MODES} (default 1)")
-    p.add_argument("-o", "--output", metavar="CSV", help="dispersion CSV to write")
+    p.add_argument("-o", "--output", metavar="CSV",
+                   help="dispersion CSV to write ('-': standard output)")
     p.add_argument("--json", metavar="FILE", help="JSON summary")
     p.add_argument("--plot", metavar="PNG", help="figure: phase and group velocity")
-
-
-def profile_from_args(args) -> SoilProfile:
-    """The soil of the options: a profile file, or --E --rho --nu [--beta]."""
-    single = {opt: getattr(args, opt.lstrip("-")) for opt in ("--E", "--rho", "--nu", "--beta")}
-    if args.profile:
-        given = [k for k, v in single.items() if v is not None]
-        if given:
-            raise InputError(f"--profile and {', '.join(given)} given; the profile file holds "
-                             "the soil, give one or the other")
-        return read_profile(args.profile)
-    missing = [k for k in ("--E", "--rho", "--nu") if single[k] is None]
-    if missing:
-        raise InputError(f"missing {', '.join(missing)}: give --E --rho --nu for a homogeneous "
-                         "half-space, or --profile layers.csv")
-    layer = Layer(math.inf, args.E, args.rho, args.nu, beta_s=args.beta or 0.0)
-    names = {k: v for k, v in SOIL_OPTIONS.items() if k != "beta_s"}
-    for field in ("E_pa", "rho_kgm3", "nu"):  # the damping is not used
-        check_property(field, getattr(layer, field), "", names.get(field), True)
-    return SoilProfile((layer,), "stiffness")
 
 
 def frequencies_from_args(args) -> np.ndarray:
@@ -106,5 +91,5 @@ def run(args) -> int:
         write_summary(args.json, curves)
     if args.plot:
         save_figure(curves.plot(), args.plot)
-    print(curves)
+    print(curves, file=sys.stderr if args.output == STDOUT else sys.stdout)
     return 0
