@@ -250,8 +250,9 @@ def test_the_cli_reads_a_profile_and_refuses_one_without_trapped_modes(tmp_path,
 
 
 def test_the_cli_writes_the_csv_to_standard_output_and_the_summary_to_stderr(capsys):
-    assert main(["dispersion", "--E", "20e6", "--rho", "1800", "--nu", "0.35", "--beta",
-                 "4e-4", "--fmax", "3", "-o", "-"]) == 0
+    """Also: no damping needed (the curves are the elastic soil's)."""
+    assert main(["dispersion", "--E", "20e6", "--rho", "1800", "--nu", "0.35", "--fmax", "3",
+                 "-o", "-"]) == 0
     captured = capsys.readouterr()
     assert captured.out.startswith("# clmfit-dispersion: 1\n")
     assert "Rayleigh speed" in captured.err and "Rayleigh speed" not in captured.out

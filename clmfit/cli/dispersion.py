@@ -7,20 +7,23 @@ import sys
 
 import numpy as np
 
+from clmfit.cli._fields import SOIL_FIELDS, option_names
 from clmfit.cli._output import check_outputs
-from clmfit.cli.soil import profile_from_args
 from clmfit.errors import InputError
 from clmfit.io.atomic import STDOUT
 from clmfit.io.dispersion_csv import write_dispersion, write_summary
+from clmfit.io.profile_csv import read_profile
 from clmfit.plotting import save_figure
 from clmfit.soil.dispersion import MAX_MODES, dispersion
+from clmfit.soil.profile import Layer, SoilProfile
+from clmfit.soil.properties import check_property
 
 HELP = "dispersion curves: phase and group velocity of a soil's Rayleigh modes"
 DESCRIPTION = f"""\
 Phase and group velocity of the first Rayleigh modes (0: the fundamental) of a homogeneous or
 layered soil against frequency, from the layers' stiffness matrices, for the elastic soil: the
-damping (--beta or --xi, as clmfit soil takes them, or the profile's) is recorded but does not
-change the curves. A mode below its cut-off, or faster than the half-space's shear waves
+damping (--beta or --xi, or the profile's) is recorded but does not change the curves, and
+may be left out. A mode below its cut-off, or faster than the half-space's shear waves
 (leaky), is nan. See docs/dispersion.md.
 
 examples:
@@ -60,6 +63,31 @@ def add_args(p):
                    help="dispersion CSV to write ('-': standard output)")
     p.add_argument("--json", metavar="FILE", help="JSON summary")
     p.add_argument("--plot", metavar="PNG", help="figure: phase and group velocity")
+
+
+def profile_from_args(args) -> SoilProfile:
+    """The soil of the options: a profile file, or --E --rho --nu with at most one damping
+    (--beta or --xi; none: β = 0), each checked as ``clmfit soil`` checks it."""
+    names = option_names(SOIL_FIELDS)
+    given = [opt for opt in names.values() if getattr(args, opt.lstrip("-")) is not None]
+    if args.profile:
+        if given:
+            raise InputError(f"--profile and {', '.join(given)} given; the profile file holds "
+                             "the soil, give one or the other")
+        return read_profile(args.profile)
+    missing = [k for k in ("--E", "--rho", "--nu") if k not in given]
+    if missing:
+        raise InputError(f"missing {', '.join(missing)}: give --E --rho --nu for a homogeneous "
+                         "half-space, or --profile layers.csv")
+    if args.beta is not None and args.xi is not None:
+        raise InputError("--beta and --xi given: give at most one damping")
+    damping = "hysteretic" if args.xi is not None else "stiffness"
+    layer = Layer(math.inf, args.E, args.rho, args.nu, beta_s=args.beta or 0.0,
+                  xi=args.xi or 0.0)
+    damped = [k for k in ("beta_s", "xi") if getattr(layer, k)]
+    for field in ("E_pa", "rho_kgm3", "nu", *damped):
+        check_property(field, getattr(layer, field), "", names.get(field), True)
+    return SoilProfile((layer,), damping)
 
 
 def frequencies_from_args(args) -> np.ndarray:
