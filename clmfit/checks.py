@@ -23,10 +23,25 @@ from clmfit.errors import InputError
 #: dynamics end well below it (rail modes near 1-2 kHz); above it the soil and track numerics
 #: are not meant to hold (e^{-ikr} and ω² m overflow or lose every digit).
 MAX_FREQ_HZ = 1e5
+#: Plausible sleeper pitch of a track [m]: the range of a track file's ``spacing`` and of a
+#: ``--spacing`` option (60, in cm, is refused; the library takes isolated foundations farther
+#: apart).
+SPACING_LIMITS_M = (0.1, 5.0)
 
 
 def shown(value) -> str:
-    """A short description of ``value`` for a message: its repr, or the type and shape."""
+    """A short description of ``value`` for a message: its repr, or the type and shape.
+
+    Parameters
+    ----------
+    value : object
+        The value a message is about.
+
+    Returns
+    -------
+    str
+        Its repr when at most 40 characters, else its type (and an array's shape).
+    """
     if isinstance(value, np.ndarray):
         return f"an array of shape {value.shape}"
     if isinstance(value, Mapping):
@@ -36,7 +51,18 @@ def shown(value) -> str:
 
 
 def is_number(value) -> bool:
-    """True for a real number (int, float, numpy's), False for bool, str, None, arrays."""
+    """True for a real number (int, float, numpy's), False for bool, str, None, arrays.
+
+    Parameters
+    ----------
+    value : object
+        Anything.
+
+    Returns
+    -------
+    bool
+        Whether ``value`` is a real number that is not a bool.
+    """
     return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 
@@ -44,6 +70,22 @@ def check_count(value, name: str, lo: int, hi: int | None = None) -> int:
     """``value`` as an int if it is an integer in [lo, hi]; :class:`InputError` otherwise.
 
     ``name`` is what the message calls it (an option such as ``--max-iter`` or ``--seed``).
+
+    Parameters
+    ----------
+    value : object
+        What was given; an int or numpy integer, never a bool.
+    name : str
+        The option's name in the message (e.g. ``--seed``).
+    lo : int
+        Smallest accepted value.
+    hi : int, optional
+        Largest accepted value (default no upper limit).
+
+    Returns
+    -------
+    int
+        ``value`` as a Python int.
     """
     ok = isinstance(value, int | np.integer) and not isinstance(value, bool)
     if not ok or value < lo or (hi is not None and value > hi):
@@ -54,6 +96,20 @@ def check_count(value, name: str, lo: int, hi: int | None = None) -> int:
 
 def check_integer(value, name: str, lo: int | None = None, hi: int | None = None) -> int:
     """``value`` as an int (a Python or numpy integer, not a bool nor a float) in [lo, hi].
+
+    Parameters
+    ----------
+    value : object
+        What was given; an int or numpy integer, never a bool nor a float.
+    name : str
+        The parameter's name, for the message and the error's ``field``.
+    lo, hi : int, optional
+        Smallest and largest accepted values (default no limit).
+
+    Returns
+    -------
+    int
+        ``value`` as a Python int.
 
     Raises
     ------
@@ -87,6 +143,11 @@ def check_number(value, name: str, lo: float | None = None, hi: float | None = N
     what : str
         What is expected instead of "a finite number" (``"a speed"``).
 
+    Returns
+    -------
+    float
+        ``value``.
+
     Raises
     ------
     InputError
@@ -114,6 +175,24 @@ def check_frequencies(freq_hz, name: str = "freq_hz", hi: float = MAX_FREQ_HZ,
 
     A scalar counts as one frequency; ``lo_included`` lets ``lo`` itself in.
 
+    Parameters
+    ----------
+    freq_hz : float or array_like
+        The frequencies given [Hz].
+    name : str
+        The parameter's name, for the message and the error's ``field`` (default ``"freq_hz"``).
+    hi : float
+        Largest accepted frequency [Hz] (default :data:`MAX_FREQ_HZ`).
+    lo : float
+        Lower limit [Hz], excluded unless ``lo_included`` (default 0).
+    lo_included : bool
+        Accept ``lo`` itself (default False).
+
+    Returns
+    -------
+    numpy.ndarray, shape (nf,)
+        The frequencies as floats [Hz].
+
     Raises
     ------
     InputError
@@ -137,6 +216,22 @@ def as_array(value, name: str, where: str = "", complex_ok: bool = False) -> np.
 
     Refuses what is not numbers (None, strings, objects, booleans); ``where`` (the object
     or file) starts the message.
+
+    Parameters
+    ----------
+    value : object
+        What was given: a number, a sequence or an array.
+    name : str
+        The parameter's name, for the message and the error's ``field``.
+    where : str
+        The object or file the value belongs to, prefixed to the message (default none).
+    complex_ok : bool
+        Accept complex numbers and return a complex array (default False: real only).
+
+    Returns
+    -------
+    numpy.ndarray
+        A float (or complex) copy of ``value``.
     """
     kinds = "iufc" if complex_ok else "iuf"
     try:
@@ -150,16 +245,21 @@ def as_array(value, name: str, where: str = "", complex_ok: bool = False) -> np.
     return a.astype(complex if complex_ok else float)
 
 
-def check_choice(value, name: str, choices) -> str:
-    """``value`` if it is one of the strings ``choices``; :class:`InputError` otherwise."""
-    if not isinstance(value, str) or value not in choices:
-        raise InputError(f"{name} = {shown(value)}: expected one of {', '.join(choices)}",
-                         field=name)
-    return value
-
-
 def check_flag(value, name: str) -> bool:
-    """``value`` if it is a bool (Python's or numpy's); :class:`InputError` otherwise."""
+    """``value`` if it is a bool (Python's or numpy's); :class:`InputError` otherwise.
+
+    Parameters
+    ----------
+    value : object
+        What was given.
+    name : str
+        The parameter's name, for the message and the error's ``field``.
+
+    Returns
+    -------
+    bool
+        ``value`` as a Python bool.
+    """
     if not isinstance(value, bool | np.bool_):
         raise InputError(f"{name} = {shown(value)}: expected True or False", field=name)
     return bool(value)
@@ -181,6 +281,11 @@ def check_object(value, name: str, cls, load=None, where: str = ""):
     where : str
         What the message starts with (the object whose field it is), if anything.
 
+    Returns
+    -------
+    object
+        ``value``, or what ``load`` read.
+
     Raises
     ------
     InputError
@@ -201,6 +306,18 @@ def check_path(value, name: str = "path"):
 
     An int would be taken for an open file descriptor by :func:`os.stat`, None and lists fail
     deep inside: all are refused here, naming the parameter.
+
+    Parameters
+    ----------
+    value : object
+        What was given.
+    name : str
+        The parameter's name, for the message and the error's ``field`` (default ``"path"``).
+
+    Returns
+    -------
+    str or os.PathLike
+        ``value`` itself.
     """
     if isinstance(value, str | os.PathLike):
         return value
@@ -253,5 +370,20 @@ def check_fields(obj, source: str, may_be_zero=(), signed=(), text=()) -> None:
 
 
 def optional_number(value, name: str, **bounds) -> float | None:
-    """None, or :func:`check_number` of ``value``."""
+    """None, or :func:`check_number` of ``value``.
+
+    Parameters
+    ----------
+    value : object
+        What was given; None passes through.
+    name : str
+        The parameter's name, for the message.
+    **bounds
+        Keyword arguments of :func:`check_number` (``lo``, ``hi``, ``above``, ``unit``, ``what``).
+
+    Returns
+    -------
+    float or None
+        The checked number, or None.
+    """
     return None if value is None else check_number(value, name, **bounds)

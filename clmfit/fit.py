@@ -43,10 +43,15 @@ from clmfit.calibration import (  # noqa: F401 (the result and its constants, re
 )
 from clmfit.checks import check_integer, check_number
 from clmfit.errors import InputError
-from clmfit.io.load import spectra_arg
 from clmfit.lsq import covariance, solve_constrained_lstsq
 from clmfit.model import CONSTRAINTS, PARAMETER_NAMES, CLMParameters
-from clmfit.spectra import Spectra, check_direction, check_symmetry, spectra_impedances
+from clmfit.spectra import (
+    Spectra,
+    check_direction,
+    check_symmetry,
+    spectra_arg,
+    spectra_impedances,
+)
 
 WEIGHTINGS = ("relative", "absolute")
 DEFAULT_FMAX_HZ = 100.0
@@ -263,6 +268,26 @@ def fit_lysmer(
     """Fit Lysmer's analogue (m_f, k_f, d_f) to the single-foundation impedance F / X_0.
 
     Parameters are as for :func:`fit_clm`; the coupling parameters of the result are zero.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        Soil spectra X_j(ω) [m/N]; only X_0 is used.
+    fmin_hz, fmax_hz : float, optional
+        The band [Hz]; default all frequencies up to 100 Hz.
+    weighting : {"relative", "absolute"}
+        ``relative`` divides each residual by |P0| at its frequency; ``absolute`` fits the
+        impedance in N/m.
+    bounds : dict, optional
+        Extra bounds ``{name: (lower, upper)}`` on m_f, k_f, d_f [SI], None for no bound on that
+        side.
+    solvers : sequence of str, optional
+        Solvers to try in order (default as for :func:`fit_clm`).
+
+    Returns
+    -------
+    CalibrationResult
+        m_f, k_f, d_f [SI] with k_c = d_c = 0, the fit's misfit, standard errors and solver.
     """
     spectra = spectra_arg(spectra)
     check_direction(spectra)

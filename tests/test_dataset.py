@@ -22,8 +22,8 @@ from surrogate_standin import (
 
 from clmfit.cli import main
 from clmfit.errors import InputError
-from clmfit.io.dataset_table import COLUMNS, TIMING_COLUMNS, read_dataset
 from clmfit.surrogate.dataset import sweep
+from clmfit.surrogate.dataset_table import COLUMNS, TIMING_COLUMNS, read_dataset
 from clmfit.surrogate.sampling import SoilRanges, sample_soils
 from clmfit.surrogate.sweep import calibrate_soil
 
@@ -32,7 +32,8 @@ COMPUTE = functools.partial(calibrate_soil, spectra_fn=standin_spectra)
 
 def table(path):
     """The data rows of a dataset file without the timing columns, in file order."""
-    lines = [ln for ln in open(path, encoding="utf-8") if not ln.startswith("#")]
+    with open(path, encoding="utf-8") as fh:
+        lines = [ln for ln in fh if not ln.startswith("#")]
     rows = list(csv.DictReader(lines))
     assert list(rows[0]) == list(COLUMNS)
     return [{k: v for k, v in r.items() if k not in TIMING_COLUMNS} for r in rows]

@@ -161,7 +161,7 @@ def test_predict_parameters_is_not_stale(runs):
 
 
 def test_track_receptance_static_limit_and_library_values(runs):
-    """Winkler at 1 Hz against the static beam on the two-layer support (design notes):
+    """Winkler at 1 Hz against the static beam on the two-layer support (docs/design.md):
     α(0) = 1/(8 EI β³), β = (s/4EI)^{1/4}, s = (k_p k_b/(k_p + k_b))/L; within 2 % (the
     sleepers are discrete; 1 Hz is quasi-static). CLM and half-space as the library gives."""
     stdout = runs["track_receptance"][0][1]
@@ -252,7 +252,7 @@ def test_rigid_footprint_is_stiffer_and_not_stale(runs):
     for a disc and 1.09 for a square (docs/soil.md), measured 1.059 for this long rectangle."""
     import numpy as np
 
-    from clmfit.soil.foundations import Foundations
+    from clmfit.soil.foundations import FoundationRow
 
     (_, stdout, _), _ = runs["rigid_footprint"]
     printed = {m[1]: (float(m[2]), float(m[3])) for m in re.finditer(
@@ -260,7 +260,7 @@ def test_rigid_footprint_is_stiffer_and_not_stale(runs):
     soil = clmfit.SoilProfile.homogeneous(E=160e6, rho=1600, nu=0.3, beta=4e-4)
     freq = np.arange(2.0, 62.0, 4.0)
     for model in ("flexible", "rigid"):
-        row = Foundations(patch_x_m=0.25, patch_y_m=2.6, rails=2, foundation=model,
+        row = FoundationRow(patch_x_m=0.25, patch_y_m=2.6, rails=2, foundation=model,
                           footprint="sleeper")
         spectra = clmfit.soil_spectra(soil, geometry=row, freq_hz=freq)
         ref = (abs(spectra.X[0, spectra.n]), clmfit.fit_clm(spectra, 2.0, 58.0).parameters.k_f)
@@ -368,6 +368,9 @@ def test_readme_python_snippet_runs(tmp_path, monkeypatch):
     assert (tmp_path / "clm.json").is_file()
     assert scope["p"].k_f == pytest.approx(scope["r"].parameters.k_f, rel=0.02)
     assert scope["rec"].freq_hz.tolist() == [1, 10, 50]
+    assert scope["df"].freq_hz.tolist() == [1, 10, 50] * 2  # sleeper, midspan
+    np.testing.assert_array_equal(scope["df"].receptance_re_m_per_n[:3],
+                                  scope["rec"].point["sleeper"].real)
     assert scope["run"].results[0].max_rail_deflection > 0
     assert scope["d"].modes == 3
 

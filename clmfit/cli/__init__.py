@@ -3,7 +3,7 @@
 ``main(argv)`` returns the exit code instead of exiting, so tests call it directly. A user's
 mistake (:class:`clmfit.errors.ClmfitError`) becomes one line on stderr and exit code 2. Every
 subcommand's files are written as one batch (all or nothing, see
-:func:`clmfit.io.atomic.write_batch`) and each file written is named on stderr unless
+:func:`clmfit.files.atomic.write_batch`) and each file written is named on stderr unless
 ``--quiet``. Ctrl-C gives exit code 130 and SIGTERM 143, each with one line, and then no output
 was written (nor any file left half-written), from the first import on. The exit code says
 which: once the batch's renames begin the outputs are final, and a signal after that point is
@@ -25,7 +25,7 @@ import warnings
 
 from clmfit import __version__, progress
 from clmfit.errors import ClmfitError, ClmfitWarning
-from clmfit.io.atomic import raise_or_defer, write_batch
+from clmfit.files.atomic import raise_or_defer, write_batch
 
 #: Subcommand name → module under clmfit.cli; each module has HELP, add_args(parser), run(args).
 SUBCOMMANDS = {
@@ -70,6 +70,16 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
     Each subcommand's module is imported to add its arguments; a run of one subcommand builds
     the parser of that one alone, so that it does not import the others (and what they import).
+
+    Parameters
+    ----------
+    only : str, optional
+        The one subcommand to add (default every subcommand).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser.
     """
     parser = _Parser(
         prog="clmfit",
@@ -136,7 +146,8 @@ def _on_sigint(signum, frame):
 @contextlib.contextmanager
 def _signals_as_exceptions(restore: bool = True):
     """SIGTERM and SIGINT as :class:`Terminated` and KeyboardInterrupt inside the block; with
-    ``restore=False`` (the program) the handlers stay, in their final state, when it ends."""
+    ``restore=False`` (the program) the handlers stay, in their final state, when it ends.
+    """
     _signalled.clear()
     _final.clear()
     _late.clear()
@@ -191,7 +202,18 @@ def _run(args) -> int:
 def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 success, 2 bad input, 1 failure, 130
     Ctrl-C, 143 SIGTERM). Without ``argv`` it is the program: ``sys.argv``, and the signal
-    handlers are left in place (in their final state) for the rest of the process."""
+    handlers are left in place (in their final state) for the rest of the process.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program's name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code.
+    """
     program = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
     # the top level has no option but --version/--help, so a first word that names a

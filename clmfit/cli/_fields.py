@@ -7,10 +7,17 @@ puts an option name into a message, or hands option names to a library check (``
 
 Parameters read from a file (the track and vehicle JSON) are named by their key there, which
 is the field itself: :data:`FILE_KEYS`.
+
+Library messages name parameters only (``dt 1 s is too large ...; use dt 0.0001 or
+smaller``); the command line's error handler shows them in its options' words through
+:func:`as_option` (``--dt 1 s ...; use --dt 0.0001 or smaller``).
 """
 
 from __future__ import annotations
 
+import re
+
+from clmfit.errors import InputError
 from clmfit.run.vehicle import FIELDS as VEHICLE_FIELDS
 from clmfit.track.parameters import FIELDS as TRACK_FIELDS
 
@@ -40,6 +47,8 @@ OPTIONS = {
     "elements_per_bay": "--elements-per-bay",
     "clearance_m": "--clearance",
     "c_h": "--hertz",
+    "n_frames": "--frames",
+    "irregularity": "--irregularity",
     # track receptance (clmfit.track.receptance_size.FIELDS): clmfit receptance
     "freq_hz": "--fmin/--fmax/--df",
     "n_theta": "--n-theta",
@@ -49,6 +58,58 @@ OPTIONS = {
     "order": "--order",
     "tolerance": "--tolerance",
     "fit_fmin_hz": "--fit-fmin",
+    # the soil sweep (clmfit.surrogate.dataset.FIELDS): clmfit dataset
+    "n_samples": "--samples",
+    "workers": "--workers",
+    "connect_timeout_s": "--scheduler-timeout",
+    # the FE exports' force amplitude (clmfit.files.units.FIELDS): clmfit calibrate, convert, ...
+    "force_n": "--force",
+}
+
+#: Field → the parameters a message with that field names in its advice after its start
+#: (``use dt 0.0001 or smaller``), rewritten to their options there too.
+ADVICE = {
+    "dt": ("dt",),
+    "speed_kmh": ("speed_kmh", "dt", "dt_fmax_hz"),
+    "forces_length_m": ("forces_length_m", "dt"),
+}
+
+#: A field whose library wording differs from the command line's beyond the option: (library
+#: start, command-line start). ``clmfit soil --transfer`` has always written ``x-max`` and
+#: ``distances`` without their dashes.
+WORDED = {
+    "freq_hz": ("freq_hz has", "--fmin/--fmax/--df give"),
+    "x_max_m": ("x_max_m ", "x-max "),
+    "distances_m": ("distances_m:", "distances:"),
+    "soil_ratios": ("soil_ratios:", "--soil-ratio:"),
+    "files": ("files ", "--params "),
+}
+
+#: Library phrases naming parameters, rewritten in any message: where no one parameter is at
+#: fault (the receptance's cost: ``1e6 frequencies (freq_hz), 64 Floquet phases (n_theta)``),
+#: or where the command line names other options than the library's parameter.
+PHRASES = {
+    "(freq_hz)": "(--fmin/--fmax/--df)",
+    "(n_theta)": "(--n-theta)",
+    "(n_transfer)": "(--transfer-n)",
+    "a shorter x_max_m": "a shorter --x-max",  # the transfer's cost and its CSV's rows
+    "give a homogeneous SoilProfile (SoilProfile.homogeneous)":
+        "give --E --rho --nu and --beta or --xi instead of --profile",
+    "a larger x_max_m": "a larger --x-max",
+    "(e.g. freq_hz = 1, 2, 3, ... Hz)": "(e.g. clmfit soil --fmin 1 --df 1)",
+    "(set freq_hz inside that range)": "(set --fmin/--fmax inside that range)",
+    "needs an extended calibration (extended, from fit_clm_extended)":
+        "needs an extended calibration (--params of clmfit calibrate --extended)",
+    "needs an extended CLM (extended, from fit_clm_extended)":
+        "needs an extended CLM (clmfit calibrate --extended)",
+    "calibrate it on that soil (fit_clm_extended)":
+        "calibrate it on that soil (clmfit calibrate --extended)",
+    "needs a CLM set (params)": "needs a CLM set (--params)",
+    "(give one CLM file and one Lysmer file)":
+        "(give one CLM file with --params and one Lysmer file with --lysmer-params)",
+    "not a five-parameter one; read it with clmfit.load_extended_calibration":
+        "not a five-parameter one; use it as --params with --foundation clm-extended, or "
+        "read it with clmfit.load_extended_calibration",
 }
 
 #: Fields named by their key in a file (``--track``, ``--vehicle``), not by an option.
@@ -70,9 +131,34 @@ def option_of(error) -> str | None:
 
 
 def as_option(error):
-    """``error`` with the library's parameter name that starts its message (``speed_kmh = -3:
-    ...``) replaced by the option the user typed (``--speed = -3: ...``); else ``error``."""
-    option, text = option_of(error), str(error)
-    if option is None or not text.startswith(f"{error.field} "):
+    """``error`` in the command line's words: the library's parameter name that starts its
+    message (``speed_kmh -3: ...``) replaced by the option the user typed (``--speed -3:
+    ...``; :data:`WORDED`), the parameters of :data:`ADVICE` it names later (``use dt
+    0.0001``: ``use --dt 0.0001``) and the :data:`PHRASES`; else ``error``.
+
+    A file's message naming a key (``profile.csv: E_pa = -1``) stays as it is.
+    """
+    if not isinstance(error, InputError):
         return error
-    return type(error)(option + text[len(error.field):], field=error.field)
+    field, text = error.field, str(error)
+    option = option_of(error)
+    start, replacement = WORDED.get(field) or ((f"{field} ", f"{option} ") if option
+                                               else ("", ""))
+    head = ""
+    if start and text.startswith(start):
+        head, text = replacement, text[len(start):]
+    if field in ADVICE:
+        text = _advice_pattern(ADVICE[field]).sub(lambda m: OPTIONS[m.group(0)], text)
+    for phrase, words in PHRASES.items():
+        text = text.replace(phrase, words)
+    if head + text == str(error):
+        return error
+    return type(error)(head + text, field=field)
+
+
+def _advice_pattern(names) -> re.Pattern:
+    """The whole words ``names``: not part of a longer name (``forces_dt``) nor an option
+    (``--dt``).
+    """
+    words = "|".join(re.escape(n) for n in sorted(names, key=len, reverse=True))
+    return re.compile(rf"(?<![\w.-])(?:{words})(?![\w-])")

@@ -1,5 +1,6 @@
 """The footprint options of the commands that compute spectra (``clmfit soil``, ``clmfit
-dataset``): footprint preset or size, flexible or rigid foundation, receiver, welding."""
+dataset``): footprint preset or size, flexible or rigid foundation, receiver, welding.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from clmfit.soil.footprint import (
     PRESETS,
     make_footprint,
 )
-from clmfit.soil.foundations import FOUNDATIONS, RECEIVERS, Foundations
+from clmfit.soil.foundations import FOUNDATIONS, RECEIVERS, FoundationRow
 
 #: How the user writes the footprint's parameters (for messages).
 FOOTPRINT_OPTIONS = {"footprint": "--footprint", "ballast_depth_m": "--ballast-depth",
@@ -19,7 +20,8 @@ FOOTPRINT_OPTIONS = {"footprint": "--footprint", "ballast_depth_m": "--ballast-d
 
 def add_footprint_args(group) -> None:
     """``--footprint``, ``--ballast-depth``, ``--spread-slope``, ``--foundation``,
-    ``--welded`` and ``--receiver`` (see docs/soil.md)."""
+    ``--welded`` and ``--receiver`` (see docs/soil.md).
+    """
     group.add_argument("--footprint", default="rail-seat", metavar="NAME",
                        help=f"{' | '.join(PRESETS)} (default rail-seat: 0.25 x 0.40 m, one rail)")
     group.add_argument("--ballast-depth", type=float, metavar="M",
@@ -38,12 +40,13 @@ def add_footprint_args(group) -> None:
 
 
 def foundations_from_args(args, spacing_m: float, n: int, patch_x_m=None, patch_y_m=None,
-                          row_options=None) -> Foundations:
+                          row_options=None) -> FoundationRow:
     """The validated foundations of the footprint options on a row of ``2n + 1`` foundations
     at ``spacing_m`` [m]; ``patch_x_m``/``patch_y_m`` [m] replace the preset's sizes;
-    ``row_options`` names the row's own options in messages."""
+    ``row_options`` names the row's own options in messages.
+    """
     fp = make_footprint(args.footprint, patch_x_m, patch_y_m, args.ballast_depth,
                         args.spread_slope, FOOTPRINT_OPTIONS)
-    geometry = Foundations(spacing_m, n, fp.patch_x_m, fp.patch_y_m, args.foundation,
+    geometry = FoundationRow(spacing_m, n, fp.patch_x_m, fp.patch_y_m, args.foundation,
                            args.receiver, fp.description, fp.rails, args.welded)
     return geometry.validate("", {**(row_options or {}), **FOOTPRINT_OPTIONS})

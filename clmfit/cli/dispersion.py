@@ -10,8 +10,7 @@ import numpy as np
 from clmfit.cli._fields import SOIL_FIELDS, option_names
 from clmfit.cli._output import check_outputs
 from clmfit.errors import InputError
-from clmfit.io.atomic import STDOUT
-from clmfit.io.dispersion_csv import write_dispersion, write_summary
+from clmfit.files.atomic import STDOUT
 from clmfit.io.profile_csv import read_profile
 from clmfit.plotting import save_figure
 from clmfit.soil.dispersion import MAX_MODES, dispersion
@@ -40,6 +39,13 @@ MAX_FREQUENCIES = 10_000
 
 
 def add_args(p):
+    """Add the options of ``clmfit dispersion`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     soil = p.add_argument_group("soil (a homogeneous half-space, or --profile)")
     soil.add_argument("--E", type=float, metavar="PA", help="Young's modulus [Pa]")
     soil.add_argument("--rho", type=float, metavar="KGM3", help="density [kg/m^3]")
@@ -66,8 +72,19 @@ def add_args(p):
 
 
 def profile_from_args(args) -> SoilProfile:
-    """The soil of the options: a profile file, or --E --rho --nu with at most one damping
-    (--beta or --xi; none: β = 0), each checked as ``clmfit soil`` checks it."""
+    """The soil of the options: a profile file, or --E --rho --nu with at most one damping.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: ``profile``, or ``E``, ``rho``, ``nu`` and at most one of ``beta``
+        and ``xi`` (none: β = 0), each checked as ``clmfit soil`` checks it.
+
+    Returns
+    -------
+    SoilProfile
+        The soil.
+    """
     names = option_names(SOIL_FIELDS)
     given = [opt for opt in names.values() if getattr(args, opt.lstrip("-")) is not None]
     if args.profile:
@@ -91,7 +108,18 @@ def profile_from_args(args) -> SoilProfile:
 
 
 def frequencies_from_args(args) -> np.ndarray:
-    """fmin, fmin + df, …, up to fmax (included when on the grid) [Hz]."""
+    """fmin, fmin + df, …, up to fmax (included when on the grid) [Hz].
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options ``fmin``, ``fmax``, ``df`` [Hz].
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies [Hz], at most :data:`MAX_FREQUENCIES`.
+    """
     for name in ("fmin", "fmax", "df"):
         v = getattr(args, name)
         if not (math.isfinite(v) and v > 0):
@@ -106,6 +134,7 @@ def frequencies_from_args(args) -> np.ndarray:
 
 
 def run(args) -> int:
+    """Run ``clmfit dispersion`` with the parsed options ``args``; return the exit code (0)."""
     check_outputs(args, {"output": "-o", "json": "--json", "plot": "--plot"},
                   figures=("plot",), inputs=[args.profile] if args.profile else [],
                   no_stdout={"json": "the JSON summary"})
@@ -114,9 +143,9 @@ def run(args) -> int:
     profile = profile_from_args(args)
     curves = dispersion(profile, frequencies_from_args(args), args.modes)
     if args.output:
-        write_dispersion(args.output, curves)
+        curves.save(args.output)
     if args.json:
-        write_summary(args.json, curves)
+        curves.save_summary(args.json)
     if args.plot:
         save_figure(curves.plot(), args.plot)
     print(curves, file=sys.stderr if args.output == STDOUT else sys.stdout)

@@ -36,6 +36,13 @@ SOIL_OPTIONS = {"E_pa": "--E", "rho_kgm3": "--rho", "nu": "--nu", "beta_s": "--b
 
 
 def add_args(p):
+    """Add the options of ``clmfit predict`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit predict``.
+    """
     p.add_argument("--E", type=float, help="Young's modulus [Pa]")
     p.add_argument("--rho", type=float, help="density [kg/m3]")
     p.add_argument("--nu", type=float, help="Poisson's ratio [-]")
@@ -52,6 +59,7 @@ def add_args(p):
 
 
 def run(args) -> int:
+    """Run ``clmfit predict`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit.cli._output import check_outputs
     from clmfit.surrogate.weights import load_weights
 
@@ -104,7 +112,8 @@ def _describe(model) -> str:
 
 def _warn_range(model, soils, values) -> list[str]:
     """Warn, one line each, of predictions that break the constraints, soils outside the
-    training range and soils whose direct fit would be poor; return the lines."""
+    training range and soils whose direct fit would be poor; return the lines.
+    """
     from clmfit.surrogate.fit_quality import poor_fit_line
     from clmfit.surrogate.predictor import INPUT_NAMES, violates_constraints
 
@@ -126,7 +135,8 @@ def _warn_range(model, soils, values) -> list[str]:
 
 def _provenance(model, args, soil=None, inputs=()):
     """The prediction's provenance: the soil, the predicted set, the networks' geometry and
-    band, the weights file."""
+    band, the weights file.
+    """
     import hashlib
     from importlib import resources
 
@@ -152,8 +162,8 @@ def _provenance(model, args, soil=None, inputs=()):
 
 def _one(model, soil, args) -> int:
     from clmfit import __version__
+    from clmfit.files.atomic import STDOUT, atomic_write
     from clmfit.fit import CALIBRATION_FORMAT, CALIBRATION_VERSION
-    from clmfit.io.atomic import STDOUT, atomic_write
     from clmfit.model import PARAMETER_NAMES, CLMParameters
     from clmfit.surrogate.predictor import INPUT_NAMES
     from clmfit.tables import parameter_lines
@@ -185,7 +195,7 @@ def _one(model, soil, args) -> int:
 
 
 def _many(model, path, header, rows, soils, args) -> int:
-    from clmfit.io.atomic import STDOUT, atomic_write
+    from clmfit.files.atomic import STDOUT, atomic_write
     from clmfit.model import PARAMETER_NAMES
 
     values = model.predict(soils, check=False)  # checked by read_soils_csv
@@ -206,7 +216,7 @@ def _many(model, path, header, rows, soils, args) -> int:
 
 
 def _table1(model, soil, save) -> int:
-    from clmfit.io.atomic import STDOUT, atomic_write
+    from clmfit.files.atomic import STDOUT, atomic_write
     from clmfit.surrogate.compare import TABLE1_SOIL, compare, comparison_table
 
     cmp = compare(model, tuple(soil) if soil else TABLE1_SOIL)

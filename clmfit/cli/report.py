@@ -79,6 +79,13 @@ MAX_INFO_BYTES = 64 * 1024
 
 
 def add_args(p):
+    """Add the options of ``clmfit report`` to its parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit report``.
+    """
     p.add_argument("--soil", nargs="+", metavar="FILE",
                    help=f"the soil's spectra ({INPUT_HELP})")
     p.add_argument("--params", action="append", metavar="JSON",
@@ -200,7 +207,7 @@ def _read_info_file(path: str) -> dict:
     import os
     import tomllib
 
-    from clmfit.io.text import parse_json, read_text
+    from clmfit.files.text import parse_json, read_text
 
     suffix = Path(path).suffix.lower()
     if suffix not in (".json", ".toml"):
@@ -237,7 +244,18 @@ def _read_info_file(path: str) -> dict:
 
 
 def report_info(args) -> dict:
-    """The page-1 fields: those of ``--info`` overridden by the options given."""
+    """The page-1 fields: those of ``--info`` overridden by the options given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``clmfit report``.
+
+    Returns
+    -------
+    dict of str to str
+        ``project``, ``author``, ``checker``, ``note`` (those given).
+    """
     info = _read_info_file(args.info) if args.info else {}
     for key, option in INFO_OPTIONS.items():
         value = getattr(args, key)
@@ -263,19 +281,20 @@ def _band(args) -> tuple:
 
 def _read_params(args) -> list:
     """The calibrations of --params and --lysmer-params (CalibrationResult, ``loaded_from``
-    their file), each checked for its model."""
-    from clmfit.io.calibration_json import load_calibration
+    their file), each checked for its model.
+    """
+    from clmfit.io.calibration_json import read_calibration
 
     files = []
     for path in args.params or ():
-        f = load_calibration(path)
+        f = read_calibration(path)
         if f.model == "lysmer":
             warnings.warn(f"--params {path}: a Lysmer calibration; give it with "
                           "--lysmer-params (--params takes it for one more release)",
                           ClmfitWarning, stacklevel=2)
         files.append(f)
     if args.lysmer_params:
-        f = load_calibration(args.lysmer_params)
+        f = read_calibration(args.lysmer_params)
         if f.model != "lysmer":
             raise InputError(f"--lysmer-params {args.lysmer_params}: a {f.model} calibration "
                              "(fit.model), expected a Lysmer one; give it with --params")
@@ -289,7 +308,7 @@ def _model(args):
     """The networks of --weights (the shipped ones by default); None with --no-networks."""
     if args.no_networks:
         return None
-    from clmfit.io.text import read_json
+    from clmfit.files.text import read_json
     from clmfit.surrogate.weights import load_weights
 
     if args.weights:  # the bounded reader first: size, nesting and number length
@@ -324,6 +343,7 @@ def _vibration(args):
 
 
 def run(args) -> int:
+    """Run ``clmfit report`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit.report import build_report, check_writable, write_report
     from clmfit.studies.report import check_report_inputs, report_study
 

@@ -1,5 +1,6 @@
 """``clmfit simulate``: a vehicle running over the track on a Winkler, Lysmer, CLM or extended
-CLM foundation."""
+CLM foundation.
+"""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from clmfit.cli._input import add_allow_mismatch
 from clmfit.cli._output import check_outputs
 from clmfit.cli._track import add_track_args, track_from_args
 from clmfit.errors import ClmfitWarning, InputError
-from clmfit.io.atomic import STDOUT
+from clmfit.files.atomic import STDOUT
 from clmfit.io.simulation_files import CSV_COLUMNS  # noqa: F401 (the columns, named here too)
 from clmfit.progress import Progress
 from clmfit.provenance import TABLE1_SET
@@ -57,7 +58,13 @@ HERTZ_RANGE = (1e9, 1e13)
 
 
 def add_args(p) -> None:
-    """Options of ``clmfit simulate``."""
+    """Options of ``clmfit simulate``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser of ``clmfit simulate``.
+    """
     p.add_argument("--speed", type=float, default=300.0, help="vehicle speed [km/h] (300)")
     p.add_argument("--foundation", choices=FOUNDATION_CHOICES, default="clm",
                    help="foundation under the ballast (clm)")
@@ -209,7 +216,7 @@ def _train(args, vehicle):
 
 
 def run(args) -> int:
-    """Run ``clmfit simulate``."""
+    """Run ``clmfit simulate`` with the parsed options ``args``; return the exit code (0)."""
     from clmfit.plotting import save_figure
     from clmfit.run.vehicle import load_vehicle
     from clmfit.studies import simulate

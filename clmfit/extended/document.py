@@ -8,8 +8,8 @@ in one line naming the key, as the train files' reader refuses them.
 from __future__ import annotations
 
 from clmfit.errors import InputError
-from clmfit.extended.result import CANDIDATE_KEYS
-from clmfit.io.json_params import check_keys, json_number
+from clmfit.extended.candidate import CANDIDATE_KEYS
+from clmfit.files.json_params import check_keys, json_number
 
 #: The keys of the calibration JSON (:meth:`ExtendedCalibrationResult.to_dict`), of its fit
 #: block and their kinds; a reader refuses any other key, as the train files' reader does.
@@ -38,7 +38,15 @@ def _numbers_or_null(value, where: str) -> None:
 
 def check_document(doc: dict, name: str) -> None:
     """Refuse an extended calibration JSON with unknown keys or values of the wrong kind
-    (a string where a number is written, a bool where a count is), naming the key."""
+    (a string where a number is written, a bool where a count is), naming the key.
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed calibration JSON.
+    name : str
+        The file, for the messages.
+    """
     check_keys(doc, DOCUMENT_KEYS, name)
     fit = doc.get("fit", {})
     if not isinstance(fit, dict):

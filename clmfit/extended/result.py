@@ -15,39 +15,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from clmfit.calibration import _num
+from clmfit.calibration import EXTENDED_MODEL, _num
 from clmfit.errors import InputError
+from clmfit.extended.candidate import Candidate
 from clmfit.extended.model import ExtendedCLM
-from clmfit.io.calibration_json import EXTENDED_MODEL
 from clmfit.provenance import recorded_provenance
 
 MODEL = EXTENDED_MODEL
 #: Phases [rad] :meth:`ExtendedCalibrationResult.plot` draws (the nearest of the fit grid).
 PLOT_THETA = (0.0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi)
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """One size tried: K, order (None: every P_k free at every frequency, the floor of that K),
-    coefficients, relative impedance error (RMS, max), track receptance error (RMS, max),
-    passivity margin (min Im P/|P| on the check grid) and the solver (or why it failed)."""
-
-    K: int
-    order: int | None
-    n_coefficients: int | None
-    impedance_rms: float
-    impedance_max: float
-    track_rms: float
-    track_max: float
-    margin: float
-    solver: str
-
-    def as_dict(self) -> dict:
-        return {k: (_num(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
-
-
-#: The keys of a candidate in the calibration JSON.
-CANDIDATE_KEYS = tuple(Candidate.__dataclass_fields__)
 
 
 @dataclass(frozen=True)
@@ -76,7 +52,9 @@ class ExtendedCalibrationResult:
     fmin_hz, fmax_hz : float
         Requested band [Hz].
     n : int
-        Receivers on each side in the spectra; spacing_m their pitch [m].
+        Receivers on each side in the spectra.
+    spacing_m : float
+        Their pitch [m].
     source, metadata : str, dict
     track : dict
         The track of the error estimate (SI).
@@ -109,7 +87,8 @@ class ExtendedCalibrationResult:
     @property
     def provenance(self):
         """Where the calibration came from (:func:`clmfit.provenance.of_calibration`): the
-        soil, the chain, the pitch, the band fitted (the band it holds for), the spectra."""
+        soil, the chain, the pitch, the band fitted (the band it holds for), the spectra.
+        """
         from clmfit.provenance import of_calibration
 
         f = self.freq_hz[np.isfinite(self.freq_hz)]
@@ -123,7 +102,38 @@ class ExtendedCalibrationResult:
     @classmethod
     def from_fit(cls, core, candidates, chosen, band, tolerance, weighting, track, met,
                  fmin_hz, fmax_hz, theta, P) -> ExtendedCalibrationResult:
-        """The result of :func:`clmfit.extended.fit.fit_clm_extended` (its pieces)."""
+        """The result of :func:`clmfit.extended.fit.fit_sized` (its pieces).
+
+        Parameters
+        ----------
+        core : object
+            The chosen fit; its ``model`` is the chain.
+        candidates : sequence of Candidate
+            Every size tried.
+        chosen : int
+            Index of the size kept.
+        band : Spectra
+            The spectra in the fit's band.
+        tolerance : float
+            Requested RMS track receptance error [-].
+        weighting : str
+            The fit's weighting.
+        track : TrackParameters
+            The track of the error estimate.
+        met : bool
+            Whether the chosen size meets the tolerance.
+        fmin_hz, fmax_hz : float or None
+            The requested band [Hz] (None: open).
+        theta : array_like
+            The fit's phases [rad].
+        P : array_like of complex
+            Soil impedance on the fit grid [N/m].
+
+        Returns
+        -------
+        ExtendedCalibrationResult
+            The result, with a warning when the tolerance is not met.
+        """
         c = candidates[chosen]
         warnings = () if met else (
             f"{band.source}: no size tried meets the tolerance {100 * tolerance:g} % (track "
@@ -157,7 +167,13 @@ class ExtendedCalibrationResult:
         return f"{f.min():g}–{f.max():g} Hz" if f.size else "no frequencies"
 
     def rows(self) -> list[tuple[str, str]]:
-        """(label, text) lines of the summary."""
+        """(label, text) lines of the summary.
+
+        Returns
+        -------
+        list of (str, str)
+            The lines.
+        """
         c = self.best
         f = self.freq_hz
         return [
@@ -176,7 +192,8 @@ class ExtendedCalibrationResult:
 
     def _asked(self) -> str:
         """``; asked for …`` when the band requested reaches beyond the spectra's frequencies
-        by more than a step (the fit and its verdict hold on the band above only)."""
+        by more than a step (the fit and its verdict hold on the band above only).
+        """
         f = self.freq_hz
         if f.size < 2:
             return ""
@@ -189,7 +206,13 @@ class ExtendedCalibrationResult:
         return f"; {lo}–{hi} Hz asked for, the spectra hold only the band above"
 
     def coefficient_lines(self) -> list[str]:
-        """The coefficients in engineering units: one line per P_k."""
+        """The coefficients in engineering units: one line per P_k.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         from clmfit.extended.model import term_names
 
         m = self.model
@@ -205,7 +228,13 @@ class ExtendedCalibrationResult:
         return lines
 
     def candidate_lines(self) -> list[str]:
-        """Every size tried, one line each."""
+        """Every size tried, one line each.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         lines = [f"  {'K':>3} {'order':>6} {'coeffs':>7} {'|P| rms':>9} {'|P| max':>9} "
                  f"{'track rms':>10} {'track max':>10} {'margin':>10}  solver"]
         for i, c in enumerate(self.candidates):
@@ -279,7 +308,18 @@ class ExtendedCalibrationResult:
         return fig
 
     def to_dict(self, curves: bool = True) -> dict:
-        """The calibration JSON (see the module docstring)."""
+        """The calibration JSON (see the module docstring).
+
+        Parameters
+        ----------
+        curves : bool
+            Include the impedances on the fit grid (default True).
+
+        Returns
+        -------
+        dict
+            The JSON document.
+        """
         from clmfit.calibration import CALIBRATION_FORMAT, CALIBRATION_VERSION
         from clmfit.extended.realisation import elements
 
@@ -312,10 +352,18 @@ class ExtendedCalibrationResult:
         return doc
 
     def save(self, path, curves: bool = True) -> None:
-        """Write the calibration JSON atomically (``-`` for standard output)."""
+        """Write the calibration JSON atomically (``-`` for standard output).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON file to write (replaced atomically; ``-`` for standard output).
+        curves : bool
+            Also write the impedances on the fit grid (default True).
+        """
         import json
 
-        from clmfit.io.atomic import atomic_write
+        from clmfit.files.atomic import atomic_write
 
         with atomic_write(path) as fh:
             json.dump(self.to_dict(curves=curves), fh, indent=2, allow_nan=False)
@@ -323,7 +371,20 @@ class ExtendedCalibrationResult:
 
     @classmethod
     def from_dict(cls, doc: dict, name: str = "calibration") -> ExtendedCalibrationResult:
-        """Inverse of :meth:`to_dict`; a malformed document is an :class:`InputError`."""
+        """Inverse of :meth:`to_dict`; a malformed document is an :class:`InputError`.
+
+        Parameters
+        ----------
+        doc : dict
+            The parsed calibration JSON (``"model": "clm-extended"``).
+        name : str
+            The file, for the messages (default ``"calibration"``).
+
+        Returns
+        -------
+        ExtendedCalibrationResult
+            The result.
+        """
         from clmfit.calibration import CALIBRATION_FORMAT, CALIBRATION_VERSION
 
         fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
@@ -380,11 +441,22 @@ class ExtendedCalibrationResult:
 
 
 def load_extended_calibration(path) -> ExtendedCalibrationResult:
-    """The extended CLM calibration of a calibration JSON with ``"model": "clm-extended"``."""
-    from clmfit.io.json_params import read_json_object
+    """The extended CLM calibration of a calibration JSON with ``"model": "clm-extended"``
+    (what :func:`clmfit.load_calibration` gives for such a file).
 
-    return ExtendedCalibrationResult.from_dict(
-        read_json_object(path, "calibration results"), str(path))
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The calibration JSON.
+
+    Returns
+    -------
+    ExtendedCalibrationResult
+        The result it holds.
+    """
+    from clmfit.files.formats import get_format
+
+    return get_format("clmfit-calibration-extended").read(path)
 
 
 def _pc(v) -> str:

@@ -38,12 +38,10 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.csvtext import check_last_line
-from clmfit.io.formats import as_paths
-from clmfit.io.nodes import NodeTable, foundation_means
-from clmfit.io.spectra_records import spectra_from_records
-from clmfit.io.text import read_text
-from clmfit.io.units import (
+from clmfit.files.csvtext import check_last_line
+from clmfit.files.formats import as_paths
+from clmfit.files.text import read_text
+from clmfit.files.units import (
     check_frequency_unit,
     header_force,
     normalise_freq_unit,
@@ -51,6 +49,8 @@ from clmfit.io.units import (
     resolve_force,
     to_hz,
 )
+from clmfit.io.nodes import NodeTable, foundation_means
+from clmfit.io.spectra_records import spectra_from_records
 from clmfit.spectra import Spectra
 
 FORMAT_NAME = "abaqus-xy-report"
@@ -103,7 +103,18 @@ class Heading:
 
 
 def parse_heading(text: str) -> Heading | None:
-    """Parse one column heading; None when it is not a nodal-displacement heading."""
+    """Parse one column heading; None when it is not a nodal-displacement heading.
+
+    Parameters
+    ----------
+    text : str
+        A column heading of an XY report (e.g. ``U:U3 PI: PART-1-1 N: 123``).
+
+    Returns
+    -------
+    Heading or None
+        Variable, instance and node label.
+    """
     m = _HEADING.match(text.strip())
     if not m or m.group("var").strip().upper() not in _VARIABLES:
         return None
@@ -138,6 +149,11 @@ class _Table:
 
 def parse_report(path) -> tuple[dict, list[_Table]]:
     """Split an XY report into its header keys and its tables (numbers, not yet interpreted).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ABAQUS XY report (.rpt).
 
     Returns
     -------
@@ -364,7 +380,18 @@ def read_abaqus_report(
 
 
 def sniff(head: str) -> bool:
-    """Whether the first lines of a file hold an XY table heading (``X`` then ``U:U3 ...``)."""
+    """Whether the first lines of a file hold an XY table heading (``X`` then ``U:U3 ...``).
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether the file looks like an XY report.
+    """
     for line in head.splitlines():
         headings = re.split(r"\s{2,}", line.strip())
         if _is_x_heading(headings) and ":" in headings[1]:
@@ -375,7 +402,25 @@ def sniff(head: str) -> bool:
 def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_abaqus_report` of one or more reports, which need a node table (for
-    :func:`clmfit.io.load_spectra`)."""
+    :func:`clmfit.io.load_spectra`).
+
+    Parameters
+    ----------
+    paths : str, os.PathLike or sequence of them
+        The XY report(s), one per part.
+    nodes : str, os.PathLike or NodeTable
+        The node table ``node,x_m[,y_m]`` that places the report's nodes (required).
+    spacing_m, freq_unit, force_n
+        Passed on to :func:`read_abaqus_report`: the pitch [m] (inferred when None), the
+        frequency unit (``"hz"`` or ``"rad/s"``) and the force amplitude [N].
+    columns : None
+        Not used (a column map is for generic tables).
+
+    Returns
+    -------
+    Spectra
+        The spectra of the reports.
+    """
     paths = as_paths(paths)
     if nodes is None:
         raise InputError(

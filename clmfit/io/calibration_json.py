@@ -1,5 +1,7 @@
 """The calibration JSON (format ``clmfit-calibration``, version 1): save and load a
-:class:`clmfit.calibration.CalibrationResult`.
+:class:`clmfit.calibration.CalibrationResult`; :func:`load_calibration` reads the extended CLM
+model's file of the same format too (``"model": "clm-extended"``,
+:mod:`clmfit.extended.result`).
 
 Every parameter of the model named in the file is required: m_f, k_f, d_f, k_c and d_c for
 ``fit.model: "clm"`` (the default when absent), m_f, k_f and d_f for ``"lysmer"`` (whose k_c and
@@ -23,21 +25,19 @@ import numpy as np
 from clmfit.calibration import (
     CALIBRATION_FORMAT,
     CALIBRATION_VERSION,
+    EXTENDED_MODEL,
     MODEL_LABELS,
     MODEL_PARAMETERS,
     CalibrationResult,
 )
 from clmfit.checks import check_object, check_path
 from clmfit.errors import InputError
-from clmfit.io.json_params import numeric_fields, read_json_object
+from clmfit.files.json_params import numeric_fields, read_json_object
 from clmfit.model import PARAMETER_NAMES, CLMParameters
 from clmfit.provenance import recorded_provenance
 
 MODELS = tuple(MODEL_PARAMETERS)
 _MODEL_NAMES = MODEL_LABELS
-#: The model name of an extended CLM calibration (read by
-#: :func:`clmfit.extended.result.load_extended_calibration`, refused here with a pointer to it).
-EXTENDED_MODEL = "clm-extended"
 #: The impedances of each model's curves.
 MODEL_IMPEDANCES = {"clm": ("P1", "P2"), "lysmer": ("P0",)}
 
@@ -51,9 +51,9 @@ def save_calibration(result: CalibrationResult, path, curves: bool = True) -> No
     path : str or os.PathLike
     curves : bool
         Also write the ``curves`` block (frequencies, measured impedances, residuals,
-        covariance), so that :func:`load_calibration` gives a result that can plot.
+        covariance), so that :func:`read_calibration` gives a result that can plot.
     """
-    from clmfit.io.atomic import atomic_write
+    from clmfit.files.atomic import atomic_write
 
     check_object(result, "result", CalibrationResult)
     with atomic_write(check_path(path)) as fh:
@@ -61,8 +61,49 @@ def save_calibration(result: CalibrationResult, path, curves: bool = True) -> No
         fh.write("\n")
 
 
-def load_calibration(path, model: str | None = None) -> CalibrationResult:
-    """The calibration of a calibration JSON.
+def write_calibration(path, result: CalibrationResult, curves: bool = True) -> None:
+    """The registry's writer of format ``clmfit-calibration`` (:func:`save_calibration`)."""
+    save_calibration(result, path, curves=curves)
+
+
+def write_extended(path, result, curves: bool = True) -> None:
+    """The registry's writer of format ``clmfit-calibration-extended``
+    (:meth:`~clmfit.extended.result.ExtendedCalibrationResult.save`, which encodes itself).
+    """
+    result.save(path, curves=curves)
+
+
+def load_calibration(path, model: str | None = None):
+    """The calibration of a calibration JSON, of whichever model the file holds.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A calibration JSON (``clmfit calibrate``, ``clmfit calibrate --extended``).
+    model : {"clm", "lysmer"}, optional
+        The model the caller needs; a file of another model (an extended one among them) is
+        refused. None accepts every model.
+
+    Returns
+    -------
+    CalibrationResult or clmfit.extended.result.ExtendedCalibrationResult
+        As :func:`read_calibration` reads a five-parameter file (CLM, Lysmer), or as
+        :func:`clmfit.extended.result.load_extended_calibration` reads an extended CLM one
+        (``"model": "clm-extended"``).
+
+    Raises
+    ------
+    InputError
+        What either reader refuses.
+    """
+    doc = read_json_object(path, "calibration results")
+    if model is None and is_extended(doc):
+        return extended_from_doc(doc, str(path))
+    return calibration_from_doc(doc, str(path), model)
+
+
+def read_calibration(path, model: str | None = None) -> CalibrationResult:
+    """The five-parameter calibration of a calibration JSON (an extended one is refused).
 
     Parameters
     ----------
@@ -81,15 +122,59 @@ def load_calibration(path, model: str | None = None) -> CalibrationResult:
     Raises
     ------
     InputError
-        Missing file, invalid JSON, another format or version, a file of the other model,
-        missing or unknown keys, values that are not finite JSON numbers, a malformed
-        ``curves`` block.
+        Missing file, invalid JSON, another format or version, a file of the other model or
+        an extended one, missing or unknown keys, values that are not finite JSON numbers, a
+        malformed ``curves`` block.
     """
     return calibration_from_doc(read_json_object(path, "calibration results"), str(path), model)
 
 
+def read_extended(path):
+    """The extended CLM calibration of a calibration JSON (the registry's reader)."""
+    return extended_from_doc(read_json_object(path, "calibration results"), str(path))
+
+
+def extended_from_doc(doc: dict, name: str):
+    """The extended CLM calibration of a document already read (``name`` for messages)."""
+    from clmfit.extended.result import ExtendedCalibrationResult
+
+    return ExtendedCalibrationResult.from_dict(doc, name)
+
+
+def is_extended(doc: dict) -> bool:
+    """Whether a calibration document is of the extended CLM model."""
+    fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
+    return EXTENDED_MODEL in (fit.get("model"), doc.get("model"))
+
+
+def sniff(head: str) -> bool:
+    """Whether the first lines of a file look like a five-parameter calibration JSON."""
+    return (head.lstrip().startswith("{") and '"parameters"' in head
+            and f'"{EXTENDED_MODEL}"' not in head)
+
+
+def sniff_extended(head: str) -> bool:
+    """Whether the first lines of a file look like an extended CLM calibration JSON."""
+    return head.lstrip().startswith("{") and f'"model": "{EXTENDED_MODEL}"' in head
+
+
 def calibration_from_doc(doc: dict, name: str, model: str | None = None) -> CalibrationResult:
-    """:func:`load_calibration` of a document already read (``name`` for the messages)."""
+    """:func:`read_calibration` of a document already read (``name`` for the messages).
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed calibration JSON.
+    name : str
+        Its file, for the messages.
+    model : {"clm", "lysmer"}, optional
+        The model the document must be of (default either).
+
+    Returns
+    -------
+    CalibrationResult
+        The calibration.
+    """
     if model is not None and model not in MODELS:
         raise ValueError(f"model {model!r}: expected one of {', '.join(MODELS)}")
     if "version" in doc and (
@@ -106,8 +191,7 @@ def calibration_from_doc(doc: dict, name: str, model: str | None = None) -> Cali
     found = fit.get("model", "clm")
     if EXTENDED_MODEL in (found, doc.get("model")):
         raise InputError(f"{name}: an extended CLM calibration (\"model\": "
-                         f"\"{EXTENDED_MODEL}\"), not a five-parameter one; use it as "
-                         "--params with --foundation clm-extended, or read it with "
+                         f"\"{EXTENDED_MODEL}\"), not a five-parameter one; read it with "
                          "clmfit.load_extended_calibration")
     if found not in MODELS:
         raise InputError(f"{name}: fit.model {found!r}, expected one of {', '.join(MODELS)}")

@@ -20,14 +20,14 @@ import math
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
-from clmfit.io.csvtext import (
+from clmfit.files.atomic import atomic_write
+from clmfit.files.csvtext import (
     check_format,
     header_and_rows,
     metadata_float,
     number_array,
 )
-from clmfit.io.text import read_text
+from clmfit.files.text import read_text
 from clmfit.provenance import stored
 from clmfit.soil.dispersion import COLUMNS, MAX_MODES, DispersionCurves
 
@@ -36,26 +36,47 @@ FORMAT_VERSION = "1"
 
 
 def sniff(head: str) -> bool:
-    """Whether the first lines of a file are a dispersion CSV's."""
+    """Whether the first lines of a file are a dispersion CSV's (``# clmfit-dispersion``).
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it is a dispersion CSV.
+    """
     return head.lstrip().startswith(f"# {FORMAT_KEY}:")
 
 
 def write_dispersion(path, curves: DispersionCurves) -> None:
-    """Write ``curves`` as the dispersion CSV v1 (atomically; inside a batch of outputs)."""
+    """Write ``curves`` as the dispersion CSV v1 (atomically; inside a batch of outputs).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file (``-``: standard output).
+    curves : DispersionCurves
+        What to write.
+    """
     with atomic_write(path) as fh:
         fh.write(curves.csv_text())
 
 
-def write_summary(path, curves: DispersionCurves) -> None:
-    """Write the JSON summary of ``curves`` (atomically; inside a batch of outputs)."""
-    import json
-
-    with atomic_write(path) as fh:
-        fh.write(json.dumps(curves.summary(), indent=2, allow_nan=False) + "\n")
-
-
-def load_dispersion(path) -> DispersionCurves:
+def read_dispersion(path) -> DispersionCurves:
     """Read a dispersion CSV v1 back into :class:`~clmfit.soil.dispersion.DispersionCurves`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+
+    Returns
+    -------
+    DispersionCurves
+        The curves, their provenance and (a homogeneous soil) the Rayleigh speed.
 
     Raises
     ------

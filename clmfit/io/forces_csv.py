@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
-from clmfit.io.csvtext import (
+from clmfit.files.atomic import atomic_write
+from clmfit.files.csvtext import (
     check_format,
     check_last_line,
     fast_number_array,
@@ -33,7 +33,7 @@ from clmfit.io.csvtext import (
     one_line,
     table_parts,
 )
-from clmfit.io.text import read_text
+from clmfit.files.text import read_text
 from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.run.forces import SoilForces
 
@@ -43,7 +43,15 @@ _OWN_KEYS = (FORMAT_KEY, "spacing_m", "x0_m", "speed_ms", "foundation_model", "o
 
 
 def write_forces(path, forces: SoilForces) -> None:
-    """Write ``forces`` as the forces CSV v1 (atomically)."""
+    """Write ``forces`` as the forces CSV v1 (atomically).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The forces CSV to write (replaced atomically; ``-`` for standard output).
+    forces : SoilForces
+        The forces [N].
+    """
     nj = forces.F_N.shape[1]
     with atomic_write(path) as fh:
         fh.write(f"# {FORMAT_KEY}: {FORMAT_VERSION}\n"
@@ -65,6 +73,16 @@ def write_forces(path, forces: SoilForces) -> None:
 
 def read_forces(path) -> SoilForces:
     """Read a forces CSV v1 into a validated :class:`~clmfit.run.forces.SoilForces`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The forces CSV.
+
+    Returns
+    -------
+    SoilForces
+        The forces.
 
     Raises
     ------
@@ -106,3 +124,10 @@ def read_forces(path) -> SoilForces:
                         metadata.get("foundation_model", ""), metadata.get("origin", ""),
                         extra, name)
     return forces.validate(name)
+
+
+def sniff(head: str) -> bool:
+    """Whether the first lines of a file carry the ``# clmfit-forces`` key."""
+    from clmfit.files.csvtext import has_key
+
+    return has_key(head, FORMAT_KEY)

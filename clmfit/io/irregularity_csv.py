@@ -14,14 +14,19 @@ import math
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.csvtext import data_lines
-from clmfit.io.text import read_text
+from clmfit.files.csvtext import data_lines
+from clmfit.files.text import read_text
 
 COLUMNS = ("x_m", "z_m")
 
 
 def read_irregularity(path) -> tuple[np.ndarray, np.ndarray]:
     """Read a profile.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The profile CSV (``x_m,z_m``).
 
     Returns
     -------
@@ -70,3 +75,10 @@ def read_irregularity(path) -> tuple[np.ndarray, np.ndarray]:
     if bad.size:
         raise InputError(f"{name}: x_m must increase strictly (row {bad[0] + 2} of the data)")
     return x, np.array(zs)
+
+
+def sniff(head: str) -> bool:
+    """Whether the first data line of a file is the irregularity header ``x_m,z_m``."""
+    from clmfit.files.csvtext import first_columns
+
+    return tuple(first_columns(head)) == COLUMNS

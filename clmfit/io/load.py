@@ -1,6 +1,6 @@
 """One entry point for every spectra input: the format comes from the registry.
 
-:func:`clmfit.io.formats.find_format` picks it (an explicit ``format=``, the suffix, the first
+:func:`clmfit.files.formats.find_format` picks it (an explicit ``format=``, the suffix, the first
 lines): a spectra CSV v1 (``# clmfit-spectra: 1`` or a ``freq_hz`` header), an ABAQUS XY report
 (``.rpt``, or a table heading ``X`` then ``U:U3`` curves; needs a node table), or a generic table
 read with a column map.
@@ -11,24 +11,28 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from clmfit.checks import check_object
 from clmfit.errors import InputError
-from clmfit.io.formats import as_paths, find_format
+from clmfit.files.formats import as_paths, find_format
+from clmfit.files.units import normalise_freq_unit
 from clmfit.io.nodes import read_node_table
-from clmfit.io.units import normalise_freq_unit
-from clmfit.spectra import Spectra
+from clmfit.spectra import Spectra, spectra_arg  # noqa: F401 (spectra_arg re-exported)
 
 
 def detect_format(path) -> str:
     """The registry's name of one spectra input's format (``"spectra-csv"``, ``"abaqus"``,
-    ``"table"``, …)."""
+    ``"table"``, …).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or sequence of them
+        The input.
+
+    Returns
+    -------
+    str
+        The format's name.
+    """
     return find_format(path).name
-
-
-def spectra_arg(value, name: str = "spectra") -> Spectra:
-    """``value`` if it is a :class:`~clmfit.spectra.Spectra`, the spectra of the file if it is
-    a path; :class:`InputError` naming ``name`` otherwise."""
-    return check_object(value, name, Spectra, load=load_spectra)
 
 
 def load_spectra(
@@ -49,7 +53,7 @@ def load_spectra(
         The input; several files only for a format that reads several (ABAQUS reports, one
         file per part).
     format : str, optional
-        A name of :func:`clmfit.io.formats.format_names` (default: from the suffix and the
+        A name of :func:`clmfit.files.formats.format_names` (default: from the suffix and the
         content; ``"table"`` when ``columns`` is given).
     nodes : str, os.PathLike or NodeTable, optional
         The node table ``node,x_m[,y_m]`` (needed for ABAQUS reports and for tables with a
@@ -79,8 +83,8 @@ def load_spectra(
         raise InputError("no input file given")
     unit = normalise_freq_unit(freq_unit)
     if spacing_m is not None and not (math.isfinite(spacing_m) and spacing_m > 0):
-        raise InputError(f"--spacing {spacing_m:g}: expected a positive foundation pitch [m] "
-                         "(the distance between neighbouring foundations)")
+        raise InputError(f"spacing_m {spacing_m:g}: expected a positive foundation pitch [m] "
+                         "(the distance between neighbouring foundations)", field="spacing_m")
     node_table = read_node_table(nodes) if isinstance(nodes, (str, Path)) else nodes
     name = format if format is not None else ("table" if columns is not None else None)
     found = {str(p): find_format(p, name) for p in paths}

@@ -18,8 +18,8 @@ import math
 from pathlib import Path
 
 from clmfit.errors import InputError
-from clmfit.io.csvtext import data_lines, parse_number
-from clmfit.io.text import read_text
+from clmfit.files.csvtext import data_lines, parse_number
+from clmfit.files.text import read_text
 from clmfit.soil.profile import DAMPING_FIELDS, MAX_LAYERS, Layer, SoilProfile
 
 REQUIRED = ("thickness_m", "E_pa", "rho_kgm3", "nu")
@@ -107,3 +107,9 @@ def read_profile(path) -> SoilProfile:
     # Every row was checked (and warned about) above, with its line.
     return SoilProfile(tuple(layers), damping).validate(name, warn=False)
 
+
+def sniff(head: str) -> bool:
+    """Whether the first data line of a file is a soil profile's header (``thickness_m``, …)."""
+    from clmfit.files.csvtext import first_columns
+
+    return set(REQUIRED) <= set(first_columns(head))

@@ -21,12 +21,10 @@ import re
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.csvtext import check_last_line, comment_pair, parse_number
-from clmfit.io.formats import as_paths
-from clmfit.io.nodes import NodeTable, foundation_means, node_key
-from clmfit.io.spectra_records import spectra_from_records
-from clmfit.io.text import is_number, read_text
-from clmfit.io.units import (
+from clmfit.files.csvtext import check_last_line, comment_pair, parse_number
+from clmfit.files.formats import as_paths
+from clmfit.files.text import is_number, read_text
+from clmfit.files.units import (
     check_frequency_unit,
     header_force,
     normalise_freq_unit,
@@ -34,6 +32,8 @@ from clmfit.io.units import (
     resolve_force,
     to_hz,
 )
+from clmfit.io.nodes import NodeTable, foundation_means, node_key
+from clmfit.io.spectra_records import spectra_from_records
 from clmfit.spectra import Spectra
 
 FORMAT_NAME = "table"
@@ -228,8 +228,18 @@ def read_table(
 def sniff(head: str) -> bool:
     """Whether a file holds anything a column map could read: a line not blank nor ``#``.
 
-    The fallback of :func:`clmfit.io.formats.find_format`: taken only when no other format
+    The fallback of :func:`clmfit.files.formats.find_format`: taken only when no other format
     claims the file.
+
+    Parameters
+    ----------
+    head : str
+        The first :data:`clmfit.files.formats.SNIFF_LINES` lines of a file.
+
+    Returns
+    -------
+    bool
+        Whether it has a data line.
     """
     return any(line.strip() and not line.lstrip().startswith("#") for line in head.splitlines())
 
@@ -237,7 +247,23 @@ def sniff(head: str) -> bool:
 def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
          columns=None) -> Spectra:
     """:func:`read_table` of one file, which needs a column map (for
-    :func:`clmfit.io.load_spectra`)."""
+    :func:`clmfit.io.load_spectra`).
+
+    Parameters
+    ----------
+    paths : str, os.PathLike or sequence of one
+        The table.
+    columns : str or dict
+        Its column map (required; see :func:`parse_columns`).
+    nodes, spacing_m, freq_unit, force_n
+        Passed on to :func:`read_table`: the node table of a ``node`` column, the pitch [m],
+        the frequency unit and the force amplitude [N].
+
+    Returns
+    -------
+    Spectra
+        The spectra.
+    """
     paths = as_paths(paths)
     if columns is None:
         raise InputError(

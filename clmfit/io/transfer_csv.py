@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write
-from clmfit.io.csvtext import (
+from clmfit.files.atomic import atomic_write
+from clmfit.files.csvtext import (
     check_format,
     check_last_line,
     data_lines,
@@ -36,8 +36,8 @@ from clmfit.io.csvtext import (
     one_line,
     table_parts,
 )
+from clmfit.files.text import read_text
 from clmfit.io.spectra_records import PITCH_TOLERANCE
-from clmfit.io.text import read_text
 from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.soil.transfer_result import TransferFunctions
 
@@ -55,18 +55,39 @@ WRITE_ROW_BYTES = 80.0
 
 def check_transfer_rows(shape, what: str = "the transfer CSV") -> int:
     """Raise :class:`InputError` when a table of ``shape`` (frequencies, distances, offsets)
-    has more rows than :func:`read_transfer` reads; return the rows."""
+    has more rows than :func:`read_transfer` reads; return the rows.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        Frequencies, distances, offsets.
+    what : str
+        The file, for the message (default ``"the transfer CSV"``).
+
+    Returns
+    -------
+    int
+        The rows.
+    """
     nf, nd, nx = (int(v) for v in shape)
     rows = nf * nd * nx
     if rows > MAX_ROWS:
         raise InputError(f"{what} would have {rows} rows ({nf} frequencies x {nd} distances x "
                          f"{nx} offsets), more than the {MAX_ROWS} clmfit vibration reads: "
-                         "fewer frequencies or distances, or a shorter --x-max")
+                         "fewer frequencies or distances, or a shorter x_max_m")
     return rows
 
 
 def write_transfer(path, transfer: TransferFunctions) -> None:
-    """Write ``transfer`` as the transfer CSV v1 (atomically), displacements for 1 N."""
+    """Write ``transfer`` as the transfer CSV v1 (atomically), displacements for 1 N.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The transfer CSV to write (replaced atomically; ``-`` for standard output).
+    transfer : TransferFunctions
+        The transfer functions [m/N].
+    """
     meta = {k: v for k, v in transfer.metadata.items()
             if k not in (FORMAT_KEY, "force_N", "spacing_m", "rayleigh_speed_ms")}
     meta[PROVENANCE_KEY] = transfer.provenance.to_text()
@@ -89,6 +110,16 @@ def write_transfer(path, transfer: TransferFunctions) -> None:
 
 def read_transfer(path) -> TransferFunctions:
     """Read a transfer CSV v1 into :class:`~clmfit.soil.transfer.TransferFunctions`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The transfer CSV.
+
+    Returns
+    -------
+    TransferFunctions
+        The transfer functions.
 
     Raises
     ------
@@ -177,3 +208,10 @@ def _assemble(name, data, lines, force, spacing, speed, metadata) -> TransferFun
                          "force on a soil always moves it")
     return TransferFunctions(freqs, np.arange(nx) * spacing, ys, H, spacing, speed,
                              dict(metadata), name)
+
+
+def sniff(head: str) -> bool:
+    """Whether the first lines of a file carry the ``# clmfit-transfer`` key."""
+    from clmfit.files.csvtext import has_key
+
+    return has_key(head, FORMAT_KEY)

@@ -17,7 +17,7 @@ from pathlib import Path
 from clmfit import __version__
 from clmfit.checks import check_object, check_path, shown
 from clmfit.errors import InputError
-from clmfit.io.atomic import (
+from clmfit.files.atomic import (
     STDOUT,
     atomic_write,
     check_output_path,
@@ -39,6 +39,16 @@ def report_date(now: _dt.datetime | None = None) -> str:
     """The report's date line, in UTC to the minute.
 
     Honours ``SOURCE_DATE_EPOCH`` [s since 1970] when set, for reproducible builds.
+
+    Parameters
+    ----------
+    now : datetime.datetime, optional
+        The time to print (default now, or ``SOURCE_DATE_EPOCH``).
+
+    Returns
+    -------
+    str
+        ``YYYY-MM-DD HH:MM UTC``.
     """
     if now is None:
         epoch = os.environ.get("SOURCE_DATE_EPOCH")
@@ -190,6 +200,16 @@ def report_paths(prefix) -> tuple[Path, Path]:
     ``PREFIX/report.html`` and ``PREFIX/report.pdf``. Only computes the names: see
     :func:`check_writable` for the checks.
 
+    Parameters
+    ----------
+    prefix : str or os.PathLike
+        The report's ``-o`` prefix.
+
+    Returns
+    -------
+    html, pdf : pathlib.Path
+        The two files.
+
     Raises
     ------
     InputError
@@ -218,6 +238,15 @@ def check_writable(prefix, option: str = "-o", inputs=()) -> tuple[Path, Path]:
     Call it before any computation. The report's folder must exist, or be one folder to create
     in an existing, writable folder (``-o out/`` with ``out`` missing); neither file may be a
     folder or one of ``inputs``. Nothing is created.
+
+    Parameters
+    ----------
+    prefix : str or os.PathLike
+        The report's ``-o`` prefix.
+    option : str
+        The option that gave it, for the messages (default ``-o``).
+    inputs : iterable of str or os.PathLike
+        Input files the report must not overwrite.
 
     Returns
     -------
@@ -254,6 +283,13 @@ def write_report(doc: Document, prefix) -> tuple[Path, Path]:
     signals held, and renamed at the end. The paths are those of :func:`report_paths`; a folder
     prefix whose folder is missing creates that one folder (removed again if writing fails).
 
+    Parameters
+    ----------
+    doc : Document
+        The report.
+    prefix : str or os.PathLike
+        The report's ``-o`` prefix.
+
     Returns
     -------
     (Path, Path)
@@ -288,7 +324,8 @@ def write_report(doc: Document, prefix) -> tuple[Path, Path]:
 
 def _remove_new_folder(folder: Path, targets) -> None:
     """Remove the folder this report created, with its own temporary files (a batch may still
-    hold them when the signal held over the writing is raised) and nothing else."""
+    hold them when the signal held over the writing is raised) and nothing else.
+    """
     for target in targets:
         for tmp in folder.glob(f".{target.name}.*.tmp"):
             with contextlib.suppress(OSError):

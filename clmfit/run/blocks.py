@@ -33,7 +33,18 @@ class BlockLayout:
     def index(self, dofs) -> np.ndarray:
         """Positions of track degrees of freedom in a block-major vector (see
         :func:`clmfit.run.kernels._apply`):
-        dof k m + p is at p nb + k."""
+        dof k m + p is at p nb + k.
+
+        Parameters
+        ----------
+        dofs : array_like of int
+            Track degrees of freedom, numbered along the track.
+
+        Returns
+        -------
+        numpy.ndarray of int
+            Their positions, shaped like ``dofs``.
+        """
         dofs = np.asarray(dofs, dtype=np.int64)
         return (dofs % self.m) * self.nb + dofs // self.m
 
@@ -284,7 +295,22 @@ def block_factor(a: BlockTridiagonal, definite: bool = True, keep=None,
 def kept_inverse_pairs(inv: np.ndarray, keep: np.ndarray, eliminated=None) -> tuple:
     """The products with the inverted Schur complements ``inv`` (nb, m, m) on the ``keep``
     rows as :func:`_operator_pairs`, and ``eliminated`` (the condensed dofs' products), or in
-    its place, when nothing was condensed, three times that product and an empty array."""
+    its place, when nothing was condensed, three times that product and an empty array.
+
+    Parameters
+    ----------
+    inv : numpy.ndarray, shape (nb, m, m)
+        The inverted Schur complements, one per block.
+    keep : numpy.ndarray of int
+        The rows (and columns) of each block kept.
+    eliminated : tuple, optional
+        The products of the condensed dofs, as :func:`sparse_pairs` gives them.
+
+    Returns
+    -------
+    dense, eliminated : tuple
+        The products with ``inv``, and ``eliminated`` or its stand-in.
+    """
     i, j = (v.ravel() for v in np.meshgrid(keep, keep, indexing="ij"))
     dense = _operator_pairs(j, i, np.zeros(len(i)), inv[:, i, j].T)
     return dense, (dense, dense, dense, np.zeros(0)) if eliminated is None else eliminated
@@ -304,7 +330,8 @@ def _close(a: np.ndarray, b: np.ndarray) -> bool:
 
 def _inverse(s: np.ndarray, definite: bool) -> np.ndarray:
     """S⁻¹ of a symmetric Schur complement: by its Cholesky factor (which raises when S is not
-    definite), or for an indefinite S by LU, symmetrised."""
+    definite), or for an indefinite S by LU, symmetrised.
+    """
     if definite:
         li = np.linalg.inv(np.linalg.cholesky(s))
         return li.T @ li
@@ -338,7 +365,20 @@ def _padded(rows: np.ndarray, rest: np.ndarray) -> np.ndarray:
 
 
 def is_symmetric(a, rtol: float = 1e-13) -> bool:
-    """Whether a sparse matrix equals its transpose to ``rtol`` of its largest entry."""
+    """Whether a sparse matrix equals its transpose to ``rtol`` of its largest entry.
+
+    Parameters
+    ----------
+    a : scipy.sparse matrix or array_like
+        A square matrix.
+    rtol : float
+        Tolerance relative to the largest |entry| (default 1e-13).
+
+    Returns
+    -------
+    bool
+        True also for a matrix with no stored entries.
+    """
     a = sp.csr_matrix(a)
     if not a.nnz:
         return True
@@ -348,7 +388,24 @@ def is_symmetric(a, rtol: float = 1e-13) -> bool:
 def sparse_pairs(mat, m: int, nb: int, band: int = 1) -> tuple:
     """Any block-banded sparse matrix (``m`` dofs per block, blocks coupled up to ``band``
     blocks apart, not necessarily symmetric) as the product :func:`_operator_pairs`
-    describes: out[i, k] += c(k) v[j, k + shift]."""
+    describes: out[i, k] += c(k) v[j, k + shift].
+
+    Parameters
+    ----------
+    mat : scipy.sparse matrix
+        Square, block banded.
+    m : int
+        Degrees of freedom per block.
+    nb : int
+        Number of blocks.
+    band : int
+        Blocks apart up to which blocks couple (default 1).
+
+    Returns
+    -------
+    tuple
+        The pairs of :func:`_operator_pairs`.
+    """
     a = sp.coo_matrix(mat)
     a.sum_duplicates()
     kr, kc = a.row // m, a.col // m

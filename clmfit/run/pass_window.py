@@ -60,14 +60,40 @@ class PassLayout:
 
 def ballast_forces(fe, u: np.ndarray) -> np.ndarray:
     """Static force of the ballast on each foundation mass (winkler: on the ground) [N],
-    positive down, from the track's displacements ``u`` [m] (shape (..., n_dof))."""
+    positive down, from the track's displacements ``u`` [m] (shape (..., n_dof)).
+
+    Parameters
+    ----------
+    fe : FETrack
+        The assembled finite track.
+    u : numpy.ndarray, shape (..., n_dof)
+        Displacements of the track (positive down) [m].
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., n_sleepers)
+        The forces [N].
+    """
     return fe.track.k_b * fe.ballast_compression(u)
 
 
 def decay_distance(fe, force: float = 1.0) -> float | None:
     """Distance [m] from a static point force on the middle sleeper beyond which every
     sleeper's ballast force is below :data:`DECAY` of the peak; None when it has not fallen
-    so far before the track's ends."""
+    so far before the track's ends.
+
+    Parameters
+    ----------
+    fe : FETrack
+        The assembled finite track.
+    force : float
+        The static force [N] (default 1; the distance does not depend on it).
+
+    Returns
+    -------
+    float or None
+        The distance [m].
+    """
     mid = fe.n_sleepers // 2
     x = fe.x_sleepers
     F = np.abs(ballast_forces(fe, fe.static_responses([x[mid]], force)[0]))
@@ -80,6 +106,22 @@ def decay_distance(fe, force: float = 1.0) -> float | None:
 def static_margin(track, cases, elements_per_bay: int, max_sleepers: int) -> float:
     """The margin m [m]: the largest :func:`decay_distance` over the cases' foundations, on
     probe tracks of :data:`PROBE_SLEEPERS` sleepers, doubled until the force decays.
+
+    Parameters
+    ----------
+    track : TrackParameters
+        The track.
+    cases : sequence of RunCase
+        The foundations of the runs.
+    elements_per_bay : int
+        Rail elements per bay.
+    max_sleepers : int
+        Longest probe track tried.
+
+    Returns
+    -------
+    float
+        m [m].
 
     Raises
     ------
@@ -125,6 +167,11 @@ def pass_layout(spacing: float, clearance_m: float, span_m: float, margin_m: flo
     n_sleepers : int, optional
         The track as given; by default the fewest that fit.
 
+    Returns
+    -------
+    PassLayout
+        Sleepers, start and end of the run [m], the window, the margin and the sleepers needed.
+
     Raises
     ------
     InputError
@@ -148,9 +195,10 @@ def pass_layout(spacing: float, clearance_m: float, span_m: float, margin_m: flo
         if n < needed:
             what = ("the pass and its recorded window" if window else "a pass of the whole train")
             raise InputError(
-                f"--sleepers {n}: the track ({(n - 1) * spacing:g} m) is too short for {what} "
+                f"n_sleepers {n}: the track ({(n - 1) * spacing:g} m) is too short for {what} "
                 f"({clearance_m:g} m clearance, {span_m:g} m lead to last axle"
                 + (f", {margin_m:.3g} m static decay each side of a {window_m:g} m window"
-                   if window else "") + f"); expected at least {needed} sleepers")
+                   if window else "") + f"); expected at least {needed} sleepers",
+                field="n_sleepers")
     x_end = (n - 1) * spacing - clearance_m
     return PassLayout(n, float(x_start), float(x_end), window, float(margin_m), needed)

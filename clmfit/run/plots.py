@@ -1,7 +1,7 @@
 """Figures of vehicle runs: time histories, the paper's Figure 11 and the Figure 12 animation.
 
-Plotting only: every function takes :class:`clmfit.run.integrate.SimulationResult` objects and
-a file name, and imports matplotlib (Agg backend) when called.
+Plotting only: every function takes :class:`clmfit.run.integrate.SimulationResult` objects (the
+animation a file name too), and imports matplotlib (Agg backend) when called.
 """
 
 from __future__ import annotations
@@ -19,13 +19,6 @@ def _figure(width_in: float, height_in: float):
     return new_figure(width_in, height_in, layout="constrained")
 
 
-def _save(fig, path) -> None:
-    """Save ``fig`` atomically, in the format of the suffix (.png, .pdf or .svg)."""
-    from clmfit.plotting import save_figure
-
-    save_figure(fig, path)
-
-
 def _passage_window(result, half_width: float = 4.0) -> tuple[float, float]:
     """Times at which the wheel is ``half_width`` [m] before and after the reference sleeper."""
     t = np.interp([result.x_ref - half_width, result.x_ref + half_width], result.x_wheel,
@@ -33,15 +26,15 @@ def _passage_window(result, half_width: float = 4.0) -> tuple[float, float]:
     return float(t[0]), float(t[1])
 
 
-def plot_run(result, path) -> None:
-    """Save :func:`run_figure` of ``result`` to ``path`` (.png, .pdf or .svg)."""
-    _save(run_figure(result), path)
-
-
 def run_figure(result):
     """Rail, sleeper and foundation deflection at the reference sleeper, and the contact force.
 
     Deflections are positive down (on an ordinary axis: larger values lower in the track).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
 
     Returns
     -------
@@ -67,11 +60,6 @@ def run_figure(result):
     ax2.set_ylabel("contact force [kN]")
     ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
-
-
-def plot_comparison(cases, path) -> None:
-    """Save :func:`comparison_figure` of ``cases`` to ``path`` (.png, .pdf or .svg)."""
-    _save(comparison_figure(cases), path)
 
 
 def comparison_figure(cases):
@@ -150,7 +138,7 @@ def animate_run(result, path, rail_scale: float = 500.0, foundation_scale: float
 
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from clmfit.io.atomic import atomic_write
+    from clmfit.files.atomic import atomic_write
 
     if len(result.frames_t) == 0:
         raise ValueError("the run kept no snapshots (n_frames = 0)")

@@ -74,7 +74,18 @@ class RunCase:
 
 
 def extended_note(model: ExtendedCLM) -> str:
-    """What an extended chain is, for the printout and the JSON: its size and dofs."""
+    """What an extended chain is, for the printout and the JSON: its size and dofs.
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain.
+
+    Returns
+    -------
+    str
+        K, order and internal dofs per sleeper.
+    """
     from clmfit.run.fe_extended import internal_names
 
     n = len(internal_names(model))
@@ -108,21 +119,26 @@ def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float
         The extended chain (``clmfit calibrate --extended``), needed for ``clm-extended``.
     extended_origin : str
         Where it comes from.
+
+    Returns
+    -------
+    list of RunCase
+        One per foundation and soil.
     """
     from clmfit.track.soil_scaling import factor_for_ratio, scale_soil
 
     cases = []
     if "clm-extended" in foundations:
         if extended is None:
-            raise InputError("foundation clm-extended: needs an extended calibration (--params "
-                             "of clmfit calibrate --extended)")
+            raise InputError("foundation clm-extended: needs an extended calibration "
+                             "(extended, from fit_clm_extended)", field="extended")
         if list(ratios):
-            raise InputError("--soil-ratio: the extended CLM is not scaled to other soils; "
-                             "calibrate it on that soil (clmfit calibrate --extended)")
+            raise InputError("soil_ratios: the extended CLM is not scaled to other soils; "
+                             "calibrate it on that soil (fit_clm_extended)", field="soil_ratios")
     for ratio in (list(ratios) or [None]):
         ref = base if base is not None else lysmer
         if ratio is not None and ref is None:
-            raise InputError("--soil-ratio: needs a foundation set to scale")
+            raise InputError("soil_ratios: needs a foundation set to scale", field="soil_ratios")
         s = 1.0 if ratio is None else factor_for_ratio(ref, k_b, ratio)
         for f in foundations:
             which, origin = None, base_origin
@@ -132,7 +148,7 @@ def comparison_cases(base: CLMParameters | None, foundations, ratios, k_b: float
                 soil, note, origin = extended, extended_note(extended), extended_origin
             elif f == "clm":
                 if base is None:
-                    raise InputError("foundation clm: needs a CLM set (--params)")
+                    raise InputError("foundation clm: needs a CLM set (params)", field="params")
                 soil = scale_soil(base, s)
                 note = f"CLM set ({base_origin or 'as given'}): {soil.one_line()}"
             elif lysmer is not None:
@@ -161,7 +177,15 @@ def _where(case: RunCase) -> str:
 
 def check_extended_tracks(cases, n_sleepers: int) -> None:
     """Refuse an extended chain that is not passive on the finite track of ``n_sleepers``
-    with free ends (:mod:`clmfit.extended.finite`): a run on it could grow without bound."""
+    with free ends (:mod:`clmfit.extended.finite`): a run on it could grow without bound.
+
+    Parameters
+    ----------
+    cases : sequence of RunCase
+        The cases (only the ``clm-extended`` ones are checked).
+    n_sleepers : int
+        Sleepers of the finite track.
+    """
     from clmfit.extended.finite import check_finite_passive
     from clmfit.extended.fit_core import CHECK_BAND_RAD_S
 
@@ -171,7 +195,13 @@ def check_extended_tracks(cases, n_sleepers: int) -> None:
 
 
 def check_extended_case(case: RunCase) -> None:
-    """Refuse an extended chain that is not passive or has no static stiffness to ground."""
+    """Refuse an extended chain that is not passive or has no static stiffness to ground.
+
+    Parameters
+    ----------
+    case : RunCase
+        A ``clm-extended`` case; its ``soil`` is the chain.
+    """
     from clmfit.extended.fit_core import check_passive
 
     where = _where(case)

@@ -1,5 +1,6 @@
 """The result of a vehicle run (:func:`clmfit.run.integrate.integrate`): its time histories,
-snapshots and summary."""
+snapshots and summary.
+"""
 
 from __future__ import annotations
 
@@ -150,7 +151,8 @@ class SimulationResult:
     @property
     def max_wheel_deflection(self) -> float:
         """Largest rail deflection under the wheel once the start transient is over (wheel
-        past x_settled) [m]."""
+        past x_settled) [m].
+        """
         return float(self.rail_wheel[self.x_wheel >= self.x_settled].max())
 
     @property
@@ -166,7 +168,13 @@ class SimulationResult:
         return max(self.max_wheel_deflection, self.max_rail_deflection) / self.static_deflection
 
     def summary(self) -> dict:
-        """The figures a report or a JSON file needs (SI; deflections positive down)."""
+        """The figures a report or a JSON file needs (SI; deflections positive down).
+
+        Returns
+        -------
+        dict
+            The maxima, static values and settings.
+        """
         return {
             "foundation": self.foundation,
             "speed_m_s": self.speed,

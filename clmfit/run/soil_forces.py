@@ -44,7 +44,18 @@ FORCE_NOTE = ("twice the one-rail ballast force on the foundation mass (winkler:
 def decimation_filter(q: int) -> np.ndarray:
     """Linear-phase FIR low-pass for decimating by ``q``: Kaiser window, passband to
     :data:`PASS_SHARE` of the output Nyquist frequency, stopband from it with :data:`STOP_DB`
-    attenuation; unit gain at 0 Hz (the static force passes exactly)."""
+    attenuation; unit gain at 0 Hz (the static force passes exactly).
+
+    Parameters
+    ----------
+    q : int
+        Decimation factor, ≥ 2.
+
+    Returns
+    -------
+    numpy.ndarray
+        The taps, an odd number.
+    """
     from scipy import signal
 
     width = (1.0 - PASS_SHARE) / q  # transition band, in units of the input Nyquist frequency
@@ -57,7 +68,20 @@ def decimation_filter(q: int) -> np.ndarray:
 def decimate(x, q: int) -> np.ndarray:
     """Every ``q``-th sample of ``x`` (along axis 0) after the anti-aliasing low-pass of
     :func:`decimation_filter`, zero phase (:func:`scipy.signal.resample_poly`); output sample k
-    is at input sample k·q."""
+    is at input sample k·q.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples along axis 0.
+    q : int
+        Decimation factor, ≥ 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        The decimated samples.
+    """
     from scipy import signal
 
     x = np.asarray(x, dtype=float)
@@ -69,6 +93,18 @@ def decimate(x, q: int) -> np.ndarray:
 def output_steps(dt: float, output_dt: float) -> int:
     """The whole number q of run steps ``dt`` [s] in one output step ``output_dt`` [s].
 
+    Parameters
+    ----------
+    dt : float
+        Time step of the run [s].
+    output_dt : float
+        Output step [s].
+
+    Returns
+    -------
+    int
+        q ≥ 1.
+
     Raises
     ------
     InputError
@@ -76,14 +112,29 @@ def output_steps(dt: float, output_dt: float) -> int:
     """
     q = round(output_dt / dt)
     if q < 1 or abs(q * dt - output_dt) > 1e-9 * output_dt:
-        raise InputError(f"--forces-dt {output_dt:g} s: expected a whole multiple of the run's "
+        raise InputError(f"forces_dt {output_dt:g} s: expected a whole multiple of the run's "
                          f"time step {dt:g} s", field="forces_dt")
     return q
 
 
 def edge_taper(n: int, spacing: float, taper_m: float) -> np.ndarray:
     """Weights of ``n`` foundations at ``spacing`` [m]: a Hann ramp from 0 at each end of the
-    window to 1 at ``taper_m`` [m] from it (all ones for ``taper_m`` = 0)."""
+    window to 1 at ``taper_m`` [m] from it (all ones for ``taper_m`` = 0).
+
+    Parameters
+    ----------
+    n : int
+        Foundations in the window.
+    spacing : float
+        Their pitch [m].
+    taper_m : float
+        Length of each ramp [m].
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        The weights [-].
+    """
     x = spacing * np.arange(n)
     if taper_m <= 0:
         return np.ones(n)

@@ -67,7 +67,22 @@ class LocalModes:
 
 
 def local_modes(fe: FETrack, vehicle: VehicleParameters, c_h: float) -> LocalModes:
-    """Estimate the highest local modes of the coupled system (see :class:`LocalModes`)."""
+    """Estimate the highest local modes of the coupled system (see :class:`LocalModes`).
+
+    Parameters
+    ----------
+    fe : FETrack
+        The assembled finite track.
+    vehicle : VehicleParameters
+        The (lead) axle's vehicle.
+    c_h : float
+        Hertz constant [N/m^1.5].
+
+    Returns
+    -------
+    LocalModes
+        The modes.
+    """
     t = fe.track
     k_h = linearised_stiffness(c_h, vehicle.static_wheel_load)
     m_rail = t.mass_per_length * t.spacing
@@ -100,7 +115,20 @@ def extended_cell_hz(model, k_b: float) -> float:
     """Highest local mode of an extended chain's cell [Hz]: the foundation mass m_f on the
     ballast k_b [N/m] and the stiffest Floquet mode of the chain well beyond its poles
     (max over θ of Re P(θ, ω) + m_f ω², at ω = :data:`BEYOND_POLES` × the fastest |a|, or
-    1 kHz without poles), and the fastest pole |a|/2π itself (the internal dofs' own rate)."""
+    1 kHz without poles), and the fastest pole |a|/2π itself (the internal dofs' own rate).
+
+    Parameters
+    ----------
+    model : ExtendedCLM
+        The chain.
+    k_b : float
+        Ballast stiffness [N/m].
+
+    Returns
+    -------
+    float
+        The frequency [Hz].
+    """
     return _extended_cell(model, k_b)[0]
 
 
@@ -143,9 +171,21 @@ def _round_down(x: float) -> float:
 def choose_time_step(modes: LocalModes, fmax_hz: float = FMAX_HZ) -> float:
     """Time step [s]: ``STEPS_PER_PERIOD`` steps per period at ``fmax_hz`` [Hz], and at least
     ``MIN_STEPS_HIGHEST_MODE`` per period of the highest local mode, rounded down to 1, 2, 5·10^k.
+
+    Parameters
+    ----------
+    modes : LocalModes
+        The system's highest local modes.
+    fmax_hz : float
+        Highest frequency to resolve [Hz] (default :data:`FMAX_HZ`).
+
+    Returns
+    -------
+    float
+        The time step [s].
     """
     if not (fmax_hz > 0 and math.isfinite(fmax_hz)):
-        raise InputError(f"--dt-fmax {fmax_hz!r}: expected a positive frequency in Hz",
+        raise InputError(f"dt_fmax_hz {fmax_hz!r}: expected a positive frequency in Hz",
                          field="dt_fmax_hz")
     dt = min(1.0 / (STEPS_PER_PERIOD * fmax_hz),
              1.0 / (MIN_STEPS_HIGHEST_MODE * modes.highest_hz))
@@ -154,14 +194,28 @@ def choose_time_step(modes: LocalModes, fmax_hz: float = FMAX_HZ) -> float:
 
 def check_time_step(dt: float, modes: LocalModes) -> None:
     """Raise :class:`InputError` when dt resolves the highest local mode by fewer than
-    ``MIN_STEPS_HIGHEST_MODE`` steps per period, suggesting a time step that does."""
+    ``MIN_STEPS_HIGHEST_MODE`` steps per period, suggesting a time step that does.
+
+    Parameters
+    ----------
+    dt : float
+        The time step asked for [s].
+    modes : LocalModes
+        The system's highest local modes.
+    """
     if not (dt > 0 and math.isfinite(dt)):
-        raise InputError(f"--dt {dt!r}: expected a positive time step in s", field="dt")
+        raise InputError(f"dt {dt!r}: expected a positive time step in s", field="dt")
     limit = 1.0 / (MIN_STEPS_HIGHEST_MODE * modes.highest_hz)
     if dt > limit * (1 + 1e-9):
         raise InputError(
-            f"--dt {dt:g} s is too large for the track's highest mode ({modes.highest_name}, "
+            f"dt {dt:g} s is too large for the track's highest mode ({modes.highest_name}, "
             f"{modes.highest_hz:.0f} Hz, needs {MIN_STEPS_HIGHEST_MODE} steps per period); "
-            f"use --dt {_round_down(limit):g} or smaller", field="dt"
+            f"use dt {_round_down(limit):g} or smaller", field="dt"
         )
 
+
+def in_parameters(how: str) -> str:
+    """A time step's origin as a run records it (``from --dt-fmax 500 Hz``, ``given by --dt``),
+    naming the parameters instead of the options, for a library message.
+    """
+    return how.replace("--dt-fmax", "dt_fmax_hz").replace("--dt", "dt")

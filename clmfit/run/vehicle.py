@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.json_params import check_physical, numeric_fields, read_json_object
+from clmfit.files.json_params import check_physical, numeric_fields, read_json_object
 
 #: Standard gravity [m/s^2].
 GRAVITY = 9.81
@@ -104,12 +104,28 @@ class VehicleParameters:
 
         Construction calls it (``source`` the class's name); every field must be a finite
         number, positive but for the dampings (>= 0).
+
+        Parameters
+        ----------
+        source : str
+            What the message calls the vehicle (a file name, default ``"vehicle"``).
+
+        Returns
+        -------
+        VehicleParameters
+            ``self``.
         """
         check_physical(self, source, may_be_zero=MAY_BE_ZERO)
         return self
 
     def as_dict(self) -> dict:
-        """The parameters as a plain dict (SI)."""
+        """The parameters as a plain dict (SI).
+
+        Returns
+        -------
+        dict
+            The fields.
+        """
         return asdict(self)
 
     @property
@@ -134,14 +150,15 @@ class VehicleParameters:
 
         return m, chain(self.d_1, self.d_2), chain(self.k_1, self.k_2)
 
-    def gravity_forces(self) -> np.ndarray:
-        """Weights of (car body, bogie frame, wheelset) on one rail [N], positive down."""
-        return RAIL_SHARE * GRAVITY * np.array([self.m_c, self.m_b, self.m_w])
-
     def static_offsets(self) -> np.ndarray:
         """Static (z_c, z_b, z_w) relative to the wheelset, z_w = 0 [m], positive down.
 
         The secondary suspension carries the car body, the primary carries body and frame.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,)
+            The offsets [m].
         """
         dz_cb = GRAVITY * self.m_c / self.k_2
         dz_bw = GRAVITY * (self.m_c + self.m_b) / self.k_1
@@ -156,6 +173,11 @@ def load_vehicle(path=None) -> VehicleParameters:
     path : str or os.PathLike, optional
         JSON object with every key of :data:`REQUIRED_KEYS` (per axle, SI) and optionally
         ``wheel_radius`` and ``rail_radius`` [m].
+
+    Returns
+    -------
+    VehicleParameters
+        The vehicle.
 
     Raises
     ------

@@ -4,13 +4,16 @@
 receptances X_j(ω) of a row of surface foundations, ready for :func:`clmfit.fit.fit_clm`.
 """
 
+from clmfit.soil.foundations import FoundationRow
 from clmfit.soil.geometry import FoundationGeometry
 from clmfit.soil.profile import Layer, SoilProfile
-from clmfit.soil.solver import DEFAULT_FREQ_HZ, QuadratureSettings, foundation_spectra
+from clmfit.soil.solver import DEFAULT_FREQ_HZ, foundation_spectra
+from clmfit.soil.wavenumber import QuadratureSettings
 
 __all__ = [
     "DEFAULT_FREQ_HZ",
     "FoundationGeometry",
+    "FoundationRow",
     "Layer",
     "QuadratureSettings",
     "SoilProfile",
@@ -20,10 +23,14 @@ __all__ = [
 
 
 def __getattr__(name):
-    # The layers.csv reader lives with the other readers in clmfit.io, which imports this
-    # package: re-export it lazily to keep the import order free.
+    # The layers.csv reader lives with the other formats in clmfit.io, which imports this
+    # package: the registry names it, so that this package imports no format.
     if name == "read_profile":
-        from clmfit.io.profile_csv import read_profile
+        from clmfit.files.formats import get_format
 
-        return read_profile
+        return get_format("soil-profile").reader_function
+    if name == "Foundations":  # the old name of FoundationRow, for one release
+        from clmfit.soil import foundations
+
+        return foundations.__getattr__(name)
     raise AttributeError(f"module 'clmfit.soil' has no attribute {name!r}")

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,10 +22,13 @@ from clmfit.soil.geometry import (
     table_range,
 )
 from clmfit.soil.profile import SoilProfile
-
-if TYPE_CHECKING:
-    from clmfit.soil.solver import QuadratureSettings
-
+from clmfit.soil.wavenumber import (
+    DEFAULT_SETTINGS,
+    QuadratureSettings,
+    _k_end,
+    _seeds,
+    _wavenumbers,
+)
 
 #: A solve estimated to take longer than this is refused [s] (the default run takes ~0.3 s).
 MAX_SECONDS = 300.0
@@ -79,7 +81,13 @@ class CostEstimate:
     table_seconds: float = 0.0
 
     def describe(self) -> str:
-        """One phrase: time, memory and why, e.g. ``~2.3 s, ~0.1 GiB (k up to 32 1/m …)``."""
+        """One phrase: time, memory and why, e.g. ``~2.3 s, ~0.1 GiB (k up to 32 1/m …)``.
+
+        Returns
+        -------
+        str
+            The phrase.
+        """
         return (f"{_duration(self.seconds)}, ~{self.memory_bytes / 2**30:.2g} GiB "
                 f"({self.nodes:.3g} quadrature nodes, a table of {self.table_rows:.3g} rows; "
                 f"wavenumbers up to {self.k_max:.3g} 1/m, set by {self.driver})")
@@ -124,9 +132,6 @@ def estimate_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_hz,
     -------
     CostEstimate
     """
-    # The quadrature's own rules (the solver imports this module: imported here).
-    from clmfit.soil.solver import DEFAULT_SETTINGS, _k_end, _seeds, _wavenumbers
-
     settings = DEFAULT_SETTINGS if settings is None else settings
     omega = 2 * np.pi * np.atleast_1d(np.asarray(freq_hz, dtype=float))
     with np.errstate(over="ignore", invalid="ignore"):
@@ -188,6 +193,11 @@ def cost_terms(nodes, rows, phi_mean, phi_max, receivers, layers) -> dict:
         n + 1.
     layers : int
         Layers over the half-space.
+
+    Returns
+    -------
+    dict of str to float
+        Each term's time [s].
     """
     rows = rows + TABLE_MARGIN
     units = rows * phi_mean
@@ -217,6 +227,11 @@ def check_cost(cost: CostEstimate, max_seconds: float = MAX_SECONDS,
         Longest accepted estimated run time [s].
     max_memory_bytes : float
         Largest accepted estimated memory [bytes].
+
+    Returns
+    -------
+    CostEstimate
+        ``cost``.
     """
     if not (cost.seconds <= max_seconds and cost.memory_bytes <= max_memory_bytes):
         raise InputError(
@@ -253,6 +268,11 @@ def estimate_footprint_cost(profile: SoilProfile, geometry: FoundationGeometry, 
     ----------
     profile, geometry, freq_hz, settings
         As :func:`estimate_cost`.
+
+    Returns
+    -------
+    CostEstimate
+        Time [s], memory [bytes] and the quadrature's size (all zero for the flexible mean model).
     """
     from dataclasses import replace
 
@@ -260,7 +280,6 @@ def estimate_footprint_cost(profile: SoilProfile, geometry: FoundationGeometry, 
     from clmfit.soil.kernel import materials
     from clmfit.soil.radial import POINTS_PER_WAVELENGTH, RADIAL_MARGIN
     from clmfit.soil.rigid import RADIAL_PANEL_PERIODS
-    from clmfit.soil.solver import DEFAULT_SETTINGS
     from clmfit.soil.sub_patches import mesh_shape
 
     settings = DEFAULT_SETTINGS if settings is None else settings
@@ -308,6 +327,11 @@ def estimate_soil_cost(profile: SoilProfile, geometry: FoundationGeometry, freq_
     ----------
     profile, geometry, freq_hz, settings
         As :func:`estimate_cost`.
+
+    Returns
+    -------
+    CostEstimate
+        Time [s], memory [bytes] and what drives them.
     """
     base = estimate_cost(profile, geometry, freq_hz, settings)
     extra = estimate_footprint_cost(profile, geometry, freq_hz, settings)

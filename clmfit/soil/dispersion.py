@@ -13,18 +13,15 @@ docs/dispersion.md.
 
 from __future__ import annotations
 
-import contextlib
 import json
-import os
-import tempfile
 import warnings
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 
-from clmfit.checks import check_frequencies, check_integer, check_object
+from clmfit.checks import check_frequencies, check_integer, check_object, check_path
 from clmfit.errors import ClmfitWarning, InputError
+from clmfit.files.atomic import atomic_write
 from clmfit.plotting import figure_and_axes
 from clmfit.provenance import Provenance, stored
 from clmfit.soil.mode_roots import find_roots
@@ -223,7 +220,8 @@ class DispersionCurves:
     def csv_text(self) -> str:
         """The dispersion CSV v1: ``# clmfit-dispersion: 1``, ``# provenance: {…}``, then one
         row per frequency and mode (mode 0 the fundamental; ``nan`` where it does not exist),
-        every number written exactly (17 significant digits)."""
+        every number written exactly (17 significant digits).
+        """
         head = [FORMAT_LINE, f"# provenance: {self.provenance.to_text()}",
                 f"# modes: {self.modes}"]
         if self.rayleigh_speed_m_s is not None:
@@ -235,33 +233,45 @@ class DispersionCurves:
         return "\n".join(head + rows) + "\n"
 
     def save(self, path) -> None:
-        """Write the dispersion CSV v1 (:meth:`csv_text`) to ``path``."""
-        _write(path, self.csv_text())
+        """Write the dispersion CSV v1 (:meth:`csv_text`; format ``clmfit-dispersion``).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically; ``-``: standard output).
+        """
+        from clmfit.files.formats import get_format
+
+        get_format("clmfit-dispersion").write(path, self)
 
     def save_summary(self, path) -> None:
-        """Write the JSON summary (:meth:`summary`) to ``path``."""
-        _write(path, json.dumps(self.summary(), indent=2, allow_nan=False) + "\n")
+        """Write the JSON summary (:meth:`summary`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON file to write (replaced atomically; ``-``: standard output).
+        """
+        with atomic_write(path) as fh:
+            fh.write(json.dumps(self.summary(), indent=2, allow_nan=False) + "\n")
 
 
-def _write(path, text: str) -> None:
-    """``text`` into ``path`` through a temporary file beside it (never half a file).
+def load_dispersion(path) -> DispersionCurves:
+    """Read a dispersion CSV v1 (format ``clmfit-dispersion``, :mod:`clmfit.io.dispersion_csv`).
 
-    The command line writes through :mod:`clmfit.io.dispersion_csv` instead, inside its batch
-    of outputs.
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV that :meth:`DispersionCurves.save` (or ``clmfit dispersion -o``) wrote.
+
+    Returns
+    -------
+    DispersionCurves
+        The same curves, to the last bit.
     """
-    path = Path(os.fspath(path))
-    folder = path.parent if str(path.parent) else Path(".")
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except OSError as exc:
-        if tmp is not None:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-        raise InputError(f"{path}: cannot write ({exc.strerror or exc})") from None
+    from clmfit.files.formats import get_format
+
+    return get_format("clmfit-dispersion").read(check_path(path))
 
 
 def _soil(prov: Provenance) -> str:

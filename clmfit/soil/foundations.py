@@ -1,6 +1,6 @@
 """The foundations as built: the row's geometry plus the foundation model, receiver and rails.
 
-:class:`Foundations` extends :class:`clmfit.soil.geometry.FoundationGeometry` (whose four
+:class:`FoundationRow` extends :class:`clmfit.soil.geometry.FoundationGeometry` (whose four
 dimensions the surrogate's settings and the geometric tables key on) with what changes the
 meaning of X_j: a flexible or rigid foundation, the mean or centre receiver, the footprint's
 name and the rails it carries (:mod:`clmfit.soil.footprint`).
@@ -8,18 +8,19 @@ name and the rails it carries (:mod:`clmfit.soil.footprint`).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 from clmfit.errors import InputError
 from clmfit.soil.geometry import FoundationGeometry
 
-#: The foundation models and receivers (see :class:`Foundations`).
+#: The foundation models and receivers (see :class:`FoundationRow`).
 FOUNDATIONS = ("flexible", "rigid")
 RECEIVERS = ("mean", "centre")
 
 
 @dataclass(frozen=True)
-class Foundations(FoundationGeometry):
+class FoundationRow(FoundationGeometry):
     """The row of foundations and how each bears on the soil.
 
     Parameters
@@ -51,7 +52,7 @@ class Foundations(FoundationGeometry):
     rails: int = 1
     welded: bool = False
 
-    def validate(self, source: str = "geometry", names: dict | None = None) -> Foundations:
+    def validate(self, source: str = "geometry", names: dict | None = None) -> FoundationRow:
         """Raise :class:`InputError` for impossible geometry or an unknown model; return self.
 
         Parameters
@@ -60,6 +61,11 @@ class Foundations(FoundationGeometry):
             Where the geometry comes from, put before each message (none when empty).
         names : dict, optional
             How the user wrote each field (``{"foundation": "--foundation"}``).
+
+        Returns
+        -------
+        FoundationRow
+            ``self``.
         """
         super().validate(source, names)
         names = names or {}
@@ -78,7 +84,13 @@ class Foundations(FoundationGeometry):
         return self
 
     def metadata(self) -> dict:
-        """The geometry and the foundation model as header strings of the spectra CSV."""
+        """The geometry and the foundation model as header strings of the spectra CSV.
+
+        Returns
+        -------
+        dict of str to str
+            The header keys and values.
+        """
         meta = super().metadata()
         meta.update(load=self.load_description(), foundation=self.foundation,
                     footprint=self.footprint, receiver=self.receiver, rails=str(int(self.rails)),
@@ -86,7 +98,13 @@ class Foundations(FoundationGeometry):
         return meta
 
     def load_description(self) -> str:
-        """What X_j is, in words (the header's ``load``)."""
+        """What X_j is, in words (the header's ``load``).
+
+        Returns
+        -------
+        str
+            The description.
+        """
         per = "" if self.rails == 1 else (f"; per newton on one of the {self.rails} rails, each "
                                           "carrying the same force")
         if self.foundation == "rigid" and self.welded:
@@ -102,11 +120,47 @@ class Foundations(FoundationGeometry):
 
 def model_of(geometry) -> tuple[str, str, int]:
     """(foundation, receiver, rails) of any geometry (a plain FoundationGeometry is today's:
-    flexible, mean, one rail)."""
+    flexible, mean, one rail).
+
+    Parameters
+    ----------
+    geometry : object
+        A foundation geometry (:class:`FoundationGeometry` or a rigid/welded one).
+
+    Returns
+    -------
+    foundation, receiver : str
+        ``"flexible"`` or ``"rigid"``; ``"mean"`` or the receiver point.
+    rails : int
+        Rails loading each foundation (1 or 2).
+    """
     return (getattr(geometry, "foundation", "flexible"), getattr(geometry, "receiver", "mean"),
             int(getattr(geometry, "rails", 1)))
 
 
 def is_welded(geometry) -> bool:
-    """Whether the row's rigid foundations all interact (:mod:`clmfit.soil.welded`)."""
+    """Whether the row's rigid foundations all interact (:mod:`clmfit.soil.welded`).
+
+    Parameters
+    ----------
+    geometry : object
+        A foundation geometry; one without a ``welded`` attribute is not welded.
+
+    Returns
+    -------
+    bool
+        True for a welded row.
+    """
     return bool(getattr(geometry, "welded", False))
+
+
+#: Names that changed, old → new; the old ones stay for one release with a DeprecationWarning.
+RENAMED = {"Foundations": "FoundationRow"}
+
+
+def __getattr__(name):
+    if name in RENAMED:
+        warnings.warn(f"clmfit.soil.foundations.{name} is called {RENAMED[name]} now; the old "
+                      "name goes in the next release", DeprecationWarning, stacklevel=2)
+        return globals()[RENAMED[name]]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -25,15 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clmfit.checks import SPACING_LIMITS_M
 from clmfit.errors import InputError
 from clmfit.soil.properties import LENGTH_SLIPS, slip_hint
-from clmfit.track.parameters import PLAUSIBLE_RANGES
 
 #: Accepted lengths of the pitch and of the foundations' sides [m]: a sleeper is 0.2–3 m.
 LENGTH_LIMITS_M = (1e-3, 100.0)
-#: Pitch a ``--spacing`` option takes [m], the plausible sleeper spacing of a track file:
-#: 60 (cm) is refused there (the library takes isolated foundations farther apart).
-SPACING_LIMITS_M = PLAUSIBLE_RANGES["spacing"][:2]
 #: Each length's accepted range [m], what it is, and the range a unit slip must land in to be
 #: suggested ("did you mean 0.6 m (the value in cm)?") [m].
 _LENGTHS = {
@@ -61,6 +58,11 @@ def check_length(field: str, value, name: str, prefix: str = "") -> float:
         How the user wrote it (``"--spacing"``).
     prefix : str
         Put before the message (``"soils.csv: line 3: "``).
+
+    Returns
+    -------
+    float
+        The length [m].
 
     Raises
     ------
@@ -114,6 +116,11 @@ class FoundationGeometry:
             Where the geometry comes from, put before each message (none when empty).
         names : dict, optional
             How the user wrote each field (``{"n": "--n"}``); the field name by default.
+
+        Returns
+        -------
+        FoundationGeometry
+            ``self``.
         """
         names = names or {}
         prefix = f"{source}: " if source else ""
@@ -143,7 +150,13 @@ class FoundationGeometry:
         return self.n * self.spacing_m + self.patch_x_m + self.patch_y_m
 
     def metadata(self) -> dict:
-        """The geometry as header strings of the spectra CSV."""
+        """The geometry as header strings of the spectra CSV.
+
+        Returns
+        -------
+        dict of str to str
+            The header keys and values.
+        """
         return {
             "n": str(int(self.n)),
             "patch_x_m": f"{self.patch_x_m:g}",
@@ -158,6 +171,11 @@ def gauss_legendre(n: int):
 
     Golub–Welsch: the nodes are the eigenvalues of the Jacobi matrix of the Legendre
     recurrence, the weights twice the squared first components of its eigenvectors.
+
+    Returns
+    -------
+    t, w : numpy.ndarray, shape (n,)
+        Nodes and weights (read-only arrays).
     """
     j = np.arange(1.0, n)
     off = j / np.sqrt(4.0 * j * j - 1.0)
@@ -174,6 +192,18 @@ def phi_nodes(k_max: float, extent: float) -> int:
     The integrand of H_j is a sum of plane waves e^{ik(ξ cos φ + η sin φ)} with
     |(ξ, η)| ≤ L = x_n + a + b, whose Fourier coefficients in φ, J_m(kL), die out beyond
     m ≈ kL + 8 (kL/2)^{1/3} (the Airy transition region; 1e-13 relative with the + 16).
+
+    Parameters
+    ----------
+    k_max : float
+        Largest wavenumber of the table [1/m].
+    extent : float
+        L = x_n + a + b, the largest distance within the row [m].
+
+    Returns
+    -------
+    int
+        Nodes on the quarter circle, at least 4.
     """
     z = k_max * extent
     return max(4, math.ceil((z + 8.0 * (0.5 * z) ** (1.0 / 3.0) + 16.0) / 4.0))
@@ -271,6 +301,11 @@ def shape_table(geometry: FoundationGeometry, k_max: float, refine: float = 1.0)
         Largest wavenumber needed [1/m].
     refine : float
         Divides the table step (1 = default accuracy, about 1e-6 relative).
+
+    Returns
+    -------
+    ShapeTable
+        The table (shared: do not modify).
     """
     return _shape_table(geometry.spacing_m, int(geometry.n), geometry.patch_x_m,
                         geometry.patch_y_m, table_range(k_max), float(refine))
@@ -278,7 +313,18 @@ def shape_table(geometry: FoundationGeometry, k_max: float, refine: float = 1.0)
 
 def table_range(k_max: float) -> float:
     """The end of the table that covers [0, k_max]: k_max rounded up to 1, 1.25, 1.5 or 1.75 × 2^m
-    (so nearby soils share one cached table) [1/m]."""
+    (so nearby soils share one cached table) [1/m].
+
+    Parameters
+    ----------
+    k_max : float
+        Largest wavenumber needed [1/m]; infinite gives infinity.
+
+    Returns
+    -------
+    float
+        The table's end [1/m], at least 1.
+    """
     if not math.isfinite(k_max):
         return math.inf
     step = 2.0 ** (math.floor(math.log2(max(k_max, 1.0))) - 2)
@@ -294,6 +340,11 @@ def table_progress(callback):
     """Within the block, a geometric table being built calls ``callback(rows_done)`` per block.
 
     Kept out of :func:`shape_table`'s arguments so that the cache ignores it.
+
+    Parameters
+    ----------
+    callback : callable
+        ``callback(rows_done)``, called with the rows of the table built so far.
     """
     token = _TABLE_PROGRESS.set(callback)
     try:
@@ -347,6 +398,8 @@ def bspline_coefficients(y, terms: int = 32) -> np.ndarray:
     ----------
     y : numpy.ndarray, shape (nk, nc)
         Samples at k = 0, dk, 2dk, …
+    terms : int
+        Taps of the inverse filter kept on each side (default 32).
 
     Returns
     -------
@@ -371,7 +424,8 @@ def bspline_coefficients(y, terms: int = 32) -> np.ndarray:
 
 def _interval_polynomials(c) -> np.ndarray:
     """Power-basis coefficients (rows − 3, 4, nc) of each interval of the B-spline with
-    coefficients c (rows c_{−1}, c_0, …): H on [k_i, k_{i+1}] = Σ_p P[i, p] t^p."""
+    coefficients c (rows c_{−1}, c_0, …): H on [k_i, k_{i+1}] = Σ_p P[i, p] t^p.
+    """
     cm, c0, c1, c2 = c[:-3], c[1:-2], c[2:-1], c[3:]
     P = np.empty((cm.shape[0], 4, c.shape[1]), dtype=c.dtype)
     P[:, 0] = (cm + 4.0 * c0 + c1) / 6.0

@@ -71,6 +71,20 @@ def phase_grid(profile: SoilProfile, omega: float, lo: float, hi: float) -> np.n
     sum over the layers of the vertical phases ω h √(1/c_w² − 1/c²) of their propagating S and
     P waves: consecutive roots are about π apart in Φ, and Φ turns steeply just above each
     layer's wave speeds, where the roots crowd.
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        The soil.
+    omega : float
+        Circular frequency [rad/s].
+    lo, hi : float
+        The range of phase velocities [m/s] (:func:`clmfit.soil.secular.speed_range`).
+
+    Returns
+    -------
+    numpy.ndarray
+        The phase velocities [m/s].
     """
     c = np.linspace(lo, hi, 4001)
     slow2 = 1.0 / (c * c)
@@ -94,7 +108,8 @@ def _distinct(x: np.ndarray) -> np.ndarray:
 
 def _evaluate(profile, grids, which, omega) -> list:
     """Both secular functions, shape (2, n), on the grids of the frequencies ``which``
-    (indices into ``omega``), in one call."""
+    (indices into ``omega``), in one call.
+    """
     sizes = [grids[i].size for i in which]
     if not sizes:
         return []
@@ -112,7 +127,8 @@ def _changes(F):
 
 def _brackets(grids, values):
     """(a, b, F(a), F(b), function, frequency index, rank) of every sign change of either
-    function; ranked by speed within each frequency."""
+    function; ranked by speed within each frequency.
+    """
     parts = []
     for i, (c, F) in enumerate(zip(grids, values, strict=True)):
         kind, cell = np.nonzero(_changes(F))
@@ -126,7 +142,8 @@ def _brackets(grids, values):
 def _roots_in_order(profile, grids, values, omega, modes) -> list:
     """The roots of each frequency's sign changes, lowest first, until ``modes`` are found:
     the brackets are refined a few per frequency at a time (poles are refined too, then
-    dropped), so that the many above the last mode wanted cost nothing."""
+    dropped), so that the many above the last mode wanted cost nothing.
+    """
     a, b, fa, fb, kind, owner, rank = _brackets(grids, values)
     roots = [np.empty(0) for _ in omega]
     done = np.zeros(omega.size, int)  # brackets refined per frequency

@@ -134,6 +134,11 @@ def row_sums(meshes, weights, deltas, grid: RowGrid, smooth_grid) -> np.ndarray:
         The coarse offsets and the interpolation.
     smooth_grid : numpy.ndarray, shape (nf, n, 2mx + 3, my + 3)
         g_s at ``grid.rho`` [m/N].
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, n)
+        The part at j = 1…n [m/N].
     """
     fine = meshes[-1]
     combined = np.zeros((deltas[0].shape[0], 2 * fine.mx - 1, fine.my), dtype=complex)
@@ -162,6 +167,11 @@ def centre_correction(lat: Lattice, a: float, b: float, c, smooth_centre, smooth
         As in :func:`rigid_correction`.
     x : numpy.ndarray, shape (n + 1,)
         Positions of the foundations [m].
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, n + 1)
+        The correction [m/N].
     """
     mx = lat.mx
     static_pt = point_mean_inverse_distance(x, 0.0, a, b)
@@ -200,7 +210,7 @@ def footprint_correction(profile, geometry, omega, k_end, chunk: int = 10,
     profile : SoilProfile
         The soil.
     geometry : FoundationGeometry
-        The row; a :class:`clmfit.soil.foundations.Foundations` says rigid or flexible and
+        The row; a :class:`clmfit.soil.foundations.FoundationRow` says rigid or flexible and
         which receiver.
     omega : numpy.ndarray, shape (nf,)
         Circular frequencies [rad/s].
@@ -265,7 +275,8 @@ def footprint_correction(profile, geometry, omega, k_end, chunk: int = 10,
 
 def _centre_rho(lat: Lattice, x) -> np.ndarray:
     """Distances (n + 1, mx, my) from each sub-patch centre of foundation 0 to the centre of
-    foundation j [m]."""
+    foundation j [m].
+    """
     cx = (np.arange(lat.mx) + 0.5) * lat.hx - 0.5 * lat.mx * lat.hx
     cy = (np.arange(lat.my) + 0.5) * lat.hy - 0.5 * lat.my * lat.hy
     return np.hypot(x[:, None, None] - cx[None, :, None], cy[None, None, :])

@@ -45,14 +45,36 @@ DIFF_STEP = 1e-6
 
 
 def elastic(profile: SoilProfile) -> SoilProfile:
-    """The profile without damping (β = ξ = 0 in every layer): the dispersion curves are those
-    of the elastic soil."""
+    """The profile without damping: the dispersion curves are those of the elastic soil.
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        The soil.
+
+    Returns
+    -------
+    SoilProfile
+        The same layers with β = ξ = 0.
+    """
     layers = tuple(dataclasses.replace(layer, beta_s=0.0, xi=0.0) for layer in profile.layers)
     return SoilProfile(layers, profile.damping)
 
 
 def speed_range(profile: SoilProfile) -> tuple[float, float]:
-    """(lowest, highest) phase velocity of a trapped Rayleigh mode searched [m/s]."""
+    """The phase velocities searched for trapped Rayleigh modes.
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        The soil.
+
+    Returns
+    -------
+    (float, float)
+        :data:`LOW_FRACTION` × the slowest shear speed, and just below the half-space's
+        shear speed [m/s].
+    """
     cs = [layer.cs_ms for layer in profile.layers]
     return LOW_FRACTION * min(cs), cs[-1] * (1.0 - TOP_GAP)
 
@@ -93,11 +115,24 @@ def _secular_block(profile, k, omega):
 
 
 def group_velocity(profile: SoilProfile, c: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """dω/dk = −(∂F/∂k)/(∂F/∂ω) at the roots c (implicit differentiation of F(k, ω) = 0,
-    central differences) [m/s]; NaN where c is NaN. ``c`` and ``omega`` broadcast.
+    """dω/dk = −(∂F/∂k)/(∂F/∂ω) at the roots (implicit differentiation of F(k, ω) = 0).
 
-    Of the two secular functions, the one more nearly linear across the root (farther from a
-    pole) is differentiated.
+    Central differences; of the two secular functions, the one more nearly linear across the
+    root (farther from a pole) is differentiated.
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        An elastic profile (:func:`elastic`).
+    c : numpy.ndarray
+        Phase velocities of the modes [m/s] (NaN: no mode).
+    omega : numpy.ndarray
+        Circular frequencies [rad/s], broadcast against ``c``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The group velocities [m/s], NaN where ``c`` is NaN.
     """
     c, omega = np.broadcast_arrays(np.asarray(c, dtype=float), np.asarray(omega, dtype=float))
     ok = np.isfinite(c)

@@ -17,7 +17,7 @@ from scipy import special
 from clmfit.soil.geometry import _interval_polynomials, bspline_coefficients, gauss_legendre
 from clmfit.soil.kernel import _homogeneous, asymptote, materials, second_asymptote
 from clmfit.soil.profile import SoilProfile
-from clmfit.soil.solver import rayleigh_speed_ratio
+from clmfit.soil.wavenumber import rayleigh_speed_ratio
 
 #: The body-wave remainder is integrated out to this many shear wavelengths (see the module
 #: docstring) and tapered to zero over the last quarter of it.
@@ -53,13 +53,41 @@ ASYMPTOTIC_COEFFICIENTS = tuple(math.prod(-((2 * j - 1) ** 2) / (8.0 * j) for j 
 
 def rayleigh_pole(profile: SoilProfile, omega: float):
     """(k_R, A) of the homogeneous half-space at ω: the complex Rayleigh wavenumber [1/m] and
-    A = 2 k_R Res_{k_R} G [m²/N], so that k G ≈ A/(2(k − k_R)) near the pole."""
+    A = 2 k_R Res_{k_R} G [m²/N], so that k G ≈ A/(2(k − k_R)) near the pole.
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        A homogeneous half-space.
+    omega : float
+        Angular frequency [rad/s].
+
+    Returns
+    -------
+    k_R : complex
+        The Rayleigh wavenumber [1/m].
+    A : complex
+        2 k_R times the residue of G [m²/N].
+    """
     kR, A = rayleigh_poles(profile, np.array([omega], dtype=float))
     return kR.item(), A.item()
 
 
 def rayleigh_poles(profile: SoilProfile, omega):
-    """:func:`rayleigh_pole` at every ω of the array ``omega`` [rad/s]: arrays (k_R, A)."""
+    """:func:`rayleigh_pole` at every ω of the array ``omega`` [rad/s]: arrays (k_R, A).
+
+    Parameters
+    ----------
+    profile : SoilProfile
+        A homogeneous half-space.
+    omega : numpy.ndarray, shape (nf,)
+        Angular frequencies [rad/s].
+
+    Returns
+    -------
+    k_R, A : numpy.ndarray of complex, shape (nf,)
+        Rayleigh wavenumbers [1/m] and 2 k_R Res G [m²/N].
+    """
     mu, ks2, kp2 = materials(profile, omega)[0]
     ks = np.sqrt(ks2)
     k = ks / rayleigh_speed_ratio(profile.layers[0].nu)
@@ -117,7 +145,8 @@ class _RestTable:
 
     def __call__(self, i, r) -> np.ndarray:
         """rest at the distances r [m] for the frequencies i (an index or an index array of
-        shape (n, 1, ...) broadcasting against r) [m/N]."""
+        shape (n, 1, ...) broadcasting against r) [m/N].
+        """
         rho = self.kappa[i] * r
         s = np.minimum(rho, self.rho_end) / self.d_rho
         j = np.minimum(s.astype(np.intp), self.intervals - 1)
@@ -131,7 +160,8 @@ class _RestTable:
 
 def _second_coefficient(c2ks2, kappa):
     """C of the term c C k/(k² + κ²)^{3/2}: with c k/√(k² + κ²) for the static one, the 1/k²
-    term of k G is c (C − κ²/2)/k², which must be c c₂k_s² [1/m²]."""
+    term of k G is c (C − κ²/2)/k², which must be c c₂k_s² [1/m²].
+    """
     return c2ks2 + 0.5 * kappa * kappa
 
 
@@ -180,7 +210,8 @@ REST_SMOOTH_PIECES = ((2.0, 4.0, 24), (4.0, 10.0, 24))
 def _smooth_pieces(width: float, tp: float):
     """The number of the rule's nodes before REST_SMOOTH_FROM, and for each piece of
     REST_SMOOTH_PIECES its Chebyshev nodes, the rule's nodes in it (a slice) and the
-    interpolation matrix from the former to the latter."""
+    interpolation matrix from the former to the latter.
+    """
     t = _rest_grid(width, tp)[0]
     pieces = []
     for lo, hi, n in REST_SMOOTH_PIECES:
@@ -193,7 +224,8 @@ def _smooth_pieces(width: float, tp: float):
 
 def _barycentric(nodes, theta, x):
     """Interpolation matrix (x.size × nodes.size) from the Chebyshev nodes of the first
-    kind ``nodes`` (angles ``theta``) to the points x (barycentric formula)."""
+    kind ``nodes`` (angles ``theta``) to the points x (barycentric formula).
+    """
     weight = (-1.0) ** np.arange(nodes.size) * np.sin(theta)
     diff = x[:, None] - nodes[None, :]
     exact = diff == 0
@@ -227,6 +259,20 @@ def bessel_j0_grid(t, step: float, count: int) -> np.ndarray:
     φ = z − π/4, P and Q the large-argument series (error < 2e-14), with e^{iφ} by
     recurrence along each row (rounding ~j·1e-16): a few products per entry instead of one
     Bessel function.
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Increasing wavenumbers t ≥ 0 [1/m].
+    step : float
+        Spacing of the radii ρ_j [m].
+    count : int
+        Number of radii.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nt, count)
+        J0(t_i ρ_j).
     """
     t = np.asarray(t, dtype=float)
     out = np.empty((t.size, count))

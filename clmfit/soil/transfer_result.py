@@ -11,6 +11,7 @@ import numpy as np
 from clmfit.checks import MAX_FREQ_HZ, as_array, check_fields, check_path
 from clmfit.errors import InputError
 from clmfit.plotting import plain_log_ticks
+from clmfit.soil.frames import transfer_frame
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,8 @@ class TransferFunctions:
     @property
     def provenance(self):
         """Where the transfer functions came from (:class:`clmfit.provenance.Provenance`): the
-        soil of the header, the pitch, the band."""
+        soil of the header, the pitch, the band.
+        """
         from clmfit.provenance import stored
 
         band = (float(self.freq_hz[0]), float(self.freq_hz[-1])) if self.freq_hz.size else None
@@ -133,17 +135,36 @@ class TransferFunctions:
         return ax.figure
 
     def save(self, path) -> None:
-        """Write the transfer CSV v1 (see :mod:`clmfit.io.transfer_csv`)."""
-        from clmfit.io.transfer_csv import write_transfer
+        """Write the transfer CSV v1 (format ``clmfit-transfer``, :mod:`clmfit.io.transfer_csv`).
 
-        write_transfer(path, self)
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically).
+        """
+        from clmfit.files.formats import get_format
+
+        get_format("clmfit-transfer").write(path, self)
+
+    to_dataframe = transfer_frame
 
 
 def load_transfer(path) -> TransferFunctions:
-    """Read a transfer CSV v1 (:func:`clmfit.io.transfer_csv.read_transfer`)."""
-    from clmfit.io.transfer_csv import read_transfer
+    """Read a transfer CSV v1 (:func:`clmfit.io.transfer_csv.read_transfer`).
 
-    return read_transfer(check_path(path))
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The transfer CSV.
+
+    Returns
+    -------
+    TransferFunctions
+        The transfer functions the file holds.
+    """
+    from clmfit.files.formats import get_format
+
+    return get_format("clmfit-transfer").read(check_path(path))
 
 
 def _list(values) -> str:

@@ -70,6 +70,13 @@ def radial_grid(r_lo: float, r_hi: float, h: float):
         Smallest and largest distance to be read, 0 < r_lo ≤ r_hi [m].
     h : float
         Step of the uniform part [m].
+
+    Returns
+    -------
+    nodes : numpy.ndarray
+        The nodes [m].
+    head : int
+        Nodes before the uniform part.
     """
     half = STENCIL // 2 + 1
     q = 1.0 + 1.0 / HEAD_RATIO
@@ -103,6 +110,11 @@ def tabulated_patch_mean(terms: FieldTerms, x, y, a, b, progress=None) -> np.nda
         Patch sides [m].
     progress : callable, optional
         Called with the number of frequencies done.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, nd, nx)
+        The patch means [m/N].
     """
     k = np.abs(terms.kR)
     h = 2 * np.pi / (POINTS_PER_WAVELENGTH * float(k.max()))
@@ -137,7 +149,8 @@ def tabulated_patch_mean(terms: FieldTerms, x, y, a, b, progress=None) -> np.nda
 
 def _apply(M, values):
     """The real sparse matrix M times the complex columns ``values`` (real and imaginary
-    parts as interleaved real columns: half the work of a complex product)."""
+    parts as interleaved real columns: half the work of a complex product).
+    """
     if values.strides[-1] != values.itemsize:
         values = np.ascontiguousarray(values)
     return (M @ values.view(float)).view(complex)
@@ -146,7 +159,8 @@ def _apply(M, values):
 def _add_rest_at_points(out, rest, frequencies, near, reach):
     """Add the remainder's patch means read at the patch points (``near``: rows, points'
     distances, weights of :func:`patch_operator`) at the given frequencies, each up to its
-    ``reach`` [m] (the remainder is 0 beyond)."""
+    ``reach`` [m] (the remainder is 0 beyond).
+    """
     if frequencies.size == 0:
         return
     r = np.concatenate([d.ravel() for _, d, _ in near])
@@ -164,7 +178,8 @@ def _add_rest_at_points(out, rest, frequencies, near, reach):
 class _CoarseGrid:
     """The table of the frequencies of one level ℓ: evaluated on a grid of step 2^ℓ h and
     interpolated (:func:`lagrange_weights`) to the nodes, but for the nodes below
-    HEAD_RATIO·2^ℓ h (and the stencil's half beyond), evaluated there."""
+    HEAD_RATIO·2^ℓ h (and the stencil's half beyond), evaluated there.
+    """
 
     def __init__(self, nodes, h, level, uniform=0):
         self.nodes, self.h, self.uniform = nodes, h, uniform
@@ -190,7 +205,8 @@ class _CoarseGrid:
 
     def fill(self, table, terms, i, n, rest=True):
         """Write the table of the frequencies i into ``table`` (nodes × i), 0 beyond node n
-        (without the remainder if not ``rest``)."""
+        (without the remainder if not ``rest``).
+        """
         f, nodes = i[None, :], self.nodes[:, None]
         cut = min(self.split, n)
         u = min(self.uniform, cut)
@@ -219,6 +235,18 @@ def table_extent(terms: FieldTerms, nodes: np.ndarray) -> np.ndarray:
     remainder is 0 (its taper), K₀ and e^{−κr} are below 1e-19, and the attenuated Rayleigh
     wave is below :data:`TABLE_FLOOR` times c/(2πr), the rounding of the static terms that
     cancel there (so the table is 0 beyond at no cost in accuracy).
+
+    Parameters
+    ----------
+    terms : FieldTerms
+        The field's terms at every frequency.
+    nodes : numpy.ndarray, shape (nn,)
+        The radial grid [m].
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (nf,)
+        Leading nodes needed per frequency.
     """
     r = nodes[None, ::EXTENT_STEP]
     kR, A, c = terms.kR[:, None], terms.A[:, None], terms.c[:, None]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from clmfit.fit import DEFAULT_FMAX_HZ
-from clmfit.io.load import spectra_arg
+from clmfit.spectra import spectra_arg
 
 
 @dataclass(frozen=True)
@@ -61,6 +61,11 @@ def calibration_study(spectra, fmin_hz=None, fmax_hz=DEFAULT_FMAX_HZ,
         :data:`clmfit.fit.DEFAULT_FMAX_HZ`).
     weighting : str
         ``relative`` or ``absolute`` (:func:`clmfit.fit.fit_clm`).
+
+    Returns
+    -------
+    CalibrationStudy
+        The CLM and the Lysmer calibrations.
     """
     from clmfit.fit import fit_clm, fit_lysmer
 
@@ -90,7 +95,7 @@ def extended_calibration_study(spectra, neighbours=None, order=None, tolerance=0
     -------
     clmfit.extended.result.ExtendedCalibrationResult
     """
-    from clmfit.extended.fit import fit_clm_extended
+    from clmfit.track.extended_fit import fit_clm_extended
     from clmfit.track.parameters import TrackParameters, load_track
 
     if track is not None and not isinstance(track, TrackParameters):

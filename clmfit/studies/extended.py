@@ -1,5 +1,6 @@
 """The extended-CLM study: the extended chain fitted to one soil, and the track on it next to
-today's CLM and the half-space (the report's section, :mod:`clmfit.report.extended_sections`)."""
+today's CLM and the half-space (the report's section, :mod:`clmfit.report.extended_sections`).
+"""
 
 from __future__ import annotations
 
@@ -61,9 +62,9 @@ def extended_study(spectra, track, freq_hz, fit_band=(None, None), receptance=No
     -------
     ExtendedStudy
     """
-    from clmfit.extended.fit import fit_clm_extended
     from clmfit.studies.receptance import ReceptanceStudy, receptance_study
     from clmfit.track.deviation import deviation_summary
+    from clmfit.track.extended_fit import fit_clm_extended
     from clmfit.track.foundations import Foundation
 
     f = np.asarray(freq_hz, dtype=float)

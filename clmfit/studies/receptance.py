@@ -1,5 +1,6 @@
 """The receptance study: rail receptance of one track on several foundations, with the deviation
-from the half-space when it is one of them."""
+from the half-space when it is one of them.
+"""
 
 from __future__ import annotations
 
@@ -48,7 +49,8 @@ class ReceptanceStudy:
     @property
     def warnings(self) -> tuple:
         """One line per set used beyond the band it was fitted on (its results there are
-        extrapolated)."""
+        extrapolated).
+        """
         marks = (getattr(self.provenance, "valid", None) or {}).get("extrapolated", {})
         return tuple(extrapolation_line(name, m) for name, m in marks.items())
 
@@ -63,7 +65,13 @@ class ReceptanceStudy:
         return max(int(r.n_theta.max()) for r in self.results)
 
     def header_lines(self) -> list[str]:
-        """The grid and |α| at the lowest frequency, as ``clmfit receptance`` prints them."""
+        """The grid and |α| at the lowest frequency, as ``clmfit receptance`` prints them.
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         f = self.freq_hz
         lines = [f"rail receptance, {f.size} frequencies {f[0]:g}–{f[-1]:g} Hz, "
                  f"up to {self.n_theta_max} Floquet phases"]
@@ -89,6 +97,11 @@ class ReceptanceStudy:
     def plot(self, ax=None):
         """Magnitude and phase of every foundation
         (:func:`clmfit.track.plots.receptance_figure`); with ``ax``, |α| into those axes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw |α| into; None makes a new figure.
 
         Returns
         -------
@@ -125,6 +138,11 @@ def receptance_study(track, foundations, freq_hz, bands=None, origin: str = "",
         :data:`clmfit.track.receptance.DEFAULT_N_TRANSFER`).
     provenance : clmfit.provenance.Provenance, optional
         Where the sets come from (kept on the study).
+
+    Returns
+    -------
+    ReceptanceStudy
+        The receptances, the deviation summary, the bands, the sets and the provenance.
     """
     from clmfit.track.deviation import deviation_summary
     from clmfit.track.foundations import Foundation

@@ -44,6 +44,20 @@ def simulation_cost_s(speed_kmh: float, sleepers: int, spacing_m: float) -> floa
 
     Steps grow as run length / speed; the work of the track's assembly and of each step grows
     with the track length.
+
+    Parameters
+    ----------
+    speed_kmh : float
+        The runs' speed [km/h].
+    sleepers : int
+        Sleepers of the finite track.
+    spacing_m : float
+        Sleeper pitch [m].
+
+    Returns
+    -------
+    float
+        The estimate [s].
     """
     def run_m(n):
         return max((n - 1) * spacing_m - 2 * SIM_CLEARANCE_M, spacing_m)
@@ -75,7 +89,8 @@ class ReportInputs:
 
 def _foundation_model_refusal(model, spectra) -> str | None:
     """Why the networks refuse ``spectra`` (another foundation model than they were trained
-    on), or None."""
+    on), or None.
+    """
     from clmfit.surrogate.geometry import check_spectra_model
 
     settings = model.info.get("settings")
@@ -92,16 +107,16 @@ def _file_parameters(files) -> dict:
     params = {}
     for f in files:
         if f.model in params:
-            raise InputError(f"--params {f.loaded_from}: a second {f.model} calibration "
-                             "(give one CLM file with --params and one Lysmer file with "
-                             "--lysmer-params)")
+            raise InputError(f"files {f.loaded_from}: a second {f.model} calibration "
+                             "(give one CLM file and one Lysmer file)", field="files")
         params[f.model] = f.parameters
     return params
 
 
 def _receptance_provenance(cals, track, freq_hz):
     """The report receptance's provenance: its sets, the band computed, and the sets used beyond
-    the band they were fitted on (warned about, and marked extrapolated)."""
+    the band they were fitted on (warned about, and marked extrapolated).
+    """
     from clmfit.combination import combined, with_extrapolation
 
     lo, hi = float(freq_hz[0]), float(freq_hz[-1])
@@ -113,7 +128,8 @@ def _receptance_provenance(cals, track, freq_hz):
 def _report_simulation(track, params: dict, origin: str, speed_kmh: float, n_sleepers: int,
                        stage, extended=None) -> SimulationStudy:
     """The report's vehicle runs: Lysmer (fitted, or the CLM set uncoupled), CLM and, when the
-    report fitted one, the extended CLM (``extended``: its ExtendedCLM)."""
+    report fitted one, the extended CLM (``extended``: its ExtendedCLM).
+    """
     soils = {}
     if "lysmer" in params or "clm" in params:
         soils["lysmer"] = params.get("lysmer", params.get("clm"))
@@ -245,7 +261,7 @@ def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
 
     from clmfit.checks import check_flag, check_frequencies
     from clmfit.errors import ClmfitWarning
-    from clmfit.io.load import spectra_arg
+    from clmfit.spectra import spectra_arg
     from clmfit.track.foundations import Foundation
     from clmfit.track.frequencies import MAX_RECEPTANCE_HZ
     from clmfit.track.parameters import track_arg

@@ -1,6 +1,7 @@
 """The vehicle-run studies: :func:`simulate` (the library entry of ``clmfit simulate``) and
 :func:`simulation_study` (the report's runs on Lysmer and CLM foundations); both set the runs up
-through :func:`clmfit.run.vehicle_run.run_vehicle`."""
+through :func:`clmfit.run.vehicle_run.run_vehicle`.
+"""
 
 from __future__ import annotations
 
@@ -127,30 +128,33 @@ def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
 
 def _given(obj, name: str, extended: bool = False):
     """What the user gave for a set, checked, a path read into its calibration (whose
-    provenance the run keeps); None stays None."""
+    provenance the run keeps); None stays None.
+    """
     from clmfit.calibration import CalibrationResult
     from clmfit.extended.model import ExtendedCLM
     from clmfit.extended.result import ExtendedCalibrationResult, load_extended_calibration
-    from clmfit.io.calibration_json import load_calibration
+    from clmfit.io.calibration_json import read_calibration
 
     if obj is None:
         return None
     if extended:
         return check_object(obj, name, (ExtendedCLM, ExtendedCalibrationResult),
                             load=load_extended_calibration)
-    return check_object(obj, name, (CLMParameters, CalibrationResult), load=load_calibration)
+    return check_object(obj, name, (CLMParameters, CalibrationResult), load=read_calibration)
 
 
 def _parameters(params, name: str = "params") -> CLMParameters | None:
     """CLMParameters from themselves, from a result that holds them (``.parameters``) or from
-    the path of its calibration JSON; None stays None."""
+    the path of its calibration JSON; None stays None.
+    """
     params = _given(params, name)
     return getattr(params, "parameters", params)
 
 
 def _extended(model, name: str = "extended"):
     """An ExtendedCLM from itself, from the result that holds it (``.model``) or from the path
-    of its calibration JSON; None stays None."""
+    of its calibration JSON; None stays None.
+    """
     model = _given(model, name, extended=True)
     return getattr(model, "model", model)
 
@@ -240,6 +244,10 @@ def simulate(params=None, *, foundations="clm", lysmer_params=None, soil_ratios=
     allow_mismatch : bool
         Run sets of different soils, or calibrated at another sleeper pitch than the
         track's, with a warning (refused by default).
+    dt_fmax_hz : float
+        Highest frequency the default time step resolves [Hz] (default 500).
+    seed : int
+        Random seed of a drawn irregularity (default 0).
 
     Returns
     -------
@@ -325,6 +333,13 @@ def sets_provenance(kind: str, sets, track, allow_mismatch: bool = False, **fiel
     track : TrackParameters
     allow_mismatch : bool
         Warn instead of refusing sets that do not belong together.
+    **fields
+        Further fields of the provenance (e.g. ``speed_ms``).
+
+    Returns
+    -------
+    clmfit.provenance.Provenance
+        The combined provenance of the sets.
 
     Raises
     ------

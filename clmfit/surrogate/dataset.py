@@ -3,7 +3,7 @@
 A sweep draws ``n`` soils (:func:`clmfit.surrogate.sampling.sample_soils`), computes for each the
 foundation spectra and the CLM calibration (:func:`clmfit.surrogate.sweep.calibrate_soil`,
 replaceable by any function of the same signature) and appends one row per soil to the dataset
-table (:mod:`clmfit.io.dataset_table`) as soon as it is finished.
+table (:mod:`clmfit.surrogate.dataset_table`) as soon as it is finished.
 
 Restarted with the same arguments, a sweep computes only the soils missing from the file; a soil
 whose computation raised is recorded with ``status`` ``failed`` and the error, and the sweep goes
@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from clmfit.errors import InputError
-from clmfit.io.atomic import atomic_write, check_output_path
-from clmfit.io.dataset_table import (
+from clmfit.files.atomic import atomic_write, check_output_path
+from clmfit.surrogate.dataset_table import (
     COLUMNS,
     FAILED,
     FORMAT_KEY,
@@ -52,6 +52,8 @@ from clmfit.surrogate.workers import dask_rows, local_rows
 MAX_WORKERS_PER_CPU = 4
 #: Longest wait for a Dask scheduler [s].
 MAX_CONNECT_TIMEOUT_S = 600.0
+#: The sweep's parameters, as its checks name them (``field``).
+FIELDS = ("n_samples", "workers", "connect_timeout_s")
 #: The option that sets each design or settings entry of the header, for messages.
 HEADER_OPTIONS = {"method": "--design", "seed": "--seed", "samples": "--samples",
                   "fmin_hz": "--fit-fmin", "fmax_hz": "--fit-fmax"}
@@ -60,14 +62,26 @@ HEADER_OPTIONS = {"method": "--design", "seed": "--seed", "samples": "--samples"
 
 
 def check_workers(workers) -> int:
-    """Return ``workers`` if it is 1 to :data:`MAX_WORKERS_PER_CPU` processes per CPU."""
+    """Return ``workers`` if it is 1 to :data:`MAX_WORKERS_PER_CPU` processes per CPU.
+
+    Parameters
+    ----------
+    workers : int
+        Local worker processes asked for.
+
+    Returns
+    -------
+    int
+        ``workers``.
+    """
     cpus = os.cpu_count() or 1
     if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
-        raise InputError(f"--workers {workers}: expected at least 1")
+        raise InputError(f"workers {workers}: expected at least 1", field="workers")
     if workers > MAX_WORKERS_PER_CPU * cpus:
-        raise InputError(f"--workers {workers}: at most {MAX_WORKERS_PER_CPU * cpus} here "
+        raise InputError(f"workers {workers}: at most {MAX_WORKERS_PER_CPU * cpus} here "
                          f"({MAX_WORKERS_PER_CPU} per CPU, {cpus} CPU(s)); each worker holds a "
-                         "soil solver (~100 MB), and more workers than cores only compete")
+                         "soil solver (~100 MB), and more workers than cores only compete",
+                         field="workers")
     return int(workers)
 
 
@@ -170,8 +184,8 @@ def sweep(
     }
     workers = (os.cpu_count() or 1) if workers is None else check_workers(workers)
     if not 0 < connect_timeout_s <= MAX_CONNECT_TIMEOUT_S:  # (also NaN)
-        raise InputError(f"--scheduler-timeout {connect_timeout_s:g}: expected more than 0 and "
-                         f"at most {MAX_CONNECT_TIMEOUT_S:g} s")
+        raise InputError(f"connect_timeout_s {connect_timeout_s:g}: expected more than 0 and "
+                         f"at most {MAX_CONNECT_TIMEOUT_S:g} s", field="connect_timeout_s")
     with _locked(path):
         return _sweep_locked(path, header, soils, settings, compute, workers, scheduler,
                              progress, connect_timeout_s, t_start)

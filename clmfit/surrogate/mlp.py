@@ -23,13 +23,13 @@ References
 
 from __future__ import annotations
 
-import contextlib
 from dataclasses import dataclass
 
 import numpy as np
 
 from clmfit.checks import check_count
 from clmfit.errors import InputError
+from clmfit.threads import single_threaded_blas
 
 OPTIMIZERS = ("lbfgs", "adam")
 #: Accepted ranges of the training settings (inclusive).
@@ -37,21 +37,19 @@ LIMITS = {"hidden": (1, 1000), "max_iter": (1, 1_000_000), "patience": (1, 1_000
           "restarts": (1, 100)}
 
 
-def single_threaded_blas():
-    """A context limiting BLAS to one thread (if threadpoolctl is installed).
-
-    The matrices here are tiny; a multi-threaded BLAS only spins, and on a busy machine it makes
-    the L-BFGS steps an order of magnitude slower.
-    """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - optional
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
-
-
 def sigmoid(a):
-    """The logistic function 1 / (1 + e^(−a)) of Eq. (4) of the CLM paper, elementwise."""
+    """The logistic function 1 / (1 + e^(−a)) of Eq. (4) of the CLM paper, elementwise.
+
+    Parameters
+    ----------
+    a : array_like
+        Activations.
+
+    Returns
+    -------
+    numpy.ndarray
+        Values in (0, 1), shaped like ``a``.
+    """
     a = np.asarray(a, dtype=float)
     return 0.5 * (1.0 + np.tanh(0.5 * a))
 
@@ -91,12 +89,33 @@ class Network:
         return self.W1.shape[1]
 
     def flat(self) -> np.ndarray:
-        """All weights as one vector (W1 row by row, then W2)."""
+        """All weights as one vector (W1 row by row, then W2).
+
+        Returns
+        -------
+        numpy.ndarray
+            The weights.
+        """
         return np.concatenate([self.W1.ravel(), self.W2])
 
     @classmethod
     def from_flat(cls, theta, n_inputs: int, hidden: int) -> Network:
-        """The inverse of :meth:`flat`."""
+        """The inverse of :meth:`flat`.
+
+        Parameters
+        ----------
+        theta : array_like
+            The weights as :meth:`flat` gives them.
+        n_inputs : int
+            Inputs of the network.
+        hidden : int
+            Hidden neurons.
+
+        Returns
+        -------
+        Network
+            The network.
+        """
         theta = np.asarray(theta, dtype=float)
         k = (n_inputs + 1) * hidden
         return cls(theta[:k].reshape(n_inputs + 1, hidden), theta[k:])
@@ -218,7 +237,24 @@ class TrainingResult:
 
 
 def initial_weights(n_inputs: int, hidden: int, rng, t_mean: float = 0.5) -> Network:
-    """Random starting weights: Glorot-scaled normal, output bias at logit(mean target)."""
+    """Random starting weights: Glorot-scaled normal, output bias at logit(mean target).
+
+    Parameters
+    ----------
+    n_inputs : int
+        Inputs of the network.
+    hidden : int
+        Hidden neurons.
+    rng : numpy.random.Generator
+        The random source.
+    t_mean : float
+        Mean of the (normalised) targets, clipped to [0.001, 0.999] (default 0.5).
+
+    Returns
+    -------
+    Network
+        The weights.
+    """
     W1 = rng.normal(0.0, np.sqrt(2.0 / (n_inputs + hidden)), size=(n_inputs + 1, hidden))
     W1[-1] = rng.normal(0.0, 0.5, size=hidden)
     W2 = rng.normal(0.0, np.sqrt(2.0 / (hidden + 1)), size=hidden + 1)

@@ -75,13 +75,32 @@ class Sensitivity:
         return f"<Sensitivity of the 5 CLM parameters over {self.n_soils} soils, seed {self.seed}>"
 
     def plot(self, fig=None, title: str | None = None):
-        """The bars of the paper's Figure 9 (:func:`clmfit.surrogate.plots.sensitivity_figure`)."""
+        """The bars of the paper's Figure 9 (:func:`clmfit.surrogate.plots.sensitivity_figure`).
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure or matplotlib.figure.SubFigure, optional
+            Where to draw; a new figure when None.
+        title : str, optional
+            Figure title (default: what is plotted and over how many soils); "" for none.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn into.
+        """
         from clmfit.surrogate.plots import sensitivity_figure
 
         return sensitivity_figure(self, fig, title)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict {parameter: {input: {over_range, share, elasticity}}}."""
+        """JSON-ready dict {parameter: {input: {over_range, share, elasticity}}}.
+
+        Returns
+        -------
+        dict
+            The sensitivities.
+        """
         return {
             p: {s: {"over_range": float(self.over_range[i, k]), "share": float(self.share[i, k]),
                     "elasticity": float(self.elasticity[i, k])}
@@ -100,6 +119,11 @@ def sensitivity(model: Surrogate, n_soils: int = 2000, seed: int = 0) -> Sensiti
         Soils in the Latin-hypercube sample of the training range.
     seed : int
         Seed of the sample.
+
+    Returns
+    -------
+    Sensitivity
+        The sensitivities.
     """
     from clmfit.surrogate.sampling import qmc_engine
 
@@ -110,7 +134,22 @@ def sensitivity(model: Surrogate, n_soils: int = 2000, seed: int = 0) -> Sensiti
 
 
 def sensitivity_at(model: Surrogate, soils, seed: int = -1) -> Sensitivity:
-    """Normalised sensitivities at the given soils (n, 4) [SI]; Δs is the training range."""
+    """Normalised sensitivities at the given soils (n, 4) [SI]; Δs is the training range.
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+    soils : array_like, shape (n, 4)
+        E [Pa], ρ [kg/m³], ν [-], β [s] of each soil.
+    seed : int
+        The seed the soils were drawn with, recorded in the result (default −1: not drawn).
+
+    Returns
+    -------
+    Sensitivity
+        The sensitivities.
+    """
     values, grads = model.gradient(soils)
     s = np.atleast_2d(np.asarray(soils, float))
     width = model.training_range[:, 1] - model.training_range[:, 0]
@@ -137,7 +176,24 @@ def sensitivity_at(model: Surrogate, soils, seed: int = -1) -> Sensitivity:
 def sensitivity_with_figure(model: Surrogate, plot=None, n_soils: int = 2000,
                             seed: int = 0) -> Sensitivity:
     """:func:`sensitivity`, and its figure saved to ``plot`` when given (``clmfit sensitivity``
-    and ``clmfit train --sensitivity`` both run this; they print the result)."""
+    and ``clmfit train --sensitivity`` both run this; they print the result).
+
+    Parameters
+    ----------
+    model : Surrogate
+        The networks.
+    plot : str or os.PathLike, optional
+        The figure's file (default: no figure).
+    n_soils : int
+        Random soils within the training range (default 2000).
+    seed : int
+        Their random seed (default 0).
+
+    Returns
+    -------
+    Sensitivity
+        The sensitivities.
+    """
     res = sensitivity(model, n_soils, seed)
     if plot:
         from clmfit.surrogate.plots import plot_sensitivity

@@ -17,7 +17,7 @@ import numpy as np
 from clmfit import __version__
 from clmfit.errors import InputError
 from clmfit.fit import _CLM_CONSTRAINTS, DEFAULT_FMAX_HZ, MIN_BAND_FREQUENCIES, fit_clm
-from clmfit.io.dataset_table import FAILED, RELEASED_MASS, RESULT_COLUMNS
+from clmfit.surrogate.dataset_table import FAILED, RELEASED_MASS, RESULT_COLUMNS
 from clmfit.surrogate.predictor import INPUT_NAMES
 
 
@@ -53,7 +53,13 @@ class SweepSettings:
 
     def as_dict(self) -> dict:
         """JSON-ready dict (without ``foundation`` when it is today's default model, so that
-        such settings read as they did before it)."""
+        such settings read as they did before it).
+
+        Returns
+        -------
+        dict
+            The settings.
+        """
         from clmfit.surrogate.geometry import MODEL_DEFAULTS
 
         d = asdict(self)
@@ -67,6 +73,11 @@ class SweepSettings:
 
         ``fmin_hz`` (if given) and ``fmax_hz`` must be finite, 0 <= fmin < fmax, and the band
         must hold at least :data:`clmfit.fit.MIN_BAND_FREQUENCIES` of ``freq_hz``.
+
+        Returns
+        -------
+        SweepSettings
+            ``self``.
         """
         fmin, fmax = self.fmin_hz, self.fmax_hz
         for option, v in (("--fit-fmin", fmin), ("--fit-fmax", fmax)):
@@ -94,7 +105,22 @@ class SweepSettings:
 def default_settings(fmin_hz=None, fmax_hz=DEFAULT_FMAX_HZ, weighting="relative",
                      geometry=None) -> SweepSettings:
     """Settings of ``clmfit soil``'s defaults: ``FoundationGeometry()``, ``DEFAULT_FREQ_HZ``
-    (or the foundations ``geometry``, a :class:`clmfit.soil.FoundationGeometry`)."""
+    (or the foundations ``geometry``, a :class:`clmfit.soil.FoundationGeometry`).
+
+    Parameters
+    ----------
+    fmin_hz, fmax_hz : float, optional
+        The calibration band [Hz] (default up to :data:`DEFAULT_FMAX_HZ`).
+    weighting : {"relative", "absolute"}
+        The fit's weighting (default ``"relative"``).
+    geometry : FoundationGeometry, optional
+        The foundations (default ``FoundationGeometry()``).
+
+    Returns
+    -------
+    SweepSettings
+        The settings.
+    """
     try:
         from clmfit.soil import DEFAULT_FREQ_HZ, FoundationGeometry
     except ImportError as exc:  # pragma: no cover - only before the soil solver exists
@@ -118,12 +144,17 @@ def soil_spectra(soil, settings: SweepSettings):
     soil : sequence of 4 floats
         E [Pa], ρ [kg/m³], ν [-], β [s].
     settings : SweepSettings
+
+    Returns
+    -------
+    Spectra
+        The spectra X_j(ω) [m/N].
     """
     from clmfit.soil import FoundationGeometry, SoilProfile, foundation_spectra
-    from clmfit.soil.foundations import Foundations
+    from clmfit.soil.foundations import FoundationRow
 
     E, rho, nu, beta = (float(v) for v in soil)
-    geometry = (Foundations(**settings.geometry, **settings.foundation) if settings.foundation
+    geometry = (FoundationRow(**settings.geometry, **settings.foundation) if settings.foundation
                 else FoundationGeometry(**settings.geometry))
     return foundation_spectra(
         SoilProfile.homogeneous(E, rho, nu, beta), geometry,
@@ -172,6 +203,11 @@ def solver_header() -> dict:
     ``method`` and ``constraints`` must match for a sweep to resume; ``versions`` (of clmfit,
     cvxpy, Clarabel, NumPy, SciPy) are compared too, but a difference only warns: a solver
     update changes the answers at the solver's tolerance, not the problem solved.
+
+    Returns
+    -------
+    dict
+        The solver's name, version and settings.
     """
     from importlib import metadata
 
@@ -194,7 +230,24 @@ def solver_header() -> dict:
 
 
 def run_one(index: int, soil, settings: SweepSettings, compute=calibrate_soil) -> dict:
-    """One complete row for soil ``index``; an exception becomes a ``failed`` row."""
+    """One complete row for soil ``index``; an exception becomes a ``failed`` row.
+
+    Parameters
+    ----------
+    index : int
+        The row's index in the dataset.
+    soil : sequence of float
+        E [Pa], ρ [kg/m³], ν [-], β [s].
+    settings : SweepSettings
+        What the soil goes through.
+    compute : callable
+        ``compute(soil, settings) -> dict`` (default :func:`calibrate_soil`).
+
+    Returns
+    -------
+    dict
+        The dataset row.
+    """
     row = {"index": int(index), **dict(zip(INPUT_NAMES, map(float, soil), strict=True))}
     try:
         row.update(compute(tuple(map(float, soil)), settings))

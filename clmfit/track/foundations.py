@@ -71,8 +71,8 @@ class Foundation:
             raise InputError("foundation halfspace: needs soil spectra")
         if self.kind == "clm-extended":
             if self.extended is None:
-                raise InputError("foundation clm-extended: needs an extended CLM (clmfit "
-                                 "calibrate --extended)")
+                raise InputError("foundation clm-extended: needs an extended CLM (extended, "
+                                 "from fit_clm_extended)", field="extended")
             from clmfit.extended.fit_core import check_passive
 
             check_passive(self.extended, "foundation clm-extended")
@@ -113,53 +113,48 @@ def check_support(params: CLMParameters, source: str) -> None:
 
     With m_f = k_f = d_f = 0 the foundations in phase (θ = 0) have no impedance at all, whatever
     the coupling: the ballast stands on nothing and the track has no support.
+
+    Parameters
+    ----------
+    params : CLMParameters
+        The foundation set [SI].
+    source : str
+        Its file or name, for the message.
     """
     if params.m_f == 0 and params.k_f == 0 and params.d_f == 0:
         raise InputError(f"{source}: m_f = k_f = d_f = 0, so the foundation holds nothing and "
                          "the track has no support; expected a calibrated set")
 
 
-def read_foundation_set(path, option: str, model: str,
-                        also: str | None = None) -> tuple[CLMParameters, str]:
-    """The parameters of a calibration JSON meant for one foundation model.
+def read_calibration_set(path, option: str, model: str, also: str | None = None):
+    """The calibration of a JSON meant for one foundation model, its warnings repeated.
+
+    The whole :class:`~clmfit.calibration.CalibrationResult` (its provenance among it), refused
+    unless its model is ``model`` (or ``also``, a model still accepted), the message naming
+    ``option`` (``--params``, ``--lysmer-params``). Each warning
+    the calibration recorded (a poor fit, say) is warned again, one line naming the file, so
+    that every command that uses the file says it.
 
     Parameters
     ----------
     path : str or os.PathLike
-        A calibration JSON (``clmfit calibrate``).
+        The calibration JSON.
     option : str
-        The option that named it (``--params``, ``--lysmer-params``), for messages.
+        The option that named the file (e.g. ``--clm``), for the messages.
     model : str
-        ``clm`` or ``lysmer``: the model the option expects.
+        The foundation model expected (``"clm"`` or ``"lysmer"``).
     also : str, optional
-        A second model still accepted (for a deprecated use); the caller warns.
+        A second model also accepted.
 
     Returns
     -------
-    (CLMParameters, str)
-        The set and the model of the file.
-
-    Raises
-    ------
-    InputError
-        Everything :func:`clmfit.io.calibration_json.load_calibration` refuses (missing
-        parameters of the file's model among them), and a file of another model.
+    CalibrationResult
+        The calibration the file holds.
     """
-    calibration = read_calibration_set(path, option, model, also)
-    return calibration.parameters, calibration.model
+    from clmfit.files.formats import get_format
 
-
-def read_calibration_set(path, option: str, model: str, also: str | None = None):
-    """The calibration of a JSON meant for one foundation model, its warnings repeated.
-
-    As :func:`read_foundation_set`, but the whole
-    :class:`~clmfit.calibration.CalibrationResult` (its provenance among it). Each warning
-    the calibration recorded (a poor fit, say) is warned again, one line naming the file, so
-    that every command that uses the file says it.
-    """
-    from clmfit.io.calibration_json import load_calibration
-
-    calibration = load_calibration(path)  # the model checked here, to name the option
+    # the five-parameter reader; the model is checked here, to name the option
+    calibration = get_format("clmfit-calibration").read(path)
     found = calibration.model
     if found not in (model, also):
         raise InputError(f"{option} {path}: a {found} calibration (fit.model {found!r}); "
@@ -169,7 +164,15 @@ def read_calibration_set(path, option: str, model: str, also: str | None = None)
 
 
 def repeat_warnings(calibration, path) -> None:
-    """Warn again, one line each, what a calibration file recorded when it was made."""
+    """Warn again, one line each, what a calibration file recorded when it was made.
+
+    Parameters
+    ----------
+    calibration : CalibrationResult or ExtendedCalibrationResult
+        The calibration read; its ``warnings`` are repeated.
+    path : str or os.PathLike
+        Its file, which starts each warning.
+    """
     import warnings
 
     from clmfit.errors import ClmfitWarning
@@ -180,23 +183,24 @@ def repeat_warnings(calibration, path) -> None:
                       stacklevel=3)
 
 
-def read_extended_set(path, option: str) -> ExtendedCLM | None:
-    """The extended chain of a calibration JSON, or None when the file is of another model.
-
-    Raises
-    ------
-    InputError
-        A file that cannot be read, or a malformed extended calibration (naming ``option``).
-    """
-    result = read_extended_calibration(path, option)
-    return None if result is None else result.model
-
-
 def read_extended_calibration(path, option: str):
     """The extended calibration of a JSON (its warnings repeated), or None when the file is of
-    another model (see :func:`read_extended_set`)."""
+    another model.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The calibration JSON.
+    option : str
+        The option that named the file, for the messages.
+
+    Returns
+    -------
+    ExtendedCalibrationResult or None
+        The extended calibration.
+    """
     from clmfit.extended.result import MODEL, ExtendedCalibrationResult
-    from clmfit.io.json_params import read_json_object
+    from clmfit.files.json_params import read_json_object
 
     doc = read_json_object(path, "calibration results")
     fit = doc.get("fit") if isinstance(doc.get("fit"), dict) else {}
@@ -215,6 +219,18 @@ def spectra_at(spectra: Spectra, freq_hz) -> np.ndarray:
 
     Frequencies of the spectra are used as they are; others inside the spectra's range are
     interpolated linearly in the real and imaginary parts. Outside the range is an error.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The soil spectra [m/N].
+    freq_hz : array_like, shape (nf,)
+        The frequencies wanted [Hz], within the spectra's range.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nf, 2n+1)
+        X_j [m/N].
     """
     f = np.asarray(freq_hz, dtype=float)
     fs = spectra.freq_hz
@@ -223,7 +239,7 @@ def spectra_at(spectra: Spectra, freq_hz) -> np.ndarray:
     if outside.size:
         raise InputError(
             f"{spectra.source}: the spectra cover {fs[0]:g}–{fs[-1]:g} Hz; the half-space "
-            f"receptance was asked at {outside[0]:g} Hz (set --fmin/--fmax inside that range)"
+            f"receptance was asked at {outside[0]:g} Hz (set freq_hz inside that range)"
         )
     idx = np.clip(np.searchsorted(fs, f), 0, fs.size - 1)
     exact = np.isclose(fs[idx], f, rtol=FREQ_MATCH_RTOL, atol=0.0)
@@ -238,7 +254,20 @@ def spectra_at(spectra: Spectra, freq_hz) -> np.ndarray:
 
 
 def spectra_interpolated(spectra: Spectra, freq_hz) -> bool:
-    """Whether :func:`spectra_at` has to interpolate for some of ``freq_hz``."""
+    """Whether :func:`spectra_at` has to interpolate for some of ``freq_hz``.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The soil spectra.
+    freq_hz : array_like
+        The frequencies wanted [Hz].
+
+    Returns
+    -------
+    bool
+        True when some frequency is not one of the spectra's.
+    """
     f = np.asarray(freq_hz, dtype=float)
     fs = spectra.freq_hz
     idx = np.clip(np.searchsorted(fs, f), 0, fs.size - 1)
@@ -246,7 +275,17 @@ def spectra_interpolated(spectra: Spectra, freq_hz) -> bool:
 
 
 def check_pitch(spectra: Spectra, spacing_m: float, rtol: float = 1e-3) -> None:
-    """Raise :class:`InputError` unless the spectra's pitch is the track's sleeper spacing."""
+    """Raise :class:`InputError` unless the spectra's pitch is the track's sleeper spacing.
+
+    Parameters
+    ----------
+    spectra : Spectra
+        The soil spectra; their ``spacing_m`` is the foundations' pitch [m].
+    spacing_m : float
+        The track's sleeper spacing [m].
+    rtol : float
+        Relative tolerance of the comparison (default 1e-3).
+    """
     if abs(spectra.spacing_m - spacing_m) > rtol * spacing_m:
         raise InputError(
             f"{spectra.source}: foundation pitch {spectra.spacing_m:g} m differs from the track's "

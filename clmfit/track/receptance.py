@@ -41,6 +41,7 @@ from clmfit.checks import (
 from clmfit.errors import InputError
 from clmfit.plotting import plain_log_ticks
 from clmfit.track.foundations import Foundation, check_pitch, spectra_interpolated
+from clmfit.track.frames import receptance_frame
 from clmfit.track.frequencies import MAX_RECEPTANCE_HZ
 from clmfit.track.parameters import TrackParameters, track_arg
 from clmfit.track.receptance_size import MAX_N_THETA, check_receptance_size
@@ -145,6 +146,11 @@ class TrackReceptance:
         """Magnitude and phase (:func:`clmfit.track.plots.receptance_figure`); with ``ax``,
         |α| [m/N] of each load position against frequency [Hz] into those axes (log–log).
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw |α| into; None draws magnitude and phase in a new figure.
+
         Returns
         -------
         matplotlib.figure.Figure
@@ -162,11 +168,19 @@ class TrackReceptance:
         return ax.figure
 
     def save(self, path) -> None:
-        """Write the point receptances as CSV
-        (:func:`clmfit.io.receptance_csv.write_receptance`)."""
-        from clmfit.io.receptance_csv import write_receptance
+        """Write the point receptances as CSV (format ``receptance-csv``,
+        :func:`clmfit.io.receptance_csv.write_receptance`).
 
-        write_receptance(path, [self])
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced atomically).
+        """
+        from clmfit.files.formats import get_format
+
+        get_format("receptance-csv").write(path, [self])
+
+    to_dataframe = receptance_frame
 
 
 def cell_response(track: TrackParameters, omega, compliance, theta, offset_m: float) -> dict:

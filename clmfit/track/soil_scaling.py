@@ -25,7 +25,20 @@ TABLE1_MANUAL = CLMParameters(m_f=146.78, k_f=36.24e6, d_f=73.56e3, k_c=12.43e6,
 
 
 def scale_soil(params: CLMParameters, s: float) -> CLMParameters:
-    """Scale the soil modulus by ``s`` > 0: k × s, d × √s, m_f unchanged."""
+    """Scale the soil modulus by ``s`` > 0: k × s, d × √s, m_f unchanged.
+
+    Parameters
+    ----------
+    params : CLMParameters
+        The foundation set [SI].
+    s : float
+        The factor on the soil modulus, > 0.
+
+    Returns
+    -------
+    CLMParameters
+        The scaled set.
+    """
     if not (s > 0 and math.isfinite(s)):
         raise InputError(f"soil scaling factor {s!r}: expected a positive number")
     r = math.sqrt(s)
@@ -44,25 +57,15 @@ def factor_for_ratio(params: CLMParameters, k_b: float, ratio: float) -> float:
         Ballast stiffness under one rail seat [N/m].
     ratio : float
         Wanted k_b / k_f [-], > 0 (the CLM paper: 0.3 stiff soil, 1.6 soft soil).
+
+    Returns
+    -------
+    float
+        s [-].
     """
     if not (ratio > 0 and math.isfinite(ratio)):
-        raise InputError(f"--soil-ratio {ratio!r}: expected positive ratios k_b/k_f")
+        raise InputError(f"ratio {ratio!r}: expected a positive ratio k_b/k_f", field="ratio")
     if params.k_f <= 0:
         raise InputError("soil ratio: the base foundation has k_f = 0, it cannot be scaled")
     return k_b / (ratio * params.k_f)
 
-
-def comparison_soils(base: CLMParameters, foundations, ratios, k_b: float,
-                     lysmer: CLMParameters | None = None) -> list[dict]:
-    """The foundation of every case of a comparison, as dicts.
-
-    The cases of :func:`clmfit.run.runs.comparison_cases` (same parameters), each as a dict
-    with the keys ``foundation``, ``ratio`` (None for the base soil), ``scale`` (modulus factor
-    s), ``soil`` (CLMParameters or None), ``note`` (where the set comes from) and
-    ``lysmer_set`` (which of :data:`clmfit.run.run_cases.LYSMER_SETS`, None but for lysmer).
-    """
-    from clmfit.run.run_cases import comparison_cases
-
-    return [{"foundation": c.foundation, "ratio": c.ratio, "scale": c.scale, "soil": c.soil,
-             "note": c.note, "lysmer_set": c.lysmer_set}
-            for c in comparison_cases(base, foundations, ratios, k_b, lysmer)]

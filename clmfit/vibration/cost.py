@@ -50,7 +50,13 @@ class VibrationCost:
     n_out: int
 
     def describe(self) -> str:
-        """One phrase, e.g. ``~1.2 GiB and ~40 s (FFTs of 16777216 samples ...)``."""
+        """One phrase, e.g. ``~1.2 GiB and ~40 s (FFTs of 16777216 samples ...)``.
+
+        Returns
+        -------
+        str
+            The phrase.
+        """
         return (f"~{self.memory_bytes / 2**30:.3g} GiB and ~{self.seconds:.3g} s (FFTs of "
                 f"{self.n_fft} samples, {self.n_out} samples of velocity per receiver)")
 
@@ -103,7 +109,22 @@ def vibration_cost(forces_shape, n_receivers: int, transfer_shape, period: int, 
 
 def check_cost(cost: VibrationCost, max_bytes: float = MAX_MEMORY_BYTES,
                max_seconds: float = MAX_SECONDS) -> VibrationCost:
-    """Raise :class:`InputError` for a run estimated beyond the limits; return ``cost``."""
+    """Raise :class:`InputError` for a run estimated beyond the limits; return ``cost``.
+
+    Parameters
+    ----------
+    cost : VibrationCost
+        The estimate.
+    max_bytes : float
+        Largest accepted memory [bytes] (default :data:`MAX_MEMORY_BYTES`).
+    max_seconds : float
+        Longest accepted time [s] (default :data:`MAX_SECONDS`).
+
+    Returns
+    -------
+    VibrationCost
+        ``cost``.
+    """
     if not (cost.memory_bytes <= max_bytes and cost.seconds <= max_seconds):
         raise InputError(
             f"this free-field run would take {cost.describe()}; the limits are "

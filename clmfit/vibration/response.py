@@ -43,6 +43,7 @@ from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.run.forces import SoilForces
 from clmfit.soil.transfer import TransferFunctions
 from clmfit.vibration.cost import MAX_MEMORY_BYTES, MAX_SECONDS, check_cost, vibration_cost
+from clmfit.vibration.frames import velocity_frame
 from clmfit.vibration.metrics import (
     RMS_WINDOW_S,
     V_REF,
@@ -102,7 +103,8 @@ class GroundVibration:
     @property
     def provenance(self):
         """Where the response came from (:class:`clmfit.provenance.Provenance`): the soil and
-        run of the forces, the transfer's band, both input files."""
+        run of the forces, the transfer's band, both input files.
+        """
         from clmfit.provenance import stored
 
         return stored(self.metadata, "vibration")
@@ -120,6 +122,11 @@ class GroundVibration:
     def plot(self, ax=None):
         """Velocity time histories (left) and one-third-octave spectra (right); with ``ax``,
         the time histories alone drawn into those axes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into; None makes a new figure with both panels.
 
         Returns
         -------
@@ -152,8 +159,14 @@ class GroundVibration:
         return fig
 
     def save(self, path) -> None:
-        """Write the velocity time histories as CSV: ``t_s,v@X:Y,...`` [m/s]."""
-        from clmfit.io.atomic import atomic_write
+        """Write the velocity time histories as CSV: ``t_s,v@X:Y,...`` [m/s].
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (replaced atomically).
+        """
+        from clmfit.files.atomic import atomic_write
 
         head = ",".join(f"v_ms@{x:g}:{y:g}" for x, y in self.receivers_m)
         with atomic_write(path) as fh:
@@ -163,8 +176,14 @@ class GroundVibration:
                        fmt=["%.10g"] + ["%.9e"] * len(self.receivers_m), delimiter=",")
 
     def save_spectra(self, path) -> None:
-        """Write the one-third-octave levels as CSV: ``band_hz,Lv_db@X:Y,...``."""
-        from clmfit.io.atomic import atomic_write
+        """Write the one-third-octave levels as CSV: ``band_hz,Lv_db@X:Y,...``.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (replaced atomically).
+        """
+        from clmfit.files.atomic import atomic_write
 
         head = ",".join(f"Lv_db@{x:g}:{y:g}" for x, y in self.receivers_m)
         with atomic_write(path) as fh:
@@ -176,7 +195,13 @@ class GroundVibration:
 
     def summary(self):
         """The measures without the time histories
-        (:class:`~clmfit.vibration.summary.VibrationSummary`, what a report shows)."""
+        (:class:`~clmfit.vibration.summary.VibrationSummary`, what a report shows).
+
+        Returns
+        -------
+        VibrationSummary
+            The receivers, PPV, running RMS and band levels.
+        """
         from clmfit.vibration.summary import VibrationSummary
 
         return VibrationSummary(self.receivers_m, self.ppv_mms, self.rms_max_mms, self.band_hz,
@@ -186,13 +211,36 @@ class GroundVibration:
     def to_dict(self) -> dict:
         """The summary as JSON-ready values (SI but PPV and RMS in mm/s; a level of a band
         without signal, −inf dB, as null): :meth:`VibrationSummary.to_dict` of
-        :meth:`summary`."""
+        :meth:`summary`.
+
+        Returns
+        -------
+        dict
+            The JSON of ``clmfit vibration --json``.
+        """
         return self.summary().to_dict()
+
+    to_dataframe = velocity_frame
 
 
 def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> dict:
     """Refuse inputs the superposition cannot use (see the module docstring); return the grid
-    facts ``{"df", "K", "P", "y_index"}``."""
+    facts ``{"df", "K", "P", "y_index"}``.
+
+    Parameters
+    ----------
+    forces : SoilForces
+        The soil forces of a run [N].
+    transfer : TransferFunctions
+        The transfer functions of the soil [m/N].
+    receivers : array_like, shape (nr, 2)
+        Positions (x along the track, y from its axis) [m].
+
+    Returns
+    -------
+    dict
+        ``df`` [Hz], ``K``, ``P`` and ``y_index``.
+    """
     forces.validate(forces.source or "forces")
     s = transfer.spacing_m
     if abs(forces.spacing_m - s) > MATCH_TOLERANCE * s:
@@ -205,7 +253,7 @@ def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> 
     if f.size < 2 or abs(K * df - f[-1]) > MATCH_TOLERANCE * f[-1] or not np.allclose(
             grid, f, rtol=MATCH_TOLERANCE, atol=0):
         raise InputError(f"{transfer.source}: the frequencies must be multiples k*df of one "
-                         "step df (e.g. clmfit soil --fmin 1 --df 1); they are not")
+                         "step df (e.g. freq_hz = 1, 2, 3, ... Hz); they are not")
     dt = forces.dt_s
     if 0.5 / dt < f[-1] * (1 - MATCH_TOLERANCE):
         raise InputError(f"the forces' time step {dt:g} s aliases the transfer band: its "
@@ -221,7 +269,7 @@ def check_inputs(forces: SoilForces, transfer: TransferFunctions, receivers) -> 
         raise InputError(f"the forces' foundations span {span:g} m ({x[0]:g} to {x[-1]:g} m), "
                          f"more than twice the transfer file's x range {transfer.x_max_m:g} m: "
                          "no receiver sees them all; recompute the transfer with a larger "
-                         "--x-max")
+                         "x_max_m")
     y_index = []
     for xr, yr in receivers:
         d = np.abs(transfer.y_m - yr)
@@ -327,7 +375,8 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
 def _bands(transfer, dt: float) -> np.ndarray:
     """The one-third-octave centres reported [Hz]: a band reaching above the transfer's top
     frequency would read a velocity that is zero there by construction (and the
-    interpolant's leakage), so only whole bands are."""
+    interpolant's leakage), so only whole bands are.
+    """
     centres = band_centres(max(transfer.freq_hz[0], 1.0), transfer.freq_hz[-1])
     top = min(transfer.freq_hz[-1], 0.5 / dt) * (1 + 1e-9)
     return centres[centres * 10 ** 0.05 <= top]
@@ -335,7 +384,8 @@ def _bands(transfer, dt: float) -> np.ndarray:
 
 def _velocities(forces, transfer, rec, g, shifts, n_fft: int, n_out: int) -> np.ndarray:
     """The velocities [m/s], shape (receivers, n_out): each foundation's force through its
-    impulse response h_j (see the module docstring), by FFTs of length ``n_fft``."""
+    impulse response h_j (see the module docstring), by FFTs of length ``n_fft``.
+    """
     df, K, P = g["df"], g["K"], g["P"]
     dt = forces.dt_s
     x = forces.x_m
@@ -370,7 +420,8 @@ def _velocities(forces, transfer, rec, g, shifts, n_fft: int, n_out: int) -> np.
 
 def _at_offsets(transfer, d_index, offsets) -> np.ndarray:
     """H at the offsets [m], shape (nf, n): on the grid as tabulated, between grid points by
-    4-point Lagrange of H̃ = H e^{iωτ} (τ = r/c_R; H even in x)."""
+    4-point Lagrange of H̃ = H e^{iωτ} (τ = r/c_R; H even in x).
+    """
     s = transfer.spacing_m
     xg = transfer.x_m
     y = transfer.y_m[d_index]

@@ -17,6 +17,7 @@ from clmfit.errors import InputError
 from clmfit.plotting import plain_log_ticks
 from clmfit.provenance import KEY as PROVENANCE_KEY
 from clmfit.provenance import Provenance, stored
+from clmfit.vibration.frames import summary_frame
 from clmfit.vibration.metrics import nominal_centre
 
 #: Most receivers and bands a summary may hold.
@@ -68,6 +69,18 @@ class VibrationSummary:
     def from_dict(cls, doc, source: str = "") -> VibrationSummary:
         """From the JSON of :meth:`GroundVibration.to_dict`.
 
+        Parameters
+        ----------
+        doc : dict
+            The parsed JSON.
+        source : str
+            Its file, for the messages (default none).
+
+        Returns
+        -------
+        VibrationSummary
+            The summary.
+
         Raises
         ------
         InputError
@@ -112,7 +125,8 @@ class VibrationSummary:
     def provenance(self) -> Provenance:
         """Where the response came from: the soil and run of the forces, the transfer band, the
         speed, both input files (a summary written before provenance existed: its soil from
-        the ``soil_*`` metadata, its speed from ``speed_kmh``)."""
+        the ``soil_*`` metadata, its speed from ``speed_kmh``).
+        """
         soil = {k.removeprefix("soil_"): v for k, v in self.metadata.items()
                 if k.startswith("soil_")}
         p = stored({**soil, **self.metadata}, "vibration", self.source)
@@ -129,7 +143,13 @@ class VibrationSummary:
                 f"{self.ppv_mms.max():.3g} mm/s)")
 
     def table_lines(self) -> list[str]:
-        """The measures as a text table, one line per receiver (what the command prints)."""
+        """The measures as a text table, one line per receiver (what the command prints).
+
+        Returns
+        -------
+        list of str
+            The lines.
+        """
         rms = f"RMS {self.rms_window_s:g} s max [mm/s]"
         lines = [f"  {'x [m]':>8} {'y [m]':>8} {'PPV [mm/s]':>11} {rms:>19} "
                  f"{'dominant band':>22}"]
@@ -153,7 +173,13 @@ class VibrationSummary:
                 f"<th>dominant band</th></tr>{rows}</table>")
 
     def dominant(self) -> list:
-        """(band centre [Hz], level [dB]) of each receiver's highest one-third-octave band."""
+        """(band centre [Hz], level [dB]) of each receiver's highest one-third-octave band.
+
+        Returns
+        -------
+        list of (float, float)
+            One pair per receiver.
+        """
         out = []
         for lv in self.levels_db:
             finite = np.where(np.isfinite(lv), lv, -np.inf)
@@ -164,6 +190,11 @@ class VibrationSummary:
     def plot(self, ax=None):
         """PPV and running RMS against distance (left), one-third-octave spectra per receiver
         (right); with ``ax``, the PPV and RMS into those axes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into; None makes a new figure with both panels.
 
         Returns
         -------
@@ -177,17 +208,29 @@ class VibrationSummary:
         return summary_figure(self, Figure(figsize=(10, 4.0), layout="constrained"))
 
     def save(self, path) -> None:
-        """Write the summary back as JSON (the format of ``clmfit vibration --json``)."""
+        """Write the summary back as JSON (the format of ``clmfit vibration --json``).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (replaced atomically).
+        """
         import json
 
-        from clmfit.io.atomic import atomic_write
+        from clmfit.files.atomic import atomic_write
 
         with atomic_write(path) as fh:
             json.dump(self.to_dict(), fh, indent=2, allow_nan=False)
             fh.write("\n")
 
     def to_dict(self) -> dict:
-        """The JSON of ``clmfit vibration --json`` (levels of −inf, no signal, as null)."""
+        """The JSON of ``clmfit vibration --json`` (levels of −inf, no signal, as null).
+
+        Returns
+        -------
+        dict
+            The summary.
+        """
         return {
             "receivers": [
                 {"x_m": float(x), "y_m": float(y), "ppv_mms": float(p),
@@ -201,6 +244,8 @@ class VibrationSummary:
             "metadata": {k: v for k, v in self.metadata.items() if k != PROVENANCE_KEY},
             PROVENANCE_KEY: self.provenance.to_dict(),
         }
+
+    to_dataframe = summary_frame
 
 
 def _number(v, where: str, finite: bool = True) -> float:
@@ -219,15 +264,34 @@ def _numbers(v, where: str, most: int, finite: bool = True) -> list[float]:
 
 
 def load_vibration_summary(path) -> VibrationSummary:
-    """Read the JSON of ``clmfit vibration --json`` (bounded reader; one-line errors)."""
-    from clmfit.io.text import read_json
+    """Read the JSON of ``clmfit vibration --json`` (bounded reader; one-line errors).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file.
+
+    Returns
+    -------
+    VibrationSummary
+        The summary.
+    """
+    from clmfit.files.text import read_json
 
     return VibrationSummary.from_dict(read_json(path, "a vibration summary (clmfit vibration "
                                                       "--json)"), str(path))
 
 
 def draw_decay(ax, summary: VibrationSummary) -> None:
-    """PPV and largest running RMS [mm/s] against the distance from the track axis [m]."""
+    """PPV and largest running RMS [mm/s] against the distance from the track axis [m].
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes to draw into (log–log).
+    summary : VibrationSummary
+        The levels.
+    """
     from matplotlib.ticker import FormatStrFormatter, NullFormatter
 
     y = summary.receivers_m[:, 1]
@@ -249,7 +313,20 @@ def draw_decay(ax, summary: VibrationSummary) -> None:
 
 def summary_figure(summary: VibrationSummary, fig=None):
     """The two panels of :meth:`VibrationSummary.plot` drawn into ``fig`` (a Figure or a
-    SubFigure; a new 10 in × 4 in one when None)."""
+    SubFigure; a new 10 in × 4 in one when None).
+
+    Parameters
+    ----------
+    summary : VibrationSummary
+        The levels.
+    fig : matplotlib.figure.Figure or matplotlib.figure.SubFigure, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or matplotlib.figure.SubFigure
+        ``fig``, or the new figure.
+    """
     if fig is None:
         from matplotlib.figure import Figure
 

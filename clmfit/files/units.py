@@ -15,20 +15,47 @@ import numpy as np
 from clmfit.errors import ClmfitWarning, InputError
 
 FREQ_UNITS = ("hz", "rad/s")
+#: The parameters checked here, as their messages name them (``field``).
+FIELDS = ("force_n",)
 _ALIASES = {"hz": "hz", "rad/s": "rad/s", "rad_s": "rad/s", "rads": "rad/s", "rad/sec": "rad/s"}
 _NICE_STEPS = (5.0, 2.5, 2.0, 1.0)
 
 
 def normalise_freq_unit(unit: str) -> str:
-    """``"Hz"``, ``"rad/s"`` (or ``rad_s``) → ``"hz"`` / ``"rad/s"``; anything else an error."""
+    """``"Hz"``, ``"rad/s"`` (or ``rad_s``) → ``"hz"`` / ``"rad/s"``; anything else an error.
+
+    Parameters
+    ----------
+    unit : str
+        The unit as written.
+
+    Returns
+    -------
+    str
+        ``"hz"`` or ``"rad/s"``.
+    """
     key = str(unit).strip().lower()
     if key not in _ALIASES:
-        raise InputError(f"--freq-unit {unit!r}: expected one of {', '.join(FREQ_UNITS)}")
+        raise InputError(f"freq_unit {unit!r}: expected one of {', '.join(FREQ_UNITS)}",
+                         field="freq_unit")
     return _ALIASES[key]
 
 
 def to_hz(freq, unit: str) -> np.ndarray:
-    """Frequencies [Hz] from values in ``unit`` (``"hz"`` or ``"rad/s"``)."""
+    """Frequencies [Hz] from values in ``unit`` (``"hz"`` or ``"rad/s"``).
+
+    Parameters
+    ----------
+    freq : array_like
+        The frequencies.
+    unit : str
+        Their unit (``"hz"`` or ``"rad/s"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies [Hz].
+    """
     f = np.asarray(freq, dtype=float)
     return f / (2 * math.pi) if normalise_freq_unit(unit) == "rad/s" else f
 
@@ -102,11 +129,19 @@ def resolve_force(force_n, header_value, source: str) -> tuple[float, str]:
         The value of a ``force_N`` key in the file's header.
     source : str
         Name used in messages.
+
+    Returns
+    -------
+    force : float
+        The amplitude [N].
+    source : str
+        ``option``, ``header`` or ``default``.
     """
     if force_n is not None:
         f = float(force_n)
         if not math.isfinite(f) or f <= 0:
-            raise InputError(f"--force {force_n!r}: expected a positive force amplitude [N]")
+            raise InputError(f"force_n {force_n!r}: expected a positive force amplitude [N]",
+                             field="force_n")
         return f, "option"
     if header_value is not None:
         try:
@@ -134,6 +169,11 @@ def per_newton(uz, force: float, source: str, lines=None) -> np.ndarray:
         Name used in the message.
     lines : array_like, optional
         Line of each value in the source, for the message.
+
+    Returns
+    -------
+    numpy.ndarray
+        X [m/N], shaped like ``uz``.
     """
     uz = np.asarray(uz, dtype=complex)
     with np.errstate(over="ignore", invalid="ignore"):
@@ -151,7 +191,18 @@ def per_newton(uz, force: float, source: str, lines=None) -> np.ndarray:
 
 
 def header_force(keys: dict) -> str | None:
-    """The value of a ``force_N`` (or ``force``, ``force amplitude``) key of a file's header."""
+    """The value of a ``force_N`` (or ``force``, ``force amplitude``) key of a file's header.
+
+    Parameters
+    ----------
+    keys : dict
+        A file's header keys and values.
+
+    Returns
+    -------
+    str or None
+        The value's first word.
+    """
     for k, v in keys.items():
         if k.strip().lower() in ("force_n", "force", "force amplitude"):
             return v.split()[0] if v.split() else v
