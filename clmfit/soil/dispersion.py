@@ -203,7 +203,7 @@ class DispersionCurves:
         -------
         matplotlib.figure.Figure
         """
-        fig, ax = figure_and_axes(ax, (6.4, 4.0))
+        fig, ax = figure_and_axes(ax, (7.0, 4.0))
         for m in range(self.modes):
             line, = ax.plot(self.freq_hz, self.phase_velocity_m_s[m], label=f"mode {m} phase")
             ax.plot(self.freq_hz, self.group_velocity_m_s[m], "--", color=line.get_color(),
@@ -213,7 +213,7 @@ class DispersionCurves:
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("velocity [m/s]")
         ax.set_title("Rayleigh modes (elastic profile)")
-        ax.legend(ncols=2, loc="best")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))  # off the curves
         ax.margins(y=0.12)
         return fig
 
