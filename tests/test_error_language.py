@@ -138,6 +138,10 @@ CASES = [
      {"distances_m": [10.0], "x_max_m": -1.0}, "x_max_m", "x_max_m"),
     ("transfer_functions", _on("transfer_functions", profile=_profile),
      {"distances_m": [10.0], "freq_hz": [-1.0]}, "freq_hz", "freq_hz"),
+    ("dispersion", _on("dispersion", profile=_profile), {"freq_hz": [-1.0]}, "freq_hz",
+     "freq_hz"),
+    ("dispersion", _on("dispersion", profile=_profile), {"freq_hz": [1.0], "modes": 0},
+     "modes", "modes"),
     ("TransferFunctions", _transfer, {"spacing_m": NAN}, "spacing_m", "spacing_m"),
     ("TransferFunctions", _transfer, {"rayleigh_speed_ms": -1.0}, "rayleigh_speed_ms",
      "rayleigh_speed_ms"),
@@ -183,10 +187,10 @@ NO_NUMERIC_INPUT = {
     "InputError": "an exception class (message and field)", "SolverError": "an exception class",
     "CalibrationResult": _RESULT, "TrackReceptance": _RESULT, "VehicleRun": _RESULT,
     "CalibrationStudy": _RESULT, "ReceptanceStudy": _RESULT, "GroundVibration": _RESULT,
-    "ExtendedCalibrationResult": _RESULT,
+    "ExtendedCalibrationResult": _RESULT, "DispersionCurves": _RESULT,
     "load_calibration": _FILE, "save_calibration": _FILE, "load_transfer": _FILE,
     "load_forces": _FILE, "load_train": _FILE, "load_vibration_summary": _FILE,
-    "load_extended_calibration": _FILE, "write_report": _FILE,
+    "load_extended_calibration": _FILE, "write_report": _FILE, "load_dispersion": _FILE,
     "build_report": "takes the results to report and text metadata",
 }
 #: Public callables that take numbers which this test cannot reach with a bad value, and why.

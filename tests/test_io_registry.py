@@ -24,6 +24,7 @@ SHIPPED = {
     "abaqus": (EXAMPLES / "ssd-u3.rpt", "spectra"),
     "table": (EXAMPLES / "table.csv", "spectra"),
     "clmfit-dataset": (ROOT / "datasets" / "training.csv", "dataset"),
+    "clmfit-dispersion": (ROOT / "datasets" / "table1_dispersion.csv", "dispersion"),
 }
 #: The results clmfit writes (by the commit the folder names) and the inputs it reads: a file of
 #: each.

@@ -34,7 +34,8 @@ KIND_WHAT = {"spectra": "a spectra file", "dataset": "a clmfit dataset CSV",
              "calibration": "a calibration JSON", "transfer": "a transfer CSV",
              "forces": "a forces CSV", "profile": "a soil profile CSV",
              "soils": "a soils CSV", "receptance": "a receptance file",
-             "run": "a vehicle-run file", "irregularity": "an irregularity CSV"}
+             "run": "a vehicle-run file", "irregularity": "an irregularity CSV",
+             "dispersion": "a dispersion CSV"}
 
 
 @dataclass(frozen=True)
@@ -411,6 +412,10 @@ register_format("clmfit-transfer", "transfer CSV v1, what clmfit soil --transfer
                 (".csv",), "clmfit.io.transfer_csv:read_transfer",
                 "clmfit.io.transfer_csv:write_transfer", "clmfit.io.transfer_csv:sniff",
                 kind="transfer")
+register_format("clmfit-dispersion", "dispersion curves CSV v1, what clmfit dispersion writes",
+                (".csv",), "clmfit.io.dispersion_csv:read_dispersion",
+                "clmfit.io.dispersion_csv:write_dispersion", "clmfit.io.dispersion_csv:sniff",
+                kind="dispersion")
 register_format("clmfit-forces", "forces CSV v1, what clmfit simulate --forces writes",
                 (".csv",), "clmfit.io.forces_csv:read_forces", "clmfit.io.forces_csv:write_forces",
                 "clmfit.io.forces_csv:sniff", kind="forces")
