@@ -271,3 +271,21 @@ def test_extended_calibration_frame_holds_soil_and_model_on_the_fit_grid():
     model = ext.model.stiffness(2 * np.pi * ext.freq_hz, ext.theta)[:, k]
     np.testing.assert_array_equal(rows.model_re_n_per_m + 1j * rows.model_im_n_per_m, model)
     assert df.attrs["provenance"] == ext.provenance.to_dict()
+
+
+def test_dispersion_frame_is_the_dispersion_csv():
+    """The frame's rows and values are the shipped dispersion CSV's, read with csv here."""
+    import csv
+
+    path = Path(__file__).parents[1] / "datasets" / "table1_dispersion.csv"
+    curves = clmfit.load_dispersion(path)
+    df = curves.to_dataframe()
+    with path.open(encoding="utf-8") as fh:
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    assert list(df.columns) == list(rows[0])
+    assert len(df) == len(rows)
+    for column in df.columns:
+        np.testing.assert_array_equal(df[column].to_numpy(dtype=float),
+                                      [float(r[column]) for r in rows])
+    assert df.attrs["units"]["phase_velocity_m_s"] == "m/s"
+    assert df.attrs["provenance"] == curves.provenance.to_dict()

@@ -24,6 +24,7 @@ from clmfit.errors import ClmfitWarning, InputError
 from clmfit.files.atomic import atomic_write
 from clmfit.plotting import figure_and_axes
 from clmfit.provenance import Provenance, stored
+from clmfit.soil.frames import dispersion_frame
 from clmfit.soil.mode_roots import find_roots
 from clmfit.soil.profile import Layer, SoilProfile
 from clmfit.soil.secular import elastic, group_velocity
@@ -254,6 +255,8 @@ class DispersionCurves:
         """
         with atomic_write(path) as fh:
             fh.write(json.dumps(self.summary(), indent=2, allow_nan=False) + "\n")
+
+    to_dataframe = dispersion_frame
 
 
 def load_dispersion(path) -> DispersionCurves:

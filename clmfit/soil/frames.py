@@ -29,3 +29,25 @@ def transfer_frame(self):
                   ("freq_hz", np.tile(self.freq_hz, nd * nx), "Hz"),
                   *complex_columns("uz", self.H.transpose(1, 2, 0).ravel(), "m_per_n", "m/N")],
                  self.provenance)
+
+
+def dispersion_frame(self):
+    """The dispersion curves as a long :class:`pandas.DataFrame`, one row per frequency and
+    mode (frequencies increasing; the fundamental, mode 0, first within each): the rows and
+    columns of the dispersion CSV.
+
+    Columns: ``freq_hz`` [Hz], ``mode`` (0 the fundamental [-]), ``phase_velocity_m_s`` and
+    ``group_velocity_m_s`` [m/s], NaN where the mode does not exist (below its cut-off, or
+    leaky). ``attrs["units"]`` gives each column's unit, ``attrs["provenance"]`` the curves'
+    provenance.
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    modes, nf = self.phase_velocity_m_s.shape
+    return frame([("freq_hz", np.repeat(self.freq_hz, modes), "Hz"),
+                  ("mode", np.tile(np.arange(modes), nf), "-"),
+                  ("phase_velocity_m_s", self.phase_velocity_m_s.T.ravel(), "m/s"),
+                  ("group_velocity_m_s", self.group_velocity_m_s.T.ravel(), "m/s")],
+                 self.provenance)
