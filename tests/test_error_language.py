@@ -16,6 +16,7 @@ import pytest
 import clmfit
 from clmfit.cli._fields import as_option
 from clmfit.errors import InputError
+from clmfit.io.table import parse_columns
 from clmfit.soil.profile import Layer
 
 DATA = Path(__file__).resolve().parents[1] / "datasets"
@@ -332,6 +333,10 @@ WORDINGS = [
     (_second_file, "files a.json",
      "--params a.json: a second clm calibration (give one CLM file with --params and one "
      "Lysmer file with --lysmer-params)"),
+    (lambda: parse_columns("freq=a,freq=b"), "columns: freq given twice",
+     "--columns: freq given twice"),
+    (lambda: parse_columns("freq=f"), "columns: expected exactly one of node or x",
+     "--columns: expected exactly one of node or x; re and im, or mag and phase (got freq=f)"),
     (lambda: clmfit.Foundation("clm-extended"), "(extended, from fit_clm_extended)",
      "foundation clm-extended: needs an extended CLM (clmfit calibrate --extended)"),
     (lambda: clmfit.track_receptance(clmfit.TrackParameters(),
@@ -347,3 +352,20 @@ def test_the_library_says_its_parameter_and_the_command_line_its_option(call, li
     error = _error(call)
     assert library in str(error) and not OPTION.search(str(error)), str(error)
     assert str(as_option(error)) == cli
+
+
+def test_the_command_line_still_names_its_table_options(tmp_path, capsys):
+    """The FE-table reader names its parameters (columns=, nodes=); clmfit calibrate shows
+    them as the options the user types, as it always has, with exit 2."""
+    from clmfit.cli import main
+
+    other = tmp_path / "other.txt"
+    other.write_text("f w\n1 2\n")
+    assert main(["calibrate", str(other)]) == 2
+    err = capsys.readouterr().err
+    assert "give --columns freq=..,node=..,re=..,im=.." in err and "columns=" not in err
+    table = tmp_path / "t.csv"
+    table.write_text("f,node,re,im\n1,1,2,3\n")
+    assert main(["calibrate", str(table), "--columns", "freq=f,node=node,re=re,im=im"]) == 2
+    err = capsys.readouterr().err
+    assert "give --nodes NODES.csv" in err and len(err.strip().splitlines()) == 1

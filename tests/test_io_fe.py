@@ -385,9 +385,9 @@ def test_input_options_are_checked(tmp_path, reference):
         load_spectra(csv, freq_unit="rad/s")
     other = tmp_path / "other.txt"
     other.write_text("f w\n1 2\n")
-    with pytest.raises(InputError, match="--columns"):
+    with pytest.raises(InputError, match="give columns="):
         load_spectra(other)
-    with pytest.raises(InputError, match="needs|give --nodes"):
+    with pytest.raises(InputError, match="needs|give nodes="):
         load_spectra(EXAMPLES / "ssd-u3.rpt")
     with pytest.raises(InputError, match="re and im, or mag and phase"):
         load_spectra(other, columns="freq=f,x=w,re=w")

@@ -84,7 +84,7 @@ def test_an_abaqus_report_named_csv_is_still_sniffed(tmp_path):
 def test_the_explicit_format_wins(tmp_path):
     spectra = SHIPPED["spectra-csv"][0]
     assert find_format(spectra, "table").name == "table"
-    with pytest.raises(InputError, match="give --columns"):
+    with pytest.raises(InputError, match="give columns="):
         load_spectra(spectra, format="table")
     odd = tmp_path / "spectra.rpt"  # the suffix says ABAQUS; the name says otherwise
     shutil.copyfile(spectra, odd)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import re
 
 from clmfit.errors import InputError
+from clmfit.io.table import COLUMN_KEYS
 from clmfit.run.vehicle import FIELDS as VEHICLE_FIELDS
 from clmfit.track.parameters import FIELDS as TRACK_FIELDS
 
@@ -83,6 +84,7 @@ WORDED = {
     "distances_m": ("distances_m:", "distances:"),
     "soil_ratios": ("soil_ratios:", "--soil-ratio:"),
     "files": ("files ", "--params "),
+    "columns": ("columns:", "--columns:"),
 }
 
 #: Library phrases naming parameters, rewritten in any message: where no one parameter is at
@@ -105,6 +107,9 @@ PHRASES = {
     "calibrate it on that soil (fit_clm_extended)":
         "calibrate it on that soil (clmfit calibrate --extended)",
     "needs a CLM set (parameters)": "needs a CLM set (--params)",
+    **{f"(for {key} in columns)": f"(for {key} in --columns)" for key in COLUMN_KEYS},
+    "give nodes=NODES.csv": "give --nodes NODES.csv",
+    "give columns='freq=..,node=..,re=..,im=..'": "give --columns freq=..,node=..,re=..,im=..",
     "(give one CLM file and one Lysmer file)":
         "(give one CLM file with --params and one Lysmer file with --lysmer-params)",
     "not a five-parameter one; read it with clmfit.load_extended_calibration":

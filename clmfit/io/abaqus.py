@@ -424,8 +424,8 @@ def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
     paths = as_paths(paths)
     if nodes is None:
         raise InputError(
-            f"{paths[0]}: an ABAQUS report names nodes; give --nodes NODES.csv "
-            "(columns node,x_m[,y_m])"
+            f"{paths[0]}: an ABAQUS report names nodes; give nodes=NODES.csv "
+            "(columns node,x_m[,y_m])", field="nodes"
         )
     return read_abaqus_report(paths, nodes=nodes, spacing_m=spacing_m, freq_unit=freq_unit,
                               force_n=force_n)

@@ -65,16 +65,17 @@ def parse_columns(text) -> dict[str, str]:
             key = key.strip().lower()
             if not sep or not value.strip():
                 raise InputError(
-                    f"--columns: {item.strip()!r} is not KEY=COLUMN; expected e.g. "
-                    "'freq=f,node=node,re=uz_re,im=uz_im'"
+                    f"columns: {item.strip()!r} is not KEY=COLUMN; expected e.g. "
+                    "'freq=f,node=node,re=uz_re,im=uz_im'", field="columns"
                 )
             if key in mapping:
-                raise InputError(f"--columns: {key} given twice")
+                raise InputError(f"columns: {key} given twice", field="columns")
             mapping[key] = value.strip()
     unknown = [k for k in mapping if k not in COLUMN_KEYS]
     if unknown:
         raise InputError(
-            f"--columns: unknown key(s) {', '.join(unknown)}; expected {', '.join(COLUMN_KEYS)}"
+            f"columns: unknown key(s) {', '.join(unknown)}; expected {', '.join(COLUMN_KEYS)}",
+            field="columns"
         )
     problems = []
     if "freq" not in mapping:
@@ -85,7 +86,8 @@ def parse_columns(text) -> dict[str, str]:
     if not ((cart == {"re", "im"} and not polar) or (polar == {"mag", "phase"} and not cart)):
         problems.append("re and im, or mag and phase")
     if problems:
-        raise InputError(f"--columns: expected {'; '.join(problems)} (got {_show(mapping)})")
+        raise InputError(f"columns: expected {'; '.join(problems)} (got {_show(mapping)})",
+                         field="columns")
     return mapping
 
 
@@ -130,7 +132,8 @@ def read_table(
     mapping = parse_columns(columns)
     unit = normalise_freq_unit(freq_unit)
     if "node" in mapping and nodes is None:
-        raise InputError(f"{name}: the column map names a node column; give --nodes NODES.csv")
+        raise InputError(f"{name}: the column map names a node column; give nodes=NODES.csv",
+                         field="nodes")
     text = read_text(path, "a table")
     header_keys: dict[str, str] = {}
     header: list[str] | None = None
@@ -268,7 +271,8 @@ def load(paths, *, nodes=None, spacing_m=None, freq_unit="hz", force_n=None,
     if columns is None:
         raise InputError(
             f"{paths[0]}: neither a spectra CSV v1 nor an ABAQUS report (.rpt); for another "
-            "table give --columns freq=..,node=..,re=..,im=.. (or mag=..,phase=..)"
+            "table give columns='freq=..,node=..,re=..,im=..' (or mag=..,phase=..)",
+            field="columns"
         )
     return read_table(paths[0], columns=columns, nodes=nodes, spacing_m=spacing_m,
                       freq_unit=freq_unit, force_n=force_n)
@@ -297,12 +301,14 @@ def _column_index(name, header, header_line, key, value, width) -> int:
         if 0 <= i < width:
             return i
         raise InputError(
-            f"--columns: {key}={value}: the file {name} has {width} columns (positions 1..{width})"
+            f"columns: {key}={value}: the file {name} has {width} columns (positions "
+            f"1..{width})", field="columns"
         )
     where = f"line {header_line}: " if header is not None else ""
     have = ", ".join(header) if header is not None else "no header line"
     raise InputError(
-        f"{name}: {where}no column {value!r} (for {key} in --columns); the columns are: {have}"
+        f"{name}: {where}no column {value!r} (for {key} in columns); the columns are: {have}",
+        field="columns"
     )
 
 
