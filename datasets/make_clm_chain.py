@@ -22,6 +22,7 @@ SPACING_M = 0.6
 
 
 def main():
+    """Write the spectra of the Table 1 chain beside this script."""
     freq = np.arange(1.0, 101.0)
     j = np.arange(-N, N + 1)
     X = infinite_chain_compliance(TABLE1, 2 * np.pi * freq, j)

@@ -20,6 +20,7 @@ HERE = Path(__file__).resolve().parent
 
 
 def main():
+    """Rebuild the shipped soil spectra with clmfit soil."""
     runs = (
         ["--E", "160e6", "--rho", "1600", "--nu", "0.30", "--beta", "4e-4",
          "-o", str(HERE / "table1_soil.csv")],
