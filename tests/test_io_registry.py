@@ -41,6 +41,7 @@ RESULTS = {
     "run-json": (WRITTEN / "run.json", "run"),
     "soils-csv": (ROOT / "tests" / "data" / "inputs" / "soils.csv", "soils"),
     "irregularity-csv": (ROOT / "tests" / "data" / "inputs" / "irregularity.csv", "irregularity"),
+    "vibration-summary": (ROOT / "tests" / "data" / "inputs" / "vibration.json", "vibration"),
 }
 
 

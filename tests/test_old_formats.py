@@ -18,7 +18,8 @@ from clmfit.io import read_spectra
 from clmfit.run.forces import load_forces
 from clmfit.soil.transfer_result import load_transfer
 
-OLD = Path(__file__).resolve().parent / "data" / "old_formats"
+ROOT = Path(__file__).resolve().parents[1]
+OLD = ROOT / "tests" / "data" / "old_formats"
 REVS = sorted(p.name for p in OLD.iterdir() if p.is_dir())
 
 
@@ -232,3 +233,17 @@ def test_one_load_for_every_kind():
     assert load(d / "run.json", "run") == json.loads((d / "run.json").read_text())
     assert load(d / "receptance.csv", "receptance").results[0].foundation == "lysmer"
     assert load(d / "forces.csv", "forces").F_N.shape[1] == 3
+    summary = ROOT / "tests" / "data" / "inputs" / "vibration.json"
+    doc = json.loads(summary.read_text())
+    got = load(summary, "vibration")
+    assert isinstance(got, clmfit.VibrationSummary)
+    assert list(got.ppv_mms) == [r["ppv_mms"] for r in doc["receivers"]]
+
+
+def test_a_vibration_summary_round_trips_through_the_registry(tmp_path):
+    from clmfit.files.formats import get_format, load
+
+    summary = load(ROOT / "tests" / "data" / "inputs" / "vibration.json", "vibration")
+    out = tmp_path / "v.json"
+    get_format("vibration-summary").write(out, summary)
+    assert load(out, "vibration").to_dict() == summary.to_dict()

@@ -445,6 +445,11 @@ register_format("soils-csv", "soils, one a row (E_pa,rho_kgm3,nu,beta_s), what c
 register_format("irregularity-csv", "rail irregularity profile (x_m,z_m), what clmfit simulate "
                 "--irregularity reads", (".csv",), "clmfit.io.irregularity_csv:read_irregularity",
                 None, "clmfit.io.irregularity_csv:sniff", kind="irregularity")
+register_format("vibration-summary", "free-field vibration summary (PPV, RMS, levels), what "
+                "clmfit vibration --json writes", (".json",),
+                "clmfit.io.vibration_summary:read_vibration_summary",
+                "clmfit.io.vibration_summary:write_vibration_summary",
+                "clmfit.io.vibration_summary:sniff", kind="vibration")
 
 register_loader("spectra", "clmfit.io.load:load_spectra")
 register_loader("calibration", f"{_CAL}:load_calibration")
