@@ -89,7 +89,7 @@ class RunSettings:
             "elements_per_bay": check_integer(self.elements_per_bay, "elements_per_bay"),
             "clearance_m": check_number(self.clearance_m, "clearance_m", unit="m"),
             "dt": optional_number(self.dt, "dt", unit="s"),
-            "c_h": optional_number(self.c_h, "c_h", unit="N/m^1.5"),
+            "c_h": optional_number(self.c_h, "c_h", lo=0, above=True, unit="N/m^1.5"),
             "dt_fmax_hz": check_number(self.dt_fmax_hz, "dt_fmax_hz", unit="Hz"),
             "seed": check_integer(self.seed, "seed", lo=0),
             "n_frames": check_integer(self.n_frames, "n_frames", lo=0),
