@@ -127,6 +127,8 @@ CASES = [
     ("RunSettings", clmfit.RunSettings, {"n_sleepers": 2.5}, "n_sleepers", "n_sleepers"),
     ("RunSettings", clmfit.RunSettings, {"dt": NAN}, "dt", "dt"),
     ("simulate", _on("simulate"), {"c_h": -1.0}, "c_h", "c_h"),  # a TypeError before
+    ("fit_clm_extended", _on("fit_clm_extended", spectra=_spectra), {"fit_fmax_hz": -1.0},
+     "fit_fmax_hz", "fit_fmax_hz"),  # named fit_fmin_hz before
     ("VehicleParameters", clmfit.VehicleParameters, {"m_c": -1.0}, "m_c", "m_c"),
     ("CLMParameters", clmfit.CLMParameters, {"m_f": NAN, "k_f": 1e8, "d_f": 1e5}, "m_f",
      "m_f"),

@@ -139,6 +139,7 @@ CLI_CASES = {
                   "--tolerance", "2"],
     "fit_fmin_hz": ["calibrate", _CHAIN, "--extended",
                     "--fit-fmin", "99.5"],
+    "fit_fmax_hz": ["calibrate", _CHAIN, "--extended", "--fit-fmax", "-1"],
     "n_samples": ["dataset", "-o", "never-written.csv", "--samples", "0"],
     "workers": ["dataset", "-o", "never-written.csv", "--workers", "0"],
     "connect_timeout_s": ["dataset", "-o", "never-written.csv", "--scheduler-timeout", "nan"],

@@ -59,6 +59,7 @@ OPTIONS = {
     "order": "--order",
     "tolerance": "--tolerance",
     "fit_fmin_hz": "--fit-fmin",
+    "fit_fmax_hz": "--fit-fmax",
     # the soil sweep (clmfit.surrogate.dataset.FIELDS): clmfit dataset
     "n_samples": "--samples",
     "workers": "--workers",

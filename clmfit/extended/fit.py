@@ -63,8 +63,9 @@ WEIGHTING = ("relative impedance error |P - 1/C|/|1/C| (to first order that of t
 
 def _checked(spectra: Spectra, fmin, fmax, neighbours, order, tolerance) -> Spectra:
     check_direction(spectra)
-    fmin = -np.inf if fmin is None else check_number(fmin, "fit_fmin_hz", unit="Hz")
-    fmax = DEFAULT_FMAX_HZ if fmax is None else check_number(fmax, "fit_fmax_hz", unit="Hz")
+    fmin = -np.inf if fmin is None else check_number(fmin, "fit_fmin_hz", lo=0, unit="Hz")
+    fmax = (DEFAULT_FMAX_HZ if fmax is None
+            else check_number(fmax, "fit_fmax_hz", lo=0, above=True, unit="Hz"))
     if neighbours is not None:
         neighbours = check_integer(neighbours, "neighbours")
     if order is not None:
