@@ -9,4 +9,4 @@ docs/extended.md.
 
 #: The ``InputError.field`` names this package raises (each maps to an option in
 #: :mod:`clmfit.cli._fields`).
-FIELDS = ("neighbours", "order", "tolerance", "fit_fmin_hz")
+FIELDS = ("neighbours", "order", "tolerance", "fit_fmin_hz", "fit_fmax_hz")
