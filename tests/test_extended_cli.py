@@ -129,6 +129,10 @@ def test_every_field_the_extended_package_raises_names_an_option():
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.keyword) and node.arg == "field":
                 raised.add(node.value.value)
+            elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+                  and node.func.id in ("check_number", "check_integer") and len(node.args) > 1
+                  and isinstance(node.args[1], ast.Constant)):
+                raised.add(node.args[1].value)  # the checks raise with field=name
     assert raised == set(FIELDS) and raised <= set(OPTIONS)
     assert all(re.fullmatch(r"--[a-z-]+", OPTIONS[f]) for f in FIELDS)
 
