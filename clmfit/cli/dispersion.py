@@ -7,15 +7,13 @@ import sys
 
 import numpy as np
 
-from clmfit.cli._fields import SOIL_FIELDS, option_names
 from clmfit.cli._output import check_outputs
+from clmfit.cli._soil_options import add_soil_args, soil_from_args
 from clmfit.errors import InputError
 from clmfit.files.atomic import STDOUT
-from clmfit.io.profile_csv import read_profile
 from clmfit.plotting import save_figure
 from clmfit.soil.dispersion import MAX_MODES, dispersion
-from clmfit.soil.profile import Layer, SoilProfile
-from clmfit.soil.properties import check_property
+from clmfit.soil.profile import SoilProfile
 
 HELP = "dispersion curves: phase and group velocity of a soil's Rayleigh modes"
 DESCRIPTION = f"""\
@@ -46,18 +44,9 @@ def add_args(p):
     p : argparse.ArgumentParser
         The subcommand's parser.
     """
-    soil = p.add_argument_group("soil (a homogeneous half-space, or --profile)")
-    soil.add_argument("--E", type=float, metavar="PA", help="Young's modulus [Pa]")
-    soil.add_argument("--rho", type=float, metavar="KGM3", help="density [kg/m^3]")
-    soil.add_argument("--nu", type=float, help="Poisson's ratio, in [0, 0.495]")
-    soil.add_argument("--beta", type=float, metavar="S",
-                      help="stiffness-proportional damping beta [s] (recorded; the curves are "
-                           "those of the elastic soil)")
-    soil.add_argument("--xi", type=float,
-                      help="hysteretic damping ratio instead of --beta (recorded)")
-    soil.add_argument("--profile", metavar="CSV",
-                      help="layers.csv: thickness_m,E_pa,rho_kgm3,nu,beta_s (or xi), top down; "
-                           "last row with empty thickness = half-space")
+    add_soil_args(p, "stiffness-proportional damping beta [s] (recorded; the curves are those "
+                     "of the elastic soil)",
+                  "hysteretic damping ratio instead of --beta (recorded)")
     fr = p.add_argument_group("frequencies")
     fr.add_argument("--fmin", type=float, default=1.0, metavar="HZ", help="first [Hz] (default 1)")
     fr.add_argument("--fmax", type=float, default=100.0, metavar="HZ",
@@ -85,26 +74,7 @@ def profile_from_args(args) -> SoilProfile:
     SoilProfile
         The soil.
     """
-    names = option_names(SOIL_FIELDS)
-    given = [opt for opt in names.values() if getattr(args, opt.lstrip("-")) is not None]
-    if args.profile:
-        if given:
-            raise InputError(f"--profile and {', '.join(given)} given; the profile file holds "
-                             "the soil, give one or the other")
-        return read_profile(args.profile)
-    missing = [k for k in ("--E", "--rho", "--nu") if k not in given]
-    if missing:
-        raise InputError(f"missing {', '.join(missing)}: give --E --rho --nu for a homogeneous "
-                         "half-space, or --profile layers.csv")
-    if args.beta is not None and args.xi is not None:
-        raise InputError("--beta and --xi given: give at most one damping")
-    damping = "hysteretic" if args.xi is not None else "stiffness"
-    layer = Layer(math.inf, args.E, args.rho, args.nu, beta_s=args.beta or 0.0,
-                  xi=args.xi or 0.0)
-    damped = [k for k in ("beta_s", "xi") if getattr(layer, k)]
-    for field in ("E_pa", "rho_kgm3", "nu", *damped):
-        check_property(field, getattr(layer, field), "", names.get(field), True)
-    return SoilProfile((layer,), damping)
+    return soil_from_args(args, damping_required=False)
 
 
 def frequencies_from_args(args) -> np.ndarray:

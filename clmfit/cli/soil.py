@@ -10,16 +10,17 @@ import time
 
 import numpy as np
 
-from clmfit.cli._fields import GEOMETRY_FIELDS, SOIL_FIELDS, option_names
+from clmfit.cli._fields import GEOMETRY_FIELDS, option_names
 from clmfit.cli._footprint import add_footprint_args, foundations_from_args
 from clmfit.cli._output import check_outputs
+from clmfit.cli._soil_options import SOIL_OPTIONS, add_soil_args, soil_from_args
 from clmfit.errors import InputError
 from clmfit.files.atomic import STDOUT
-from clmfit.io import read_profile, write_spectra
+from clmfit.io import write_spectra
 from clmfit.io.spectra_csv import MIN_FREQUENCIES
 from clmfit.io.transfer_csv import WRITE_ROW_BYTES, WRITE_ROW_S, check_transfer_rows
 from clmfit.progress import Progress
-from clmfit.soil import FoundationGeometry, Layer, SoilProfile, foundation_spectra
+from clmfit.soil import FoundationGeometry, SoilProfile, foundation_spectra
 from clmfit.soil.cost import MAX_MEMORY_BYTES, MAX_SECONDS, check_cost, estimate_soil_cost
 from clmfit.soil.footprint import DEFAULT_BALLAST_DEPTH_M, DEFAULT_SPREAD_SLOPE
 from clmfit.soil.foundations import FoundationRow
@@ -46,7 +47,6 @@ from clmfit.soil.transfer import (
 _G = FoundationGeometry()
 
 #: The options as the user types them, by field (from the one table, :mod:`clmfit.cli._fields`).
-SOIL_OPTIONS = option_names(SOIL_FIELDS)
 GEOMETRY_OPTIONS = option_names(GEOMETRY_FIELDS)
 
 #: A run estimated to take longer than this announces its estimate on stderr first [s].
@@ -132,17 +132,8 @@ def add_args(p):
     p : argparse.ArgumentParser
         The parser of ``clmfit soil``.
     """
-    soil = p.add_argument_group("soil (a homogeneous half-space, or --profile)")
-    soil.add_argument("--E", type=float, metavar="PA", help="Young's modulus [Pa]")
-    soil.add_argument("--rho", type=float, metavar="KGM3", help="density [kg/m^3]")
-    soil.add_argument("--nu", type=float, help="Poisson's ratio, in [0, 0.495]")
-    soil.add_argument("--beta", type=float, metavar="S",
-                      help="stiffness-proportional damping beta [s] (E* = E(1 + i omega beta))")
-    soil.add_argument("--xi", type=float,
-                      help="hysteretic damping ratio instead of --beta (E* = E(1 + 2i xi))")
-    soil.add_argument("--profile", metavar="CSV",
-                      help="layers.csv: thickness_m,E_pa,rho_kgm3,nu,beta_s (or xi), top down; "
-                           "last row with empty thickness = half-space")
+    add_soil_args(p, "stiffness-proportional damping beta [s] (E* = E(1 + i omega beta))",
+                  "hysteretic damping ratio instead of --beta (E* = E(1 + 2i xi))")
     geo = p.add_argument_group("foundations")
     geo.add_argument("--spacing", type=float, default=_G.spacing_m, metavar="M",
                      help="pitch of the foundations along the track [m] "
@@ -190,25 +181,7 @@ def profile_from_args(args) -> SoilProfile:
     SoilProfile
         The soil.
     """
-    single = {opt: getattr(args, opt.lstrip("-")) for opt in SOIL_OPTIONS.values()}
-    if args.profile:
-        given = [k for k, v in single.items() if v is not None]
-        if given:
-            raise InputError(f"--profile and {', '.join(given)} given; the profile file holds "
-                             "the soil, give one or the other")
-        return read_profile(args.profile)
-    missing = [k for k in ("--E", "--rho", "--nu") if single[k] is None]
-    if missing:
-        raise InputError(f"missing {', '.join(missing)}: give --E --rho --nu and --beta (or "
-                         "--xi) for a homogeneous half-space, or --profile layers.csv")
-    if (args.beta is None) == (args.xi is None):
-        raise InputError("give exactly one damping: --beta S (E* = E(1 + i omega beta)) or "
-                         "--xi (E* = E(1 + 2i xi))")
-    damping = "stiffness" if args.xi is None else "hysteretic"
-    layer = Layer(math.inf, args.E, args.rho, args.nu, beta_s=args.beta or 0.0,
-                  xi=args.xi or 0.0)
-    layer.validate("", damping, SOIL_OPTIONS)
-    return SoilProfile((layer,), damping)
+    return soil_from_args(args, damping_required=True)
 
 
 def frequencies_from_args(args) -> np.ndarray:
