@@ -8,6 +8,7 @@ import math
 
 from clmfit.report.document import Heading, KeyValues, Notice, Paragraph, Table
 from clmfit.report.text import fmt
+from clmfit.soil.profile import parse_profile
 
 #: Fields of the "about" box of page 1: key of ``info`` → label.
 INFO_FIELDS = {"project": "project", "author": "author", "checked_by": "checked by",
@@ -25,37 +26,6 @@ def _number(value) -> float | None:
     except (TypeError, ValueError):
         return None
     return v if math.isfinite(v) else None
-
-
-def parse_profile(text: str) -> list[dict] | None:
-    """The layers of a header's ``soil_profile`` (``h=2 E=5e+07 …; h=inf …``), top down [SI].
-
-    None when the text is not such a profile. The last layer has ``h = inf`` (the half-space).
-
-    Parameters
-    ----------
-    text : str
-        The header's ``soil_profile``.
-
-    Returns
-    -------
-    list of dict or None
-        Per layer ``h`` [m], ``E`` [Pa], ``rho`` [kg/m³], ``nu`` [-] and ``beta_s`` [s].
-    """
-    layers = []
-    body = str(text).split(" (", 1)[0]
-    for part in body.split(";"):
-        layer = {}
-        for item in part.split():
-            key, sep, value = item.partition("=")
-            v = _number(value) if key != "h" or value != "inf" else math.inf
-            if not sep or v is None:
-                return None
-            layer[key] = v
-        if not {"h", "E", "rho", "nu", "beta_s"} <= layer.keys():
-            return None
-        layers.append(layer)
-    return layers or None
 
 
 def _props(values: dict) -> str:

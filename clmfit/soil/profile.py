@@ -266,3 +266,42 @@ class SoilProfile:
             meta.update({"E_pa": f"{h.E_pa:g}", "rho_kgm3": f"{h.rho_kgm3:g}", "nu": f"{h.nu:g}"})
             meta[damp] = f"{h.beta_s if self.damping == 'stiffness' else h.xi:g}"
         return meta
+
+
+def parse_profile(text: str) -> list[dict] | None:
+    """The layers of a header's ``soil_profile`` (``h=2 E=5e+07 …; h=inf …``), top down [SI].
+
+    None when the text is not such a profile. The last layer has ``h = inf`` (the half-space).
+
+    Parameters
+    ----------
+    text : str
+        The header's ``soil_profile``.
+
+    Returns
+    -------
+    list of dict or None
+        Per layer ``h`` [m], ``E`` [Pa], ``rho`` [kg/m³], ``nu`` [-] and ``beta_s`` [s].
+    """
+    layers = []
+    body = str(text).split(" (", 1)[0]
+    for part in body.split(";"):
+        layer = {}
+        for item in part.split():
+            key, sep, value = item.partition("=")
+            v = _finite(value) if key != "h" or value != "inf" else math.inf
+            if not sep or v is None:
+                return None
+            layer[key] = v
+        if not {"h", "E", "rho", "nu", "beta_s"} <= layer.keys():
+            return None
+        layers.append(layer)
+    return layers or None
+
+
+def _finite(value) -> float | None:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None

@@ -10,7 +10,7 @@ or calibration files read back), the networks (:func:`clmfit.studies.network_stu
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from clmfit.calibration import CalibrationResult
 from clmfit.errors import InputError
@@ -24,6 +24,7 @@ from clmfit.studies.simulation import (
     SIM_SPEED_KMH,
     SimulationStudy,
     simulation_study,
+    warn_speed,
 )
 
 #: Wall time of the two vehicle runs on 60 sleepers at 300 km/h, measured on the shared 2-core
@@ -331,6 +332,10 @@ def report_study(track, *, spectra=None, files=(), fit_band=(None, None),
     if simulation:
         chain = next((r.fit.model for r in results if isinstance(r, ExtendedStudy)), None)
         study = _report_simulation(track, params, origin, speed_kmh, n_sleepers, stage, chain)
+        source = spectra if spectra is not None else next(iter(files or ()), None)
+        soil = getattr(getattr(source, "provenance", None), "soil", None) or {}
+        if (text := warn_speed(soil, speed_kmh)) is not None:
+            study = replace(study, warnings=(text,))
         results.append(study)
         lap("vehicle runs")
         for c in study.cases:

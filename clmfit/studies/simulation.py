@@ -5,6 +5,7 @@ through :func:`clmfit.run.vehicle_run.run_vehicle`.
 
 from __future__ import annotations
 
+import warnings
 from contextlib import nullcontext
 from dataclasses import dataclass, replace
 
@@ -16,7 +17,7 @@ from clmfit.checks import (
     renamed_keyword,
     shown,
 )
-from clmfit.errors import InputError
+from clmfit.errors import ClmfitWarning, InputError
 from clmfit.model import CLMParameters
 
 #: Defaults of the report's simulation: speed [km/h], sleepers, elements per bay, clearance [m].
@@ -61,6 +62,7 @@ class SimulationStudy:
     why: str = ""
     lysmer_set: str | None = None
     run: object = None
+    warnings: tuple = ()
 
 def simulation_study(track, soils: dict, speed_kmh: float = SIM_SPEED_KMH,
                      n_sleepers: int = SIM_SLEEPERS, elements_per_bay: int = SIM_ELEMENTS_PER_BAY,
@@ -310,8 +312,33 @@ def simulate(parameters=None, *, foundations="clm", lysmer_parameters=None, soil
                  if c.foundation != "lysmer" or lysmer_params is not None else params)
                 for c in cases if c.foundation != "winkler"],
         track, allow_mismatch, speed_kmh=settings.speed_kmh)
+    warn_speed(provenance.soil, settings.speed_kmh)
     run = run_vehicle(track, cases, settings, vehicle=vehicle, train=train, progress=progress)
     return replace(run, provenance=provenance)
+
+
+def warn_speed(soil: dict, speed_kmh: float) -> str | None:
+    """Warn in one line when ``speed_kmh`` is beyond the range of the foundation models on
+    ``soil`` (:func:`clmfit.soil.wave_speed.speed_warning`); the warning, or None.
+
+    Parameters
+    ----------
+    soil : dict
+        The run's soil, as its provenance records it.
+    speed_kmh : float
+        The train speed [km/h].
+
+    Returns
+    -------
+    str or None
+        The warning given.
+    """
+    from clmfit.soil.wave_speed import speed_warning
+
+    text = speed_warning(soil, speed_kmh)
+    if text is not None:
+        warnings.warn(text, ClmfitWarning, stacklevel=3)
+    return text
 
 
 def sets_provenance(kind: str, sets, track, allow_mismatch: bool = False, **fields):
