@@ -51,6 +51,9 @@ class SimulationStudy:
         (None without a lysmer run).
     run : clmfit.run.vehicle_run.VehicleRun
         The run itself (plan, comparison, wall time).
+    warnings : tuple of str
+        For page 1 of a report: the run's speed beyond the foundation models' range
+        (:func:`warn_speed`).
     """
 
     cases: tuple
@@ -312,8 +315,8 @@ def simulate(parameters=None, *, foundations="clm", lysmer_parameters=None, soil
                  if c.foundation != "lysmer" or lysmer_params is not None else params)
                 for c in cases if c.foundation != "winkler"],
         track, allow_mismatch, speed_kmh=settings.speed_kmh)
-    warn_speed(provenance.soil, settings.speed_kmh)
     run = run_vehicle(track, cases, settings, vehicle=vehicle, train=train, progress=progress)
+    warn_speed(provenance.soil, settings.speed_kmh)  # after the run has checked the speed
     return replace(run, provenance=provenance)
 
 
