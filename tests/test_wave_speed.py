@@ -101,3 +101,27 @@ def test_the_report_puts_it_on_page_one(soft_calibration):
                   and getattr(b, "level", 1) == 1)
     notices = [b for b in doc.blocks[:second] if isinstance(b, Notice)]
     assert any("Rayleigh speed 216 km/h" in item for n in notices for item in n.items)
+
+
+def test_vibration_warns_for_a_pass_beyond_the_range(soft_calibration, tmp_path):
+    """A 300 km/h pass on the 20 MPa soil: its forces record the soil and the speed, and the
+    free-field step repeats the warning; the same forces at the Table 1 soil's speed range do
+    not."""
+    from dataclasses import replace
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", clmfit.ClmfitWarning)  # simulate's own (tested above)
+        run = clmfit.simulate(soft_calibration, foundations="clm", speed_kmh=300,
+                              n_sleepers=120, forces_length_m=30.0)
+    forces = run.soil_forces()
+    profile = SoilProfile.homogeneous(E=20e6, rho=1800.0, nu=0.35, beta=4e-4)
+    transfer = clmfit.transfer_functions(profile, [8.0], 40.0, np.arange(1.0, 41.0))
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        clmfit.ground_vibration(forces, transfer)
+    assert len(_speed_warnings(record)) == 1
+    slow = replace(forces, speed_ms=100 / 3.6)
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        clmfit.ground_vibration(slow, transfer)
+    assert not _speed_warnings(record)

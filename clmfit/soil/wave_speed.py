@@ -118,3 +118,26 @@ def speed_warning(soil: dict, speed_kmh: float) -> str | None:
             "it (about twice the static one at c_R on a homogeneous soil) and the CLM, Lysmer "
             "and Winkler foundations underestimate it (the CLM by about half at c_R on a 20 MPa "
             "soil)")
+
+
+def warn_speed(soil: dict, speed_kmh: float) -> str | None:
+    """Warn in one line (a :class:`~clmfit.errors.ClmfitWarning`) when ``speed_kmh`` is beyond
+    the range of the foundation models on ``soil`` (:func:`speed_warning`); the warning, or
+    None.
+
+    Parameters
+    ----------
+    soil : dict
+        The run's soil, as its provenance records it.
+    speed_kmh : float
+        The train speed [km/h].
+
+    Returns
+    -------
+    str or None
+        The warning given.
+    """
+    text = speed_warning(soil, speed_kmh)
+    if text is not None:
+        warnings.warn(text, ClmfitWarning, stacklevel=3)
+    return text

@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 
 from clmfit.calibration import CalibrationResult
 from clmfit.errors import InputError
+from clmfit.soil.wave_speed import warn_speed
 from clmfit.studies.calibration import calibration_study
 from clmfit.studies.extended import ExtendedStudy, extended_study
 from clmfit.studies.networks import homogeneous_soil, network_study, sensitivity_study
@@ -24,7 +25,6 @@ from clmfit.studies.simulation import (
     SIM_SPEED_KMH,
     SimulationStudy,
     simulation_study,
-    warn_speed,
 )
 
 #: Wall time of the two vehicle runs on 60 sleepers at 300 km/h, measured on the shared 2-core

@@ -5,7 +5,6 @@ through :func:`clmfit.run.vehicle_run.run_vehicle`.
 
 from __future__ import annotations
 
-import warnings
 from contextlib import nullcontext
 from dataclasses import dataclass, replace
 
@@ -17,8 +16,9 @@ from clmfit.checks import (
     renamed_keyword,
     shown,
 )
-from clmfit.errors import ClmfitWarning, InputError
+from clmfit.errors import InputError
 from clmfit.model import CLMParameters
+from clmfit.soil.wave_speed import warn_speed
 
 #: Defaults of the report's simulation: speed [km/h], sleepers, elements per bay, clearance [m].
 SIM_SPEED_KMH = 300.0
@@ -319,29 +319,6 @@ def simulate(parameters=None, *, foundations="clm", lysmer_parameters=None, soil
     warn_speed(provenance.soil, settings.speed_kmh)  # after the run has checked the speed
     return replace(run, provenance=provenance)
 
-
-def warn_speed(soil: dict, speed_kmh: float) -> str | None:
-    """Warn in one line when ``speed_kmh`` is beyond the range of the foundation models on
-    ``soil`` (:func:`clmfit.soil.wave_speed.speed_warning`); the warning, or None.
-
-    Parameters
-    ----------
-    soil : dict
-        The run's soil, as its provenance records it.
-    speed_kmh : float
-        The train speed [km/h].
-
-    Returns
-    -------
-    str or None
-        The warning given.
-    """
-    from clmfit.soil.wave_speed import speed_warning
-
-    text = speed_warning(soil, speed_kmh)
-    if text is not None:
-        warnings.warn(text, ClmfitWarning, stacklevel=3)
-    return text
 
 
 def sets_provenance(kind: str, sets, track, allow_mismatch: bool = False, **fields):

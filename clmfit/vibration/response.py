@@ -322,6 +322,7 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
     """
     from clmfit.run.forces import load_forces
     from clmfit.soil.transfer_result import load_transfer
+    from clmfit.soil.wave_speed import warn_speed
     from clmfit.vibration.combine import check_belong, check_velocities, vibration_provenance
 
     forces = check_object(forces, "forces", SoilForces, load=load_forces)
@@ -346,6 +347,9 @@ def ground_vibration(forces: SoilForces, transfer: TransferFunctions, receivers=
     check_cost(vibration_cost(forces.F_N.shape, len(rec), transfer.H.shape, g["P"], n_fft,
                               n_out, len(_bands(transfer, dt))), max_bytes, max_seconds)
     check_belong(forces, transfer, allow_mismatch)
+    if forces.provenance.speed_kmh is not None:  # the pass beyond the models' speed range
+        warn_speed(forces.provenance.soil or transfer.provenance.soil,
+                   forces.provenance.speed_kmh)
     with np.errstate(over="ignore", invalid="ignore"):  # absurd inputs: checked below
         V = _velocities(forces, transfer, rec, g, shifts, n_fft, n_out)
     check_velocities(V, forces)
