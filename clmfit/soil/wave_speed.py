@@ -54,6 +54,29 @@ def profile_of_soil(soil: dict) -> SoilProfile | None:
                        "stiffness")
 
 
+def rayleigh_speed(E_pa: float, rho_kgm3: float, nu: float) -> float:
+    """Rayleigh-wave speed of an elastic half-space [m/s], as ``clmfit soil --transfer``
+    writes it (c_s of the layer times the Rayleigh ratio).
+
+    Parameters
+    ----------
+    E_pa : float
+        Young's modulus [Pa].
+    rho_kgm3 : float
+        Density [kg/m³].
+    nu : float
+        Poisson's ratio [-].
+
+    Returns
+    -------
+    float
+        c_R [m/s].
+    """
+    from clmfit.soil.wavenumber import rayleigh_speed_ratio
+
+    return Layer(math.inf, E_pa, rho_kgm3, nu).cs_ms * rayleigh_speed_ratio(nu)
+
+
 def slowest_wave_speed(profile: SoilProfile) -> tuple[float, str]:
     """The soil's slowest surface-wave speed and what it is.
 
@@ -71,11 +94,9 @@ def slowest_wave_speed(profile: SoilProfile) -> tuple[float, str]:
     what : str
         ``"Rayleigh speed"`` or ``"lowest Rayleigh-mode phase velocity (1-100 Hz)"``.
     """
-    from clmfit.soil.wavenumber import rayleigh_speed_ratio
-
     if profile.is_homogeneous:
         layer = profile.layers[0]
-        return layer.cs_ms * rayleigh_speed_ratio(layer.nu), "Rayleigh speed"
+        return rayleigh_speed(layer.E_pa, layer.rho_kgm3, layer.nu), "Rayleigh speed"
     from clmfit.soil.dispersion import dispersion
 
     freq = np.arange(BAND_HZ[0], BAND_HZ[1] + STEP_HZ / 2, STEP_HZ)

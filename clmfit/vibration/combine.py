@@ -27,30 +27,6 @@ RAYLEIGH_RTOL = 1e-3
 END_FORCE_SHARE = 1e-3
 
 
-def rayleigh_speed(E_pa: float, rho_kgm3: float, nu: float) -> float:
-    """Rayleigh-wave speed of an elastic half-space [m/s], as ``clmfit soil --transfer``
-    writes it (c_s of the layer times the Rayleigh ratio).
-
-    Parameters
-    ----------
-    E_pa : float
-        Young's modulus [Pa].
-    rho_kgm3 : float
-        Density [kg/m³].
-    nu : float
-        Poisson's ratio [-].
-
-    Returns
-    -------
-    float
-        c_R [m/s].
-    """
-    from clmfit.soil.profile import Layer
-    from clmfit.soil.wavenumber import rayleigh_speed_ratio
-
-    return Layer(math.inf, E_pa, rho_kgm3, nu).cs_ms * rayleigh_speed_ratio(nu)
-
-
 def problems(forces, transfer) -> list[str]:
     """What does not fit between ``forces`` and ``transfer``, one sentence each (the soils are
     compared by :func:`clmfit.combination.check_together`).
@@ -76,6 +52,8 @@ def problems(forces, transfer) -> list[str]:
     homogeneous = str(md.get("soil_layers", "0")) == "0"
     if homogeneous and all(math.isfinite(v) for v in (E, rho, nu)) and E > 0 and rho > 0 \
             and -1 < nu < 0.5:
+        from clmfit.soil.wave_speed import rayleigh_speed
+
         c_R = rayleigh_speed(E, rho, nu)
         if abs(transfer.rayleigh_speed_ms - c_R) > RAYLEIGH_RTOL * c_R:
             out.append(f"{transfer.source}: rayleigh_speed_ms {transfer.rayleigh_speed_ms:g} "
