@@ -58,6 +58,7 @@ from clmfit.run.time_step import (
     choose_time_step,
     local_modes,
 )
+from clmfit.run.train_start import profile_cosines, steady_departure
 from clmfit.run.vehicle import VehicleParameters
 from clmfit.run.vehicle_parts import vehicle_parts
 
@@ -304,6 +305,13 @@ def integrate(
     for a in range(na):
         f_const[static_contact[0][a]] -= 4 * loads[a] * static_contact[1][a]
     f_const[iw] += 4 * loads
+    cosines = profile_cosines(irregularity, na)
+    if cosines is not None:  # the bodies' steady ride on the rail before the start
+        moved = np.zeros((2, n))
+        moved[:, nt:] = steady_departure(parts, cosines, x[0], offsets, speed_ms, (0.0, -dt))
+        u_s += moved[0]
+        du_back += moved[1] - moved[0]
+        f_const -= 4 * (K @ moved[0])  # the constant −4 K u_s of the Δu form
 
     rec = [fe.rail_w[fe.elements_per_bay * ref], fe.sleeper_dof[ref]]
     has_f = len(fe.foundation_dof) > 0

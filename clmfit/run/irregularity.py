@@ -53,6 +53,10 @@ class Irregularity:
     stated : dict or None
         What a drawn profile states about itself (spectrum, coherence, band, contact filter:
         :meth:`clmfit.run.rail_profiles.RailProfiles.stated`).
+    cosines : tuple or None
+        A drawn profile's cosines (amplitudes [m], wavenumbers [rad/m], phases at x = 0 [rad]):
+        z ≈ Σ A cos(Ω x + φ) (the samples interpolate it). The run starts its vehicles in their
+        steady response to them (:mod:`clmfit.run.train_start`); None for a measured profile.
     """
 
     x: np.ndarray
@@ -60,6 +64,7 @@ class Irregularity:
     source: str
     seed: int | None = None
     stated: dict | None = None
+    cosines: tuple | None = None
 
     def __post_init__(self):
         x, z = np.asarray(self.x, dtype=float), np.asarray(self.z, dtype=float)

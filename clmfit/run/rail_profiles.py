@@ -102,6 +102,8 @@ class RailProfiles:
         RMS of the filtered spectrum left out below the shortest wavelength [m].
     wavenumber : numpy.ndarray
         Ω of the cosines [rad/m].
+    cosines : tuple or None
+        The mean's cosines (amplitudes [m], wavenumbers [rad/m], phases at x = 0 [rad]).
     """
 
     x: np.ndarray
@@ -114,6 +116,7 @@ class RailProfiles:
     contact_half_length_m: float
     cut_rms_m: float
     wavenumber: np.ndarray
+    cosines: tuple | None = None
 
     @property
     def mean(self) -> np.ndarray:
@@ -140,7 +143,7 @@ class RailProfiles:
     def irregularity(self) -> Irregularity:
         """The mean profile as the run's :class:`~clmfit.run.irregularity.Irregularity`."""
         return Irregularity(self.x, self.mean, source=self.spectrum.name, seed=self.seed,
-                            stated=self.stated())
+                            stated=self.stated(), cosines=self.cosines)
 
     def __str__(self) -> str:
         lo, hi = self.band_m
@@ -296,14 +299,23 @@ def draw_rails(spectrum: TrackSpectrum, length_m: float, seed: int = 0,
     amp = np.sqrt(2 * np.maximum(power, 0.0)) * contact_filter(omega, contact_half_length_m)
     rng = np.random.default_rng(seed)
     u = np.arange(k0, k1 + 1) * step  # from the origin
-    left = sum_of_cosines(u, amp, omega, rng.uniform(0, 2 * np.pi, n_waves))
+    phase = rng.uniform(0, 2 * np.pi, n_waves)
+    left = sum_of_cosines(u, amp, omega, phase)
     rho = math.sqrt(coherence)
-    right = left.copy() if rho == 1.0 else (
-        rho * left + math.sqrt(1 - rho**2) * sum_of_cosines(
-            u, amp, omega, rng.uniform(0, 2 * np.pi, n_waves)))
+    # the mean's cosines, phases at x = 0: (1 + ρ)/2 of the left rail's and √(1 − ρ²)/2 of
+    # the independent part's
+    waves = [((1 + rho) / 2 * amp, omega, phase)]
+    if rho == 1.0:
+        right = left.copy()
+    else:
+        other = rng.uniform(0, 2 * np.pi, n_waves)
+        right = rho * left + math.sqrt(1 - rho**2) * sum_of_cosines(u, amp, omega, other)
+        waves.append((math.sqrt(1 - rho**2) / 2 * amp, omega, other))
+    cosines = tuple(np.concatenate([w[k] for w in waves]) for k in range(3))
+    cosines = (cosines[0], cosines[1], cosines[2] - cosines[1] * origin_m)
     return RailProfiles(origin_m + u, left, right, spectrum, seed, float(coherence), (lo, hi),
                         float(contact_half_length_m),
-                        _cut_rms(spectrum, lo, contact_half_length_m), omega)
+                        _cut_rms(spectrum, lo, contact_half_length_m), omega, cosines)
 
 
 def _cut_rms(spectrum: TrackSpectrum, shortest_m: float, a: float) -> float:

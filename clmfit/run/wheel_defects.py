@@ -277,11 +277,17 @@ def excitation(rail, settings, plan, spacing_m: float, band_m):
     Returns
     -------
     Excitation or the rail unchanged
-        With the features placed: a flat first meets the rail, and the joint sits, at the
-        reference sleeper (the middle one) unless given: never before the run has settled
-        (:attr:`~clmfit.run.simulation_result.SimulationResult.x_settled` is at most there),
-        so the run's largest contact force counts the first impact.
+        With the features placed at the run's anchor (:func:`clmfit.run.rail_profiles.anchor_m`:
+        the middle sleeper of the soil-force window, else the reference sleeper, the middle
+        one), where the rail profile is anchored too, so that two runs of other track or window
+        lengths see the same wheels and joint there: the wheel harmonics' phases are those at
+        the anchor; the joint sits there unless given; a flat meets the rail there and every
+        circumference before it back to the window's first sleeper (without a window, first
+        there: never before the run has settled, since
+        :attr:`~clmfit.run.simulation_result.SimulationResult.x_settled` is at most there, so
+        the run's largest contact force counts the first impact).
     """
+    from clmfit.run.rail_profiles import anchor_m
     from clmfit.run.track_spectra import track_spectrum
 
     s = settings
@@ -289,7 +295,7 @@ def excitation(rail, settings, plan, spacing_m: float, band_m):
         return rail
     lead = plan.train.vehicles[0]
     circ = 2 * math.pi * lead.wheel_radius
-    middle = (plan.n_sleepers // 2) * spacing_m  # the reference sleeper (run/integrate.py)
+    middle = anchor_m(plan, spacing_m)  # the reference sleeper without a window
     stated = dict(getattr(rail, "stated", None) or {})
     if stated or rail is not None:
         stated.setdefault("rail", getattr(rail, "source", "a profile"))
@@ -298,13 +304,14 @@ def excitation(rail, settings, plan, spacing_m: float, band_m):
     if s.wheel_unevenness is not None:
         given = s.wheel_unevenness
         spec = track_spectrum(given if isinstance(given, str) else "iso3095")
-        harmonics = wheel_harmonics(spec, circ, band_m, plan.train.n_axles, s.seed,
-                                    None if isinstance(given, str) else float(given))
+        harmonics = tuple((amp, k, phase - k * middle) for amp, k, phase in wheel_harmonics(
+            spec, circ, band_m, plan.train.n_axles, s.seed,
+            None if isinstance(given, str) else float(given)))  # the phases at the anchor
         stated["wheel_unevenness"] = {
             "spectrum": spec.name, "rms_per_wheel_m": None if isinstance(given, str)
             else float(given), "circumference_m": circ, "harmonics": int(harmonics[0][0].size),
             "wheels": "both wheels of an axle drawn independently (the mean has half the "
-                      "power), each axle its own phases"}
+                      "power), each axle its own phases", "phases_at_m": middle}
     flat = None
     if s.wheel_flat is not None:
         depth, length, *axle = s.wheel_flat
@@ -312,9 +319,12 @@ def excitation(rail, settings, plan, spacing_m: float, band_m):
         if k >= plan.train.n_axles:
             raise InputError(f"wheel_flat axle {k + 1}: the train has {plan.train.n_axles} "
                              "axles", field="wheel_flat")
-        flat = (depth, length, k, middle)
+        since = plan.force_sleepers[0] * spacing_m if plan.force_sleepers else middle
+        first = middle - circ * math.floor((middle - since) / circ + 1e-9)
+        flat = (depth, length, k, first)
         stated["wheel_flat"] = {"depth_m": depth, "length_m": length, "axle": k + 1,
-                                "first_contact_m": middle, "circumference_m": circ,
+                                "first_contact_m": first, "at_m": middle,
+                                "circumference_m": circ,
                                 "form": "-(d/2)(1 - cos(2 pi s/L)), Newton & Clark (1979)"}
     joint = None
     if s.dipped_joint is not None:
