@@ -69,3 +69,34 @@ def test_the_anchor_is_the_window_middle_or_the_reference_sleeper():
     assert anchor_m(windowed, 0.6) == pytest.approx(0.6 * w[(len(w) - 1) // 2])
     plain = _plan(n_sleepers=31)
     assert anchor_m(plain, 0.6) == pytest.approx(0.6 * 15)
+
+
+def test_wheels_and_joint_are_placed_at_the_anchor_too():
+    """The same two windows' runs with wheel unevenness, a flat and a dipped joint: the wheel's
+    surface where it touches the rail at the same distances from the window's middle agrees to
+    round-off (its harmonics' phases are those at the anchor, not at the first sleeper), the
+    joint sits at the anchor, and the flat meets the rail at the anchor and every
+    circumference before it from the window's first sleeper on."""
+    from clmfit.run.rail_profiles import run_band
+    from clmfit.run.settings import RunSettings
+    from clmfit.run.wheel_defects import excitation
+
+    features = {"wheel_unevenness": 2e-5, "wheel_flat": (1e-3, 0.05), "dipped_joint":
+                (2e-3, 0.01)}
+    out = []
+    for length in (40.0, 100.0):
+        plan = _plan(forces_length_m=length, speed_kmh=300.0, **features)
+        ex = excitation(None, RunSettings(forces_length_m=length, **features), plan, 0.6,
+                        run_band(plan))
+        out.append((plan, ex, anchor_m(plan, 0.6)))
+    u = np.linspace(-15.0, 15.0, 3001) + 0.0013
+    w = [ex.wheel_height(0, a + u) for _, ex, a in out]
+    peak = np.abs(w[0]).max()
+    assert peak > 1e-5
+    assert np.max(np.abs(w[1] - w[0])) < 1e-9 * peak
+    for plan, ex, a in out:
+        assert ex.joint[2] == a
+        first, circ = ex.flat[3], ex.circumference_m
+        start = plan.force_sleepers[0] * 0.6
+        assert start <= first < start + circ
+        assert (a - first) / circ == pytest.approx(round((a - first) / circ), abs=1e-9)
