@@ -135,10 +135,12 @@ def add_args(p) -> None:
                         "name (e.g. iso3095) or an RMS per wheel [mm] of the iso3095 shape")
     p.add_argument("--wheel-flat", metavar="D,L[,AXLE]",
                    help="a wheel flat (1 - cos form): depth and length [mm], on AXLE (1, the "
-                        "lead); it first meets the rail at the middle of the track")
+                        "lead); it meets the rail at the window's middle (without --forces, "
+                        "the track's) and every circumference from the window's start")
     p.add_argument("--dipped-joint", metavar="D,A[,X]",
                    help="a dipped rail joint (a V): depth [mm] and dip angle of each side "
-                        "[mrad], at X [m] (the middle of the track)")
+                        "[mrad], at X [m] (the window's middle; without --forces, the "
+                        "track's)")
     p.add_argument("-o", "--output", metavar="CSV", help="time histories ('-': standard output)")
     p.add_argument("--json", metavar="FILE", help="summary figures ('-': standard output)")
     p.add_argument("--plot", metavar="PNG", help="deflection plot (Figure 11 with --compare)")
