@@ -11,8 +11,9 @@ the same positions relative to the anchor,
 1. the rail profile under the lead wheel (what the contact follows, contact filter included);
 2. the lead axle's wheel–rail force and its car body, by distance from the later start;
 3. the soil forces of the same sleepers (raw, one rail seat);
-4. PPV 1-80 Hz and broadband at 8, 16, 32 and 64 m beside the anchor, both runs' forces cut to
-   the same 360 m around their anchors with the same 90 m Gaussian-edged fades.
+4. PPV 1-80 Hz and broadband, and the largest change of a 4-80 Hz band level, at 8, 16, 32
+   and 64 m beside the anchor, both runs' forces cut to the same 360 m around their anchors
+   with the same 90 m Gaussian-edged fades.
 
 ``--at-rest`` starts the vehicles as before the steady start (the car bodies and bogie frames
 at rest above their wheels). ``--train F`` runs a train file instead of the single axle
@@ -98,16 +99,21 @@ df_hz = step_for_profile(soil, [-CUT / 2, CUT / 2], [(0.0, y) for y in DISTANCES
 table = clmfit.transfer_functions(soil, DISTANCES, CUT / 2 + 10,
                                   freq_hz=df_hz * np.arange(1, round(100 / df_hz) + 1))
 weights = edge_taper(2 * half + 1, 0.6, FADE, "gauss")
-ppv = []
+ppv, levels = [], []
 for f, s, anchor in ((fa, sa, aa), (fb, sb, ab)):
     cut = SoilForces(f.t_s, float(f.x_m[s][0]), f.spacing_m, f.F_N[:, s] * weights[None, :],
                      f.speed_ms, metadata={"taper_m": f"{FADE:g}", "fade_shape": "gauss"})
     v = ground_vibration(cut, table, [(anchor, y) for y in DISTANCES], max_seconds=3600)
     ppv.append((v.ppv_mms, v.ppv_broadband_mms))
+    bands = (v.band_hz > 3.5) & (v.band_hz < 90)
+    levels.append(v.levels_db[:, bands])
 print(f"4. PPV at {DISTANCES} m [mm/s], 1-80 Hz / broadband, {CUT:g} m cut, df {df_hz:g} Hz:")
 for w, (p, q) in zip(WINDOWS, ppv, strict=True):
     print(f"   {w:g} m window:", " ".join(f"{a:.4g}/{b:.4g}" for a, b in zip(p, q, strict=True)))
 print("   change [%]:", " ".join(
     f"{100 * (ppv[1][0][i] / ppv[0][0][i] - 1):+.2f}/{100 * (ppv[1][1][i] / ppv[0][1][i] - 1):+.2f}"
     for i in range(len(DISTANCES))))
+dl = levels[1] - levels[0]
+worst = dl[np.arange(dl.shape[0]), np.argmax(np.abs(dl), axis=1)]
+print("   largest change of a 4-80 Hz band level [dB]:", " ".join(f"{d:+.3f}" for d in worst))
 print(f"({time.perf_counter() - start:.0f} s)")
