@@ -100,6 +100,11 @@ def test_profile_cosines_of_a_rail_and_its_wheels():
     assert profile_cosines(Excitation(None, None, None, (wheel,), 2.9, {}), 1)[0][0].size == 1
     assert profile_cosines(lambda x: 0 * x, 1) is None
     assert profile_cosines(None, 1) is None
+    from clmfit.run.irregularity import Irregularity
+    from clmfit.run.train_start import AT_REST, STEADY, start_words
+
+    assert start_words(rail) == STEADY and start_words(None) == STEADY
+    assert start_words(Irregularity(rails.x, rails.mean, "measured")) == AT_REST
 
 
 def _pass(window_m):

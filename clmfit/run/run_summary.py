@@ -55,8 +55,11 @@ def simulation_summary(cases, results, comparison, wall_s: float, irregularity=N
                          "source": train.source, "vehicle_model": vehicle_model(train)}
     data["sign_convention"] = SIGN_CONVENTION
     if irregularity is not None:
+        from clmfit.run.train_start import start_words
+
         data["irregularity"] = {"source": irregularity.source, "seed": irregularity.seed,
-                                **(getattr(irregularity, "stated", None) or {})}
+                                **(getattr(irregularity, "stated", None) or {}),
+                                "vehicle_start": start_words(irregularity)}
     return data
 
 

@@ -71,6 +71,24 @@ def profile_cosines(irregularity, n_axles: int) -> tuple | None:
     return tuple(out)
 
 
+def start_words(irregularity) -> str:
+    """How a run over ``irregularity`` starts its vehicles (:data:`STEADY` or :data:`AT_REST`).
+
+    Parameters
+    ----------
+    irregularity : object or None
+        The run's profile (None: a smooth rail, on which rest is the steady state).
+
+    Returns
+    -------
+    str
+        The words a result states.
+    """
+    if irregularity is None or profile_cosines(irregularity, 1) is not None:
+        return STEADY
+    return AT_REST
+
+
 def _free(parts) -> tuple:
     n = parts.M.shape[0]
     wheel = np.asarray(parts.wheel, dtype=int)

@@ -393,8 +393,11 @@ def excitation_text(irregularity) -> str:
 
     if irregularity is None:
         return json.dumps({"rail": "smooth"})
+    from clmfit.run.train_start import start_words
+
     data = {"source": irregularity.source, "seed": irregularity.seed,
-            **(getattr(irregularity, "stated", None) or {})}
+            **(getattr(irregularity, "stated", None) or {}),
+            "vehicle_start": start_words(irregularity)}
     return json.dumps(data, default=float)
 
 
@@ -428,6 +431,10 @@ def irregularity_line(irregularity) -> str:
         line = f"rail: profile {rail}{seed}" if rail else "rail: smooth"
     if "default" in st:
         line += " [the default of a pass with soil forces; --irregularity smooth for none]"
+    from clmfit.run.train_start import AT_REST, start_words
+
+    if start_words(irregularity) == AT_REST:
+        line += "; vehicles start at rest above the wheels (a profile of samples only)"
     if "wheel_unevenness" in st:
         u = st["wheel_unevenness"]
         level = (f"RMS {u['rms_per_wheel_m'] * 1e3:.3g} mm per wheel"
