@@ -16,8 +16,10 @@ the same positions relative to the anchor,
    with the same 90 m Gaussian-edged fades.
 
 ``--at-rest`` starts the vehicles as before the steady start (the car bodies and bogie frames
-at rest above their wheels). ``--train F`` runs a train file instead of the single axle
-(e.g. ``datasets/trains/thalys.json``; ~10 min per run). Run from the repository root:
+at rest above their wheels). ``--train F`` runs a train instead of the single axle: a file
+(``datasets/trains/thalys.json``, the half-bogie Thalys of docs/vibration_windows.py) or a
+shipped name (``thalys``, the whole vehicles of ``clmfit simulate --train thalys``); 1-2 min
+each on the 2-core machine (the single axle: under 1 min). Run from the repository root:
 ``python docs/pass_start.py [--at-rest] [--train F]``.
 """
 
