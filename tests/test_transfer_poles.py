@@ -1,8 +1,9 @@
 """The damped poles of a layered soil's guided modes, every node through its own stages in
-one call of the kernel per iteration (clmfit.soil.transfer_modes._followed), against the
-search stage by stage written here: Newton's method from the elastic root, and where it
-fails or jumps towards a neighbouring mode, the continuation in damping, one share at a time
-for all nodes (as the module did before)."""
+one call of the kernel per iteration (clmfit.soil.transfer_modes._followed), its
+continuation alongside its direct Newton, against the search stage by stage written here:
+Newton's method from the elastic root, and where it fails or jumps towards a neighbouring
+mode, the continuation in damping, one share at a time for all nodes (as the module did
+before)."""
 
 import math
 
@@ -80,3 +81,54 @@ def test_every_dip_refined_with_the_grid_gives_the_same_roots():
             got = find_roots(elastic(profile), omega, modes, every_dip=True)
             assert np.array_equal(np.isnan(got), np.isnan(ref))
             assert np.nanmax(np.abs(got / ref - 1)) < 1e-11
+
+
+def _steps(profile, k, w, rtol):
+    """How many Newton steps (as _newton takes them) each node takes to converge or give up."""
+    k, count = k.copy(), np.zeros(k.shape, dtype=int)
+    done = ~np.isfinite(k)
+    for _ in range(tm.NEWTON_STEPS):
+        todo = ~done
+        if not todo.any():
+            break
+        count[todo] += 1
+        kt, wt = k[todo], w[todo]
+        h = tm.DIFF_STEP * np.abs(kt)
+        D = tm._determinant(profile, kt, wt)[0]
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            step = D * h / (tm._determinant(profile, kt + h, wt)[0] - D)
+        big = np.abs(step) > 0.1 * np.abs(kt)
+        step[big] *= 0.1 * np.abs(kt[big]) / np.abs(step[big])
+        k[todo] = kt - step
+        done[todo] = (np.abs(step) < rtol * np.abs(kt)) | ~np.isfinite(k[todo])
+    return k, count
+
+
+def test_continuation_runs_alongside_the_direct_newton():
+    # the calls of the kernel: the direct Newton's then the continuation's, one after the
+    # other, would take the longest sum of the two over the nodes that are followed; run
+    # alongside, fewer (measured on the shipped layer at 40-100 Hz: 50 instead of 57), and
+    # never fewer than the longest continuation itself
+    f = np.arange(40.0, 101.0, 4.0)
+    omega = 2 * np.pi * f
+    c = find_roots(elastic(SHIPPED), omega, 4)
+    k0 = np.broadcast_to(omega, c.shape) / c
+    ok = np.isfinite(k0)
+    start, w, gaps = k0[ok], np.broadcast_to(omega, c.shape)[ok], tm._gaps(k0)[ok]
+    k, direct = _steps(SHIPPED, start.astype(complex), w, tm.NEWTON_RTOL)
+    followed = ~(np.abs(k - start) <= 0.5 * gaps) | (direct >= tm.NEWTON_STEPS)
+    kb, chain = start[followed].astype(complex), np.zeros(int(followed.sum()), dtype=int)
+    for share in np.linspace(0.0, 1.0, tm.CONTINUATION_STEPS + 1)[1:]:
+        kb, steps = _steps(tm._damped(SHIPPED, share), kb, w[followed],
+                           tm.NEWTON_RTOL if share == 1.0 else tm.CONTINUATION_RTOL)
+        chain += steps
+    sequential = max(direct[~followed].max(), (direct[followed] + chain).max())
+    calls = []
+    determinant = tm._determinant_of
+    try:
+        tm._determinant_of = lambda *args: (calls.append(1), determinant(*args))[1]
+        tm._followed(SHIPPED, start, w, gaps)
+    finally:
+        tm._determinant_of = determinant
+    assert followed.sum() > 10
+    assert chain.max() <= len(calls) < sequential

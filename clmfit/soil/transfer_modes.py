@@ -105,20 +105,29 @@ def _followed(profile: SoilProfile, start, w, gaps):
     :data:`CONTINUATION_RTOL`, at the end exactly; a pole not found at a stage is lost).
     Each node goes through its own stages; one call of the kernel per iteration serves every
     node at whatever stage it is (the kernel's cost is mostly per call).
+
+    A node's continuation does not depend on its direct Newton's path: it starts alongside as
+    soon as the direct one looks like failing (a step limited, half the way to a neighbouring
+    root, or not finite), and is dropped if that succeeds after all, so that the two share
+    their calls of the kernel instead of taking them one after the other.
     """
     # every layer's (G*, k_s², k_p²) of every stage and node, flat: stage j of node i at j·n + i
     flat = [tuple(q.ravel() for q in layer) for layer in _stage_materials(profile, w)]
-    last = CONTINUATION_STEPS
-    k = start.astype(complex)
-    stage = np.zeros(k.size, dtype=int)
-    steps = np.zeros(k.size, dtype=int)
-    active = np.isfinite(k)
+    last, n = CONTINUATION_STEPS, start.size
+    # the tracks: node i's direct Newton at i, its continuation at n + i
+    k = np.concatenate([start, start]).astype(complex)
+    stage = np.repeat([0, 1], n)
+    steps = np.zeros(2 * n, dtype=int)
+    active = np.concatenate([np.isfinite(start), np.zeros(n, dtype=bool)])
+    started = np.zeros(n, dtype=bool)  # the node's continuation (running or done)
+    failed = np.zeros(n, dtype=bool)  # the node's direct Newton (its continuation's result)
+    node, origin, gap = np.tile(np.arange(n), 2), np.tile(start, 2), np.tile(gaps, 2)
     while active.any():
         idx = np.flatnonzero(active)
         kt, st = k[idx], stage[idx]
         h = DIFF_STEP * np.abs(kt)
-        # D at k and k + h, every node with its stage's materials, in one call of the kernel
-        at = np.tile(st * k.size + idx, 2)
+        # D at k and k + h, every track with its stage's materials, in one call of the kernel
+        at = np.tile(st * n + node[idx], 2)
         both = _determinant_of(profile, np.concatenate([kt, kt + h]),
                                [tuple(q[at] for q in layer) for layer in flat])
         D, up = both[:idx.size], both[idx.size:]
@@ -132,19 +141,25 @@ def _followed(profile: SoilProfile, start, w, gaps):
         steps[idx] += 1
         rtol = np.where((st == 0) | (st == last), NEWTON_RTOL, CONTINUATION_RTOL)
         converged = np.abs(step) < rtol * np.abs(kt)
-        over = converged | (steps[idx] >= NEWTON_STEPS) | ~np.isfinite(k[idx])
+        finite = np.isfinite(k[idx])
+        far = ~(np.abs(k[idx] - origin[idx]) <= 0.5 * gap[idx])
+        over = converged | (steps[idx] >= NEWTON_STEPS) | ~finite
+        direct = st == 0
+        # a direct Newton that failed, or looks like failing: its node's continuation runs
+        doubt = idx[direct & (big | far | ~finite | (over & ~converged))]
+        fresh = doubt[~started[doubt]]
+        started[fresh], active[fresh + n] = True, True
         e, c, st = idx[over], converged[over], st[over]
         direct = st == 0
-        # the direct Newton's result is kept, or the pole is followed from the elastic root
-        bad = direct & (~c | (np.abs(k[e] - start[e]) > 0.5 * gaps[e]))
-        restart = e[bad]
-        k[restart], stage[restart], steps[restart] = start[restart], 1, 0
+        bad = direct & (~c | far[over])
+        failed[e[bad]] = True
+        active[e[direct & ~bad] + n] = False  # (its continuation not needed)
         on = ~direct & c & (st < last)
         stage[e[on]] += 1
         steps[e[on]] = 0
         k[e[~direct & ~c]] = np.nan
-        active[e[~bad & ~on]] = False
-    return k
+        active[e[~on]] = False
+    return np.where(failed, k[n:], k[:n])
 
 
 def _damped(profile: SoilProfile, share: float) -> SoilProfile:
