@@ -269,17 +269,17 @@ def field_terms(profile: SoilProfile, omega, reach_m: float | None = None) -> Fi
 
 
 def smooth_field(terms: FieldTerms, i, r, static: bool = True, rest: bool = True,
-                 hankel=None, waves=None) -> np.ndarray:
+                 waves=None) -> np.ndarray:
     """The terms 2–4 of the point-load field at the distances r [m] (> 0) [m/N].
 
     ``i`` selects the frequencies: an index, or an index array broadcasting against ``r``
     (e.g. shape (n, 1) against r of shape (m,): the result has shape (n, m)). With
     ``static=False``, without their part −c/(2πr) (whose patch mean cancels the static
     term's): what is left decays with r. With ``rest=False``, without the remainder.
-    ``hankel``: H₀⁽²⁾(k_R r), if already known (no caller passes it now); for a layered soil,
-    a list of it for every mode (the fundamental first). ``waves``: instead, the sum over every
-    mode of −(iA/4) H₀⁽²⁾(k r) (:func:`clmfit.soil.transfer_waves.pole_waves`), shaped like
-    the result, which becomes the result (the other terms are added to it in place).
+    ``waves``: the sum over every mode (a layered soil's; the Rayleigh pole of a half-space) of
+    −(iA/4) H₀⁽²⁾(k r) (:func:`clmfit.soil.transfer_waves.pole_waves`), if already known,
+    shaped like the result, which becomes the result (the other terms are added to it in
+    place).
 
     Parameters
     ----------
@@ -293,10 +293,8 @@ def smooth_field(terms: FieldTerms, i, r, static: bool = True, rest: bool = True
         Keep the part −c/(2πr) (default True).
     rest : bool
         Keep the remainder (default True).
-    hankel : numpy.ndarray of complex or list of them, optional
-        H₀⁽²⁾(k_R r) when already known (a list: of every mode, the fundamental first).
     waves : numpy.ndarray of complex, optional
-        Every mode's −(iA/4) H₀⁽²⁾(k r), summed [m/N] (``hankel`` is then not used).
+        Every mode's −(iA/4) H₀⁽²⁾(k r), summed [m/N].
 
     Returns
     -------
@@ -304,12 +302,7 @@ def smooth_field(terms: FieldTerms, i, r, static: bool = True, rest: bool = True
         The field [m/N], shaped like the broadcast of ``i`` and ``r``.
     """
     kR, A = terms.kR[i], terms.A[i]
-    hankels = [None] * (1 + len(terms.modes)) if hankel is None else (
-        list(hankel) if isinstance(hankel, list | tuple) else [hankel])
-    if waves is not None:
-        field = waves
-    else:
-        field = -0.25j * A * (hankel2_0(kR * r) if hankels[0] is None else hankels[0])
+    field = -0.25j * A * hankel2_0(kR * r) if waves is None else waves
     if rest:
         field += terms.rest(i, r)
     shape = field.shape
@@ -336,12 +329,12 @@ def smooth_field(terms: FieldTerms, i, r, static: bool = True, rest: bool = True
         if static:
             far = ~near
             field[far] -= at(terms.c[i], far) / (2 * np.pi * rb[far])
-    for (km, Am), H in zip(terms.modes, hankels[1:], strict=True):  # a layered soil's
-        k_m, A_m = km[i], Am[i]                                       # higher modes
+    for km, Am in terms.modes:  # a layered soil's higher modes
+        k_m, A_m = km[i], Am[i]
         if not np.any(A_m):
             continue  # below its cut-off at every frequency of i
         if waves is None:
-            field += -0.25j * A_m * (hankel2_0(k_m * r) if H is None else H)
+            field += -0.25j * A_m * hankel2_0(k_m * r)
         if column:  # the tables' increasing nodes: the near part is leading rows
             m = int(np.searchsorted(r[:, 0], 45.0 / np.abs(k_m).min()))
             field[:m] -= _screening(k_m, A_m, r[:m])
