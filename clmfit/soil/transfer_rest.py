@@ -123,11 +123,15 @@ def _pole_terms(k, kR, A):
     """A k [1/(k² − k_R²) − 1/(k² + κ_R²) − (k_R² + κ_R²)/(k² + κ_R²)²] at real wavenumbers
     k, κ_R = |k_R|: the pole, less two terms that make it decay like k⁻⁵ (with many poles of
     a layered soil, their k⁻³ tails would need the remainder's rule far beyond its end).
+
+    Over one denominator, with u = k² + κ_R² (real) and d = k_R² + κ_R²: A k d²/(u² (u − d))
+    (u − d = k² − k_R²): three operations on complex arrays instead of seven, and no
+    cancellation of the three terms at large k.
     """
-    k2 = k * k
     b = np.abs(kR) ** 2
-    q = 1.0 / (k2 + b)
-    return A * k * (1.0 / (k2 - kR * kR) - q - (kR * kR + b) * q * q)
+    u = k * k + b
+    d = kR * kR + b
+    return (A * d * d) * k / ((u * u) * (u - d))
 
 
 def rest_scale(profile: SoilProfile, omega) -> np.ndarray:
