@@ -113,7 +113,7 @@ def _stack_block(profile, k, omega):
     """
     # The nodes share a few frequencies (those of a quadrature chunk): the materials, element by
     # element the same, are computed once per frequency and gathered.
-    w_unique, inv = np.unique(omega, return_inverse=True)
+    w_unique, inv = _frequencies(omega)
     mats = materials(profile, w_unique)
     n = len(mats) - 1
     # Index of the layer that acts as the half-space at each node (n: the real one).
@@ -124,7 +124,8 @@ def _stack_block(profile, k, omega):
         # Re ν ≥ √(k² − Re k_s²) ≥ Re ν_s for both waves.
         decay += np.sqrt(np.maximum(k2 - ks2.real[inv], 0.0)) * layer.thickness_m
         bottom = np.where((bottom == n) & (decay > OPAQUE), i, bottom)
-    order = np.argsort(-bottom, kind="stable")
+    # (the stable sort of the layers needed, deepest first, without sorting)
+    order = np.concatenate([np.flatnonzero(bottom == i) for i in range(n, -1, -1)])
     counts = np.bincount(bottom, minlength=n + 1)
     below = np.concatenate([np.cumsum(counts[::-1])[::-1][1:], [0]])  # nodes with bottom > i
     Z = np.empty((4, k.size), dtype=complex)
@@ -143,6 +144,18 @@ def _stack_block(profile, k, omega):
     out = np.empty_like(Z)
     out[:, order] = Z
     return out
+
+
+def _frequencies(omega):
+    """The frequencies of the nodes ``omega`` and each node's index among them: each run of
+    equal consecutive values once (the nodes of a row of frequencies), or, where runs are
+    many, the distinct values (:func:`numpy.unique`, a sort).
+    """
+    starts = np.flatnonzero(omega[1:] != omega[:-1]) + 1
+    if omega.size == 0 or 8 * starts.size > omega.size:
+        return np.unique(omega, return_inverse=True)
+    lengths = np.diff(np.concatenate([[0], starts, [omega.size]]))
+    return omega[np.concatenate([[0], starts])], np.repeat(np.arange(lengths.size), lengths)
 
 
 def _condense(K11, K12, Z):
