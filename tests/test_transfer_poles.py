@@ -132,3 +132,17 @@ def test_continuation_runs_alongside_the_direct_newton():
         tm._determinant_of = determinant
     assert followed.sum() > 10
     assert chain.max() <= len(calls) < sequential
+
+
+def test_roots_of_many_frequencies_at_once_are_each_frequency_s_own():
+    # the brackets, roots and ranks of every frequency kept apart in flat arrays: the same
+    # roots, bit for bit, as each frequency searched alone (6 modes wanted; and 2, where the
+    # brackets are refined in rounds)
+    omega = 2 * np.pi * np.array([3.0, 17.0, 41.0, 66.0, 93.0])
+    for modes, every_dip in ((6, True), (2, False)):
+        together = find_roots(elastic(SHIPPED), omega, modes, every_dip=every_dip)
+        alone = np.column_stack([find_roots(elastic(SHIPPED), omega[i:i + 1], modes,
+                                            every_dip=every_dip)[:, 0]
+                                 for i in range(omega.size)])
+        assert np.isfinite(together).sum() >= omega.size + 3
+        assert np.array_equal(together, alone, equal_nan=True)

@@ -66,17 +66,21 @@ def find_roots(profile: SoilProfile, omega: np.ndarray, modes: int,
         roots, extra = _roots_in_order(profile, grids, values, omega, modes, close)
     else:
         roots, _ = _roots_in_order(profile, grids, values, omega, modes, None)
-        limit = np.array([r[modes - 1] if len(r) >= modes else hi for r in roots])
+        x, owner = roots
+        rank = _ranks(owner)
+        limit = np.full(omega.size, hi)
+        limit[owner[rank == modes - 1]] = x[rank == modes - 1]
         close = _close_pairs(profile, grids, values, omega, limit)
-        extra = [np.empty(0) for _ in omega]
+        extra = (np.empty(0), np.empty(0, dtype=np.intp))
         if close is not None:
             x, ok = _refine(profile, *close[:5], omega[close[5]])
-            for i in np.unique(close[5][ok]):
-                extra[i] = x[ok & (close[5] == i)]
+            extra = (x[ok], close[5][ok])
+    x, owner = _distinct_by(np.concatenate([roots[0], extra[0]]),
+                            np.concatenate([roots[1], extra[1]]))
+    rank = _ranks(owner)
     out = np.full((modes, omega.size), np.nan)
-    for i in range(omega.size):
-        found = _distinct(np.concatenate([roots[i], extra[i]]))[:modes]
-        out[:found.size, i] = found
+    first = rank < modes
+    out[rank[first], owner[first]] = x[first]
     return out
 
 
@@ -138,13 +142,23 @@ def phase_grid(profile: SoilProfile, omega: float, lo: float, hi: float) -> np.n
     return phase_grids(profile, np.array([omega], dtype=float), lo, hi)[0]
 
 
-def _distinct(x: np.ndarray) -> np.ndarray:
-    """Sorted, with roots closer than :data:`SAME_ROOT` (relative) taken once."""
-    x = np.sort(x)
-    if x.size < 2:
-        return x
-    keep = np.concatenate([[True], np.diff(x) > SAME_ROOT * x[1:]])
-    return x[keep]
+def _distinct_by(x: np.ndarray, owner: np.ndarray) -> tuple:
+    """The roots x of each frequency ``owner`` sorted (by frequency, then root), with those of
+    one frequency closer than :data:`SAME_ROOT` (relative) taken once: (roots, owners).
+    """
+    order = np.lexsort((x, owner))
+    x, owner = x[order], owner[order]
+    keep = np.ones(x.size, dtype=bool)
+    keep[1:] = (owner[1:] != owner[:-1]) | (np.diff(x) > SAME_ROOT * x[1:])
+    return x[keep], owner[keep]
+
+
+def _ranks(owner: np.ndarray) -> np.ndarray:
+    """Each entry's place among those of its frequency, for ``owner`` sorted."""
+    if owner.size == 0:
+        return np.empty(0, dtype=np.intp)
+    start = np.flatnonzero(np.concatenate([[True], owner[1:] != owner[:-1]]))
+    return np.arange(owner.size) - np.repeat(start, np.diff(np.append(start, owner.size)))
 
 
 def _evaluate(profile, grids, which, omega) -> list:
@@ -168,32 +182,34 @@ def _changes(F):
 
 def _brackets(grids, values):
     """(a, b, F(a), F(b), function, frequency index, rank) of every sign change of either
-    function; ranked by speed within each frequency.
+    function; ranked by speed within each frequency (the grids end to end, the changes
+    across two grids' ends left out).
     """
-    parts = []
-    for i, (c, F) in enumerate(zip(grids, values, strict=True)):
-        kind, cell = np.nonzero(_changes(F))
-        order = np.argsort(c[cell], kind="stable")
-        kind, cell = kind[order], cell[order]
-        parts.append((c[cell], c[cell + 1], F[kind, cell], F[kind, cell + 1], kind,
-                      np.full(cell.size, i), np.arange(cell.size)))
-    return tuple(np.concatenate(v) for v in zip(*parts, strict=True))
+    c = np.concatenate(grids)
+    F = np.concatenate(values, axis=1)
+    owner = np.repeat(np.arange(len(grids)), [g.size for g in grids])
+    kind, cell = np.nonzero(_changes(F) & (owner[:-1] == owner[1:]))
+    # by frequency, then speed (stable: F₀'s before F₁'s in one cell)
+    order = np.lexsort((c[cell], owner[cell]))
+    kind, cell = kind[order], cell[order]
+    mine = owner[cell]
+    return (c[cell], c[cell + 1], F[kind, cell], F[kind, cell + 1], kind, mine, _ranks(mine))
 
 
 def _roots_in_order(profile, grids, values, omega, modes, close) -> tuple:
     """The roots of each frequency's sign changes, lowest first, until ``modes`` are found:
     the brackets are refined a few per frequency at a time (poles are refined too, then
     dropped), so that the many above the last mode wanted cost nothing; and the roots of
-    the brackets ``close`` (:func:`_close_pairs`), refined with the first round. Two lists
-    (per frequency) of roots.
+    the brackets ``close`` (:func:`_close_pairs`), refined with the first round. Two pairs
+    (roots, their frequencies' indices), the first sorted by frequency and root.
     """
     a, b, fa, fb, kind, owner, rank = _brackets(grids, values)
     total = np.bincount(owner, minlength=omega.size)  # brackets per frequency
-    roots = [np.empty(0) for _ in omega]
-    extra = [np.empty(0) for _ in omega]
+    roots = (np.empty(0), np.empty(0, dtype=np.intp))  # (roots, their frequencies), sorted
+    extra = (np.empty(0), np.empty(0, dtype=np.intp))
     done = np.zeros(omega.size, int)  # brackets refined per frequency
     while True:
-        need = np.array([modes - len(r) for r in roots])
+        need = modes - np.bincount(roots[1], minlength=omega.size)
         # each mode is a sign change of both functions (and poles are some more); where no
         # more than another batch would be left, all at once (a round of refinement costs
         # its iterations' calls of the kernel whatever its size)
@@ -209,15 +225,12 @@ def _roots_in_order(profile, grids, values, omega, modes, close) -> tuple:
         x, ok = _refine(profile, a_, b_, fa_, fb_, kind_, omega[owner_])
         n = int(take.sum())
         if close is not None:
-            xc, okc, oc = x[n:], ok[n:], owner_[n:]
-            for i in np.unique(oc[okc]):
-                extra[i] = xc[okc & (oc == i)]
+            extra = (x[n:][ok[n:]], owner_[n:][ok[n:]])
             close = None
         x, ok = x[:n], ok[:n]
-        for i in np.unique(owner[take]):
-            mine = owner[take] == i
-            roots[i] = _distinct(np.concatenate([roots[i], x[mine & ok]]))
-            done[i] += int(mine.sum())
+        roots = _distinct_by(np.concatenate([roots[0], x[ok]]),
+                             np.concatenate([roots[1], owner[take][ok]]))
+        done += np.bincount(owner[take], minlength=omega.size)
 
 
 def _close_pairs(profile, grids, values, omega, limit):
