@@ -337,7 +337,11 @@ def smooth_field(terms: FieldTerms, i, r, static: bool = True, rest: bool = True
             field += -0.25j * A_m * hankel2_0(k_m * r)
         if column:  # the tables' increasing nodes: the near part is leading rows
             m = int(np.searchsorted(r[:, 0], 45.0 / np.abs(k_m).min()))
-            field[:m] -= _screening(k_m, A_m, r[:m])
+            present = np.flatnonzero(A_m[0])  # (A = 0 below the cut-off: no term)
+            if present.size == A_m.shape[1]:
+                field[:m] -= _screening(k_m, A_m, r[:m])
+            else:
+                field[:m, present] -= _screening(k_m[:, present], A_m[:, present], r[:m])
             continue
         near = np.broadcast_to(np.abs(k_m), shape) * rb < 45.0
         field[near] -= _screening(np.broadcast_to(k_m, shape)[near],

@@ -53,21 +53,36 @@ def pole_waves(poles, amplitudes, r0: float, h: float, count: int) -> np.ndarray
     for k, A in zip(poles, amplitudes, strict=True):
         if k is None:
             continue
-        k = np.asarray(k, dtype=complex)
-        scale = -0.25j * np.asarray(A, dtype=complex)
+        k, A = np.asarray(k, dtype=complex), np.asarray(A, dtype=complex)
         start = min(count, int(np.searchsorted(r, HANKEL_ASYMPTOTIC / np.abs(k).min())))
-        if start:
-            out[:start] += scale * hankel2_0(r[:start, None] * k[None, :])
-        if start == count:
-            continue
-        if powers is None:
+        if start < count and powers is None:
             powers = _powers(r)
-        # the coefficients of r^{−m−1/2}, as interleaved real and imaginary columns
-        coef = (scale * _FACTOR / np.sqrt(k))[None, :] * (
-            np.array(_HANKEL)[:, None] * (-1j / k)[None, :] ** np.arange(len(_HANKEL))[:, None])
-        far = (powers[start:] @ coef.view(float)).view(complex)
-        far *= phases(k, r[start], h, count - start).T
-        out[start:] += far
+        # a mode below its cut-off at some of the frequencies (A = 0) adds nothing there
+        present = np.flatnonzero(A)
+        if present.size == nb:
+            out += _waves(k, A, r, h, start, powers)
+        elif present.size:
+            out[:, present] += _waves(k[present], A[present], r, h, start, powers)
+    return out
+
+
+def _waves(k, A, r, h, start, powers) -> np.ndarray:
+    """−(iA/4) H₀⁽²⁾(k r) of one pole at the frequencies of k, A, shape (r.size, k.size):
+    scipy's before the radius index ``start``, the expansion from it (``powers``:
+    :func:`_powers` of r).
+    """
+    out = np.empty((r.size, k.size), dtype=complex)
+    scale = -0.25j * A
+    if start:
+        out[:start] = scale * hankel2_0(r[:start, None] * k[None, :])
+    if start == r.size:
+        return out
+    # the coefficients of r^{−m−1/2}, as interleaved real and imaginary columns
+    coef = (scale * _FACTOR / np.sqrt(k))[None, :] * (
+        np.array(_HANKEL)[:, None] * (-1j / k)[None, :] ** np.arange(len(_HANKEL))[:, None])
+    far = (powers[start:] @ coef.view(float)).view(complex)
+    far *= phases(k, r[start], h, r.size - start).T
+    out[start:] = far
     return out
 
 
