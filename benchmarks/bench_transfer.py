@@ -26,7 +26,14 @@ the close pairs of the elastic roots for every frequency at once), measured alte
 the code before it (load 7-13, three processes of 9 alternate runs each): the layered call's
 best time 0.51-0.75 s to 0.42-0.64 s, the homogeneous one's 0.13-0.19 s to 0.12-0.17 s, the
 median ratio 3.56-3.82 to 3.27-3.51 (the tables' changes; with all, at load 8-14, 3.66-3.91 to
-3.32-3.59): the target of 3 not met.
+3.32-3.59): the target of 3 not met. A third round (the remainder's kernel in one call per
+group): 3.17 to 3.10 (idle). A fourth, on work only the layered call does (the damped poles'
+continuation alongside their direct Newton, the roots' bookkeeping in flat arrays, the
+kernel's blocks without sorts, the pole terms over one denominator, the tables' modes only
+where they exist), measured against the code before it alternately in one process (two
+series of 25 rounds at load 3-4, CPU times): the median ratio 3.16 to 3.08 and 3.25 to 3.04,
+the layered call's median 219 to 207 and 246 to 234 ms (``docs/vibration.md``, "Cost"): the
+target still not met by a margin that holds.
 
 Run on one core: ``python benchmarks/bench_transfer.py``. ``--calibrate`` instead refits the
 coefficients of the transfer functions' cost model (``clmfit.soil.transfer.TRANSFER_COST``) on
