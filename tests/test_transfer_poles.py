@@ -19,12 +19,14 @@ SHIPPED = SoilProfile((Layer(2.0, 50e6, 1800, 0.35, 4e-4), Layer(math.inf, 300e6
 
 
 def _newton(profile, k, w, rtol):
-    k = k.copy()
+    """Newton's method on every node alone: (k, not converged, steps taken)."""
+    k, count = k.copy(), np.zeros(k.shape, dtype=int)
     done = np.zeros(k.shape, dtype=bool)
     for _ in range(tm.NEWTON_STEPS):
         todo = ~done & np.isfinite(k)
         if not todo.any():
             break
+        count[todo] += 1
         kt, wt = k[todo], w[todo]
         h = tm.DIFF_STEP * np.abs(kt)
         D = tm._determinant(profile, kt, wt)[0]
@@ -34,32 +36,40 @@ def _newton(profile, k, w, rtol):
         step[big] *= 0.1 * np.abs(kt[big]) / np.abs(step[big])
         k[todo] = kt - step
         done[todo] = np.abs(step) < rtol * np.abs(kt)
-    return k, ~done | ~np.isfinite(k)
+    return k, ~done | ~np.isfinite(k), count
 
 
 def _stage_by_stage(profile, start, w, gaps):
-    k, bad = _newton(profile, start.astype(complex), w, tm.NEWTON_RTOL)
+    """The poles, which nodes were followed, and the steps of each node's direct Newton and
+    of its continuation (all shares)."""
+    k, bad, direct = _newton(profile, start.astype(complex), w, tm.NEWTON_RTOL)
     bad |= np.abs(k - start) > 0.5 * gaps
-    kb = start[bad].astype(complex)
+    kb, chain = start[bad].astype(complex), np.zeros(int(bad.sum()), dtype=int)
     for share in np.linspace(0.0, 1.0, tm.CONTINUATION_STEPS + 1)[1:]:
-        kb, lost = _newton(tm._damped(profile, share), kb, w[bad],
-                           tm.NEWTON_RTOL if share == 1.0 else tm.CONTINUATION_RTOL)
+        kb, lost, steps = _newton(tm._damped(profile, share), kb, w[bad],
+                                  tm.NEWTON_RTOL if share == 1.0 else tm.CONTINUATION_RTOL)
         kb[lost] = np.nan
+        chain += steps
     k[bad] = kb
-    return k, int(bad.sum())
+    return k, bad, direct, chain
+
+
+def _shipped_roots():
+    """The elastic roots of the shipped layer at 40-100 Hz (4 modes): start, ω, gaps."""
+    omega = 2 * np.pi * np.arange(40.0, 101.0, 4.0)
+    c = find_roots(elastic(SHIPPED), omega, 4)
+    k0 = np.broadcast_to(omega, c.shape) / c
+    ok = np.isfinite(k0)
+    return k0[ok], np.broadcast_to(omega, c.shape)[ok], tm._gaps(k0)[ok]
 
 
 def test_stages_in_one_call_against_stage_by_stage():
     # 40-100 Hz on the shipped layer (ξ up to 0.13): the direct Newton step jumps for 35 of
     # the 58 poles there; the same poles (measured: the same numbers; bound 1e-12 of |k|, the
     # kernel's rounding may differ with the size of its arrays)
-    f = np.arange(40.0, 101.0, 4.0)
-    omega = 2 * np.pi * f
-    c = find_roots(elastic(SHIPPED), omega, 4)
-    k0 = np.broadcast_to(omega, c.shape) / c
-    ok = np.isfinite(k0)
-    start, w, gaps = k0[ok], np.broadcast_to(omega, c.shape)[ok], tm._gaps(k0)[ok]
-    ref, followed = _stage_by_stage(SHIPPED, start, w, gaps)
+    start, w, gaps = _shipped_roots()
+    ref, bad, _, _ = _stage_by_stage(SHIPPED, start, w, gaps)
+    followed = int(bad.sum())
     got = tm._followed(SHIPPED, start, w, gaps)
     assert followed > 10  # (the continuation is exercised)
     assert np.array_equal(np.isnan(got), np.isnan(ref))
@@ -83,45 +93,13 @@ def test_every_dip_refined_with_the_grid_gives_the_same_roots():
             assert np.nanmax(np.abs(got / ref - 1)) < 1e-11
 
 
-def _steps(profile, k, w, rtol):
-    """How many Newton steps (as _newton takes them) each node takes to converge or give up."""
-    k, count = k.copy(), np.zeros(k.shape, dtype=int)
-    done = ~np.isfinite(k)
-    for _ in range(tm.NEWTON_STEPS):
-        todo = ~done
-        if not todo.any():
-            break
-        count[todo] += 1
-        kt, wt = k[todo], w[todo]
-        h = tm.DIFF_STEP * np.abs(kt)
-        D = tm._determinant(profile, kt, wt)[0]
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            step = D * h / (tm._determinant(profile, kt + h, wt)[0] - D)
-        big = np.abs(step) > 0.1 * np.abs(kt)
-        step[big] *= 0.1 * np.abs(kt[big]) / np.abs(step[big])
-        k[todo] = kt - step
-        done[todo] = (np.abs(step) < rtol * np.abs(kt)) | ~np.isfinite(k[todo])
-    return k, count
-
-
 def test_continuation_runs_alongside_the_direct_newton():
     # the calls of the kernel: the direct Newton's then the continuation's, one after the
     # other, would take the longest sum of the two over the nodes that are followed; run
     # alongside, fewer (measured on the shipped layer at 40-100 Hz: 50 instead of 57), and
     # never fewer than the longest continuation itself
-    f = np.arange(40.0, 101.0, 4.0)
-    omega = 2 * np.pi * f
-    c = find_roots(elastic(SHIPPED), omega, 4)
-    k0 = np.broadcast_to(omega, c.shape) / c
-    ok = np.isfinite(k0)
-    start, w, gaps = k0[ok], np.broadcast_to(omega, c.shape)[ok], tm._gaps(k0)[ok]
-    k, direct = _steps(SHIPPED, start.astype(complex), w, tm.NEWTON_RTOL)
-    followed = ~(np.abs(k - start) <= 0.5 * gaps) | (direct >= tm.NEWTON_STEPS)
-    kb, chain = start[followed].astype(complex), np.zeros(int(followed.sum()), dtype=int)
-    for share in np.linspace(0.0, 1.0, tm.CONTINUATION_STEPS + 1)[1:]:
-        kb, steps = _steps(tm._damped(SHIPPED, share), kb, w[followed],
-                           tm.NEWTON_RTOL if share == 1.0 else tm.CONTINUATION_RTOL)
-        chain += steps
+    start, w, gaps = _shipped_roots()
+    _, followed, direct, chain = _stage_by_stage(SHIPPED, start, w, gaps)
     sequential = max(direct[~followed].max(), (direct[followed] + chain).max())
     calls = []
     determinant = tm._determinant_of
