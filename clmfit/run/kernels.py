@@ -183,7 +183,8 @@ def _apply(op, v, out, k0, k1):
     along the track; so it is where they change but every source lies on the track.
     """
     (k_u, k_t, g_out, g_src, g_shift, g_coef), (vr, c_lo, c_hi), (blocks, e_coef, e_src) = op
-    a, b = max(k_u, k0), min(k_t, k1)
+    # (no min or max on integers in the kernels: each compiles a numba function of its own)
+    a, b = k_u if k_u > k0 else k0, k_t if k_t < k1 else k1
     for g in range(len(g_out)):
         # slices indexed from 0: the loop vectorises (no index checks)
         o = out[g_out[g], a:b]
@@ -195,10 +196,11 @@ def _apply(op, v, out, k0, k1):
         c0, c1, c2, c3 = g_coef[g, 0], g_coef[g, 1], g_coef[g, 2], g_coef[g, 3]
         for k in range(b - a):
             o[k] += c0 * w0[k] + c1 * w1[k] + c2 * w2[k] + c3 * w3[k]
-    # (a call costs reference counts of its arrays: only where there are such blocks)
-    if min(vr[1], k1) > max(vr[0], k0):
+    # (a call costs reference counts of its arrays: only where there are such blocks, i.e.
+    # where vr[0] to vr[1] meets k0 to k1: the lesser end above the greater start)
+    if vr[1] > vr[0] and vr[1] > k0 and k1 > vr[0] and k1 > k0:
         _apply_varying(g_out, g_src, g_shift, c_lo, vr[0], vr[1], v, out, k0, k1)
-    if min(vr[3], k1) > max(vr[2], k0):
+    if vr[3] > vr[2] and vr[3] > k0 and k1 > vr[2] and k1 > k0:
         _apply_varying(g_out, g_src, g_shift, c_hi, vr[2], vr[3], v, out, k0, k1)
     if len(blocks):  # the vectors flattened (two views: only where there are such blocks)
         vf, of, nb = v.reshape(v.size), out.reshape(out.size), v.shape[1]
@@ -218,7 +220,7 @@ def _apply_varying(g_out, g_src, g_shift, coef, lo, hi, v, out, k0, k1):
     coefficients ``coef[:, :, k − lo]`` (the interior's loop with a coefficient per block; the
     interior keeps its own copy, as a call per group would cost more than its blocks).
     """
-    a, b = max(lo, k0), min(hi, k1)
+    a, b = lo if lo > k0 else k0, hi if hi < k1 else k1
     if b <= a:
         return
     for g in range(len(g_out)):
@@ -320,7 +322,8 @@ def _band_sweeps(band, keep, x, k0, k1):
             c = near[k]
             j = k - 1
             x0, x1, x2, x3, x4 = x[r0, j], x[r1, j], x[r2, j], x[r3, j], x[r4, j]
-            for d in range(min(nd, k - k0), 1, -1):  # the chain: foundation to foundation
+            # the chain: foundation to foundation
+            for d in range(nd if nd < k - k0 else k - k0, 1, -1):
                 e = far[k, d - 2]
                 tf += e[0] * x[q0, k - d] + e[1] * x[q1, k - d] + e[2] * x[q2, k - d]
             # x_k[R] −= (S⁻¹[R, P] W) x_{k−1}[R] + S⁻¹[R, f] t_f: one product on the path
@@ -354,7 +357,7 @@ def _band_sweeps(band, keep, x, k0, k1):
             j = k + 1
             p0, p1, p2 = x[q0, j], x[q1, j], x[q2, j]
             uf0 = uf1 = uf2 = 0.0
-            for d in range(min(nd, k1 - 1 - k), 1, -1):
+            for d in range(nd if nd < k1 - 1 - k else k1 - 1 - k, 1, -1):
                 e = far[k + d, d - 2]
                 pf = x[prow[f], k + d]
                 uf0 += e[0] * pf
@@ -438,9 +441,11 @@ def _unit_column(factor, inv, eliminated, band, dof, unit, col, m, nb, old):
     u2, c2 = unit.reshape((m, nb)), col.reshape((m, nb))
     _clear_blocks(c2, old[0], old[1])
     # the last column's width, a good guess (it was trimmed: a few blocks more)
-    half = max(UNIT_HALF_WIDTH, (old[1] - old[0]) // 2 + UNIT_MARGIN)
+    half = (old[1] - old[0]) // 2 + UNIT_MARGIN
+    if half < UNIT_HALF_WIDTH:
+        half = UNIT_HALF_WIDTH
     while True:
-        k0, k1 = max(kj - half, 0), min(kj + half + 1, nb)
+        k0, k1 = kj - half if kj > half else 0, kj + half + 1 if kj + half + 1 < nb else nb
         unit[dof] = 1.0
         _block_solve(factor, inv, eliminated, band, u2, c2, k0, k1)  # clears the window it writes
         _clear_blocks(u2, k0, k1)  # the condensed solve wrote b_t − G b_q over it
@@ -452,7 +457,7 @@ def _unit_column(factor, inv, eliminated, band, dof, unit, col, m, nb, old):
             ends = max(ends, _block_peak(c2, k1 - 1, k1))
         if ends <= UNIT_TAIL * peak or (k0 == 0 and k1 == nb):
             break
-        half += max(half // 2, UNIT_MARGIN)
+        half += half // 2 if half // 2 > UNIT_MARGIN else UNIT_MARGIN
     tail = UNIT_TAIL * peak
     a, b = k0, k1
     while a < kj and _block_peak(c2, a, a + 1) <= tail:
@@ -537,23 +542,28 @@ def _steps(i0, i1, mv, ops, path, out, inv, eliminated, band):
     ntp = n - (g_start[ng - 1] + g_size[ng - 1])  # the padded track
     m = ntp // nb
     k_first = np.int64(0)  # not a literal 0 (see the docstring)
+    # (np.empty of one shape a kind, zeros by a loop: each np.zeros, min, max or int() of
+    # another type compiles a numba function of its own, 0.02-0.14 s)
     work = np.empty(n)
     sol = np.empty(n)
     dw = np.empty(n)
-    unit = np.zeros(ntp)
-    h = np.zeros((na, na))
+    unit = np.empty(ntp)
+    for j in range(ntp):
+        unit[j] = 0.0
+    h = np.empty((na, na))  # (every entry written before the contacts read it)
     d_star = np.empty(na)
     f = np.empty(na)
     nvec = np.empty((na, 4))
     w_lo = np.empty(na, dtype=np.int64)
     w_hi = np.empty(na, dtype=np.int64)
-    for a in range(na):
-        w_lo[a] = min(win[a, 0, 0], win[a, 1, 0], win[a, 2, 0], win[a, 3, 0])
-        w_hi[a] = max(win[a, 0, 1], win[a, 1, 1], win[a, 2, 1], win[a, 3, 1])
     for i in range(i0, i1):
         for a in range(na):
             xa = x[i] - offsets[a]
-            e = min(max(int(xa // le), 0), last_element)
+            e = np.int64(xa // le)
+            if e < 0:
+                e = 0
+            if e > last_element:
+                e = last_element
             if e != e_cur[a]:
                 if e_cur[a] >= 0 and e == e_cur[a] + 1:  # the shared node's columns are kept
                     for k in range(2):
@@ -568,9 +578,14 @@ def _steps(i0, i1, mv, ops, path, out, inv, eliminated, band):
                     span = _unit_column(factor, inv, eliminated, band, col_dofs[a, k],
                                         unit, cols[a, k], m, nb, win[a, k])
                     win[a, k, 0], win[a, k, 1] = span[0], span[1]
-                w_lo[a] = min(win[a, 0, 0], win[a, 1, 0], win[a, 2, 0], win[a, 3, 0])
-                w_hi[a] = max(win[a, 0, 1], win[a, 1, 1], win[a, 2, 1], win[a, 3, 1])
                 e_cur[a] = e
+            lo, hi = win[a, 0, 0], win[a, 0, 1]  # the blocks of a's four columns
+            for k in range(1, 4):
+                if win[a, k, 0] < lo:
+                    lo = win[a, k, 0]
+                if win[a, k, 1] > hi:
+                    hi = win[a, k, 1]
+            w_lo[a], w_hi[a] = lo, hi
             shape = _hermite((xa - e * le) / le, le, phi)
             for k in range(4):
                 nvec[a, k] = shape[k]
@@ -622,7 +637,9 @@ def _steps(i0, i1, mv, ops, path, out, inv, eliminated, band):
                 h[a, b] = acc
         for a in range(na):
             f[a] = past_f[1, a]
-        counters[0] = max(counters[0], _contacts(c_h, d_star, h, delta, f))
+        most = _contacts(c_h, d_star, h, delta, f)
+        if most > counters[0]:
+            counters[0] = most
         lost = False
         for a in range(na):
             if not f[a] > 0.0:
@@ -715,7 +732,8 @@ def _contacts(c_h, d_star, h, delta, f):
                 if b != a:
                     d_eff -= h[a, b] * f[b]
             delta[a], fa, it = _contact(c_h, d_eff, h[a, a], delta[a])
-            most = max(most, it)
+            if it > most:
+                most = it
             change = max(change, abs(fa - f[a]))
             f[a] = fa
             peak = max(peak, fa)
