@@ -15,8 +15,19 @@ on ``_steps`` and on its Python wrapper, the module passes and the machine code 
 module): numba links the callees' modules into the caller's and runs the module passes and the
 code generation over all of them again, so the functions of that final module are listed too.
 
-Run: ``python benchmarks/compile_table.py [--extended] [--stages]`` (one cold compilation,
-10–30 s).
+``--wrapper`` compiles ``_steps`` again in the same process (its callees compiled: only its own
+code), with and without numba's Python wrapper (the unboxing of its ~70 arrays in nested
+tuples): the difference bounds what packing its arguments into a few buffers could save.
+
+``--opt N`` compiles everything at LLVM optimisation level N (``NUMBA_OPT``, default 3) and
+then times the warm step at 100 sleepers against a banded solve of the same matrix
+(``benchmarks/bench_simulate.py``): what a lower level saves in compile time against what it
+costs in step speed (measured, issue 28: levels 1 and 2 save at most 0.5 s of the ~11 s and
+slow the step by about 20 %, level 0 by 20-40 times; ``NUMBA_LOOP_VECTORIZE=0`` saves nothing
+and halves the step speed).
+
+Run: ``python benchmarks/compile_table.py [--extended] [--stages] [--wrapper] [--opt N]`` (one
+cold compilation, 10–30 s).
 """
 
 import argparse
@@ -30,6 +41,8 @@ import time
 os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp()  # empty: everything compiles
 if "--stages" in sys.argv:  # (read when numba is imported)
     os.environ["NUMBA_LLVM_PASS_TIMINGS"] = "1"
+if "--opt" in sys.argv[:-1]:
+    os.environ["NUMBA_OPT"] = sys.argv[sys.argv.index("--opt") + 1]
 
 import timing  # first: puts this checkout's clmfit on the path
 from numba.core import event
@@ -121,6 +134,33 @@ def stages():
     return rows, funcs
 
 
+def wrapper_share():
+    """CPU seconds of compiling ``_steps`` alone (its callees compiled in this process) with
+    and without numba's Python wrapper, for the signature the run took."""
+    import numba
+
+    from clmfit.run import kernels
+
+    sig = kernels._steps.signatures[0]
+    out = []
+    for wrapper in (True, False):
+        d = numba.njit(no_cpython_wrapper=not wrapper, no_cfunc_wrapper=True)(
+            kernels._steps.py_func)
+        t = time.process_time()
+        d.compile(sig)
+        out.append(time.process_time() - t)
+    return tuple(out)
+
+
+def step_cost():
+    """The warm step at 100 sleepers over a banded solve of its matrix, and its real-time
+    factor (``bench_simulate.measure``)."""
+    import bench_simulate
+
+    m = bench_simulate.measure(100, reference=False)
+    return m["compiled_step_s"] / m["solve_s"], m["compiled_rtf"]
+
+
 def _short(symbol):
     """clmfit.run.kernels._apply out of numba's mangled symbol (else the symbol)."""
     rest, names = symbol.removeprefix("_ZN"), []
@@ -135,6 +175,10 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--extended", action="store_true", help="the extended CLM's run")
     p.add_argument("--stages", action="store_true", help="_steps' stages of compilation")
+    p.add_argument("--wrapper", action="store_true",
+                   help="_steps compiled again, with and without its Python wrapper")
+    p.add_argument("--opt", type=int, choices=range(4), default=None,
+                   help="LLVM optimisation level (NUMBA_OPT), and the warm step's cost")
     args = p.parse_args()
     total, own, llvm = table(args.extended)
     print(f"run with compilation: {total:.2f} s CPU, of which compiling "
@@ -151,6 +195,14 @@ def main():
               "optimisation)")
         for name, linkage, blocks in funcs:
             print(f"  {_short(name):40s} {linkage:14s} {blocks:5d}")
+    if args.wrapper:
+        with_w, without = wrapper_share()
+        print(f"_steps alone: {with_w:.2f} s CPU with its Python wrapper, {without:.2f} s "
+              f"without: the wrapper {with_w - without:.2f} s")
+    if args.opt is not None:
+        ratio, rtf = step_cost()
+        print(f"NUMBA_OPT={args.opt}: warm step at 100 sleepers {ratio:.2f} x a banded solve "
+              f"of its matrix, {rtf:.1f} x real time")
 
 
 if __name__ == "__main__":
