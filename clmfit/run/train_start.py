@@ -30,6 +30,8 @@ import math
 
 import numpy as np
 
+from clmfit.run.whole_vehicle import damped_eigen
+
 #: What a run states about its start when it is the steady state.
 STEADY = "steady: the car bodies and bogie frames in their steady response to the profile"
 #: What a run states when it starts from rest above the wheels (a profile of samples only).
@@ -166,9 +168,5 @@ def start_decay_m(parts, speed_ms: float) -> float:
     free, _, (M, C, K) = _free(parts)
     if free.size == 0:
         return math.inf
-    m, c, k = (X[np.ix_(free, free)] for X in (M, C, K))
-    nf = free.size
-    a = np.block([[np.zeros((nf, nf)), np.eye(nf)],
-                  [-np.linalg.solve(m, k), -np.linalg.solve(m, c)]])
-    rate = -np.linalg.eigvals(a).real
+    rate = -damped_eigen(*(X[np.ix_(free, free)] for X in (M, C, K)))[0].real
     return float(speed_ms / rate.min()) if rate.min() > 0 else math.inf

@@ -88,12 +88,43 @@ class CarBody:
     bogies: tuple
 
 
+def damped_eigen(m, c, k) -> tuple[np.ndarray, np.ndarray]:
+    """The eigenvalues and mode shapes of m x'' + c x' + k x = 0 (first-order form).
+
+    Parameters
+    ----------
+    m, c, k : numpy.ndarray, shape (n, n)
+        Mass [kg], damping [N s/m] and stiffness [N/m] (or their rotational counterparts).
+
+    Returns
+    -------
+    lam : numpy.ndarray, shape (2 n,)
+        Eigenvalues λ [1/s]: a mode of natural frequency |λ| [rad/s] and damping ratio
+        −Re λ / |λ| (a complex pair each, two real ones when it is overdamped).
+    shapes : numpy.ndarray, shape (n, 2 n)
+        The displacement part of each eigenvector [m].
+    """
+    n = m.shape[0]
+    a = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-np.linalg.solve(m, k), -np.linalg.solve(m, c)]])
+    lam, vec = np.linalg.eig(a)
+    return lam, vec[:n]
+
+
 def _couple(mat, value, pairs):
     """mat += value b bᵀ for the relative displacement b = Σ coefficient · dof."""
     b = np.zeros(mat.shape[0])
     for dof, coef in pairs:
         b[dof] += coef
     mat += value * np.outer(b, b)
+
+
+def _dominant(shape, mass, names):
+    """The name whose dofs carry most of a mode's kinetic energy |x|² m."""
+    share = {}
+    for e, name in zip(np.abs(shape) ** 2 * np.diag(mass), names, strict=True):
+        share[name] = share.get(name, 0.0) + e
+    return max(share, key=share.get)
 
 
 @dataclass(frozen=True, repr=False)
@@ -329,23 +360,55 @@ class VehicleModel:
         """
         m, _, k = self.matrices()
         free, _ = self._free()
-        _, body, bogie, _ = self.layout()
-        kinds = {}
-        for z in body.values():
-            kinds[z], kinds[z + 1] = "body bounce", "body pitch"
-        for z in bogie.values():
-            kinds[z], kinds[z + 1] = "bogie bounce", "bogie pitch"
+        kinds = self._dof_kinds()
         mf, kf = m[np.ix_(free, free)], k[np.ix_(free, free)]
         w2, vecs = scipy.linalg.eigh(kf, mf)
-        out = []
+        names = [kinds[d][0] for d in free]
+        return [(_dominant(vecs[:, j], mf, names), float(np.sqrt(max(w2[j], 0.0)) / (2 * np.pi)))
+                for j in range(len(w2))]
+
+    def _dof_kinds(self) -> dict:
+        """Each body and bogie dof → (kind of motion, the vehicles it belongs to)."""
+        _, body, bogie, _ = self.layout()
+        on = {}
+        for i, b in enumerate(self.bodies):
+            for g in b.bogies:
+                on.setdefault(g, []).append(i)
+        kinds = {}
+        for i, z in body.items():
+            who = f"vehicle {i + 1} ({self.bodies[i].name})"
+            kinds[z], kinds[z + 1] = ("body bounce", who), ("body pitch", who)
+        for g, z in bogie.items():
+            who = (f"the bogie of vehicle {on[g][0] + 1} ({self.bodies[on[g][0]].name})"
+                   if len(on[g]) == 1 else "the Jacobs bogie of vehicles "
+                   + " and ".join(f"{i + 1} ({self.bodies[i].name})" for i in on[g]))
+            kinds[z], kinds[z + 1] = ("bogie bounce", who), ("bogie pitch", who)
+        return kinds
+
+    def damped_modes(self) -> list[tuple[str, str, float, float]]:
+        """The vehicles' own modes on rigid wheels with their damping, lowest first.
+
+        From the eigenvalues λ of the damped bodies and bogies (wheelsets held, as
+        :meth:`eigenfrequencies`): natural frequency |λ| / 2π and damping ratio ζ = −Re λ / |λ|.
+        Overdamped modes (ζ ≥ 1, real eigenvalues) are left out.
+
+        Returns
+        -------
+        list of (str, str, float, float)
+            (kind as :meth:`eigenfrequencies` names it, the vehicle or bogie whose motion
+            carries most of its kinetic energy, natural frequency [Hz], damping ratio ζ [-]).
+        """
+        m, c, k = self.matrices()
+        free, _ = self._free()
+        kinds = self._dof_kinds()
+        lam, shapes = damped_eigen(*(v[np.ix_(free, free)] for v in (m, c, k)))
         names = [kinds[d] for d in free]
-        for j in range(len(w2)):
-            energy = vecs[:, j] ** 2 * np.diag(mf)
-            share = {}
-            for e, name in zip(energy, names, strict=True):
-                share[name] = share.get(name, 0.0) + e
-            out.append((max(share, key=share.get), float(np.sqrt(max(w2[j], 0.0)) / (2 * np.pi))))
-        return out
+        out = []
+        for j in np.flatnonzero(lam.imag > 1e-9 * np.abs(lam)):
+            kind, who = _dominant(shapes[:, j], m[np.ix_(free, free)], names)
+            rate = abs(lam[j])
+            out.append((kind, who, float(rate / (2 * np.pi)), float(max(-lam[j].real, 0.0) / rate)))
+        return sorted(out, key=lambda mode: mode[2])
 
     def mode_ranges(self) -> dict:
         """The lowest and highest eigenfrequency of each kind of mode [Hz].

@@ -19,6 +19,8 @@ car = clmfit.VehicleModel(ice.bodies[:1], ice.bogies[:2])
 train = clmfit.Train.of_vehicles(car, "the first ICE car", "datasets of clmfit: ice")
 print(f"car weight = {train.total_load_n:.8g} N")
 print(f"body bounce = {car.mode_ranges()['body bounce'][0]:.8g} Hz")
+kind, who, hz, zeta = min(car.damped_modes(), key=lambda mode: mode[3])
+print(f"least damped mode: {kind} of {who} at {hz:.4g} Hz, damping ratio {zeta:.3g}")
 
 run = clmfit.simulate(train=train, speed_kmh=200)
 print(run)
