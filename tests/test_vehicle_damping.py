@@ -3,16 +3,25 @@
 References: the damped 2-DOF bounce and pitch models of a symmetric car on held wheelsets
 (the roots of det(M λ² + C λ + K), a quartic, computed here with numpy.roots) and the
 one-mass oscillator of a bogie frame's pitch (ζ = c / (2 √(k J))); an undamped model, whose
-modes are those of the real eigenproblem K φ = ω² M φ (scipy.linalg.eigh).
+modes are those of the real eigenproblem K φ = ω² M φ (scipy.linalg.eigh). The warning of a
+lightly damped train: its printed ζ, frequency, 1/(ζω) and v/(ζω) against each other and
+against the trailers' undamped eigenfrequencies.
 """
 
+import json
 import math
+import re
+import warnings
 
 import numpy as np
 import pytest
 from numpy.polynomial import polynomial as P
 
+from clmfit.cli import main
+from clmfit.errors import ClmfitWarning
+from clmfit.run.plausibility import LIGHT_DAMPING
 from clmfit.run.train import load_train
+from clmfit.run.train_files import SHIPPED, shipped_path
 from clmfit.run.whole_vehicle import Bogie, CarBody, VehicleModel
 
 # one symmetric car, whole-vehicle values (both rails)
@@ -78,3 +87,62 @@ def test_the_thalys_trailers_have_the_end_trailers_secondary_damping_per_body_en
     # a secondary suspension's body modes: ζ about 0.1, as the power cars' (0.08 to 0.12)
     assert 0.05 < min(trailers) and max(trailers) < 0.25
     assert min(power) == pytest.approx(0.080, abs=0.001)
+
+
+def _file(tmp_path, name, change, cars=None):
+    doc = json.loads(shipped_path(name).read_text())
+    for bogie, values in change.items():
+        doc["bogies"][bogie].update(values)
+    if cars is not None:
+        doc["vehicles"] = doc["vehicles"][:cars]
+    path = tmp_path / f"{name}.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+WARNING = re.compile(r"(body|bogie) (bounce|pitch) at ([\d.]+) Hz has a damping ratio "
+                     r"ζ = ([\d.e-]+), below ([\d.]+): once excited it rings for 1/\(ζω\) = "
+                     r"([\d.e+]+) s, v/\(ζω\) = ([\d.e+]+) km at 100 km/h")
+
+
+def test_a_train_without_secondary_dampers_warns_naming_its_file_vehicle_and_mode(tmp_path):
+    path = _file(tmp_path, "thalys", {"trailer end": {"d_2": 0}, "jacobs": {"d_2": 0}})
+    with pytest.warns(ClmfitWarning) as caught:
+        t = load_train(str(path))
+    assert len(caught) == 1
+    text = str(caught[0].message)
+    assert text.startswith(f"{path}: vehicle ") and "trailer" in text.split(":")[1]
+    kind, _, hz, zeta, limit, seconds, km = WARNING.search(text).groups()
+    hz, zeta, seconds, km = float(hz), float(zeta), float(seconds), float(km)
+    assert kind == "body" and float(limit) == LIGHT_DAMPING and 0 < zeta < LIGHT_DAMPING
+    # a trailer body's undamped frequency (the real eigenproblem): 0.75 to 1.8 Hz
+    bodies = [f for k, f in t.model.eigenfrequencies() if k.startswith("body")]
+    assert min(bodies) - 0.01 <= hz <= max(bodies) + 0.01
+    # 1/(ζω) and v/(ζω) at 100 km/h from the printed ζ and f, to their 2 and 3 digits
+    assert seconds == pytest.approx(1 / (zeta * 2 * math.pi * hz), rel=0.03)
+    assert km == pytest.approx(seconds * 100 / 3.6 / 1e3, rel=0.01)
+    assert "16 of the train's 46 body and bogie modes are below 0.01" in text
+
+
+def test_an_undamped_car_warns_that_its_modes_never_decay(tmp_path):
+    path = _file(tmp_path, "metro", {"metro": {"d_1": 0, "d_2": 0}}, cars=1)
+    with pytest.warns(ClmfitWarning, match=r"ζ = 0, below 0.01: once excited it never decays"):
+        load_train(str(path))
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_the_shipped_trains_read_without_a_damping_warning(name):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        t = load_train(name)
+    assert min(z for *_, z in t.model.damped_modes()) >= LIGHT_DAMPING
+
+
+def test_simulate_warns_in_one_line_and_runs(tmp_path, capsys):
+    path = _file(tmp_path, "metro", {"metro": {"d_2": 0}}, cars=1)
+    out = tmp_path / "run.json"
+    code = main(["simulate", "--train", str(path), "--speed", "80", "--foundation", "winkler",
+                 "--json", str(out)])  # main() records the warnings and prints them
+    assert code == 0 and out.exists()
+    lines = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
+    assert len(lines) == 1 and f"{path}: vehicle 1 (metro car): body" in lines[0]

@@ -33,6 +33,7 @@ from pathlib import Path
 
 from clmfit.errors import InputError
 from clmfit.files.json_params import check_keys, json_number, json_numbers
+from clmfit.run.plausibility import warn_light_damping
 from clmfit.run.vehicle import GRAVITY, RAIL_SHARE, VehicleParameters
 
 #: The shipped trains: name → file in clmfit/data/trains/.
@@ -201,6 +202,13 @@ def read_document(doc: dict, name: str) -> dict:
     InputError
         One line naming the file and the key: an unknown version or key, a missing key,
         non-numbers, bogies out of place.
+
+    Warns
+    -----
+    ClmfitWarning
+        A body or bogie mode damped less than
+        :data:`~clmfit.run.plausibility.LIGHT_DAMPING`
+        (:func:`~clmfit.run.plausibility.warn_light_damping`).
     """
     check_keys(doc, KEYS, name)
     if doc.get("format", "clmfit-train") != "clmfit-train" or doc.get("version") != VERSION:
@@ -220,6 +228,7 @@ def read_document(doc: dict, name: str) -> dict:
                          f"expected them inside the train (0 to {length:g} m), in order, apart")
     radii = {k: json_number(doc[k], f"{name}: {k}", "a radius [m]")
              for k in ("wheel_radius", "rail_radius") if k in doc}
+    warn_light_damping(model, name)
     return model_parts(model, str(doc.get("name", name)), str(doc.get("source", "")),
                        length, **radii)
 
