@@ -33,7 +33,14 @@ kernel's blocks without sorts, the pole terms over one denominator, the tables' 
 where they exist), measured against the code before it alternately in one process (two
 series of 25 rounds at load 3-4, CPU times): the median ratio 3.16 to 3.08 and 3.25 to 3.04,
 the layered call's median 219 to 207 and 246 to 234 ms (``docs/vibration.md``, "Cost"): the
-target still not met by a margin that holds.
+target still not met by a margin that holds. A fifth (the layered remainder's rule: uniform
+panels of 13 J0 periods with 30 nodes instead of 5 with 15, 8 nodes on the short graded
+panels, smooth pieces from 1.4 |k_s| of the slowest layer), by the criterion that the
+transfer functions move by at most 1e-6 of each frequency's largest value (shipped soil, the
+three below, a 200 m top layer, the homogeneous soil; < 1.5e-7 except where the rule before
+was itself off against the plain integral) and the accuracy benchmark's largest errors stay
+to three digits: the kernel's nodes 906 to 749 a frequency, the median CPU ratio 3.01-3.16 to
+2.89-2.92 (three series of 15-20 alternate rounds against main in one process, load 4-6).
 
 Run on one core: ``python benchmarks/bench_transfer.py``. ``--calibrate`` instead refits the
 coefficients of the transfer functions' cost model (``clmfit.soil.transfer.TRANSFER_COST``) on

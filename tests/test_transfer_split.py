@@ -77,9 +77,9 @@ def test_end_terms_against_scipy_quad():
 
 
 def test_short_graded_panels_against_fifteen_nodes(monkeypatch):
-    # a layered rule's graded panels shorter than a quarter of its fine ones take 10
-    # Gauss-Legendre nodes instead of 15 (error 3^-20 ≈ 3e-10 on a panel [w, 4w] from a
-    # branch point): the remainder against the rule with 15 everywhere; measured ≤ 1e-15 of
+    # a layered rule's graded panels shorter than a quarter of its fine ones take 8
+    # Gauss-Legendre nodes instead of 15 (error 3^-16 ≈ 2e-8 on a panel [w, 4w] from a
+    # branch point): the remainder against the rule with 15 everywhere; measured ≤ 6e-13 of
     # each frequency's largest value; bound 1e-10
     _clear()
     try:

@@ -413,8 +413,17 @@ def _taper(s):
     return np.cos(0.5 * np.pi * u) ** 2
 
 
-#: Nodes of a layered rule's graded panels shorter than a quarter of its uniform ones.
-SHORT_PANEL_NODES = 10
+#: Nodes of a layered rule's graded panels shorter than a quarter of its uniform ones
+#: (3^−16 ≈ 2e-8 within the Bernstein ellipse of ρ = 3).
+SHORT_PANEL_NODES = 8
+
+
+#: Periods of J0 at the grid's end per uniform panel of a layered rule, and its nodes: the
+#: error of 30 Gauss–Legendre nodes on e^{iθx} over a panel of 13 periods is 1.2e-6 (that
+#: of 15 nodes on 5 periods, the half-space's rule: 1.1e-6), at 2.3 nodes a period instead
+#: of 3 (docs/vibration.md, "Cost"). Panels wider than 5 periods take 30 nodes.
+LAYERED_PANEL_PERIODS = 13.0
+LAYERED_PANEL_NODES = 30
 
 
 @functools.lru_cache(maxsize=16)
@@ -423,16 +432,19 @@ def _rest_grid(width: float, end: float, slow: float, d_rho: float, rho_end: flo
     """Nodes t, weights w of the remainder's rule on [0, end], and the radial grid ρ (step
     ``d_rho`` up to ``rho_end``); ``slow`` is the slowest layer's |k_s| over κ.
 
-    Uniform panels of one J0 period at the grid's end, plus panels graded geometrically
-    towards the branch points ``centres`` (t = k_p/|k_s| and 1 for a half-space; for layers
-    the half-space's k_p and k_s as well), from the damping's width ``width`` up.
+    Uniform panels of :data:`REST_PANEL_PERIODS` J0 periods at the grid's end (for layers
+    :data:`LAYERED_PANEL_PERIODS`, with :data:`LAYERED_PANEL_NODES` nodes), plus panels graded
+    geometrically towards the branch points ``centres`` (t = k_p/|k_s| and 1 for a
+    half-space; for layers the half-space's k_p and k_s as well), from the damping's width
+    ``width`` up.
     """
     panel = REST_PANEL_PERIODS * 2 * np.pi / rho_end
     # where the integrand has features of its own (poles left to it, leaky modes), panels no
     # wider than at the full reach, however short the grid
     fine = min(panel, REST_PANEL_PERIODS / REST_WAVELENGTHS)
     split = min(end, LAYERED_SMOOTH_PIECES[0][0] * slow if slow != 1.0 else end)
-    edges = [np.arange(0.0, split, fine), np.arange(split, end, panel), [split, end]]
+    wide = 1.0 if slow == 1.0 else LAYERED_PANEL_PERIODS / REST_PANEL_PERIODS
+    edges = [np.arange(0.0, split, wide * fine), np.arange(split, end, wide * panel), [split, end]]
     w0 = max(width, 1e-6)
     for centre in centres:
         steps = w0 * REST_GRADING ** np.arange(0, math.ceil(math.log(panel / w0, REST_GRADING)) + 1)
@@ -441,11 +453,13 @@ def _rest_grid(width: float, end: float, slow: float, d_rho: float, rho_end: flo
     e = e[(e >= 0) & (e <= end)]
     half = 0.5 * np.diff(e)
     mid = 0.5 * (e[1:] + e[:-1])
-    # a layered rule's short graded panels (J0 turns by < 1/4 of a panel's periods on them)
-    # take 10 nodes: 3^−20 ≈ 3e-10 within the Bernstein ellipse of ρ = 3
+    # a layered rule's short graded panels (J0 turns by < 1/4 of 5 periods on them) take
+    # SHORT_PANEL_NODES, its panels wider than 5 periods LAYERED_PANEL_NODES
     short = (2 * half < 0.25 * fine) if slow != 1.0 else np.zeros(half.size, dtype=bool)
+    long = (2 * half > panel * (1 + 1e-9)) & ~short
     t, w = [], []
-    for n, chosen in ((15, ~short), (SHORT_PANEL_NODES, short)):
+    for n, chosen in ((15, ~short & ~long), (SHORT_PANEL_NODES, short),
+                      (LAYERED_PANEL_NODES, long)):
         g, gw = gauss_legendre(n)
         t.append((mid[chosen, None] + half[chosen, None] * g[None, :]).ravel())
         w.append((half[chosen, None] * gw[None, :]).ravel())
@@ -466,8 +480,9 @@ REST_SMOOTH_PIECES = ((2.0, 4.0, 24), (4.0, 10.0, 24))
 
 #: A layered soil's pieces, in units of its slowest layer's |k_s| (:func:`_slowness`): its
 #: poles are below 1.15 of it (the Rayleigh speed is above 0.87 of the shear speed), so that
-#: the error is ~2.3^−32 ≈ 4e-12 for both pieces (the last ends with the rule).
-LAYERED_SMOOTH_PIECES = ((1.6, 4.0, 32), (4.0, 8.0, 32))
+#: the error is ~1.84^−32 ≈ 3e-9 for the first piece, less for the others (the last ends
+#: with the rule).
+LAYERED_SMOOTH_PIECES = ((1.4, 4.0, 32), (4.0, 8.0, 32))
 
 
 @functools.lru_cache(maxsize=16)
