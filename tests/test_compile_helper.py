@@ -126,6 +126,31 @@ def test_a_first_run_with_the_helper_compiled_no_signature_not_recorded():
     assert note["helper_status"] == 0
 
 
+def test_stale_counts_only_what_this_variant_compiled(monkeypatch):
+    # a process that compiled the CLM variant's _unit_column itself (its helper was late)
+    # and then a variant whose plan lacks that signature: not stale for the later plan
+    clm, other = VARIANTS[0], next(v for v in VARIANTS[1:] if all(
+        name != "_unit_column" or set(sigs).isdisjoint(_unit_sigs(VARIANTS[0]))
+        for name, _, sigs, _ in v["kernels"]))
+    sig = kernel_plan.parse(_unit_sigs(clm)[0])
+    kernels.jit()
+    d = kernels._unit_column
+    misses = type(d._cache_misses)(d._cache_misses)
+    misses[sig] += 1
+    monkeypatch.setattr(d, "_cache_misses", misses)
+    line = f"_unit_column {kernel_plan.spell(tuple(sig))}"
+    assert line not in compile_helper.stale(clm)  # in the CLM's plan
+    assert line in compile_helper.stale(other)  # counted against a plan without it
+    before = compile_helper.misses()
+    assert line not in compile_helper.stale(other, before)  # compiled before it began
+    misses[sig] += 1  # compiled again during it: counts
+    assert line in compile_helper.stale(other, before)
+
+
+def _unit_sigs(variant):
+    return [s for name, _, sigs, _ in variant["kernels"] if name == "_unit_column" for s in sigs]
+
+
 def _toy_dispatcher(tmp_path):
     import numba
 

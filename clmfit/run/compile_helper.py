@@ -95,11 +95,12 @@ def compile_parallel(args) -> bool:
         if not helper or proc is None or not _send(proc, plan, helper):
             return False
         sig = plan["sig"]
+        before = misses()
         with waiting(plan, helper, lambda: proc.poll() is None):
             _compile_share(plan, helper, mine=False)
             kernels._steps.compile(sig)
         rc = stop(proc)
-        _report(kernels._steps, plan, helper, rc)
+        _report(kernels._steps, plan, helper, rc, before)
         return True
     finally:
         if proc is not None:
@@ -275,13 +276,24 @@ def stop(proc) -> int:
     return proc.wait()
 
 
-def stale(plan) -> list:
+def misses() -> dict:
+    """{kernel: {signature: cache misses}} of this process so far: what it compiled itself."""
+    return {name: dict(getattr(getattr(kernels, name), "_cache_misses", {}))
+            for name in kernels._KERNELS}
+
+
+def stale(plan, before=None) -> list:
     """Kernel signatures this process compiled that ``plan`` does not hold.
 
     Parameters
     ----------
     plan : dict
         A :func:`clmfit.run.kernel_plan.variant`.
+    before : dict, optional
+        :func:`misses` when this variant's compilation began: only what was compiled since
+        counts (a process that compiled an earlier variant itself, e.g. a kernel its helper
+        did not deliver in time, compiled that variant's signatures, not stale ones of this
+        plan).
 
     Returns
     -------
@@ -294,15 +306,16 @@ def stale(plan) -> list:
         d = getattr(kernels, name)
         if name == kernel_plan.ROOT or not hasattr(d, "_cache_misses"):
             continue
+        earlier = (before or {}).get(name, {})
         out += [f"{name} {kernel_plan.spell(tuple(s))}" for s, n in d._cache_misses.items()
-                if n and tuple(s) not in planned.get(name, ())]
+                if n > earlier.get(s, 0) and tuple(s) not in planned.get(name, ())]
     return out
 
 
-def _report(steps, plan, helper, rc):
+def _report(steps, plan, helper, rc, before=None):
     """Leave a note of the compilation in ``_steps``'s cache folder (tests read it)."""
     note = {"run": plan["run"], "helper": sorted(helper), "helper_status": rc,
-            "stale": stale(plan) + (["(the helper's)"] if rc == STALE else [])}
+            "stale": stale(plan, before) + (["(the helper's)"] if rc == STALE else [])}
     with contextlib.suppress(Exception):
         path = Path(steps._cache._cache_path) / REPORT
         path.write_text(json.dumps(note, indent=1), encoding="utf-8")
