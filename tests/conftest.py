@@ -44,6 +44,30 @@ def pytest_configure(config):
         integrate(fe, VehicleParameters(), 20.0, 1e-4, 1.0, 1.1)
 
 
+def plain_kernel(name):
+    """Kernel ``name`` of :mod:`clmfit.run.kernels` as plain Python, calling the other kernels
+    as plain Python too (numba's compiled kernels cannot be called from Python, see
+    ``kernels.ENTRY``).
+
+    For the tests that check a kernel's arithmetic against an independent solve: the same
+    source lines as the compiled kernel, without compiling a copy of it for the test
+    (``kernels.python_kernel`` does, uncached: 5-7 s of CPU a kernel). That the compiled step
+    computes what this code does is the claim of the compiled-against-reference tests
+    (test_simulate_fast.py, test_condensed_solve.py), which step with the cached kernels.
+    """
+    import types
+
+    from clmfit.run import kernels
+
+    space = dict(vars(kernels))
+    for kernel in kernels._KERNELS:
+        f = getattr(kernels, kernel)
+        f = getattr(f, "py_func", f)  # the dispatcher's function once kernels.jit() has run
+        space[kernel] = types.FunctionType(f.__code__, space, kernel, f.__defaults__,
+                                           f.__closure__)
+    return space[name]
+
+
 TABLE1 = CLMParameters(m_f=146.78, k_f=36.24e6, d_f=73.56e3, k_c=12.43e6, d_c=-8.25e3)
 #: Two further stable, passive sets with d_c < 0 (a stiffer and a softer soil).
 OTHER_SETS = (

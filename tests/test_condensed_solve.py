@@ -3,8 +3,11 @@
 
 Reference: scipy's sparse LU (SuperLU) of the same effective Newmark matrix, and the
 reference loop of :func:`clmfit.run.integrate.integrate` (banded LU of the whole matrix), so
-only round-off separates them. The tolerances are a decade or more above what was measured
-(noted at each check), far below any physical effect.
+only round-off separates them. The solves against SuperLU run the kernels' code as plain
+Python (conftest.plain_kernel: no uncached compiled copy for the test); the step compiled
+from that code is checked against the reference loop (test_compiled_equals_reference_*).
+The tolerances are a decade or more above what was measured (noted at each check), far
+below any physical effect.
 """
 
 from __future__ import annotations
@@ -13,8 +16,9 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from conftest import plain_kernel
 
-from clmfit.run import kernels, stepping
+from clmfit.run import stepping
 from clmfit.run.blocks import sparse_pairs
 from clmfit.run.fe import assemble_track
 from clmfit.run.integrate import block_band, block_size, condensed_dofs, integrate
@@ -59,7 +63,7 @@ def test_condensed_block_solve_equals_sparse_lu(layered, form, per_bay):
     b = np.random.default_rng(2).standard_normal(fe.n_dof)
     x = np.zeros(blocks.nb * blocks.m)
     shape = (blocks.m, blocks.nb)
-    block_solve = kernels.python_kernel("_block_solve")
+    block_solve = plain_kernel("_block_solve")
     block_solve(factor, factor.inv, factor.eliminated, factor.band,
                 _block_major(blocks, b).reshape(shape), x.reshape(shape), 0, blocks.nb)
     ref = spla.splu(a).solve(b)
@@ -80,7 +84,7 @@ def test_windowed_band_solve_is_the_column_of_the_inverse(layered, node):
     m, nb = blocks.m, blocks.nb
     dof = fe.rail_w[node]  # kept, or condensed (between sleepers)
     unit, col = np.zeros(m * nb), np.zeros(m * nb)
-    unit_column = kernels.python_kernel("_unit_column")
+    unit_column = plain_kernel("_unit_column")
     win = unit_column(factor, factor.inv, factor.eliminated, factor.band,
                       blocks.index([dof])[0], unit, col, m, nb,
                       np.zeros(2, dtype=np.int64))
@@ -104,7 +108,7 @@ def test_sparse_pairs_is_the_product_of_a_non_symmetric_matrix():
     v = rng.standard_normal(n)
     blocks = stepping.BlockTridiagonal(sp.eye(n), m)
     out = np.zeros(nb * m)
-    apply = kernels.python_kernel("_apply")
+    apply = plain_kernel("_apply")
     apply(sparse_pairs(mat, m, nb), _block_major(blocks, v).reshape(m, nb),
           out.reshape(m, nb), 0, nb)
     ref = mat @ v

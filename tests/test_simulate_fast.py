@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import plain_kernel
 
 from clmfit.errors import InputError, SolverError
-from clmfit.run import kernels, stepping
+from clmfit.run import stepping
 from clmfit.run.blocks import sparse_pairs
 from clmfit.run.fe import assemble_track
 from clmfit.run.integrate import (
@@ -92,7 +93,7 @@ def test_block_solve_equals_banded_cholesky():
     rhs = np.zeros(blocks.nb * blocks.m)
     rhs[where] = b
     x = np.zeros_like(rhs)
-    block_solve = kernels.python_kernel("_block_solve")
+    block_solve = plain_kernel("_block_solve")
     block_solve(factor, factor.inv, factor.eliminated, factor.band,
                 rhs.reshape(blocks.m, blocks.nb), x.reshape(blocks.m, blocks.nb), 0, blocks.nb)
     ref = BandedCholesky(a).solve(b)
@@ -100,7 +101,7 @@ def test_block_solve_equals_banded_cholesky():
     # and the product with K, against scipy's
     op = sparse_pairs(fe.K, blocks.m, blocks.nb)
     out = np.zeros_like(rhs)
-    apply = kernels.python_kernel("_apply")
+    apply = plain_kernel("_apply")
     apply(op, rhs.reshape(blocks.m, blocks.nb), out.reshape(blocks.m, blocks.nb), 0, blocks.nb)
     ref = fe.K @ b
     assert np.abs(out[where] - ref).max() <= 1e-13 * np.abs(ref).max()
