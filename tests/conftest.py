@@ -1,5 +1,8 @@
-"""Shared fixtures: exact spectra of CLM chains, computed independently of the fit code; and
-the time-stepping kernels compiled once before the tests start (:func:`pytest_configure`)."""
+"""Shared fixtures: exact spectra of CLM chains, computed independently of the fit code; the
+time-stepping kernels compiled once for the session (:func:`pytest_configure`), and the order
+the modules are dealt to the pytest-xdist workers in."""
+
+import os
 
 import numpy as np
 import pytest
@@ -7,41 +10,100 @@ import pytest
 from clmfit.model import CLMParameters, chain_stiffness
 from clmfit.spectra import Spectra
 
+#: Environment variable: the file the kernels' compile process (tests/precompile.py) writes
+#: when it ends; set by the pytest-xdist controller for its workers.
+KERNELS_DONE_ENV = "CLMFIT_TEST_KERNELS_DONE"
+#: Longest wait of a worker for that process [s] (then its test runs and compiles what it needs).
+KERNELS_WAIT_S = 600.0
+#: Modules whose tests do not step (no time-domain run, in this process or in one it starts;
+#: recorded in a run of the suite that logged each call of ``kernels.jit`` and each process
+#: started), the longest first:
+#: with pytest-xdist they run while tests/precompile.py compiles the kernels; every other
+#: module's first test waits for it (:func:`wait_for_kernels`). A module listed here that
+#: came to step would compile the kernels itself beside that process: slower, not wrong.
+KERNEL_FREE = ("test_chains.py", "test_fit_exact.py", "test_receptance.py",
+               "test_cli_soil_footprint.py", "test_report_critical.py", "test_transfer.py",
+               "test_report_layout.py", "test_report_chains.py",
+               "test_chains_receptance_valid.py", "test_transfer_layered.py",
+               "test_extended_receptance.py")
+
+
+def _xdist_workers(config) -> bool:
+    """Whether this process is a pytest-xdist controller that will start workers."""
+    try:
+        n = config.getoption("numprocesses")
+    except ValueError:  # -p no:xdist
+        return False
+    return bool(n) and config.getoption("dist") != "no"
+
 
 def pytest_configure(config):
-    """Compile the time-stepping kernels into numba's cache (or load them) once, before any
-    test runs: otherwise every process that steps first compiles them itself, 20 s of CPU each
-    (each pytest-xdist worker, and each of the example scripts ``tests/test_examples.py``
-    starts at once, which then run past their timeout on a busy machine). Runs of 10 cm on
-    ten sleepers, one for each variant of the step kernel the suite takes (the recorded
-    variants of :mod:`clmfit.run.kernel_signatures`: the CLM, the condensed ``clm-extended``
-    and the ``clm-chains`` track); the xdist workers find the cache their controller filled.
-    With only the CLM's compiled here, the report chain's fixture (test_report_chain.py) and
-    an example runner compiled the ``clm-extended`` variant side by side, each with its own
-    compile helper, on a machine whose two cores the suite already keeps busy.
+    """The time-stepping kernels compiled into numba's cache (or loaded) once for the session
+    (tests/precompile.py): otherwise every process that steps first compiles them itself, 20 s
+    of CPU each (each pytest-xdist worker, and each example runner of test_examples.py).
+
+    With pytest-xdist the controller starts that compile in a process of its own and goes on:
+    the workers start, collect and run the modules of :data:`KERNEL_FREE` beside it (the
+    compile keeps about 1.2 of two cores busy for 23 s on a cold cache); the other modules wait
+    for it. The workers find the cache it filled. Without pytest-xdist it compiles here, first.
     """
-    if hasattr(config, "workerinput"):  # a pytest-xdist worker: its controller did it
+    if hasattr(config, "workerinput"):  # a pytest-xdist worker: its controller started it
         return
+    import precompile
+
+    if not _xdist_workers(config):
+        precompile.compile_kernels()
+        return
+    import subprocess
+    import sys
+    import tempfile
     from pathlib import Path
 
-    import clmfit
-    from clmfit.run.fe import assemble_track
-    from clmfit.run.integrate import integrate
-    from clmfit.run.vehicle import VehicleParameters
-    from clmfit.track.parameters import TrackParameters
-    from clmfit.track.soil_scaling import TABLE1_MANUAL
+    folder = Path(tempfile.mkdtemp(prefix="clmfit-kernels-"))
+    done = folder / "done"
+    log = (folder / "log").open("w+", encoding="utf-8")
+    config._clmfit_kernels = (subprocess.Popen(
+        [sys.executable, precompile.__file__, str(done)], stdout=log, stderr=log), log, folder)
+    os.environ[KERNELS_DONE_ENV] = str(done)  # the workers, started after this, inherit it
 
-    data = Path(__file__).resolve().parents[1] / "datasets"
-    extended = clmfit.fit_clm_extended(clmfit.load_spectra(data / "table1_soil.csv")).model
-    # clm-chains before clm-extended: the other way round, the chains' step compiles with a
-    # _band_sweeps signature that its recorded plan (each variant recorded in a process of its
-    # own) does not hold, and the note the helper leaves (compile_helper.REPORT, checked by
-    # test_compile_helper.py) calls it stale
-    for foundation, soil in (("clm", TABLE1_MANUAL),
-                             ("clm-chains", clmfit.load_chains(data / "chains_soft.json")),
-                             ("clm-extended", extended)):
-        fe = assemble_track(TrackParameters(), foundation, soil, 10, 1)
-        integrate(fe, VehicleParameters(), 20.0, 1e-4, 1.0, 1.1)
+
+def pytest_unconfigure(config):
+    """The controller waits for the kernels' compile (a short session may end before it) and
+    prints what it said if it failed."""
+    started = getattr(config, "_clmfit_kernels", None)
+    if started is None:
+        return
+    import shutil
+    import sys
+
+    proc, log, folder = started
+    if proc.wait() != 0:
+        log.seek(0)
+        print(f"tests/precompile.py failed:\n{log.read()}", file=sys.stderr)
+    log.close()
+    os.environ.pop(KERNELS_DONE_ENV, None)
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def wait_for_kernels() -> None:
+    """In a pytest-xdist worker: wait until tests/precompile.py has ended (at most
+    :data:`KERNELS_WAIT_S`); elsewhere return at once."""
+    import time
+
+    done = os.environ.get(KERNELS_DONE_ENV)
+    if not done:
+        return
+    end = time.monotonic() + KERNELS_WAIT_S
+    while not os.path.exists(done) and time.monotonic() < end:
+        time.sleep(0.05)
+    os.environ.pop(KERNELS_DONE_ENV)  # once is enough (nor do its subprocesses wait)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_setup(item):
+    """Before the fixtures of a test outside :data:`KERNEL_FREE`: the kernels compiled."""
+    if item.path.name not in KERNEL_FREE:
+        wait_for_kernels()
 
 
 def plain_kernel(name):
@@ -123,16 +185,19 @@ def table_lines(text):
     return [line for line in text.splitlines() if not line.startswith("#")]
 
 
-#: The modules of the longest CPU time, the longest first (their fixtures run the example
-#: scripts, regenerate the shipped reports, fit the chains; measured on the suite of 3212
-#: tests). With ``--dist loadscope --no-loadscope-reorder`` pytest-xdist deals the modules to
-#: its workers in the order collected: these first, so that no worker starts a long module
-#: when the other is nearly done (the wall time is the later worker's finish); the many short
-#: modules after them fill in.
-LONGEST_FIRST = ("test_examples.py", "test_report_chain.py", "test_report_hardening.py",
-                 "test_extended_report.py", "test_chains.py", "test_condensed_solve.py",
-                 "test_cli_soil_footprint.py", "test_dispersion.py", "test_kernel_cache.py",
-                 "test_timoshenko.py", "test_provenance.py", "test_fit_exact.py")
+#: The modules of the longest CPU time that step, the longest first (their fixtures run the
+#: example scripts, regenerate the shipped reports; measured on the suite of 3357 tests).
+LONGEST_STEPPING = ("test_examples.py", "test_report_chain.py", "test_report_hardening.py",
+                    "test_timoshenko.py", "test_extended_report.py", "test_moving_load.py",
+                    "test_report.py", "test_provenance.py", "test_extended_time.py",
+                    "test_track_spectra.py", "test_track_length.py", "test_kernel_cache.py")
+#: The order of the modules dealt first. With ``--dist loadscope --no-loadscope-reorder``
+#: pytest-xdist deals the modules to its workers in the order collected, each to the first
+#: worker free: those of :data:`KERNEL_FREE` first (the longest first: they keep the workers
+#: busy while the kernels compile), then the long ones that step, so that no worker starts a
+#: long module when the other is nearly done (the wall time is the later worker's finish);
+#: the many short modules after them fill in.
+LONGEST_FIRST = KERNEL_FREE + LONGEST_STEPPING
 
 
 def pytest_collection_modifyitems(items):
