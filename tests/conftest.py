@@ -200,8 +200,18 @@ LONGEST_STEPPING = ("test_examples.py", "test_report_chain.py", "test_report_har
 LONGEST_FIRST = KERNEL_FREE + LONGEST_STEPPING
 
 
+#: Module fixtures of 30 s of CPU or more: the tests that take them are marked ``slow``
+#: (the example scripts of test_examples.py; the shipped reports regenerated in
+#: test_report_chain.py).
+SLOW_FIXTURES = ("runs", "regenerated")
+
+
 def pytest_collection_modifyitems(items):
     """Collect the modules of :data:`LONGEST_FIRST` first, in its order; the others after them
-    in their own order (a stable sort: the tests of a module keep theirs)."""
+    in their own order (a stable sort: the tests of a module keep theirs). The tests that take
+    a fixture of :data:`SLOW_FIXTURES` are marked ``slow``."""
     rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
+    for item in items:
+        if set(getattr(item, "fixturenames", ())) & set(SLOW_FIXTURES):
+            item.add_marker(pytest.mark.slow)

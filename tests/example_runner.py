@@ -1,16 +1,20 @@
-"""Run several docs/examples/ scripts one after the other in this one process, each as its own
-program would run: ``python tests/example_runner.py RESULTS.json CPU_S SCRIPT OUT CWD ...``.
+"""Run several docs/examples/ scripts one after the other in one process, each as its own
+program would run: :func:`run_scripts` (test_examples.py calls it in its pytest process), or
+``python tests/example_runner.py RESULTS.json CPU_S SCRIPT OUT CWD ...``.
 
 One process pays the imports (numpy, scipy, matplotlib, clmfit) and the load of the numba
 kernels once instead of once per script. Each script still runs as ``python SCRIPT OUT`` from
 CWD would: ``runpy`` in a fresh ``__main__`` namespace, ``sys.argv`` = [SCRIPT, OUT], its own
-working folder, its own file descriptors 1 and 2 (what it or any process it starts prints is
-its own), the warnings' filters and "once" registries reset, no figure left open by the script
-before it, and its exit code: that of ``SystemExit``, 1 after an exception (whose traceback is
-its standard error), -9 when it takes more than CPU_S of CPU time (as the kill of a process
-that overran; CPU time, not wall time: a loaded machine slows a script, it does not make it
-overrun; a script that hangs without working is the caller's wall-time limit's).
-RESULTS.json: {script stem: [exit code, standard output, standard error]}.
+working folder, its own file descriptors 1 and 2 and ``sys.stdout``/``sys.stderr`` on them
+(what it or any process it starts prints is its own), the warnings' filters those of a fresh
+interpreter (its "once" registries reset), no figure left open by the script before it, and
+its exit code: that of ``SystemExit``, 1 after an exception (whose traceback is its standard
+error), -9 when it takes more than CPU_S of CPU time (as the kill of a process that overran;
+CPU time, not wall time: a loaded machine slows a script, it does not make it overrun; a
+script that hangs without working is the caller's wall-time limit's). What the caller had
+(argv, folder, streams, filters, rcParams, numpy's error state, the SIGPROF handler) is given
+back after each script. RESULTS.json: {script stem: [exit code, standard output, standard
+error]}.
 """
 
 from __future__ import annotations
@@ -40,13 +44,16 @@ def _run_one(script: Path, out: str, cwd: str, cpu_s: float) -> tuple[int, str, 
     import matplotlib.pyplot as plt
     import numpy as np
 
-    saved_argv, saved_cwd = sys.argv, os.getcwd()
+    saved_argv, saved_cwd, saved_streams = sys.argv, os.getcwd(), (sys.stdout, sys.stderr)
     saved_fds = [os.dup(1), os.dup(2)]
     with tempfile.TemporaryFile("w+") as fout, tempfile.TemporaryFile("w+") as ferr:
         sys.stdout.flush()
         sys.stderr.flush()
         os.dup2(fout.fileno(), 1)
         os.dup2(ferr.fileno(), 2)
+        # a pytest process's sys.stdout is its capture, not fd 1: the script's on its own fds
+        streams = [open(fd, "w", encoding="utf-8", closefd=False, buffering=1) for fd in (1, 2)]
+        sys.stdout, sys.stderr = streams
         sys.argv = [str(script), out]
         os.chdir(cwd)
         code = 0
@@ -54,6 +61,7 @@ def _run_one(script: Path, out: str, cwd: str, cpu_s: float) -> tuple[int, str, 
             # entering catch_warnings also clears every "once" registry; it, rc_context and
             # errstate give back what a script changed of the filters, rcParams, numpy's errors
             with warnings.catch_warnings(), plt.rc_context(), np.errstate():
+                _fresh_filters()
                 signal.setitimer(signal.ITIMER_PROF, cpu_s)  # the process's CPU time
                 try:
                     runpy.run_path(str(script), run_name="__main__")
@@ -73,8 +81,9 @@ def _run_one(script: Path, out: str, cwd: str, cpu_s: float) -> tuple[int, str, 
             traceback.print_exc()
             code = 1
         finally:
-            sys.stdout.flush()
-            sys.stderr.flush()
+            for stream in streams:
+                stream.close()  # flushed
+            sys.stdout, sys.stderr = saved_streams
             os.dup2(saved_fds[0], 1)
             os.dup2(saved_fds[1], 2)
             for fd in saved_fds:
@@ -87,21 +96,40 @@ def _run_one(script: Path, out: str, cwd: str, cpu_s: float) -> tuple[int, str, 
         return code, fout.read(), ferr.read()
 
 
+def _fresh_filters() -> None:
+    """The warnings' filters of ``python SCRIPT`` without -W options (Python's defaults)."""
+    warnings.resetwarnings()
+    for category in (ResourceWarning, ImportWarning, PendingDeprecationWarning,
+                     DeprecationWarning):
+        warnings.simplefilter("ignore", category)
+    warnings.filterwarnings("default", category=DeprecationWarning, module="__main__")
+
+
+def run_scripts(triples, cpu_s: float) -> dict:
+    """{script stem: (exit code, standard output, standard error)} of each (SCRIPT, OUT, CWD)
+    of ``triples``, run one after the other in this process (see the module's notes)."""
+    previous = signal.signal(signal.SIGPROF, _alarm)
+    results = {}
+    try:
+        for script, out, cwd in triples:
+            script = Path(script)
+            sys.path.insert(0, str(script.parent))  # as ``python SCRIPT`` puts its folder first
+            try:
+                results[script.stem] = _run_one(script, str(out), str(cwd), cpu_s)
+            finally:
+                sys.path.remove(str(script.parent))
+    finally:
+        signal.signal(signal.SIGPROF, previous)
+    return results
+
+
 def main(argv: list[str]) -> int:
     """Run the scripts of ``argv`` (RESULTS.json CPU_S then SCRIPT OUT CWD triples)."""
     results_path, cpu_s, rest = Path(argv[0]), float(argv[1]), argv[2:]
     if sys.path and Path(sys.path[0]).resolve() == Path(__file__).resolve().parent:
         del sys.path[0]  # tests/: not on a script's path
-    signal.signal(signal.SIGPROF, _alarm)
-    results = {}
-    for k in range(0, len(rest), 3):
-        script = Path(rest[k])
-        sys.path.insert(0, str(script.parent))  # as ``python SCRIPT`` puts its folder first
-        try:
-            results[script.stem] = _run_one(script, rest[k + 1], rest[k + 2], cpu_s)
-        finally:
-            sys.path.remove(str(script.parent))
-    results_path.write_text(json.dumps(results), encoding="utf-8")
+    triples = [rest[k:k + 3] for k in range(0, len(rest), 3)]
+    results_path.write_text(json.dumps(run_scripts(triples, cpu_s)), encoding="utf-8")
     return 0
 
 

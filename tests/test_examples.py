@@ -1,7 +1,7 @@
 """The scripts of docs/examples/ and the README's Python snippet run, and print the right numbers.
 
 Every script in docs/examples/ (a glob: a new one is run too) runs as its own program
-(tests/example_runner.py: two processes run their shares one script after the other) with a
+(tests/example_runner.py: in the pytest process, one script after the other) with a
 temporary output folder; it must exit 0, warn of nothing and write every file it names
 (``wrote PATH``). The numbers it prints are checked against a reference computed here
 independently (the values a file was made from, a closed form, or the library called directly),
@@ -27,10 +27,10 @@ ROOT = Path(__file__).resolve().parents[1]
 #: The example scripts (``_output.py`` is their shared output-folder helper, not an example).
 EXAMPLES = sorted(p for p in (ROOT / "docs" / "examples").glob("*.py")
                   if not p.name.startswith("_"))
+#: Wall time of the example run as a program of its own [s] (a guard against a hang only).
 TIMEOUT_S = 120
-#: CPU time an example may take before its runner stops it [s] (the longest takes 20 s, its
-#: kernels' compile included); the wall time of a runner is bounded by TIMEOUT_S a script on
-#: top of it only as a guard against a hang: a loaded machine stretches the wall time.
+#: CPU time an example may take before the runner stops it [s] (the longest takes 7 s; CPU
+#: time, not wall time: a loaded machine stretches the wall time, not the CPU time).
 CPU_LIMIT_S = 120
 #: Files each example must write (besides any other it names).
 WRITES = {
@@ -62,62 +62,29 @@ WRITES = {
 NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
 
 
-#: Two runner processes (tests/example_runner.py), each running its share of the scripts one
-#: after the other: the imports and the kernels' load are paid twice instead of once a script,
-#: and the two keep the two cores busy beside the other pytest-xdist worker.
-RUNNERS = 2
-#: CPU time of each script run alone [s] (measured; a script not listed counts 3 s): the two
-#: runners' shares are balanced by it.
-CPU_S = {"chains_time": 14.0, "critical_speed": 6.7, "chains_clm": 5.6}
-
-
-def _shares(scripts, n):
-    """``scripts`` in ``n`` lists of about equal CPU time (the longest first, each to the list
-    with the least so far)."""
-    shares = [[] for _ in range(n)]
-    load = [0.0] * n
-    for script in sorted(scripts, key=lambda p: -CPU_S.get(p.stem, 3.0)):
-        k = load.index(min(load))
-        shares[k].append(script)
-        load[k] += CPU_S.get(script.stem, 3.0)
-    return [s for s in shares if s]
-
-
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """name → (CompletedProcess-like tuple (returncode, stdout, stderr), output folder).
+    """name → ((exit code, standard output, standard error), output folder).
 
-    Each script runs as its own program (``tests/example_runner.py``: a fresh ``__main__``,
-    its own argv, folder, standard output and error, warnings and exit code), from a folder
-    that is not the repository (they find datasets/ from their own path), on this worktree's
-    code.
+    Each script runs as its own program would (``tests/example_runner.py``, in this process,
+    one after the other: the imports and the compiled kernels are this process's, loaded once,
+    not once a script: a fresh ``__main__``, its own argv, folder, standard output and error,
+    the warnings' filters of a fresh interpreter and its exit code), from a folder that is not
+    the repository (they find datasets/ from their own path), on this worktree's code. That a
+    script runs as a program of its own, from a user's folder, is
+    :func:`test_an_example_without_a_folder_writes_into_a_new_temporary_one`'s.
     """
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
-    folders, started = {}, []
-    for share in _shares(EXAMPLES, RUNNERS):
-        args = []
-        for script in share:
-            out = tmp_path_factory.mktemp(script.stem) / "out"  # made by the script
-            cwd = out.parent / "cwd"
-            cwd.mkdir()
-            folders[script.stem] = out
-            args += [str(script), str(out), str(cwd)]
-        results = tmp_path_factory.mktemp("runner") / "results.json"
-        proc = subprocess.Popen([sys.executable, str(ROOT / "tests" / "example_runner.py"),
-                                 str(results), str(CPU_LIMIT_S), *args], env=env,
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        started.append((proc, results, len(share)))
-    done = {}
-    for proc, results, n in started:
-        try:
-            stdout, stderr = proc.communicate(timeout=(CPU_LIMIT_S + TIMEOUT_S) * n)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            stdout, stderr = proc.communicate()
-        assert proc.returncode == 0 and results.is_file(), (stdout, stderr)
-        for name, (code, out, err) in json.loads(results.read_text(encoding="utf-8")).items():
-            done[name] = ((code, out, err), folders[name])
-    return done
+    import example_runner
+
+    folders, triples = {}, []
+    for script in EXAMPLES:
+        out = tmp_path_factory.mktemp(script.stem) / "out"  # made by the script
+        cwd = out.parent / "cwd"
+        cwd.mkdir()
+        folders[script.stem] = out
+        triples.append((script, out, cwd))
+    done = example_runner.run_scripts(triples, CPU_LIMIT_S)
+    return {name: (result, folders[name]) for name, result in done.items()}
 
 
 def _values(stdout: str) -> dict:
