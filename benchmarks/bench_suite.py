@@ -1,6 +1,6 @@
 """Time the test suite as CI and a new contributor run it: a fresh clone of this checkout, an
 empty numba cache, ``python -m pytest -q -n auto`` (one pytest-xdist worker per core; the
-time-stepping kernels compile once before the tests start). Target (issue 28): at
+time-stepping kernels compile once, beside the tests that do not step). Target (issue 28): at
 most 150 s on two cores, the compile included; the README states what it measured.
 
 Also printed: the suite's CPU time (user + system of pytest, its workers and every process they

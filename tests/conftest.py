@@ -17,10 +17,10 @@ KERNELS_DONE_ENV = "CLMFIT_TEST_KERNELS_DONE"
 KERNELS_WAIT_S = 600.0
 #: Modules whose tests do not step (no time-domain run, in this process or in one it starts;
 #: recorded in a run of the suite that logged each call of ``kernels.jit`` and each process
-#: started), the longest first:
-#: with pytest-xdist they run while tests/precompile.py compiles the kernels; every other
-#: module's first test waits for it (:func:`wait_for_kernels`). A module listed here that
-#: came to step would compile the kernels itself beside that process: slower, not wrong.
+#: started), the longest first: with pytest-xdist one worker runs them while
+#: tests/precompile.py compiles the kernels; the other tests wait for it
+#: (:func:`wait_for_kernels`). A module listed here that came to step would compile the
+#: kernels itself beside that process: slower, not wrong.
 KERNEL_FREE = ("test_chains.py", "test_fit_exact.py", "test_receptance.py",
                "test_cli_soil_footprint.py", "test_report_critical.py", "test_transfer.py",
                "test_report_layout.py", "test_report_chains.py",
@@ -40,12 +40,13 @@ def _xdist_workers(config) -> bool:
 def pytest_configure(config):
     """The time-stepping kernels compiled into numba's cache (or loaded) once for the session
     (tests/precompile.py): otherwise every process that steps first compiles them itself, 20 s
-    of CPU each (each pytest-xdist worker, and each example runner of test_examples.py).
+    of CPU each (each pytest-xdist worker, and each process a test starts that steps).
 
     With pytest-xdist the controller starts that compile in a process of its own and goes on:
-    the workers start, collect and run the modules of :data:`KERNEL_FREE` beside it (the
-    compile keeps about 1.2 of two cores busy for 23 s on a cold cache); the other modules wait
-    for it. The workers find the cache it filled. Without pytest-xdist it compiles here, first.
+    the workers start and collect beside it, and one of them (:data:`EARLY_WORKER`) runs the
+    modules of :data:`KERNEL_FREE` (the compile keeps about 1.2 of two cores busy for 23 s on a
+    cold cache); the other tests wait for it. The workers find the cache it filled. Without
+    pytest-xdist it compiles here, first.
     """
     if hasattr(config, "workerinput"):  # a pytest-xdist worker: its controller started it
         return
@@ -99,10 +100,19 @@ def wait_for_kernels() -> None:
     os.environ.pop(KERNELS_DONE_ENV)  # once is enough (nor do its subprocesses wait)
 
 
+#: The pytest-xdist worker that runs the modules of :data:`KERNEL_FREE` while the kernels
+#: compile; the others wait for the compile before their first test. The compile keeps about
+#: 1.2 of two cores busy: one worker fills the rest; two would slow the compile and its helper
+#: process (whose kernels the compile waits for only so long, compile_helper.WAIT_S, before
+#: compiling them itself: a note test_compile_helper.py reads then calls them stale).
+EARLY_WORKER = "gw0"
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_runtest_setup(item):
-    """Before the fixtures of a test outside :data:`KERNEL_FREE`: the kernels compiled."""
-    if item.path.name not in KERNEL_FREE:
+    """Before the fixtures of a test: the kernels compiled, unless the test is one of
+    :data:`KERNEL_FREE`'s and this the :data:`EARLY_WORKER`."""
+    if item.path.name not in KERNEL_FREE or os.environ.get("PYTEST_XDIST_WORKER") != EARLY_WORKER:
         wait_for_kernels()
 
 
