@@ -33,21 +33,21 @@ VARIANTS = ({'run': 'clm',
            "1, 'C'), Array(float64, 2, 'C'), Array(int64, 1, 'C'), Array(int64, 1, 'C'), "
            "Array(float64, 2, 'C'), int64, Array(int64, 1, 'C'), Array(float64, 2, 'C'), "
            "Array(int64, 1, 'C'), ), Records), none, none, none, )",
-  'head_s': 1.112,
+  'head_s': 0.904,
   'kernels': (('_move_column',
-               0.08,
+               0.101,
                ("(Array(float64, 1, 'C'), Array(float64, 1, 'C'), Array(int64, 1, 'C'), "
                 "Array(int64, 1, 'C'), int64, int64, )",),
                ()),
-              ('_clear_blocks', 0.056, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
+              ('_clear_blocks', 0.06, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
               ('_apply_varying',
-               0.313,
+               0.396,
                ("(Array(int64, 1, 'C'), Array(int64, 2, 'C'), Array(int64, 2, 'C'), "
                 "Array(float64, 3, 'C'), int64, int64, Array(float64, 2, 'C'), Array(float64, "
                 "2, 'C'), int64, int64, )",),
                ()),
               ('_apply',
-               0.956,
+               0.953,
                ("(Tuple((Tuple((int64, int64, Array(int64, 1, 'C'), Array(int64, 2, 'C'), "
                 "Array(int64, 2, 'C'), Array(float64, 2, 'C'), )), Tuple((Array(int64, 1, "
                 "'C'), Array(float64, 3, 'C'), Array(float64, 3, 'C'), )), "
@@ -55,15 +55,15 @@ VARIANTS = ({'run': 'clm',
                 ")), )), Array(float64, 2, 'C'), Array(float64, 2, 'C'), int64, int64, )",),
                ('_apply_varying',)),
               ('_sweep',
-               0.306,
+               0.491,
                ("(Array(float64, 3, 'C'), Array(int64, 1, 'C'), Array(float64, 2, 'C'), "
                 'int64, int64, IntegerLiteral(1), )',
                 "(Array(float64, 3, 'C'), Array(int64, 1, 'C'), Array(float64, 2, 'C'), "
                 'int64, int64, IntegerLiteral(-1), )'),
                ()),
-              ('_block_peak', 0.095, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
+              ('_block_peak', 0.104, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
               ('_unit_column',
-               1.006,
+               0.932,
                ("(NamedTuple((Tuple((Tuple((int64, int64, Array(int64, 1, 'C'), Array(int64, "
                 "2, 'C'), Array(int64, 2, 'C'), Array(float64, 2, 'C'), )), "
                 "Tuple((Array(int64, 1, 'C'), Array(float64, 3, 'C'), Array(float64, 3, 'C'), "
@@ -73,13 +73,13 @@ VARIANTS = ({'run': 'clm',
                 "Factor), none, none, none, int64, Array(float64, 1, 'C'), Array(float64, 1, "
                 "'C'), int64, int64, Array(int64, 1, 'C'), )",),
                ('_clear_blocks', '_apply', '_sweep', '_block_peak')),
-              ('_hermite', 0.161, ('(float64, float64, float64, )',), ()),
+              ('_hermite', 0.168, ('(float64, float64, float64, )',), ()),
               ('_contact',
-               0.127,
+               0.162,
                ('(float64, float64, float64, float64, Omitted(1e-12), Omitted(50), )',),
                ()),
               ('_contacts',
-               0.157,
+               0.177,
                ("(float64, Array(float64, 1, 'C'), Array(float64, 2, 'C'), Array(float64, 1, "
                 "'C'), Array(float64, 1, 'C'), )",),
                ('_contact',)))},
@@ -119,21 +119,21 @@ VARIANTS = ({'run': 'clm',
            "Array(float64, 3, 'C'), Array(int64, 1, 'C'), Array(int64, 1, 'C'), Array(int64, "
            "1, 'C'), Array(int64, 1, 'C'), Array(float64, 2, 'C'), Array(float64, 2, 'C'), "
            "Array(int64, 1, 'C'), ), Band), )",
-  'head_s': 0.982,
+  'head_s': 0.781,
   'kernels': (('_move_column',
-               0.232,
+               0.079,
                ("(Array(float64, 1, 'C'), Array(float64, 1, 'C'), Array(int64, 1, 'C'), "
                 "Array(int64, 1, 'C'), int64, int64, )",),
                ()),
-              ('_clear_blocks', 0.07, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
+              ('_clear_blocks', 0.049, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
               ('_apply_varying',
-               0.319,
+               0.318,
                ("(Array(int64, 1, 'C'), Array(int64, 2, 'C'), Array(int64, 2, 'C'), "
                 "Array(float64, 3, 'C'), int64, int64, Array(float64, 2, 'C'), Array(float64, "
                 "2, 'C'), int64, int64, )",),
                ()),
               ('_apply',
-               0.875,
+               0.802,
                ("(Tuple((Tuple((int64, int64, Array(int64, 1, 'C'), Array(int64, 2, 'C'), "
                 "Array(int64, 2, 'C'), Array(float64, 2, 'C'), )), Tuple((Array(int64, 1, "
                 "'C'), Array(float64, 3, 'C'), Array(float64, 3, 'C'), )), "
@@ -141,14 +141,14 @@ VARIANTS = ({'run': 'clm',
                 ")), )), Array(float64, 2, 'C'), Array(float64, 2, 'C'), int64, int64, )",),
                ('_apply_varying',)),
               ('_sweep',
-               0.268,
+               0.298,
                ("(Array(float64, 3, 'C'), Array(int64, 1, 'C'), Array(float64, 2, 'C'), "
                 'int64, int64, IntegerLiteral(1), )',
                 "(Array(float64, 3, 'C'), Array(int64, 1, 'C'), Array(float64, 2, 'C'), "
                 'int64, int64, IntegerLiteral(-1), )'),
                ()),
               ('_band_sweeps',
-               1.345,
+               1.282,
                ("(NamedTuple((Array(float64, 3, 'C'), Array(float64, 3, 'C'), Array(float64, "
                 "3, 'C'), Array(float64, 3, 'C'), Array(float64, 3, 'C'), Array(float64, 3, "
                 "'C'), Array(float64, 3, 'C'), Array(float64, 3, 'C'), Array(int64, 1, 'C'), "
@@ -156,9 +156,9 @@ VARIANTS = ({'run': 'clm',
                 "Array(float64, 2, 'C'), Array(float64, 2, 'C'), Array(int64, 1, 'C'), ), "
                 "Band), Array(int64, 1, 'C'), Array(float64, 2, 'C'), int64, int64, )",),
                ()),
-              ('_block_peak', 0.087, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
+              ('_block_peak', 0.095, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
               ('_unit_column',
-               1.689,
+               1.479,
                ("(NamedTuple((Tuple((Tuple((int64, int64, Array(int64, 1, 'C'), Array(int64, "
                 "2, 'C'), Array(int64, 2, 'C'), Array(float64, 2, 'C'), )), "
                 "Tuple((Array(int64, 1, 'C'), Array(float64, 3, 'C'), Array(float64, 3, 'C'), "
@@ -178,13 +178,13 @@ VARIANTS = ({'run': 'clm',
                 "Array(float64, 1, 'C'), Array(float64, 1, 'C'), int64, int64, Array(int64, "
                 "1, 'C'), )",),
                ('_clear_blocks', '_apply', '_sweep', '_band_sweeps', '_block_peak')),
-              ('_hermite', 0.161, ('(float64, float64, float64, )',), ()),
+              ('_hermite', 0.157, ('(float64, float64, float64, )',), ()),
               ('_contact',
-               0.117,
+               0.124,
                ('(float64, float64, float64, float64, Omitted(1e-12), Omitted(50), )',),
                ()),
               ('_contacts',
-               0.149,
+               0.164,
                ("(float64, Array(float64, 1, 'C'), Array(float64, 2, 'C'), Array(float64, 1, "
                 "'C'), Array(float64, 1, 'C'), )",),
                ('_contact',)))},
@@ -219,21 +219,21 @@ VARIANTS = ({'run': 'clm',
            "Array(float64, 2, 'C'), )), Tuple((Array(int64, 1, 'C'), Array(float64, 3, 'C'), "
            "Array(float64, 3, 'C'), )), Tuple((Array(int64, 1, 'C'), Array(float64, 3, 'C'), "
            "Array(int64, 3, 'C'), )), )), 3, Condensed), none, )",
-  'head_s': 1.48,
+  'head_s': 0.906,
   'kernels': (('_move_column',
-               0.13,
+               0.11,
                ("(Array(float64, 1, 'C'), Array(float64, 1, 'C'), Array(int64, 1, 'C'), "
                 "Array(int64, 1, 'C'), int64, int64, )",),
                ()),
-              ('_clear_blocks', 0.082, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
+              ('_clear_blocks', 0.159, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
               ('_apply_varying',
-               0.403,
+               0.27,
                ("(Array(int64, 1, 'C'), Array(int64, 2, 'C'), Array(int64, 2, 'C'), "
                 "Array(float64, 3, 'C'), int64, int64, Array(float64, 2, 'C'), Array(float64, "
                 "2, 'C'), int64, int64, )",),
                ()),
               ('_apply',
-               1.069,
+               0.658,
                ("(Tuple((Tuple((int64, int64, Array(int64, 1, 'C'), Array(int64, 2, 'C'), "
                 "Array(int64, 2, 'C'), Array(float64, 2, 'C'), )), Tuple((Array(int64, 1, "
                 "'C'), Array(float64, 3, 'C'), Array(float64, 3, 'C'), )), "
@@ -241,15 +241,15 @@ VARIANTS = ({'run': 'clm',
                 ")), )), Array(float64, 2, 'C'), Array(float64, 2, 'C'), int64, int64, )",),
                ('_apply_varying',)),
               ('_sweep',
-               0.338,
+               0.42,
                ("(Array(float64, 3, 'C'), Array(int64, 1, 'C'), Array(float64, 2, 'C'), "
                 'int64, int64, IntegerLiteral(1), )',
                 "(Array(float64, 3, 'C'), Array(int64, 1, 'C'), Array(float64, 2, 'C'), "
                 'int64, int64, IntegerLiteral(-1), )'),
                ()),
-              ('_block_peak', 0.105, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
+              ('_block_peak', 0.095, ("(Array(float64, 2, 'C'), int64, int64, )",), ()),
               ('_unit_column',
-               1.955,
+               1.216,
                ("(NamedTuple((Tuple((Tuple((int64, int64, Array(int64, 1, 'C'), Array(int64, "
                 "2, 'C'), Array(int64, 2, 'C'), Array(float64, 2, 'C'), )), "
                 "Tuple((Array(int64, 1, 'C'), Array(float64, 3, 'C'), Array(float64, 3, 'C'), "
@@ -263,13 +263,13 @@ VARIANTS = ({'run': 'clm',
                 "3, 'C'), )), )), 3, Condensed), none, int64, Array(float64, 1, 'C'), "
                 "Array(float64, 1, 'C'), int64, int64, Array(int64, 1, 'C'), )",),
                ('_clear_blocks', '_apply', '_sweep', '_block_peak')),
-              ('_hermite', 0.245, ('(float64, float64, float64, )',), ()),
+              ('_hermite', 0.17, ('(float64, float64, float64, )',), ()),
               ('_contact',
-               0.174,
+               0.114,
                ('(float64, float64, float64, float64, Omitted(1e-12), Omitted(50), )',),
                ()),
               ('_contacts',
-               0.218,
+               0.163,
                ("(float64, Array(float64, 1, 'C'), Array(float64, 2, 'C'), Array(float64, 1, "
                 "'C'), Array(float64, 1, 'C'), )",),
                ('_contact',)))})
