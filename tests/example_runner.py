@@ -10,8 +10,9 @@ working folder, its own file descriptors 1 and 2 and ``sys.stdout``/``sys.stderr
 interpreter (its "once" registries reset), no figure left open by the script before it, and
 its exit code: that of ``SystemExit``, 1 after an exception (whose traceback is its standard
 error), -9 when it takes more than CPU_S of CPU time (as the kill of a process that overran;
-CPU time, not wall time: a loaded machine slows a script, it does not make it overrun; a
-script that hangs without working is the caller's wall-time limit's). What the caller had
+CPU time, not wall time: a loaded machine slows a script, it does not make it overrun), -14
+when it takes more than :data:`WALL_S` of wall time (a guard against a script that hangs
+without working, as a timeout's SIGALRM). What the caller had
 (argv, folder, streams, filters, rcParams, numpy's error state, the SIGPROF handler) is given
 back after each script. RESULTS.json: {script stem: [exit code, standard output, standard
 error]}.
@@ -29,17 +30,30 @@ import traceback
 import warnings
 from pathlib import Path
 
+#: Wall time a script may take before the runner stops it [s]: a guard against a hang only,
+#: far above what the longest example takes on a loaded machine.
+WALL_S = 900.0
+
 
 class _Overran(BaseException):
     """Raised by the CPU-time alarm in a script that runs past its time (not an
     ``Exception``, so that a script's own ``except Exception`` does not swallow it)."""
 
 
+class _Hung(BaseException):
+    """Raised by the wall-time alarm in a script that runs past :data:`WALL_S`."""
+
+
 def _alarm(signum, frame):
     raise _Overran
 
 
-def _run_one(script: Path, out: str, cwd: str, cpu_s: float) -> tuple[int, str, str]:
+def _wall_alarm(signum, frame):
+    raise _Hung
+
+
+def _run_one(script: Path, out: str, cwd: str, cpu_s: float,
+             wall_s: float) -> tuple[int, str, str]:
     """(exit code, standard output, standard error) of one script, run in this process."""
     import matplotlib.pyplot as plt
     import numpy as np
@@ -63,10 +77,12 @@ def _run_one(script: Path, out: str, cwd: str, cpu_s: float) -> tuple[int, str, 
             with warnings.catch_warnings(), plt.rc_context(), np.errstate():
                 _fresh_filters()
                 signal.setitimer(signal.ITIMER_PROF, cpu_s)  # the process's CPU time
+                signal.setitimer(signal.ITIMER_REAL, wall_s)
                 try:
                     runpy.run_path(str(script), run_name="__main__")
                 finally:
                     signal.setitimer(signal.ITIMER_PROF, 0)
+                    signal.setitimer(signal.ITIMER_REAL, 0)
         except SystemExit as exc:
             if isinstance(exc.code, int) or exc.code is None:
                 code = exc.code or 0
@@ -77,6 +93,10 @@ def _run_one(script: Path, out: str, cwd: str, cpu_s: float) -> tuple[int, str, 
             print(f"example_runner: {script.name} ran past {cpu_s:g} s of CPU time",
                   file=sys.stderr)
             code = -9
+        except _Hung:
+            print(f"example_runner: {script.name} ran past {wall_s:g} s of wall time",
+                  file=sys.stderr)
+            code = -14
         except BaseException:  # as the interpreter would: its traceback, exit code 1
             traceback.print_exc()
             code = 1
@@ -105,21 +125,23 @@ def _fresh_filters() -> None:
     warnings.filterwarnings("default", category=DeprecationWarning, module="__main__")
 
 
-def run_scripts(triples, cpu_s: float) -> dict:
+def run_scripts(triples, cpu_s: float, wall_s: float = WALL_S) -> dict:
     """{script stem: (exit code, standard output, standard error)} of each (SCRIPT, OUT, CWD)
     of ``triples``, run one after the other in this process (see the module's notes)."""
     previous = signal.signal(signal.SIGPROF, _alarm)
+    previous_wall = signal.signal(signal.SIGALRM, _wall_alarm)
     results = {}
     try:
         for script, out, cwd in triples:
             script = Path(script)
             sys.path.insert(0, str(script.parent))  # as ``python SCRIPT`` puts its folder first
             try:
-                results[script.stem] = _run_one(script, str(out), str(cwd), cpu_s)
+                results[script.stem] = _run_one(script, str(out), str(cwd), cpu_s, wall_s)
             finally:
                 sys.path.remove(str(script.parent))
     finally:
         signal.signal(signal.SIGPROF, previous)
+        signal.signal(signal.SIGALRM, previous_wall)
     return results
 
 
