@@ -112,12 +112,13 @@ def warn_light_damping(model, where: str) -> list:
         The light modes (:meth:`~clmfit.run.whole_vehicle.VehicleModel.damped_modes`), empty
         when there are none.
     """
-    light = [mode for mode in model.damped_modes() if mode[3] < LIGHT_DAMPING]
+    modes = model.damped_modes()
+    light = [mode for mode in modes if mode[3] < LIGHT_DAMPING]
     if not light:
         return light
     kind, who, hz, zeta = min(light, key=lambda mode: mode[3])
     omega = 2 * math.pi * hz
-    more = (f"; {len(light)} of the train's {len(model.damped_modes())} body and bogie modes "
+    more = (f"; {len(light)} of the train's {len(modes)} body and bogie modes "
             f"are below {LIGHT_DAMPING:g}" if len(light) > 1 else "")
     if zeta * omega > 0:
         rings = (f"rings for 1/(ζω) = {1 / (zeta * omega):.3g} s, v/(ζω) = "
