@@ -5,6 +5,8 @@ The file itself is written by :mod:`clmfit.io.simulation_files` (format ``run-js
 
 from __future__ import annotations
 
+from clmfit.run.train_start import start_words
+
 #: The sign convention, as the JSON summary states it.
 SIGN_CONVENTION = "deflections and vehicle displacements positive down"
 
@@ -55,12 +57,29 @@ def simulation_summary(cases, results, comparison, wall_s: float, irregularity=N
                          "source": train.source, "vehicle_model": vehicle_model(train)}
     data["sign_convention"] = SIGN_CONVENTION
     if irregularity is not None:
-        from clmfit.run.train_start import start_words
-
-        data["irregularity"] = {"source": irregularity.source, "seed": irregularity.seed,
-                                **(getattr(irregularity, "stated", None) or {}),
-                                "vehicle_start": start_words(irregularity)}
+        data["irregularity"] = excitation_fields(irregularity)
     return data
+
+
+def excitation_fields(irregularity) -> dict:
+    """What a run's rail and wheels were: the profile's source, seed, what it states of itself
+    and how the vehicles start on it (the JSON summary's ``irregularity``, the forces CSV's
+    excitation header).
+
+    Parameters
+    ----------
+    irregularity : object
+        The run's profile (an :class:`~clmfit.run.irregularity.Irregularity` or an excitation
+        carrying one).
+
+    Returns
+    -------
+    dict
+        ``source``, ``seed``, the profile's ``stated`` fields and ``vehicle_start``.
+    """
+    return {"source": irregularity.source, "seed": irregularity.seed,
+            **(getattr(irregularity, "stated", None) or {}),
+            "vehicle_start": start_words(irregularity)}
 
 
 def vehicle_model(train) -> dict:

@@ -21,9 +21,11 @@ import numpy as np
 from clmfit.errors import ClmfitWarning
 from clmfit.run.frames import histories_frame
 from clmfit.run.run_cases import LYSMER_SETS
+from clmfit.run.run_summary import excitation_fields
 from clmfit.run.runs import RunPlan, plan_runs, run_case
 from clmfit.run.settings import RunSettings
 from clmfit.run.track_length import length_warning
+from clmfit.run.train_start import AT_REST, start_words
 
 
 @dataclass(frozen=True)
@@ -393,12 +395,7 @@ def excitation_text(irregularity) -> str:
 
     if irregularity is None:
         return json.dumps({"rail": "smooth"})
-    from clmfit.run.train_start import start_words
-
-    data = {"source": irregularity.source, "seed": irregularity.seed,
-            **(getattr(irregularity, "stated", None) or {}),
-            "vehicle_start": start_words(irregularity)}
-    return json.dumps(data, default=float)
+    return json.dumps(excitation_fields(irregularity), default=float)
 
 
 def irregularity_line(irregularity) -> str:
@@ -431,8 +428,6 @@ def irregularity_line(irregularity) -> str:
         line = f"rail: profile {rail}{seed}" if rail else "rail: smooth"
     if "default" in st:
         line += " [the default of a pass with soil forces; --irregularity smooth for none]"
-    from clmfit.run.train_start import AT_REST, start_words
-
     if start_words(irregularity) == AT_REST:
         line += "; vehicles start at rest above the wheels (a profile of samples only)"
     if "wheel_unevenness" in st:
